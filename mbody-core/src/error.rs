@@ -1,0 +1,179 @@
+//! The typed errors of the analyses.
+//!
+//! Every analysis checks its input (parameter values, coordinates, inputs, option values) and
+//! every model evaluation (slice lengths, finiteness of the result) before it uses it, and
+//! reports what is wrong as an [`AnalysisError`] instead of panicking. The messages say what was
+//! found and what would be right.
+
+use std::fmt;
+
+use crate::model::SizeError;
+
+/// Why an analysis could not give an answer.
+#[derive(Debug, Clone, PartialEq)]
+pub enum AnalysisError {
+    /// A slice passed to a model evaluation, or a vector in the options, has the wrong length.
+    Size(SizeError),
+    /// A parameter, coordinate, input or evaluated model quantity is NaN or infinite.
+    NotFinite {
+        /// What kind of value: `parameter`, `start coordinate`, `input`, `mass matrix entry`, ...
+        what: &'static str,
+        /// Its name (a parameter or coordinate name, or a matrix entry such as `K[1,0] (y, x)`).
+        name: String,
+        /// Its index (for matrices: the column-major index `i + j n`).
+        index: usize,
+        /// The value found.
+        value: f64,
+    },
+    /// The mass matrix is not symmetric positive definite, so `M q̈ = Q` has no unique `q̈`.
+    MassMatrixNotPositiveDefinite {
+        /// The smallest eigenvalue of the (symmetrized) mass matrix, `<= 0` or tiny.
+        smallest_eigenvalue: f64,
+        /// The coordinate that dominates the eigenvector of that eigenvalue.
+        coordinate: &'static str,
+        /// That eigenvector, coordinate by coordinate (unit length, significant entries).
+        direction: Vec<(&'static str, f64)>,
+    },
+    /// Newton–Raphson did not bring the residual below the tolerance.
+    NoConvergence {
+        /// Iterations done.
+        iterations: usize,
+        /// Norm of the residual `∂V/∂q` of the free coordinates at the last iterate (SI).
+        residual: f64,
+        /// The tolerance asked for.
+        tolerance: f64,
+        /// The coordinates that dominate the last residual, largest first, with their residual
+        /// generalized force.
+        dominant: Vec<(&'static str, f64)>,
+    },
+    /// The residual lies along directions in which the stiffness is zero, so no step can reduce
+    /// it: the model has no equilibrium unless those directions are pinned or restrained.
+    SingularStiffness {
+        /// Norm of the residual at the point where no step could reduce it.
+        residual: f64,
+        /// The residual generalized forces, largest first.
+        dominant: Vec<(&'static str, f64)>,
+        /// The zero-stiffness directions of the free coordinates, each as (coordinate, component).
+        directions: Vec<Vec<(&'static str, f64)>>,
+    },
+    /// No coordinate has the name asked for (in `pinned`, say).
+    UnknownCoordinate {
+        /// The name asked for.
+        name: String,
+        /// Every valid name, in declaration order.
+        valid: Vec<&'static str>,
+    },
+    /// An option has a value that cannot work.
+    InvalidOption {
+        /// The option.
+        option: &'static str,
+        /// The value given, formatted.
+        value: String,
+        /// What would be valid.
+        expected: &'static str,
+    },
+    /// An eigenvalue iteration did not converge (the matrix is finite, so this is rare).
+    EigenNoConvergence {
+        /// The matrix whose eigenvalues were sought.
+        matrix: &'static str,
+        /// Its dimension.
+        size: usize,
+    },
+}
+
+fn list(pairs: &[(&'static str, f64)]) -> String {
+    pairs
+        .iter()
+        .map(|(n, v)| format!("{n} {v:.6e}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+impl fmt::Display for AnalysisError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            AnalysisError::Size(e) => write!(f, "{e}"),
+            AnalysisError::NotFinite {
+                what,
+                name,
+                index,
+                value,
+            } => write!(
+                f,
+                "{what} `{name}` (index {index}) is {value}; it must be a finite number"
+            ),
+            AnalysisError::MassMatrixNotPositiveDefinite {
+                smallest_eigenvalue,
+                coordinate,
+                direction,
+            } => write!(
+                f,
+                "the mass matrix is not positive definite: its smallest eigenvalue is \
+                 {smallest_eigenvalue:e}, along a direction dominated by `{coordinate}` ({}); \
+                 every coordinate must carry a positive mass or inertia",
+                list(direction)
+            ),
+            AnalysisError::NoConvergence {
+                iterations,
+                residual,
+                tolerance,
+                dominant,
+            } => write!(
+                f,
+                "equilibrium not found: after {iterations} Newton iterations the residual norm is \
+                 {residual:e}, above the tolerance {tolerance:e}; the largest residual forces are: \
+                 {}; try a start closer to the equilibrium, more iterations, or pin those \
+                 coordinates",
+                list(dominant)
+            ),
+            AnalysisError::SingularStiffness {
+                residual,
+                dominant,
+                directions,
+            } => {
+                write!(
+                    f,
+                    "no equilibrium: the residual (norm {residual:e}; {}) acts along directions of \
+                     zero stiffness, so no displacement can balance it",
+                    list(dominant)
+                )?;
+                for (i, d) in directions.iter().enumerate() {
+                    write!(f, "; direction {}: {}", i + 1, list(d))?;
+                }
+                write!(
+                    f,
+                    "; pin a coordinate that moves in each direction, or add a restraint"
+                )
+            }
+            AnalysisError::UnknownCoordinate { name, valid } => write!(
+                f,
+                "no coordinate is named `{name}`; the coordinates are: {}",
+                valid.join(", ")
+            ),
+            AnalysisError::InvalidOption {
+                option,
+                value,
+                expected,
+            } => write!(f, "option `{option}` is {value}; it must be {expected}"),
+            AnalysisError::EigenNoConvergence { matrix, size } => write!(
+                f,
+                "the eigenvalue iteration for the {size} x {size} {matrix} did not converge"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for AnalysisError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            AnalysisError::Size(e) => Some(e),
+            _ => None,
+        }
+    }
+}
+
+impl From<SizeError> for AnalysisError {
+    fn from(e: SizeError) -> Self {
+        AnalysisError::Size(e)
+    }
+}

@@ -1,0 +1,190 @@
+//! Checked evaluation of a [`Model`] into nalgebra matrices.
+//!
+//! Each function allocates the output for the model's sizes (`n` coordinates from
+//! [`ModelInfo::dof`](crate::ModelInfo::dof), `m` inputs), calls the generated function, and
+//! checks that every entry of the result is finite. Matrices come back as `DMatrix` (the model
+//! writes them column-major, which is nalgebra's storage order). The argument checks
+//! ([`check_parameters`], [`check_vector`]) are what the analyses run first.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::error::AnalysisError;
+use crate::model::{Model, Parameters, check_len};
+
+/// Checks that every parameter value of `p` is finite.
+pub fn check_parameters<M: Model>(model: &M, p: &M::Params) -> Result<(), AnalysisError> {
+    let names = model.info().params;
+    for (i, v) in p.values().into_iter().enumerate() {
+        if !v.is_finite() {
+            return Err(AnalysisError::NotFinite {
+                what: "parameter",
+                name: names.get(i).map_or_else(|| format!("#{i}"), |s| s.name.to_string()),
+                index: i,
+                value: v,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Checks the length of `values` against `names` and that every value is finite.
+///
+/// `argument` names the vector in a [`SizeError`](crate::SizeError), `what` names its entries
+/// in [`AnalysisError::NotFinite`].
+pub fn check_vector(
+    argument: &'static str,
+    what: &'static str,
+    names: &[&'static str],
+    values: &[f64],
+) -> Result<(), AnalysisError> {
+    check_len(argument, values.len(), names.len())?;
+    for (i, (&v, name)) in values.iter().zip(names).enumerate() {
+        if !v.is_finite() {
+            return Err(AnalysisError::NotFinite {
+                what,
+                name: name.to_string(),
+                index: i,
+                value: v,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The coordinate names of a model, in declaration order.
+pub fn coordinate_names<M: Model>(model: &M) -> Vec<&'static str> {
+    model.info().coordinates.iter().map(|c| c.name).collect()
+}
+
+/// The input names of a model, in declaration order.
+pub fn input_names<M: Model>(model: &M) -> Vec<&'static str> {
+    model.info().inputs.iter().map(|c| c.name).collect()
+}
+
+fn finite_matrix(
+    what: &'static str,
+    symbol: &str,
+    rows: &[&'static str],
+    cols: &[&'static str],
+    m: DMatrix<f64>,
+) -> Result<DMatrix<f64>, AnalysisError> {
+    let r = m.nrows();
+    for (k, &v) in m.as_slice().iter().enumerate() {
+        if !v.is_finite() {
+            let (i, j) = (k % r.max(1), k / r.max(1));
+            let ri = rows.get(i).copied().unwrap_or("?");
+            let cj = cols.get(j).copied().unwrap_or("?");
+            return Err(AnalysisError::NotFinite {
+                what,
+                name: format!("{symbol}[{i},{j}] ({ri}, {cj})"),
+                index: k,
+                value: v,
+            });
+        }
+    }
+    Ok(m)
+}
+
+/// Mass matrix `M(q)`, `n x n`.
+pub fn mass_matrix<M: Model>(
+    model: &M,
+    p: &M::Params,
+    q: &[f64],
+) -> Result<DMatrix<f64>, AnalysisError> {
+    let names = coordinate_names(model);
+    let n = names.len();
+    let mut out = vec![0.0; n * n];
+    model.mass_matrix(p, q, &mut out)?;
+    finite_matrix(
+        "mass matrix entry",
+        "M",
+        &names,
+        &names,
+        DMatrix::from_vec(n, n, out),
+    )
+}
+
+/// Generalized forces `Q(t, q, q̇, u, u̇)`, length `n`.
+#[allow(clippy::too_many_arguments)]
+pub fn forces<M: Model>(
+    model: &M,
+    p: &M::Params,
+    t: f64,
+    q: &[f64],
+    qd: &[f64],
+    u: &[f64],
+    ud: &[f64],
+) -> Result<DVector<f64>, AnalysisError> {
+    let names = coordinate_names(model);
+    let n = names.len();
+    let mut out = vec![0.0; n];
+    model.forces(p, t, q, qd, u, ud, &mut out)?;
+    check_vector("forces", "generalized force", &names, &out)?;
+    Ok(DVector::from_vec(out))
+}
+
+/// Which Jacobian of `Q` to evaluate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ForceJacobian {
+    /// `∂Q/∂q`, `n x n`.
+    Q,
+    /// `∂Q/∂q̇`, `n x n`.
+    Qd,
+    /// `∂Q/∂u`, `n x m`.
+    U,
+    /// `∂Q/∂u̇`, `n x m`.
+    Ud,
+}
+
+/// A Jacobian of the generalized forces, `n x n` or `n x m`.
+#[allow(clippy::too_many_arguments)]
+pub fn force_jacobian<M: Model>(
+    model: &M,
+    p: &M::Params,
+    which: ForceJacobian,
+    t: f64,
+    q: &[f64],
+    qd: &[f64],
+    u: &[f64],
+    ud: &[f64],
+) -> Result<DMatrix<f64>, AnalysisError> {
+    let rows = coordinate_names(model);
+    let inputs = input_names(model);
+    let n = rows.len();
+    let (cols, what, symbol) = match which {
+        ForceJacobian::Q => (&rows, "dQ/dq entry", "dQ/dq"),
+        ForceJacobian::Qd => (&rows, "dQ/dqd entry", "dQ/dqd"),
+        ForceJacobian::U => (&inputs, "dQ/du entry", "dQ/du"),
+        ForceJacobian::Ud => (&inputs, "dQ/dud entry", "dQ/dud"),
+    };
+    let c = cols.len();
+    let mut out = vec![0.0; n * c];
+    match which {
+        ForceJacobian::Q => model.forces_dq(p, t, q, qd, u, ud, &mut out)?,
+        ForceJacobian::Qd => model.forces_dqd(p, t, q, qd, u, ud, &mut out)?,
+        ForceJacobian::U => model.forces_du(p, t, q, qd, u, ud, &mut out)?,
+        ForceJacobian::Ud => model.forces_dud(p, t, q, qd, u, ud, &mut out)?,
+    }
+    finite_matrix(what, symbol, &rows, cols, DMatrix::from_vec(n, c, out))
+}
+
+/// Tangent stiffness `∂²V/∂q²`, `n x n`.
+pub fn stiffness<M: Model>(
+    model: &M,
+    p: &M::Params,
+    t: f64,
+    q: &[f64],
+    u: &[f64],
+) -> Result<DMatrix<f64>, AnalysisError> {
+    let names = coordinate_names(model);
+    let n = names.len();
+    let mut out = vec![0.0; n * n];
+    model.stiffness(p, t, q, u, &mut out)?;
+    finite_matrix(
+        "stiffness entry",
+        "K",
+        &names,
+        &names,
+        DMatrix::from_vec(n, n, out),
+    )
+}

@@ -1,0 +1,168 @@
+//! The syntax tree of a model file, every node with its span.
+
+use crate::diag::Span;
+
+/// A name with its place in the file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Ident {
+    pub name: String,
+    pub span: Span,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BinOp {
+    Add,
+    Sub,
+    Mul,
+    Div,
+    Pow,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum ExprKind {
+    Number(f64),
+    Name(String),
+    Neg(Box<Expr>),
+    Binary(BinOp, Box<Expr>, Box<Expr>),
+    Call(Ident, Vec<Expr>),
+    Vector(Box<Expr>, Box<Expr>),
+    /// `base.name` or `base.name(args)`.
+    Member(Box<Expr>, Ident, Option<Vec<Expr>>),
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Expr {
+    pub kind: ExprKind,
+    pub span: Span,
+}
+
+/// A unit as written: factors with integer powers, `1` for none.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Unit {
+    /// `(name, power)`; `1` is an empty list.
+    pub factors: Vec<(Ident, i32)>,
+    pub span: Span,
+    pub text: String,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Quantity {
+    pub name: Ident,
+    pub value: Option<(f64, Span)>,
+    pub unit: Unit,
+    pub doc: String,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum Pose {
+    /// Centre at `(x, y)`.
+    Free(Expr, Expr),
+    /// The body point with body-axes position `local` sits at the point `target`.
+    Pin { local: Expr, target: Expr },
+    /// Centre at `origin + distance * direction`.
+    Slider {
+        origin: Expr,
+        direction: Expr,
+        distance: Expr,
+    },
+    /// Rolling without slipping on flat ground: centre at `(-radius * angle, height)`.
+    Rolling { radius: Expr, height: Expr },
+    /// Centre at an explicit vector expression.
+    At(Expr),
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Body {
+    pub name: Ident,
+    pub doc: String,
+    pub mass: Option<Expr>,
+    pub inertia: Option<Expr>,
+    pub points: Vec<(Ident, Expr)>,
+    pub pose: Option<(Pose, Span)>,
+    pub angle: Option<Expr>,
+    /// Statements given twice: (keyword, span of the second).
+    pub repeated: Vec<(&'static str, Span)>,
+}
+
+/// Where a spring or damper acts.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Measure {
+    /// The distance between two points.
+    Between(Expr, Expr),
+    /// Any length or angle expression.
+    On(Expr),
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum Law {
+    /// Linear, with this stiffness.
+    Linear(Expr),
+    /// A force law in `defl` (and `defl_rate` for contacts), with its potential energy in `defl`.
+    Nonlinear { force: Expr, energy: Expr },
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum ElementKind {
+    Spring {
+        measure: Measure,
+        law: Law,
+        rest: Option<Expr>,
+    },
+    Torsion {
+        a: Ident,
+        b: Ident,
+        k: Expr,
+        rest: Option<Expr>,
+    },
+    Damper {
+        measure: Measure,
+        c: Expr,
+    },
+    Ring {
+        a: Ident,
+        b: Ident,
+        k: Expr,
+        ra: Expr,
+        rb: Expr,
+    },
+    Contact {
+        deflection: Expr,
+        force: Expr,
+        energy: Expr,
+    },
+    Potential(Expr),
+    Dissipation(Expr),
+    Generalized {
+        coord: Ident,
+        force: Expr,
+    },
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Element {
+    pub name: Ident,
+    pub kind: ElementKind,
+    pub span: Span,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum Draw {
+    Line(Vec<Expr>),
+    Circle { body: Ident, radius: Ident },
+}
+
+/// A whole model file.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct File {
+    pub model: Option<(Ident, String)>,
+    pub gravity: Option<Expr>,
+    pub params: Vec<Quantity>,
+    pub coords: Vec<Quantity>,
+    pub inputs: Vec<Quantity>,
+    pub lets: Vec<(Ident, Expr)>,
+    pub bodies: Vec<Body>,
+    pub elements: Vec<Element>,
+    pub draws: Vec<(Draw, Span)>,
+    /// Top-level statements given twice where only one is allowed: (keyword, span).
+    pub repeated: Vec<(&'static str, Span)>,
+}

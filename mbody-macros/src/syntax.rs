@@ -1,0 +1,710 @@
+//! Parsing: model text to the syntax tree of [`crate::ast`], with the grammar of `model.pest`.
+//!
+//! Operator precedence, loosest first: `+ -`, `* /`, unary `-`, `^` (right associative), so
+//! `-x^2 = -(x^2)` and `a^b^c = a^(b^c)`.
+
+use crate::ast::*;
+use crate::diag::{Diagnostic, Result, Span};
+use pest::Parser as _;
+use pest::iterators::Pair;
+use pest::pratt_parser::{Assoc, Op, PrattParser};
+use std::sync::OnceLock;
+
+#[derive(pest_derive::Parser)]
+#[grammar = "model.pest"]
+struct Grammar;
+
+/// Deepest nesting of expressions accepted, so that no later recursive stage can overflow.
+const MAX_DEPTH: usize = 200;
+
+fn pratt() -> &'static PrattParser<Rule> {
+    static P: OnceLock<PrattParser<Rule>> = OnceLock::new();
+    P.get_or_init(|| {
+        PrattParser::new()
+            .op(Op::infix(Rule::add, Assoc::Left) | Op::infix(Rule::sub, Assoc::Left))
+            .op(Op::infix(Rule::mul, Assoc::Left) | Op::infix(Rule::div, Assoc::Left))
+            .op(Op::prefix(Rule::neg))
+            .op(Op::infix(Rule::pow, Assoc::Right))
+    })
+}
+
+fn span(p: &Pair<Rule>) -> Span {
+    Span::new(p.as_span().start(), p.as_span().end())
+}
+
+fn is_keyword(r: Rule) -> bool {
+    format!("{r:?}").starts_with("kw_")
+}
+
+/// The children of a pair without its keywords.
+fn parts(p: Pair<Rule>) -> Vec<Pair<Rule>> {
+    p.into_inner().filter(|c| !is_keyword(c.as_rule())).collect()
+}
+
+fn rule_name(r: Rule) -> String {
+    let s = format!("{r:?}");
+    if let Some(k) = s.strip_prefix("kw_") {
+        return format!("`{k}`");
+    }
+    match r {
+        Rule::EOI => "end of file".into(),
+        Rule::ident => "a name".into(),
+        Rule::number | Rule::signed_number => "a number".into(),
+        Rule::string => "a \"description\"".into(),
+        Rule::expr | Rule::postfixed => "an expression".into(),
+        Rule::unit | Rule::unit_atom => "a unit".into(),
+        Rule::add | Rule::sub | Rule::mul | Rule::div | Rule::pow => "an operator".into(),
+        Rule::member => "`.`".into(),
+        Rule::args => "`(`".into(),
+        Rule::int => "an integer".into(),
+        Rule::between | Rule::on => "`between` or `on`".into(),
+        Rule::stiffness => "`k`".into(),
+        Rule::damping => "`c`".into(),
+        Rule::rest => "`rest`".into(),
+        Rule::force => "`force`".into(),
+        Rule::energy => "`energy`".into(),
+        Rule::unit_op => "`*` or `/`".into(),
+        _ => {
+            let s = s.trim_end_matches("_decl").trim_end_matches("_stmt");
+            let s = s.strip_prefix("pose_").unwrap_or(s);
+            let s = s.strip_prefix("draw_").unwrap_or(s);
+            format!("`{s}`")
+        }
+    }
+}
+
+fn syntax_error(e: pest::error::Error<Rule>, text: &str) -> Diagnostic {
+    use pest::error::{ErrorVariant, InputLocation};
+    let at = match e.location {
+        InputLocation::Pos(p) => p,
+        InputLocation::Span((s, _)) => s,
+    };
+    let end = text[at..]
+        .char_indices()
+        .find(|(_, c)| c.is_whitespace())
+        .map_or(text.len(), |(i, _)| at + i)
+        .max(at + 1);
+    let message = match &e.variant {
+        ErrorVariant::ParsingError { positives, .. } => {
+            let mut names: Vec<String> = positives.iter().map(|r| rule_name(*r)).collect();
+            names.sort();
+            names.dedup();
+            let found = match text[at..].split_whitespace().next() {
+                Some(w) => format!("`{}`", w.chars().take(20).collect::<String>()),
+                None => "end of file".into(),
+            };
+            match names.len() {
+                0 => format!("syntax error: unexpected {found}"),
+                1 => format!("syntax error: expected {}, found {found}", names[0]),
+                _ => {
+                    let last = names.pop().unwrap_or_default();
+                    format!(
+                        "syntax error: expected {} or {last}, found {found}",
+                        names.join(", ")
+                    )
+                }
+            }
+        }
+        ErrorVariant::CustomError { message } => format!("syntax error: {message}"),
+    };
+    Diagnostic::new(Span::new(at, end.min(text.len())), message)
+}
+
+/// Parses a whole model file.
+pub fn parse(text: &str) -> Result<File> {
+    let mut pairs = Grammar::parse(Rule::file, text).map_err(|e| vec![syntax_error(e, text)])?;
+    let mut b = Builder {
+        errors: Vec::new(),
+        depth: 0,
+    };
+    let mut file = File::default();
+    if let Some(top) = pairs.next() {
+        for item in top.into_inner() {
+            b.item(item, &mut file);
+        }
+    }
+    if b.errors.is_empty() {
+        Ok(file)
+    } else {
+        Err(b.errors)
+    }
+}
+
+struct Builder {
+    errors: Vec<Diagnostic>,
+    depth: usize,
+}
+
+fn ident(p: Pair<Rule>) -> Ident {
+    Ident {
+        name: p.as_str().to_string(),
+        span: span(&p),
+    }
+}
+
+fn string(p: Pair<Rule>) -> String {
+    p.as_str()
+        .trim_start_matches('"')
+        .trim_end_matches('"')
+        .to_string()
+}
+
+impl Builder {
+    fn number(&mut self, p: &Pair<Rule>) -> f64 {
+        match p.as_str().parse::<f64>() {
+            Ok(v) if v.is_finite() => v,
+            _ => {
+                self.errors.push(Diagnostic::new(
+                    span(p),
+                    format!("`{}` is not a finite number", p.as_str()),
+                ));
+                0.0
+            }
+        }
+    }
+
+    fn item(&mut self, p: Pair<Rule>, f: &mut File) {
+        let sp = span(&p);
+        let rule = p.as_rule();
+        let mut it = parts(p).into_iter();
+        let mut next = || it.next();
+        match rule {
+            Rule::model_decl => {
+                let (Some(n), Some(d)) = (next(), next()) else {
+                    return;
+                };
+                if f.model.is_some() {
+                    f.repeated.push(("model", sp));
+                }
+                f.model = Some((ident(n), string(d)));
+            }
+            Rule::gravity_decl => {
+                let Some(e) = next() else { return };
+                if f.gravity.is_some() {
+                    f.repeated.push(("gravity", sp));
+                }
+                f.gravity = Some(self.expr(e));
+            }
+            Rule::param_decl | Rule::coord_decl | Rule::input_decl => {
+                let rest: Vec<Pair<Rule>> = it.collect();
+                let q = self.quantity(rest);
+                match rule {
+                    Rule::param_decl => f.params.push(q),
+                    Rule::coord_decl => f.coords.push(q),
+                    _ => f.inputs.push(q),
+                }
+            }
+            Rule::let_decl => {
+                let (Some(n), Some(e)) = (next(), next()) else {
+                    return;
+                };
+                let e = self.expr(e);
+                f.lets.push((ident(n), e));
+            }
+            Rule::body_decl => {
+                let b = self.body(it.collect());
+                f.bodies.push(b);
+            }
+            Rule::draw_decl => {
+                let Some(d) = next() else { return };
+                let draw = match d.as_rule() {
+                    Rule::draw_line => Draw::Line(parts(d).into_iter().map(|e| self.expr(e)).collect()),
+                    _ => {
+                        let mut c = parts(d).into_iter();
+                        let (Some(b), Some(r)) = (c.next(), c.next()) else {
+                            return;
+                        };
+                        Draw::Circle {
+                            body: ident(b),
+                            radius: ident(r),
+                        }
+                    }
+                };
+                f.draws.push((draw, sp));
+            }
+            Rule::EOI => {}
+            _ => {
+                if let Some(e) = self.element(rule, it.collect(), sp) {
+                    f.elements.push(e);
+                }
+            }
+        }
+    }
+
+    fn quantity(&mut self, children: Vec<Pair<Rule>>) -> Quantity {
+        let mut q = Quantity {
+            name: Ident {
+                name: String::new(),
+                span: Span::default(),
+            },
+            value: None,
+            unit: Unit {
+                factors: Vec::new(),
+                span: Span::default(),
+                text: String::new(),
+            },
+            doc: String::new(),
+        };
+        for p in children {
+            match p.as_rule() {
+                Rule::ident => q.name = ident(p),
+                Rule::signed_number => q.value = Some((self.number(&p), span(&p))),
+                Rule::unit => q.unit = unit(p),
+                Rule::string => q.doc = string(p),
+                _ => {}
+            }
+        }
+        q
+    }
+
+    fn body(&mut self, children: Vec<Pair<Rule>>) -> Body {
+        let mut b = Body {
+            name: Ident {
+                name: String::new(),
+                span: Span::default(),
+            },
+            doc: String::new(),
+            mass: None,
+            inertia: None,
+            points: Vec::new(),
+            pose: None,
+            angle: None,
+            repeated: Vec::new(),
+        };
+        for p in children {
+            let sp = span(&p);
+            match p.as_rule() {
+                Rule::ident => b.name = ident(p),
+                Rule::string => b.doc = string(p),
+                Rule::mass_stmt | Rule::inertia_stmt | Rule::angle_stmt => {
+                    let rule = p.as_rule();
+                    let Some(e) = parts(p).pop() else { continue };
+                    let e = self.expr(e);
+                    let (slot, kw) = match rule {
+                        Rule::mass_stmt => (&mut b.mass, "mass"),
+                        Rule::inertia_stmt => (&mut b.inertia, "inertia"),
+                        _ => (&mut b.angle, "angle"),
+                    };
+                    if slot.is_some() {
+                        b.repeated.push((kw, sp));
+                    }
+                    *slot = Some(e);
+                }
+                Rule::point_stmt => {
+                    let mut c = parts(p).into_iter();
+                    if let (Some(n), Some(e)) = (c.next(), c.next()) {
+                        let e = self.expr(e);
+                        b.points.push((ident(n), e));
+                    }
+                }
+                Rule::pose_stmt => {
+                    let Some(pose) = parts(p).pop() else {
+                        continue;
+                    };
+                    let rule = pose.as_rule();
+                    let mut es: Vec<Expr> = parts(pose).into_iter().map(|e| self.expr(e)).collect();
+                    let pose = match (rule, es.len()) {
+                        (Rule::pose_free, 2) => {
+                            let y = es.remove(1);
+                            Pose::Free(es.remove(0), y)
+                        }
+                        (Rule::pose_pin, 2) => {
+                            let target = es.remove(1);
+                            Pose::Pin {
+                                local: es.remove(0),
+                                target,
+                            }
+                        }
+                        (Rule::pose_slider, 3) => {
+                            let distance = es.remove(2);
+                            let direction = es.remove(1);
+                            Pose::Slider {
+                                origin: es.remove(0),
+                                direction,
+                                distance,
+                            }
+                        }
+                        (Rule::pose_rolling, 2) => {
+                            let height = es.remove(1);
+                            Pose::Rolling {
+                                radius: es.remove(0),
+                                height,
+                            }
+                        }
+                        (_, 1) => Pose::At(es.remove(0)),
+                        _ => continue,
+                    };
+                    if b.pose.is_some() {
+                        b.repeated.push(("pose", sp));
+                    }
+                    b.pose = Some((pose, sp));
+                }
+                _ => {}
+            }
+        }
+        b
+    }
+
+    fn element(&mut self, rule: Rule, children: Vec<Pair<Rule>>, sp: Span) -> Option<Element> {
+        let mut name = None;
+        let mut idents = Vec::new();
+        let mut exprs = Vec::new();
+        let mut measure = None;
+        let (mut k, mut c, mut rest, mut force, mut energy) = (None, None, None, None, None);
+        for p in children {
+            match p.as_rule() {
+                Rule::ident if name.is_none() => name = Some(ident(p)),
+                Rule::ident => idents.push(ident(p)),
+                Rule::expr => exprs.push(self.expr(p)),
+                Rule::between => {
+                    let mut es: Vec<Expr> = parts(p).into_iter().map(|e| self.expr(e)).collect();
+                    if es.len() == 2 {
+                        let b = es.remove(1);
+                        measure = Some(Measure::Between(es.remove(0), b));
+                    }
+                }
+                Rule::on => {
+                    let e = parts(p).pop().map(|e| self.expr(e));
+                    measure = e.map(Measure::On);
+                }
+                Rule::stiffness | Rule::damping | Rule::rest | Rule::force | Rule::energy => {
+                    let slot = match p.as_rule() {
+                        Rule::stiffness => &mut k,
+                        Rule::damping => &mut c,
+                        Rule::rest => &mut rest,
+                        Rule::force => &mut force,
+                        _ => &mut energy,
+                    };
+                    *slot = parts(p).pop().map(|e| self.expr(e));
+                }
+                _ => {}
+            }
+        }
+        let name = name?;
+        let mut exprs = exprs.into_iter();
+        let kind = match rule {
+            Rule::spring_decl => ElementKind::Spring {
+                measure: measure?,
+                law: match (k, force, energy) {
+                    (Some(k), _, _) => Law::Linear(k),
+                    (None, Some(force), Some(energy)) => Law::Nonlinear { force, energy },
+                    _ => return None,
+                },
+                rest,
+            },
+            Rule::torsion_decl => {
+                let mut ids = idents.into_iter();
+                ElementKind::Torsion {
+                    a: ids.next()?,
+                    b: ids.next()?,
+                    k: k?,
+                    rest,
+                }
+            }
+            Rule::damper_decl => ElementKind::Damper {
+                measure: measure?,
+                c: c?,
+            },
+            Rule::ring_decl => {
+                let mut ids = idents.into_iter();
+                ElementKind::Ring {
+                    a: ids.next()?,
+                    b: ids.next()?,
+                    k: k?,
+                    ra: exprs.next()?,
+                    rb: exprs.next()?,
+                }
+            }
+            Rule::contact_decl => ElementKind::Contact {
+                deflection: exprs.next()?,
+                force: force?,
+                energy: energy?,
+            },
+            Rule::potential_decl => ElementKind::Potential(exprs.next()?),
+            Rule::dissipation_decl => ElementKind::Dissipation(exprs.next()?),
+            Rule::generalized_decl => ElementKind::Generalized {
+                coord: idents.into_iter().next()?,
+                force: exprs.next()?,
+            },
+            _ => return None,
+        };
+        Some(Element {
+            name,
+            kind,
+            span: sp,
+        })
+    }
+
+    fn expr(&mut self, p: Pair<Rule>) -> Expr {
+        let sp = span(&p);
+        self.depth += 1;
+        let e = if self.depth > MAX_DEPTH {
+            self.errors.push(Diagnostic::new(
+                sp,
+                format!("expression nested deeper than {MAX_DEPTH} levels"),
+            ));
+            Expr {
+                kind: ExprKind::Number(0.0),
+                span: sp,
+            }
+        } else {
+            self.pratt_expr(p)
+        };
+        self.depth -= 1;
+        e
+    }
+
+    fn pratt_expr(&mut self, p: Pair<Rule>) -> Expr {
+        let cell = std::cell::RefCell::new(self);
+        pratt()
+            .map_primary(|prim| cell.borrow_mut().postfixed(prim))
+            .map_prefix(|op, rhs| Expr {
+                span: Span::new(span(&op).start, rhs.span.end),
+                kind: ExprKind::Neg(Box::new(rhs)),
+            })
+            .map_infix(|lhs, op, rhs| {
+                let op = match op.as_rule() {
+                    Rule::add => BinOp::Add,
+                    Rule::sub => BinOp::Sub,
+                    Rule::mul => BinOp::Mul,
+                    Rule::div => BinOp::Div,
+                    _ => BinOp::Pow,
+                };
+                Expr {
+                    span: Span::new(lhs.span.start, rhs.span.end),
+                    kind: ExprKind::Binary(op, Box::new(lhs), Box::new(rhs)),
+                }
+            })
+            .parse(p.into_inner())
+    }
+
+    fn postfixed(&mut self, p: Pair<Rule>) -> Expr {
+        let mut inner = p.into_inner();
+        let Some(first) = inner.next() else {
+            return Expr {
+                kind: ExprKind::Number(0.0),
+                span: Span::default(),
+            };
+        };
+        let mut e = self.primary(first);
+        for m in inner {
+            let end = span(&m).end;
+            let mut c = m.into_inner();
+            let Some(name) = c.next() else { continue };
+            let args = c.next().map(|a| self.args(a));
+            e = Expr {
+                span: Span::new(e.span.start, end),
+                kind: ExprKind::Member(Box::new(e), ident(name), args),
+            };
+        }
+        e
+    }
+
+    fn args(&mut self, p: Pair<Rule>) -> Vec<Expr> {
+        p.into_inner().map(|e| self.expr(e)).collect()
+    }
+
+    fn primary(&mut self, p: Pair<Rule>) -> Expr {
+        let sp = span(&p);
+        let kind = match p.as_rule() {
+            Rule::number => ExprKind::Number(self.number(&p)),
+            Rule::degrees => {
+                let n = p.into_inner().next();
+                let v = n.map_or(0.0, |n| self.number(&n));
+                ExprKind::Number(v.to_radians())
+            }
+            Rule::ident => ExprKind::Name(p.as_str().to_string()),
+            Rule::vector => {
+                let mut es: Vec<Expr> = p.into_inner().map(|e| self.expr(e)).collect();
+                if es.len() != 2 {
+                    ExprKind::Number(0.0)
+                } else {
+                    let y = es.remove(1);
+                    ExprKind::Vector(Box::new(es.remove(0)), Box::new(y))
+                }
+            }
+            Rule::call => {
+                let mut c = p.into_inner();
+                let (Some(name), Some(args)) = (c.next(), c.next()) else {
+                    return Expr {
+                        kind: ExprKind::Number(0.0),
+                        span: sp,
+                    };
+                };
+                ExprKind::Call(ident(name), self.args(args))
+            }
+            _ => return self.expr(p),
+        };
+        Expr { kind, span: sp }
+    }
+}
+
+fn unit(p: Pair<Rule>) -> Unit {
+    let sp = span(&p);
+    let text = p.as_str().to_string();
+    let mut factors = Vec::new();
+    let mut sign = 1;
+    for c in p.into_inner() {
+        match c.as_rule() {
+            Rule::unit_op => sign = if c.as_str() == "/" { -1 } else { 1 },
+            Rule::unit_atom => {
+                let atom_span = span(&c);
+                let mut inner = c.into_inner();
+                let name = inner.next();
+                let (name, power) = match (name, inner.next()) {
+                    (Some(n), Some(pw)) if n.as_rule() == Rule::ident => {
+                        (Some(ident(n)), pw.as_str().parse::<i32>().unwrap_or(1))
+                    }
+                    (Some(n), None) if n.as_rule() == Rule::ident => (Some(ident(n)), 1),
+                    _ => (None, 1),
+                };
+                if let Some(n) = name {
+                    factors.push((n, sign * power));
+                } else {
+                    let _ = atom_span;
+                }
+            }
+            _ => {}
+        }
+    }
+    Unit {
+        factors,
+        span: sp,
+        text,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn expr_of(src: &str) -> Expr {
+        let f = parse(&format!("let a = {src}")).expect("parses");
+        f.lets[0].1.clone()
+    }
+
+    fn show(e: &Expr) -> String {
+        match &e.kind {
+            ExprKind::Number(v) => format!("{v}"),
+            ExprKind::Name(n) => n.clone(),
+            ExprKind::Neg(a) => format!("(-{})", show(a)),
+            ExprKind::Binary(op, a, b) => format!("({} {op:?} {})", show(a), show(b)),
+            ExprKind::Call(f, args) => format!(
+                "{}({})",
+                f.name,
+                args.iter().map(show).collect::<Vec<_>>().join(",")
+            ),
+            ExprKind::Vector(a, b) => format!("[{},{}]", show(a), show(b)),
+            ExprKind::Member(b, m, args) => match args {
+                Some(a) => format!(
+                    "{}.{}({})",
+                    show(b),
+                    m.name,
+                    a.iter().map(show).collect::<Vec<_>>().join(",")
+                ),
+                None => format!("{}.{}", show(b), m.name),
+            },
+        }
+    }
+
+    #[test]
+    fn precedence_and_associativity() {
+        assert_eq!(show(&expr_of("1 + 2 * 3")), "(1 Add (2 Mul 3))");
+        assert_eq!(show(&expr_of("-x^2")), "(-(x Pow 2))");
+        assert_eq!(show(&expr_of("a^b^c")), "(a Pow (b Pow c))");
+        assert_eq!(show(&expr_of("a - b - c")), "((a Sub b) Sub c)");
+        assert_eq!(show(&expr_of("a / b * c")), "((a Div b) Mul c)");
+        assert_eq!(show(&expr_of("x^-1")), "(x Pow (-1))");
+    }
+
+    #[test]
+    fn members_calls_vectors_and_degrees() {
+        assert_eq!(
+            show(&expr_of("frame.dir([sin(a), 1e-3]).x")),
+            "frame.dir([sin(a),0.001]).x"
+        );
+        assert_eq!(show(&expr_of("atan2(y, x)")), "atan2(y,x)");
+        let e = expr_of("90deg");
+        assert_eq!(e.kind, ExprKind::Number(std::f64::consts::FRAC_PI_2));
+        let e = expr_of("45°");
+        assert_eq!(e.kind, ExprKind::Number(std::f64::consts::FRAC_PI_4));
+    }
+
+    #[test]
+    fn spans_cover_the_source() {
+        let src = "let a = 2 * foo.bar";
+        let f = parse(src).expect("parses");
+        let e = &f.lets[0].1;
+        assert_eq!(&src[e.span.start..e.span.end], "2 * foo.bar");
+    }
+
+    #[test]
+    fn declarations_and_units() {
+        let f = parse(
+            "model M \"doc\"\nparam k = 1e5 N/m \"stiffness\"\nparam g = 9.81 m/s^2\ncoord x = 0.5 m\ninput u m \"road\"\nparam z = 2 1",
+        )
+        .expect("parses");
+        assert_eq!(f.model.as_ref().map(|m| m.0.name.as_str()), Some("M"));
+        assert_eq!(f.params.len(), 3);
+        assert_eq!(f.params[0].doc, "stiffness");
+        let names: Vec<(String, i32)> = f.params[1]
+            .unit
+            .factors
+            .iter()
+            .map(|(n, p)| (n.name.clone(), *p))
+            .collect();
+        assert_eq!(names, vec![("m".to_string(), 1), ("s".to_string(), -2)]);
+        assert!(f.params[2].unit.factors.is_empty());
+        assert_eq!(f.coords[0].value.map(|v| v.0), Some(0.5));
+        assert_eq!(f.inputs[0].doc, "road");
+    }
+
+    #[test]
+    fn keywords_end_at_word_boundaries() {
+        let f = parse("let model_x = 1\nlet kk = model_x").expect("parses");
+        assert_eq!(f.lets[0].0.name, "model_x");
+        assert_eq!(f.lets[1].0.name, "kk");
+    }
+
+    #[test]
+    fn bodies_and_elements() {
+        let f = parse(
+            "body b \"a body\" {\n mass m\n inertia m*r^2\n point p = [1, 2]\n pose pin([0, -l], a.p)\n angle th\n}\n\
+             spring s1 between b.p and a.p k k1 rest 0.5\n spring s2 on x force 2*defl energy defl^2\n\
+             damper d on x c c1\n torsion t between a and b k kt rest 35deg\n\
+             ring r between a and b k kr radii 0.1, 0.2\n\
+             contact g deflection r - b.centre.y force k*defl + c*defl_rate energy k*defl^2/2\n\
+             potential v m*x\n dissipation w c*x^2\n generalized f on x 2*x\n draw line a.p, b.p, b\n draw circle b radius r",
+        )
+        .expect("parses");
+        assert_eq!(f.bodies[0].points.len(), 1);
+        assert!(matches!(f.bodies[0].pose, Some((Pose::Pin { .. }, _))));
+        assert_eq!(f.elements.len(), 9);
+        assert!(matches!(
+            f.elements[1].kind,
+            ElementKind::Spring {
+                law: Law::Nonlinear { .. },
+                ..
+            }
+        ));
+        assert_eq!(f.draws.len(), 2);
+    }
+
+    #[test]
+    fn syntax_errors_say_what_was_expected() {
+        let e = parse("param k = N/m").unwrap_err();
+        assert_eq!(e.len(), 1);
+        assert!(e[0].message.contains("expected a number"), "{}", e[0].message);
+        assert_eq!(e[0].line_col("param k = N/m"), (1, 11));
+        let e = parse("body b {\n mass m\n spin x\n}").unwrap_err();
+        assert_eq!(e[0].line_col("body b {\n mass m\n spin x\n}"), (3, 2));
+        assert!(e[0].message.contains("found `spin`"), "{}", e[0].message);
+    }
+
+    #[test]
+    fn deep_nesting_is_an_error_not_a_crash() {
+        let src = format!("let a = {}1{}", "(".repeat(300), ")".repeat(300));
+        let e = parse(&src).unwrap_err();
+        assert!(e[0].message.contains("nested deeper"));
+    }
+}

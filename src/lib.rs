@@ -1,0 +1,9 @@
+//! mbody: planar multibody models for vehicle and machine dynamics.
+//!
+//! A model is written in the mbody model language (see the README) and compiled at build time by
+//! [`model!`]; the analyses of [`core`] answer equilibrium, stability, vibration and response
+//! questions about it.
+#![warn(missing_docs)]
+
+pub use mbody_core as core;
+pub use mbody_macros::model;
