@@ -5,5 +5,7 @@
 //! questions about it.
 #![warn(missing_docs)]
 
+extern crate self as mbody;
+
 pub use mbody_core as core;
 pub use mbody_macros::model;

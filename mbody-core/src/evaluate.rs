@@ -18,7 +18,9 @@ pub fn check_parameters<M: Model>(model: &M, p: &M::Params) -> Result<(), Analys
         if !v.is_finite() {
             return Err(AnalysisError::NotFinite {
                 what: "parameter",
-                name: names.get(i).map_or_else(|| format!("#{i}"), |s| s.name.to_string()),
+                name: names
+                    .get(i)
+                    .map_or_else(|| format!("#{i}"), |s| s.name.to_string()),
                 index: i,
                 value: v,
             });

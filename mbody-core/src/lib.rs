@@ -1,10 +1,41 @@
 //! The mbody runtime: the [`Model`] trait that compiled models implement, and the analyses that
 //! answer ride-dynamics questions about any model.
+//!
+//! The analyses, each generic over `M: Model`:
+//! * [`equilibrium`](mod@equilibrium): static equilibrium `∂V/∂q = 0` by Newton–Raphson with a line search,
+//!   pinned coordinates and zero-stiffness (null-space) directions;
+//! * [`linearize`](mod@linearize): `M δq̈ + C δq̇ + K δq = B_u δu + B_ud δu̇` about an equilibrium, and its
+//!   first-order form;
+//! * [`stability`](mod@stability): verdicts from the stiffness eigenvalues and from the damped poles;
+//! * [`modes`]: undamped modes (`K x = ω² M x`), modal damping, and the exact damped poles.
+//!
+//! Errors are typed ([`AnalysisError`]); no analysis panics on bad input.
 #![warn(missing_docs)]
 
+pub mod direction;
+mod eigen;
+pub mod equilibrium;
+pub mod error;
+pub mod evaluate;
+pub mod linearize;
 mod model;
+pub mod modes;
+pub mod stability;
 
+pub use direction::CoordinateDirection;
+pub use equilibrium::{Equilibrium, EquilibriumOptions, PinnedCoordinate, find_equilibrium};
+pub use error::AnalysisError;
+pub use linearize::{Linearization, StateSpace, linearize};
 pub use model::{
     BodyInfo, Constraint, ConstraintKind, Drawing, EnergyTerm, Model, ModelInfo, OpCount,
     ParamError, Parameters, PointInfo, SizeError, Symbol, check_len,
+};
+pub use modes::{
+    DampedModes, DampedPole, Mode, ModeKind, ModeOptions, UndampedModes, damped_modes,
+    damped_modes_with, undamped_modes, undamped_modes_with,
+};
+pub use nalgebra::Complex;
+pub use stability::{
+    DynamicStability, DynamicVerdict, Stability, StabilityOptions, StaticStability, StaticVerdict,
+    dynamic_stability, dynamic_stability_with, stability, static_stability, static_stability_with,
 };

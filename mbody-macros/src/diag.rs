@@ -57,7 +57,13 @@ impl Diagnostic {
         let _ = writeln!(s, "{file}:{line}:{col}: {}", self.message);
         let _ = writeln!(s, "{:gutter$} |", "");
         let _ = writeln!(s, "{line} | {line_text}");
-        let _ = write!(s, "{:gutter$} | {}{}", "", " ".repeat(col - 1), "^".repeat(width));
+        let _ = write!(
+            s,
+            "{:gutter$} | {}{}",
+            "",
+            " ".repeat(col - 1),
+            "^".repeat(width)
+        );
         if let Some(h) = &self.hint {
             let _ = write!(s, "\n{:gutter$} = hint: {h}", "");
         }

@@ -38,7 +38,9 @@ fn is_keyword(r: Rule) -> bool {
 
 /// The children of a pair without its keywords.
 fn parts(p: Pair<Rule>) -> Vec<Pair<Rule>> {
-    p.into_inner().filter(|c| !is_keyword(c.as_rule())).collect()
+    p.into_inner()
+        .filter(|c| !is_keyword(c.as_rule()))
+        .collect()
 }
 
 fn rule_name(r: Rule) -> String {
@@ -208,7 +210,9 @@ impl Builder {
             Rule::draw_decl => {
                 let Some(d) = next() else { return };
                 let draw = match d.as_rule() {
-                    Rule::draw_line => Draw::Line(parts(d).into_iter().map(|e| self.expr(e)).collect()),
+                    Rule::draw_line => {
+                        Draw::Line(parts(d).into_iter().map(|e| self.expr(e)).collect())
+                    }
                     _ => {
                         let mut c = parts(d).into_iter();
                         let (Some(b), Some(r)) = (c.next(), c.next()) else {
@@ -694,7 +698,11 @@ mod tests {
     fn syntax_errors_say_what_was_expected() {
         let e = parse("param k = N/m").unwrap_err();
         assert_eq!(e.len(), 1);
-        assert!(e[0].message.contains("expected a number"), "{}", e[0].message);
+        assert!(
+            e[0].message.contains("expected a number"),
+            "{}",
+            e[0].message
+        );
         assert_eq!(e[0].line_col("param k = N/m"), (1, 11));
         let e = parse("body b {\n mass m\n spin x\n}").unwrap_err();
         assert_eq!(e[0].line_col("body b {\n mass m\n spin x\n}"), (3, 2));

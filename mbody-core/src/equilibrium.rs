@@ -1,0 +1,415 @@
+//! Static equilibrium by damped Newton–Raphson.
+//!
+//! A static equilibrium of `M q̈ = Q(t, q, q̇, u, u̇)` with `t = 0`, `q̇ = 0`, `u̇ = 0` and the
+//! inputs held at `u` is a root of the residual
+//!
+//! ```text
+//! g(q) = −Q(0, q, 0, u, 0) = ∂V/∂q,      ∂g/∂q = K(q) = ∂²V/∂q²  (the generated stiffness)
+//! ```
+//!
+//! Coordinates listed in [`EquilibriumOptions::pinned`] are held at their start value; the
+//! iteration solves `g_F(q) = 0` for the free coordinates `F` with the Jacobian `K_FF`.
+//!
+//! **Step.** With `K_FF = V Λ Vᵀ` (symmetric eigen), the Newton step is the least-norm
+//! (pseudo-inverse) solution `d = −Σ_{|λᵢ| > τ} vᵢ (vᵢᵀ g_F) / λᵢ`, `τ = tol_null · max|λ|`, so a
+//! singular `K_FF` (a rolling wheel, a free rigid-body motion) gives the equilibrium nearest the
+//! start instead of failing. If no step length reduces the residual, Levenberg–Marquardt steps
+//! `d = −Σ vᵢ λᵢ (vᵢᵀ g_F) / (λᵢ² + μ)` with growing `μ` are tried.
+//!
+//! **Line search.** The merit function is `φ = |g_F|²`, whose slope along `d` is
+//! `2 g_Fᵀ K_FF d` (`−2|P g_F|²` for the Newton step, `P` the projector on the range of
+//! `K_FF`). The step length `α = 1, ½, ¼, …` is halved until the Armijo condition
+//! `φ(q + α d) <= φ(q) + 10⁻⁴ α · slope` holds, so a poor start still converges.
+//!
+//! **Result.** The solution, its residual norm, the residual norm per iteration, the residual of
+//! the pinned coordinates (zero when the pinned solution is an equilibrium of the free system
+//! too), and the zero-stiffness directions: the eigenvectors of `K` with
+//! `|λ| <= tol_null · max|λ|`, each with the coordinates it moves. When `K_FF` itself is singular
+//! the equilibrium is not unique; [`Equilibrium::uniqueness_note`] says why and what to pin.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::direction::{CoordinateDirection, null_space};
+use crate::error::AnalysisError;
+use crate::evaluate::{self, check_parameters, check_vector, coordinate_names, input_names};
+use crate::model::Model;
+
+/// Options of [`find_equilibrium`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct EquilibriumOptions {
+    /// Start values of all coordinates; `None` takes each coordinate's reference value
+    /// ([`Symbol::default`](crate::Symbol::default)).
+    pub start: Option<Vec<f64>>,
+    /// Names of coordinates held at their start value.
+    pub pinned: Vec<String>,
+    /// Input values `u`, held fixed; `None` means all zero.
+    pub inputs: Option<Vec<f64>>,
+    /// Converged when the residual norm of the free coordinates is at most this (SI: N, N m).
+    pub tol: f64,
+    /// Maximum Newton iterations.
+    pub max_iter: usize,
+    /// Relative eigenvalue threshold of a zero-stiffness direction: `|λ| <= tol_null · max|λ|`.
+    pub tol_null: f64,
+}
+
+impl Default for EquilibriumOptions {
+    fn default() -> Self {
+        EquilibriumOptions {
+            start: None,
+            pinned: Vec::new(),
+            inputs: None,
+            tol: 1e-10,
+            max_iter: 100,
+            tol_null: 1e-8,
+        }
+    }
+}
+
+impl EquilibriumOptions {
+    /// These options with the coordinate `name` pinned at its start value.
+    pub fn pin(mut self, name: &str) -> Self {
+        self.pinned.push(name.to_string());
+        self
+    }
+
+    /// These options with the start values `q`.
+    pub fn start(mut self, q: Vec<f64>) -> Self {
+        self.start = Some(q);
+        self
+    }
+
+    /// These options with the inputs held at `u`.
+    pub fn inputs(mut self, u: Vec<f64>) -> Self {
+        self.inputs = Some(u);
+        self
+    }
+}
+
+/// A pinned coordinate and the generalized force it would need to stay pinned.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PinnedCoordinate {
+    /// Its name.
+    pub name: &'static str,
+    /// Its index in the coordinates.
+    pub index: usize,
+    /// The value it is held at.
+    pub value: f64,
+    /// Its residual `∂V/∂qᵢ` at the solution: zero when the free system is in equilibrium there.
+    pub residual: f64,
+}
+
+/// A static equilibrium found by [`find_equilibrium`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Equilibrium {
+    /// Coordinate names.
+    pub coordinates: Vec<&'static str>,
+    /// The equilibrium coordinates.
+    pub q: Vec<f64>,
+    /// The inputs it was found for.
+    pub u: Vec<f64>,
+    /// Norm of the residual `∂V/∂q` over the free coordinates (SI).
+    pub residual: f64,
+    /// Newton iterations done.
+    pub iterations: usize,
+    /// Residual norm of the free coordinates at the start and after every iteration
+    /// (`iterations + 1` entries, the last equal to `residual`).
+    pub history: Vec<f64>,
+    /// The accepted step length `α` of every iteration (1 = full Newton step).
+    pub step_lengths: Vec<f64>,
+    /// The pinned coordinates with their residuals.
+    pub pinned: Vec<PinnedCoordinate>,
+    /// Norm of the residual of the pinned coordinates.
+    pub pinned_residual: f64,
+    /// Norm of the residual over all coordinates.
+    pub full_residual: f64,
+    /// Eigenvalues of `K` at the solution, ascending.
+    pub stiffness_eigenvalues: Vec<f64>,
+    /// The zero-stiffness directions of the full `K` at the solution.
+    pub zero_stiffness: Vec<CoordinateDirection>,
+    /// The zero-stiffness directions of `K` restricted to the free coordinates (pinned
+    /// components zero): nonempty means the equilibrium found is one of a family.
+    pub free_zero_stiffness: Vec<CoordinateDirection>,
+}
+
+impl Equilibrium {
+    /// `true` when the stiffness of the free coordinates is nonsingular, so the equilibrium is
+    /// locally unique.
+    pub fn is_unique(&self) -> bool {
+        self.free_zero_stiffness.is_empty()
+    }
+
+    /// `true` when the residual of every coordinate, pinned ones included, is at most `tol`:
+    /// the pinned solution is an equilibrium of the unpinned system too.
+    pub fn is_free_equilibrium(&self, tol: f64) -> bool {
+        self.full_residual <= tol
+    }
+
+    /// Why the equilibrium is not unique, or `None` when it is.
+    pub fn uniqueness_note(&self) -> Option<String> {
+        if self.is_unique() {
+            return None;
+        }
+        let mut s = format!(
+            "the equilibrium is not unique: the stiffness of the free coordinates is zero along {} \
+             direction(s), so moving along them changes the potential energy only at higher \
+             order; the solution returned is the one nearest the start (least-norm Newton steps)",
+            self.free_zero_stiffness.len()
+        );
+        for (i, d) in self.free_zero_stiffness.iter().enumerate() {
+            s += &format!("; direction {}: {}", i + 1, d);
+            if let Some((name, _)) = d.components.first() {
+                s += &format!(" (pin `{name}` to fix it)");
+            }
+        }
+        Some(s)
+    }
+}
+
+/// The residual `g = −Q(0, q, 0, u, 0)`, or `None` when the model gives a non-finite value.
+fn residual<M: Model>(
+    model: &M,
+    p: &M::Params,
+    q: &[f64],
+    u: &[f64],
+) -> Result<Option<DVector<f64>>, AnalysisError> {
+    let n = q.len();
+    let qd = vec![0.0; n];
+    let ud = vec![0.0; u.len()];
+    match evaluate::forces(model, p, 0.0, q, &qd, u, &ud) {
+        Ok(f) => Ok(Some(-f)),
+        Err(AnalysisError::NotFinite { .. }) => Ok(None),
+        Err(e) => Err(e),
+    }
+}
+
+fn dominant(names: &[&'static str], free: &[usize], r: &DVector<f64>) -> Vec<(&'static str, f64)> {
+    let mut v: Vec<(&'static str, f64)> = free
+        .iter()
+        .zip(r.iter())
+        .map(|(&i, &x)| (names[i], x))
+        .collect();
+    v.sort_by(|a, b| b.1.abs().total_cmp(&a.1.abs()));
+    let big = v.first().map_or(0.0, |x| x.1.abs());
+    v.retain(|x| x.1.abs() >= 1e-3 * big && x.1 != 0.0);
+    v.truncate(5);
+    v
+}
+
+fn sub_vector(g: &DVector<f64>, idx: &[usize]) -> DVector<f64> {
+    DVector::from_iterator(idx.len(), idx.iter().map(|&i| g[i]))
+}
+
+fn sub_matrix(k: &DMatrix<f64>, idx: &[usize]) -> DMatrix<f64> {
+    DMatrix::from_fn(idx.len(), idx.len(), |r, c| k[(idx[r], idx[c])])
+}
+
+/// Finds a static equilibrium `∂V/∂q = 0` of `model` (see the module docs).
+pub fn find_equilibrium<M: Model>(
+    model: &M,
+    p: &M::Params,
+    options: &EquilibriumOptions,
+) -> Result<Equilibrium, AnalysisError> {
+    if !(options.tol.is_finite() && options.tol > 0.0) {
+        return Err(AnalysisError::InvalidOption {
+            option: "tol",
+            value: options.tol.to_string(),
+            expected: "a positive finite residual norm",
+        });
+    }
+    if !(options.tol_null.is_finite() && (0.0..1.0).contains(&options.tol_null)) {
+        return Err(AnalysisError::InvalidOption {
+            option: "tol_null",
+            value: options.tol_null.to_string(),
+            expected: "a relative threshold in [0, 1)",
+        });
+    }
+    check_parameters(model, p)?;
+    let names = coordinate_names(model);
+    let inputs = input_names(model);
+    let n = names.len();
+
+    let q_start: Vec<f64> = match &options.start {
+        Some(q) => q.clone(),
+        None => model.info().coordinates.iter().map(|c| c.default).collect(),
+    };
+    check_vector("start", "start coordinate", &names, &q_start)?;
+    let u: Vec<f64> = match &options.inputs {
+        Some(u) => u.clone(),
+        None => vec![0.0; inputs.len()],
+    };
+    check_vector("inputs", "input", &inputs, &u)?;
+
+    let mut is_pinned = vec![false; n];
+    for name in &options.pinned {
+        match names.iter().position(|c| c == name) {
+            Some(i) => is_pinned[i] = true,
+            None => {
+                return Err(AnalysisError::UnknownCoordinate {
+                    name: name.clone(),
+                    valid: names.clone(),
+                });
+            }
+        }
+    }
+    let free: Vec<usize> = (0..n).filter(|&i| !is_pinned[i]).collect();
+    let pinned_idx: Vec<usize> = (0..n).filter(|&i| is_pinned[i]).collect();
+
+    let mut q = DVector::from_vec(q_start);
+    let mut g = residual(model, p, q.as_slice(), &u)?.ok_or_else(|| {
+        // Re-evaluate to report which force is not finite.
+        let qd = vec![0.0; n];
+        let ud = vec![0.0; u.len()];
+        match evaluate::forces(model, p, 0.0, q.as_slice(), &qd, &u, &ud) {
+            Err(e) => e,
+            Ok(_) => AnalysisError::NotFinite {
+                what: "generalized force at the start",
+                name: String::from("?"),
+                index: 0,
+                value: f64::NAN,
+            },
+        }
+    })?;
+    let mut r = sub_vector(&g, &free);
+    let mut norm = r.norm();
+    let mut history = vec![norm];
+    let mut step_lengths = Vec::new();
+    let mut iterations = 0;
+
+    while norm > options.tol {
+        if iterations >= options.max_iter {
+            return Err(AnalysisError::NoConvergence {
+                iterations,
+                residual: norm,
+                tolerance: options.tol,
+                dominant: dominant(&names, &free, &r),
+            });
+        }
+        let k_full = evaluate::stiffness(model, p, 0.0, q.as_slice(), &u)?;
+        let k = sub_matrix(&k_full, &free);
+        let (lambda, v) = crate::eigen::symmetric(&k, "stiffness matrix")?;
+        let lmax = lambda.iter().fold(0.0_f64, |a, &l| a.max(l.abs()));
+        let cutoff = options.tol_null * lmax;
+        let vg = v.transpose() * &r; // modal residual
+        let phi0 = norm * norm;
+
+        // Candidate directions: the pseudo-inverse Newton step, then LM steps.
+        let mut mus = vec![None];
+        let s2 = if lmax > 0.0 { lmax * lmax } else { 1.0 };
+        mus.extend([1e-8, 1e-6, 1e-4, 1e-2, 1.0, 1e2].map(|f| Some(f * s2)));
+        let mut accepted = None;
+        'directions: for mu in mus {
+            let coeff = DVector::from_iterator(
+                lambda.len(),
+                lambda.iter().zip(vg.iter()).map(|(&l, &c)| match mu {
+                    None if l.abs() > cutoff && l != 0.0 => -c / l,
+                    None => 0.0,
+                    Some(mu) => -c * l / (l * l + mu),
+                }),
+            );
+            let d = &v * coeff;
+            let slope = 2.0 * r.dot(&(&k * &d));
+            if slope.is_nan() || slope >= 0.0 || d.amax() == 0.0 {
+                continue;
+            }
+            let mut alpha = 1.0;
+            for _ in 0..60 {
+                let mut q_try = q.clone();
+                for (j, &i) in free.iter().enumerate() {
+                    q_try[i] += alpha * d[j];
+                }
+                if let Some(g_try) = residual(model, p, q_try.as_slice(), &u)? {
+                    let r_try = sub_vector(&g_try, &free);
+                    let phi = r_try.norm_squared();
+                    if phi <= phi0 + 1e-4 * alpha * slope {
+                        accepted = Some((q_try, g_try, r_try, alpha));
+                        break 'directions;
+                    }
+                }
+                alpha *= 0.5;
+            }
+        }
+        iterations += 1;
+        match accepted {
+            Some((q_new, g_new, r_new, alpha)) => {
+                q = q_new;
+                g = g_new;
+                r = r_new;
+                norm = r.norm();
+                history.push(norm);
+                step_lengths.push(alpha);
+            }
+            None => {
+                // No step reduces |g_F|: either the residual is along zero stiffness (no
+                // equilibrium exists) or the iteration is stuck.
+                let free_names: Vec<&'static str> = free.iter().map(|&i| names[i]).collect();
+                let (_, zero) = null_space(&k, &free_names, options.tol_null)?;
+                let along: f64 = zero
+                    .iter()
+                    .map(|z| {
+                        let zv = DVector::from_column_slice(&z.vector);
+                        zv.dot(&r).powi(2)
+                    })
+                    .sum::<f64>()
+                    .sqrt();
+                if !zero.is_empty() && along >= 0.5 * norm {
+                    return Err(AnalysisError::SingularStiffness {
+                        residual: norm,
+                        dominant: dominant(&names, &free, &r),
+                        directions: zero.into_iter().map(|z| z.components).collect(),
+                    });
+                }
+                return Err(AnalysisError::NoConvergence {
+                    iterations,
+                    residual: norm,
+                    tolerance: options.tol,
+                    dominant: dominant(&names, &free, &r),
+                });
+            }
+        }
+    }
+
+    let k_full = evaluate::stiffness(model, p, 0.0, q.as_slice(), &u)?;
+    let (stiffness_eigenvalues, zero_stiffness) = null_space(&k_full, &names, options.tol_null)?;
+    let k_free = sub_matrix(&k_full, &free);
+    let free_names: Vec<&'static str> = free.iter().map(|&i| names[i]).collect();
+    let (_, free_zero) = null_space(&k_free, &free_names, options.tol_null)?;
+    let free_zero_stiffness = free_zero
+        .into_iter()
+        .map(|z| {
+            let mut full = vec![0.0; n];
+            for (j, &i) in free.iter().enumerate() {
+                full[i] = z.vector[j];
+            }
+            CoordinateDirection::new(z.eigenvalue, &full, &names)
+        })
+        .collect();
+    let pinned: Vec<PinnedCoordinate> = pinned_idx
+        .iter()
+        .map(|&i| PinnedCoordinate {
+            name: names[i],
+            index: i,
+            value: q[i],
+            residual: g[i],
+        })
+        .collect();
+    let pinned_residual = pinned
+        .iter()
+        .map(|c| c.residual.powi(2))
+        .sum::<f64>()
+        .sqrt();
+    Ok(Equilibrium {
+        coordinates: names,
+        q: q.iter().copied().collect(),
+        u,
+        residual: norm,
+        iterations,
+        history,
+        step_lengths,
+        pinned,
+        pinned_residual,
+        full_residual: g.norm(),
+        stiffness_eigenvalues,
+        zero_stiffness,
+        free_zero_stiffness,
+    })
+}

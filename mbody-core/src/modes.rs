@@ -1,0 +1,326 @@
+//! Undamped and damped vibration modes of a [`Linearization`].
+//!
+//! **Undamped modes.** The generalized eigenproblem `K x = ω² M x` is reduced with the Cholesky
+//! factor `M = L Lᵀ` to the symmetric standard problem
+//!
+//! ```text
+//! (L⁻¹ K L⁻ᵀ) v = ω² v,     x = L⁻ᵀ v
+//! ```
+//!
+//! solved by symmetric eigendecomposition. The columns of `X = [x₁ … xₙ]` are mass-normalized,
+//! `XᵀMX = I`, `XᵀKX = Ω² = diag(ω²)`; the reported orthogonality errors are
+//! `max|XᵀMX − I|` and `max|XᵀKX − Ω²|` (absolute, in the units of `K`). Frequencies are
+//! `f = ω/2π` in Hz, ascending. A mode with `|ω²| <= tol_rigid · max|ω²|` is a rigid-body (or
+//! rolling) mode, one with a negative `ω²` beyond that is an unstable (divergent) one. Each mode
+//! is also given scaled to a unit largest component, `φ = x / max|x|`, with modal mass `φᵀMφ`
+//! and modal stiffness `φᵀKφ`. Signs are chosen so that the largest component is positive.
+//!
+//! **Modal damping.** For the mass-normalized shapes `ζᵣ = xᵣᵀ C xᵣ / (2 ωᵣ)` (none for rigid or
+//! unstable modes). The damping is proportional when `XᵀCX` is diagonal; the
+//! non-proportionality measure is `max_{i≠j} |(XᵀCX)ᵢⱼ| / max_k |(XᵀCX)ₖₖ|` over the elastic
+//! modes (0 for proportional damping; of order 1 or more means the modal damping ratios do not
+//! describe the damped motion and the exact poles below must be used).
+//!
+//! **Damped modes.** The exact poles are the `2n` eigenvalues `λ` of the first-order state matrix
+//! `A = [[0, I], [−M⁻¹K, −M⁻¹C]]` (see [`Linearization::state_eigenvalues`]). Each oscillatory
+//! conjugate pair is reported once (the one with `Im λ > 0`) with damped frequency
+//! `|Im λ|/2π`, natural frequency `|λ|/2π` and damping ratio `−Re λ/|λ|`; real poles (overdamped
+//! modes, or divergent ones when positive) are listed separately; zero poles (rigid-body modes)
+//! are counted. Complex eigenvectors (damped mode shapes) are not computed.
+
+use std::f64::consts::PI;
+
+use nalgebra::{Complex, DMatrix};
+
+use crate::direction::CoordinateDirection;
+use crate::error::AnalysisError;
+use crate::linearize::Linearization;
+use crate::stability::split_zero_poles;
+
+/// Thresholds of the mode classification.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ModeOptions {
+    /// A mode is rigid when `|ω²| <= tol_rigid · max|ω²|`.
+    pub tol_rigid: f64,
+    /// A pole is zero when `|λ| <= tol_pole · max|λ|`.
+    pub tol_pole: f64,
+    /// A pole is real when `|Im λ| <= tol_real · |λ|`.
+    pub tol_real: f64,
+}
+
+impl Default for ModeOptions {
+    fn default() -> Self {
+        ModeOptions {
+            tol_rigid: 1e-8,
+            tol_pole: 1e-6,
+            tol_real: 1e-9,
+        }
+    }
+}
+
+/// What kind of undamped mode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ModeKind {
+    /// `ω² ≈ 0`: a rigid-body or rolling motion.
+    Rigid,
+    /// `ω² > 0`: a vibration.
+    Elastic,
+    /// `ω² < 0`: a divergence (the equilibrium is unstable along it).
+    Unstable,
+}
+
+/// One undamped mode.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mode {
+    /// Its kind.
+    pub kind: ModeKind,
+    /// The eigenvalue `ω²` (rad²/s²), signed.
+    pub omega_squared: f64,
+    /// `ω` (rad/s) for an elastic mode, 0 otherwise.
+    pub omega: f64,
+    /// `ω/2π` (Hz) for an elastic mode, 0 otherwise.
+    pub frequency_hz: f64,
+    /// Mass-normalized shape `x` (`xᵀMx = 1`), one entry per coordinate.
+    pub shape: Vec<f64>,
+    /// `xᵀMx` of the mass-normalized shape (1 up to rounding).
+    pub modal_mass: f64,
+    /// `xᵀKx` of the mass-normalized shape (`ω²` up to rounding).
+    pub modal_stiffness: f64,
+    /// The shape scaled to a largest component of 1.
+    pub shape_unit_max: Vec<f64>,
+    /// `φᵀMφ` of the unit-max shape.
+    pub modal_mass_unit_max: f64,
+    /// `φᵀKφ` of the unit-max shape.
+    pub modal_stiffness_unit_max: f64,
+    /// `ζ = xᵀCx / (2ω)` for an elastic mode.
+    pub damping_ratio: Option<f64>,
+    /// The shape as a unit direction with the coordinates it moves (eigenvalue `ω²`).
+    pub direction: CoordinateDirection,
+}
+
+/// The undamped modes of a linearization.
+#[derive(Debug, Clone, PartialEq)]
+pub struct UndampedModes {
+    /// Coordinate names, the order of every shape.
+    pub coordinates: Vec<&'static str>,
+    /// The modes, ascending in `ω²`.
+    pub modes: Vec<Mode>,
+    /// The mass-normalized shapes as the columns of `X`.
+    pub shapes: DMatrix<f64>,
+    /// The modal damping matrix `XᵀCX`.
+    pub modal_damping: DMatrix<f64>,
+    /// `max|XᵀMX − I|`.
+    pub mass_orthogonality_error: f64,
+    /// `max|XᵀKX − Ω²|`.
+    pub stiffness_orthogonality_error: f64,
+    /// `max_{i≠j} |(XᵀCX)ᵢⱼ| / max_k |(XᵀCX)ₖₖ|` over the elastic modes.
+    pub non_proportionality: f64,
+}
+
+impl UndampedModes {
+    /// The frequencies in Hz, ascending (0 for rigid and unstable modes).
+    pub fn frequencies_hz(&self) -> Vec<f64> {
+        self.modes.iter().map(|m| m.frequency_hz).collect()
+    }
+
+    /// Number of rigid modes.
+    pub fn rigid_count(&self) -> usize {
+        self.modes
+            .iter()
+            .filter(|m| m.kind == ModeKind::Rigid)
+            .count()
+    }
+}
+
+/// An oscillatory pole pair `λ, λ̄` of the damped model, reported by `λ` with `Im λ > 0`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DampedPole {
+    /// The pole with positive imaginary part (1/s).
+    pub eigenvalue: Complex<f64>,
+    /// `|Im λ| / 2π` (Hz).
+    pub damped_frequency_hz: f64,
+    /// `|λ| / 2π` (Hz).
+    pub natural_frequency_hz: f64,
+    /// `−Re λ / |λ|`.
+    pub damping_ratio: f64,
+}
+
+/// The exact poles of the damped linear model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DampedModes {
+    /// All `2n` eigenvalues of the state matrix, by magnitude.
+    pub eigenvalues: Vec<Complex<f64>>,
+    /// Oscillatory pairs, each once, ascending in natural frequency.
+    pub oscillatory: Vec<DampedPole>,
+    /// Real non-zero poles (1/s), ascending in magnitude: overdamped when negative, divergent when
+    /// positive.
+    pub overdamped: Vec<f64>,
+    /// Number of zero poles (rigid-body or rolling motions).
+    pub zero_poles: usize,
+}
+
+/// The undamped modes with the default thresholds.
+pub fn undamped_modes(lin: &Linearization) -> Result<UndampedModes, AnalysisError> {
+    undamped_modes_with(lin, &ModeOptions::default())
+}
+
+fn quad(a: &DMatrix<f64>, x: &[f64]) -> f64 {
+    let n = x.len();
+    let mut s = 0.0;
+    for j in 0..n {
+        for i in 0..n {
+            s += x[i] * a[(i, j)] * x[j];
+        }
+    }
+    s
+}
+
+/// The undamped modes (see the module docs).
+pub fn undamped_modes_with(
+    lin: &Linearization,
+    options: &ModeOptions,
+) -> Result<UndampedModes, AnalysisError> {
+    lin.validate()?;
+    let n = lin.dof();
+    let names = &lin.coordinates;
+    let chol = crate::eigen::mass_cholesky(&lin.mass, names)?;
+    let l = chol.l();
+    let k = (&lin.stiffness + lin.stiffness.transpose()) * 0.5;
+    let m = (&lin.mass + lin.mass.transpose()) * 0.5;
+    let singular = AnalysisError::MassMatrixNotPositiveDefinite {
+        smallest_eigenvalue: 0.0,
+        coordinate: names.first().copied().unwrap_or("?"),
+        direction: Vec::new(),
+    };
+    let y = l.solve_lower_triangular(&k).ok_or(singular.clone())?; // L⁻¹ K
+    let z = l
+        .solve_lower_triangular(&y.transpose())
+        .ok_or(singular.clone())?; // L⁻¹ K L⁻ᵀ
+    let (omega2, v) = crate::eigen::symmetric(&z, "reduced stiffness L⁻¹KL⁻ᵀ")?;
+    let mut x = l.tr_solve_lower_triangular(&v).ok_or(singular)?; // L⁻ᵀ V
+    for mut col in x.column_iter_mut() {
+        let big = col
+            .iter()
+            .fold(0.0_f64, |b, &c| if c.abs() > b.abs() { c } else { b });
+        if big < 0.0 {
+            col.neg_mut();
+        }
+    }
+    let xt = x.transpose();
+    let mm = &xt * &m * &x;
+    let kk = &xt * &k * &x;
+    let cm = &xt * &lin.damping * &x;
+    let mut mass_err = 0.0_f64;
+    let mut stiff_err = 0.0_f64;
+    for j in 0..n {
+        for i in 0..n {
+            let (dm, dk) = if i == j { (1.0, omega2[i]) } else { (0.0, 0.0) };
+            mass_err = mass_err.max((mm[(i, j)] - dm).abs());
+            stiff_err = stiff_err.max((kk[(i, j)] - dk).abs());
+        }
+    }
+    let scale = omega2.iter().fold(0.0_f64, |a, &w| a.max(w.abs()));
+    let mut modes = Vec::with_capacity(n);
+    for r in 0..n {
+        let w2 = omega2[r];
+        let kind = if w2.abs() <= options.tol_rigid * scale {
+            ModeKind::Rigid
+        } else if w2 > 0.0 {
+            ModeKind::Elastic
+        } else {
+            ModeKind::Unstable
+        };
+        let omega = if kind == ModeKind::Elastic {
+            w2.sqrt()
+        } else {
+            0.0
+        };
+        let shape: Vec<f64> = x.column(r).iter().copied().collect();
+        let big = shape.iter().fold(0.0_f64, |a, &c| a.max(c.abs()));
+        let shape_unit_max: Vec<f64> = if big > 0.0 {
+            shape.iter().map(|c| c / big).collect()
+        } else {
+            shape.clone()
+        };
+        modes.push(Mode {
+            kind,
+            omega_squared: w2,
+            omega,
+            frequency_hz: omega / (2.0 * PI),
+            modal_mass: mm[(r, r)],
+            modal_stiffness: kk[(r, r)],
+            modal_mass_unit_max: quad(&m, &shape_unit_max),
+            modal_stiffness_unit_max: quad(&k, &shape_unit_max),
+            damping_ratio: (kind == ModeKind::Elastic).then(|| cm[(r, r)] / (2.0 * omega)),
+            direction: CoordinateDirection::new(w2, &shape, names),
+            shape,
+            shape_unit_max,
+        });
+    }
+    let elastic: Vec<usize> = (0..n)
+        .filter(|&r| modes[r].kind == ModeKind::Elastic)
+        .collect();
+    let mut diag = 0.0_f64;
+    let mut off = 0.0_f64;
+    for &i in &elastic {
+        diag = diag.max(cm[(i, i)].abs());
+        for &j in &elastic {
+            if i != j {
+                off = off.max(cm[(i, j)].abs());
+            }
+        }
+    }
+    let non_proportionality = if off == 0.0 {
+        0.0
+    } else if diag == 0.0 {
+        f64::INFINITY
+    } else {
+        off / diag
+    };
+    Ok(UndampedModes {
+        coordinates: names.clone(),
+        modes,
+        shapes: x,
+        modal_damping: cm,
+        mass_orthogonality_error: mass_err,
+        stiffness_orthogonality_error: stiff_err,
+        non_proportionality,
+    })
+}
+
+/// The exact damped poles with the default thresholds.
+pub fn damped_modes(lin: &Linearization) -> Result<DampedModes, AnalysisError> {
+    damped_modes_with(lin, &ModeOptions::default())
+}
+
+/// The exact damped poles (see the module docs).
+pub fn damped_modes_with(
+    lin: &Linearization,
+    options: &ModeOptions,
+) -> Result<DampedModes, AnalysisError> {
+    let eigenvalues = lin.state_eigenvalues()?;
+    let (zero_poles, rest, _) = split_zero_poles(&eigenvalues, options.tol_pole);
+    let mut oscillatory = Vec::new();
+    let mut overdamped = Vec::new();
+    for l in rest {
+        let mag = l.norm();
+        if l.im.abs() <= options.tol_real * mag {
+            overdamped.push(l.re);
+        } else if l.im > 0.0 {
+            oscillatory.push(DampedPole {
+                eigenvalue: l,
+                damped_frequency_hz: l.im.abs() / (2.0 * PI),
+                natural_frequency_hz: mag / (2.0 * PI),
+                damping_ratio: -l.re / mag,
+            });
+        }
+    }
+    oscillatory.sort_by(|a, b| a.natural_frequency_hz.total_cmp(&b.natural_frequency_hz));
+    overdamped.sort_by(|a, b| a.abs().total_cmp(&b.abs()));
+    Ok(DampedModes {
+        eigenvalues,
+        oscillatory,
+        overdamped,
+        zero_poles,
+    })
+}

@@ -1,0 +1,190 @@
+//! The equations of motion by Lagrange's equations, in the form `M(q) q̈ = Q(t, q, q̇, u, u̇)`.
+//!
+//! For body `b` with mass `m_b`, inertia `I_b`, centre `c_b(q)` and angle `θ_b(q)`, let
+//! `J_b = ∂c_b/∂q` (2 × n) and `j_b = ∂θ_b/∂q` (1 × n). Then `v_b = J_b q̇`, `ω_b = j_b q̇` and
+//!
+//! ```text
+//! T = Σ_b ½ m_b |v_b|² + ½ I_b ω_b²
+//! M = Σ_b m_b J_bᵀ J_b + I_b j_bᵀ j_b
+//! Q = −Σ_b (m_b J_bᵀ a_b + I_b j_bᵀ α_b) − ∂V/∂q − ∂D/∂q̇ + Q_laws + Q_generalized
+//! ```
+//!
+//! where `a_b = Σ_k ∂v_b/∂q_k q̇_k` and `α_b = Σ_k ∂ω_b/∂q_k q̇_k` are the velocity-product parts of
+//! the accelerations: `d/dt ∂T/∂q̇ − ∂T/∂q = M q̈ + Σ_b (m_b J_bᵀ a_b + I_b j_bᵀ α_b)`.
+//! `V` holds gravity `Σ m_b g c_b,y` and the potentials; a force law `f` on a measure `x` adds
+//! `−f ∂x/∂q` (times `step(x)` for a unilateral contact) and its energy `E(x)` to `V`. The tangent
+//! stiffness is `∂²V/∂q²` with every contact closed; the Jacobians differentiate `Q` itself.
+
+use crate::graph::{Fun, Graph, Id, Node};
+use crate::lower::{Model, TermKind};
+
+/// Every output of the generated code, as graph nodes. Matrices are column-major.
+pub struct Equations {
+    pub mass: Vec<Id>,
+    pub forces: Vec<Id>,
+    pub forces_dq: Vec<Id>,
+    pub forces_dqd: Vec<Id>,
+    pub forces_du: Vec<Id>,
+    pub forces_dud: Vec<Id>,
+    pub kinetic: Id,
+    pub potential: Id,
+    pub dissipation: Id,
+    pub stiffness: Vec<Id>,
+    pub points: Vec<Id>,
+    pub deflections: Vec<Id>,
+}
+
+fn leaves(g: &mut Graph, n: usize, f: fn(u16) -> Node) -> Vec<Id> {
+    (0..n).map(|i| g.leaf(f(i as u16))).collect()
+}
+
+/// Derives all outputs of a lowered model.
+pub fn derive(m: &mut Model) -> Equations {
+    let n = m.coords.len();
+    let ni = m.inputs.len();
+    let g = &mut m.graph;
+    let d = &mut m.diff;
+    let q = leaves(g, n, Node::Coord);
+    let r = leaves(g, n, Node::Rate);
+    let u = leaves(g, ni, Node::Input);
+    let ud = leaves(g, ni, Node::InputRate);
+
+    let mut mass = vec![g.num(0.0); n * n];
+    let mut inertial = vec![Vec::new(); n];
+    let mut kinetic = Vec::new();
+    let mut gravity_v = Vec::new();
+    let half = g.num(0.5);
+    for b in &m.bodies {
+        // Rows of the Jacobians: x, y, θ.
+        let coords = [b.centre[0], b.centre[1], b.angle];
+        let jac: Vec<Vec<Id>> = coords
+            .iter()
+            .map(|&c| q.iter().map(|&qj| d.diff(g, c, qj)).collect())
+            .collect();
+        let weights = [b.mass, b.mass, b.inertia];
+        for i in 0..n {
+            for j in i..n {
+                let mut terms = Vec::new();
+                for k in 0..3 {
+                    let p = g.mul(jac[k][i], jac[k][j]);
+                    terms.push(g.mul(weights[k], p));
+                }
+                let s = g.sum(terms);
+                let e = g.add(mass[i + j * n], s);
+                mass[i + j * n] = e;
+                mass[j + i * n] = e;
+            }
+        }
+        for k in 0..3 {
+            let vel_terms: Vec<Id> = (0..n).map(|j| g.mul(jac[k][j], r[j])).collect();
+            let vel = g.sum(vel_terms);
+            let v2 = g.powi(vel, 2);
+            let t = g.mul(weights[k], v2);
+            kinetic.push(g.mul(half, t));
+            let acc_terms: Vec<Id> = (0..n)
+                .map(|j| {
+                    let dv = d.diff(g, vel, q[j]);
+                    g.mul(dv, r[j])
+                })
+                .collect();
+            let acc = g.sum(acc_terms);
+            let ma = g.mul(weights[k], acc);
+            for i in 0..n {
+                let t = g.mul(jac[k][i], ma);
+                inertial[i].push(g.neg(t));
+            }
+        }
+        if let Some(gr) = m.gravity {
+            let w = g.mul(b.mass, gr);
+            gravity_v.push(g.mul(w, b.centre[1]));
+        }
+    }
+
+    // Potentials (gravity and escape-hatch potentials and rings) enter Q through −∂V/∂q.
+    let mut grad_terms = gravity_v.clone();
+    let mut v_terms = gravity_v;
+    let mut d_terms = Vec::new();
+    let mut d_force_terms = Vec::new();
+    let mut q_terms: Vec<Vec<Id>> = inertial;
+    let mut deflections = Vec::new();
+    for t in &m.terms {
+        match &t.kind {
+            TermKind::Potential(v) => {
+                v_terms.push(*v);
+                grad_terms.push(*v);
+            }
+            TermKind::Dissipation(dd) => {
+                d_terms.push(*dd);
+                d_force_terms.push(*dd);
+            }
+            TermKind::Law(l) => {
+                v_terms.push(l.energy);
+                d_terms.push(l.dissipation);
+                let f = if l.unilateral {
+                    deflections.push(l.measure);
+                    let s = g.call(Fun::Step, l.measure);
+                    g.mul(s, l.force)
+                } else {
+                    l.force
+                };
+                for (i, &qi) in q.iter().enumerate() {
+                    let dx = d.diff(g, l.measure, qi);
+                    let fq = g.mul(f, dx);
+                    q_terms[i].push(g.neg(fq));
+                }
+            }
+            TermKind::Generalized(j, f) => q_terms[*j].push(*f),
+        }
+    }
+    let grad_v = g.sum(grad_terms);
+    let d_force = g.sum(d_force_terms);
+    for i in 0..n {
+        let dv = d.diff(g, grad_v, q[i]);
+        q_terms[i].push(g.neg(dv));
+        let dd = d.diff(g, d_force, r[i]);
+        q_terms[i].push(g.neg(dd));
+    }
+    let forces: Vec<Id> = q_terms.into_iter().map(|t| g.sum(t)).collect();
+    let potential = g.sum(v_terms);
+    let kinetic = g.sum(kinetic);
+    let dissipation = g.sum(d_terms);
+
+    let jac = |g: &mut Graph, d: &mut crate::diff::Differentiator, vars: &[Id]| {
+        let mut out = Vec::with_capacity(n * vars.len());
+        for &v in vars {
+            for &f in &forces {
+                out.push(d.diff(g, f, v));
+            }
+        }
+        out
+    };
+    let forces_dq = jac(g, d, &q);
+    let forces_dqd = jac(g, d, &r);
+    let forces_du = jac(g, d, &u);
+    let forces_dud = jac(g, d, &ud);
+
+    let grad: Vec<Id> = q.iter().map(|&qi| d.diff(g, potential, qi)).collect();
+    let mut stiffness = vec![g.num(0.0); n * n];
+    for i in 0..n {
+        for j in i..n {
+            let k = d.diff(g, grad[i], q[j]);
+            stiffness[i + j * n] = k;
+            stiffness[j + i * n] = k;
+        }
+    }
+    let points = m.points().iter().flat_map(|p| p.2).collect();
+    Equations {
+        mass,
+        forces,
+        forces_dq,
+        forces_dqd,
+        forces_du,
+        forces_dud,
+        kinetic,
+        potential,
+        dissipation,
+        stiffness,
+        points,
+        deflections,
+    }
+}

@@ -1,0 +1,1589 @@
+//! Name resolution, dimension checking and kinematics: the syntax tree becomes expressions of the
+//! coordinates on the shared graph.
+//!
+//! Every body gets its centre `c(q)` and absolute angle `θ(q)` from its pose; a body point with
+//! body-axes position `r` is at `c + R(θ) r`, with `R(θ)(a, b) = (a cos θ − b sin θ, a sin θ + b cos θ)`.
+//! Poses:
+//! - `free(x, y)`: `c = (x, y)`;
+//! - `pin(r, P)`: the body point `r` sits at the point `P`, so `c = P − R(θ) r`;
+//! - `slider(O, e, s)`: `c = O + s e`;
+//! - `rolling(ρ, y)`: rolling without slipping on flat ground, `ẋ + ρ θ̇ = 0`, integrated to
+//!   `c = (−ρ θ, y)`: holonomic;
+//! - `at v`: `c = v`.
+//!
+//! A body eliminates `3 − k` of its three planar coordinates, `k` being the number of generalized
+//! coordinates its pose brings in first (in declaration order).
+//!
+//! Force elements become terms: potentials `V`, dissipation functions `D`, force laws
+//! `f(x, ẋ)` acting on a measure `x(q, u, t)` (generalized force `−f ∂x/∂q`, potential `E(x)`),
+//! and generalized forces.
+
+use crate::ast::{self, BinOp, Draw, ElementKind, Expr, ExprKind, Law, Measure, Pose};
+use crate::diag::{Diagnostic, Result, Span};
+use crate::diff::Differentiator;
+use crate::graph::{Env, Fun, Fun2, Graph, Id, Node};
+use crate::units::{self, Dim};
+use std::collections::HashMap;
+
+/// A declared parameter, coordinate or input, values SI.
+#[derive(Debug, Clone)]
+pub struct Symbol {
+    pub name: String,
+    pub unit: String,
+    pub dim: Dim,
+    pub doc: String,
+    pub default: f64,
+    pub span: Span,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ConstraintKind {
+    Free,
+    Pin,
+    Slider,
+    Rolling,
+    Explicit,
+}
+
+#[derive(Debug, Clone)]
+pub struct Body {
+    pub name: String,
+    pub span: Span,
+    pub mass: Id,
+    pub inertia: Id,
+    pub centre: [Id; 2],
+    pub angle: Id,
+    pub points: Vec<(String, [Id; 2])>,
+    pub kind: ConstraintKind,
+    pub constraints: usize,
+    pub description: String,
+    pub own_coords: Vec<usize>,
+    pub mass_text: String,
+    pub inertia_text: String,
+}
+
+/// A force law on a measure `x`: generalized force `−f ∂x/∂q` (times `step(x)` when unilateral),
+/// potential `energy`, dissipation `dissipation`.
+#[derive(Debug, Clone)]
+pub struct LawTerm {
+    pub measure: Id,
+    pub force: Id,
+    pub energy: Id,
+    pub dissipation: Id,
+    pub unilateral: bool,
+}
+
+#[derive(Debug, Clone)]
+pub enum TermKind {
+    Potential(Id),
+    Dissipation(Id),
+    Law(LawTerm),
+    Generalized(usize, Id),
+}
+
+#[derive(Debug, Clone)]
+pub struct Term {
+    pub element: String,
+    pub formula: String,
+    pub kind: TermKind,
+}
+
+#[derive(Debug, Clone)]
+pub enum Drawing {
+    /// Point indices.
+    Line(Vec<usize>),
+    Circle {
+        centre: usize,
+        radius_param: usize,
+        body: usize,
+    },
+}
+
+/// The model, resolved and checked, as expressions on one graph.
+pub struct Model {
+    pub name: String,
+    pub description: String,
+    pub params: Vec<Symbol>,
+    pub coords: Vec<Symbol>,
+    pub inputs: Vec<Symbol>,
+    pub graph: Graph,
+    pub diff: Differentiator,
+    pub gravity: Option<Id>,
+    pub gravity_text: String,
+    pub bodies: Vec<Body>,
+    pub terms: Vec<Term>,
+    pub drawings: Vec<Drawing>,
+    /// Names of the unilateral contacts.
+    pub contacts: Vec<String>,
+}
+
+impl Model {
+    /// Every point: the centre of each body, then its named points: (name, body index, position).
+    pub fn points(&self) -> Vec<(String, usize, [Id; 2])> {
+        let mut v = Vec::new();
+        for (i, b) in self.bodies.iter().enumerate() {
+            v.push((b.name.clone(), i, b.centre));
+            for (n, p) in &b.points {
+                v.push((format!("{}.{n}", b.name), i, *p));
+            }
+        }
+        v
+    }
+
+    /// `ẋ = Σ ∂x/∂q_j q̇_j + Σ ∂x/∂u_k u̇_k + ∂x/∂t`.
+    pub fn rate(&mut self, x: Id) -> Id {
+        rate(
+            &mut self.graph,
+            &mut self.diff,
+            x,
+            self.coords.len(),
+            self.inputs.len(),
+        )
+    }
+}
+
+fn rate(g: &mut Graph, d: &mut Differentiator, x: Id, n: usize, m: usize) -> Id {
+    let mut acc = Vec::new();
+    for j in 0..n {
+        let v = g.leaf(Node::Coord(j as u16));
+        let dx = d.diff(g, x, v);
+        let r = g.leaf(Node::Rate(j as u16));
+        acc.push(g.mul(dx, r));
+    }
+    for k in 0..m {
+        let v = g.leaf(Node::Input(k as u16));
+        let dx = d.diff(g, x, v);
+        let r = g.leaf(Node::InputRate(k as u16));
+        acc.push(g.mul(dx, r));
+    }
+    let t = g.leaf(Node::Time);
+    acc.push(d.diff(g, x, t));
+    g.sum(acc)
+}
+
+/// A typed value. A dimension of `None` is a literal zero, which fits any dimension.
+#[derive(Debug, Clone, Copy)]
+enum Val {
+    S(Id, Option<Dim>),
+    V([Id; 2], Option<Dim>),
+    Body(usize),
+    /// An error was already reported for this value.
+    Err,
+}
+
+#[derive(Debug, Clone, Copy)]
+enum State<T> {
+    Todo,
+    InProgress,
+    Done(T),
+}
+
+struct Lowerer<'a> {
+    text: &'a str,
+    file: &'a ast::File,
+    g: Graph,
+    d: Differentiator,
+    errors: Vec<Diagnostic>,
+    params: Vec<Symbol>,
+    coords: Vec<Symbol>,
+    inputs: Vec<Symbol>,
+    names: HashMap<String, Name>,
+    lets: Vec<State<Val>>,
+    bodies: Vec<State<BodyGeom>>,
+    /// `defl`, `defl_rate` inside force laws.
+    locals: HashMap<&'static str, Val>,
+}
+
+#[derive(Debug, Clone, Copy)]
+enum Name {
+    Param(usize),
+    Coord(usize),
+    Input(usize),
+    Let(usize),
+    Body(usize),
+}
+
+#[derive(Debug, Clone, Copy)]
+struct BodyGeom {
+    centre: [Id; 2],
+    angle: Id,
+}
+
+const BUILTINS: &[&str] = &[
+    "pi",
+    "time",
+    "sin",
+    "cos",
+    "tan",
+    "sqrt",
+    "exp",
+    "ln",
+    "atan2",
+    "abs",
+    "min",
+    "max",
+    "dot",
+    "norm",
+    "cross",
+    "rot",
+    "defl",
+    "defl_rate",
+];
+
+fn dim_str(d: Option<Dim>) -> String {
+    match d {
+        Some(d) => d.to_string(),
+        None => "0 (any unit)".into(),
+    }
+}
+
+/// Resolves, checks and lowers a parsed model file.
+pub fn lower(text: &str, file: &ast::File) -> Result<Model> {
+    let mut l = Lowerer {
+        text,
+        file,
+        g: Graph::new(),
+        d: Differentiator::new(),
+        errors: Vec::new(),
+        params: Vec::new(),
+        coords: Vec::new(),
+        inputs: Vec::new(),
+        names: HashMap::new(),
+        lets: vec![State::Todo; file.lets.len()],
+        bodies: vec![State::Todo; file.bodies.len()],
+        locals: HashMap::new(),
+    };
+    l.declare();
+    let model = l.build();
+    if l.errors.is_empty() {
+        Ok(model)
+    } else {
+        l.errors.sort_by_key(|e| e.span.start);
+        Err(l.errors)
+    }
+}
+
+impl<'a> Lowerer<'a> {
+    fn err(&mut self, span: Span, msg: impl Into<String>) {
+        self.errors.push(Diagnostic::new(span, msg));
+    }
+
+    fn src(&self, span: Span) -> String {
+        self.text
+            .get(span.start..span.end)
+            .unwrap_or("")
+            .split_whitespace()
+            .collect::<Vec<_>>()
+            .join(" ")
+    }
+
+    fn define(&mut self, name: &ast::Ident, what: Name) {
+        if BUILTINS.contains(&name.name.as_str()) {
+            self.err(
+                name.span,
+                format!("`{}` is a built-in name and cannot be redefined", name.name),
+            );
+            return;
+        }
+        if self.names.contains_key(&name.name) {
+            self.err(name.span, format!("`{}` is defined twice", name.name));
+            return;
+        }
+        self.names.insert(name.name.clone(), what);
+    }
+
+    fn symbol(&mut self, q: &ast::Quantity, value: f64) -> Symbol {
+        let (dim, factor) = match units::resolve(&q.unit) {
+            Ok(r) => r,
+            Err(e) => {
+                self.errors.push(e);
+                (Dim::NONE, 1.0)
+            }
+        };
+        Symbol {
+            name: q.name.name.clone(),
+            unit: if q.unit.text.is_empty() {
+                "1".into()
+            } else {
+                q.unit.text.clone()
+            },
+            dim,
+            doc: q.doc.clone(),
+            default: value * factor,
+            span: q.name.span,
+        }
+    }
+
+    fn declare(&mut self) {
+        let file = self.file;
+        for (i, q) in file.params.iter().enumerate() {
+            self.define(&q.name, Name::Param(i));
+            let v = q.value.map_or(0.0, |v| v.0);
+            let s = self.symbol(q, v);
+            self.params.push(s);
+        }
+        for (i, q) in file.coords.iter().enumerate() {
+            self.define(&q.name, Name::Coord(i));
+            let v = q.value.map_or(0.0, |v| v.0);
+            let s = self.symbol(q, v);
+            self.coords.push(s);
+        }
+        for (i, q) in file.inputs.iter().enumerate() {
+            self.define(&q.name, Name::Input(i));
+            let s = self.symbol(q, 0.0);
+            self.inputs.push(s);
+        }
+        for (i, (n, _)) in file.lets.iter().enumerate() {
+            self.define(n, Name::Let(i));
+        }
+        for (i, b) in file.bodies.iter().enumerate() {
+            self.define(&b.name, Name::Body(i));
+        }
+        for (kw, sp) in &file.repeated {
+            self.err(*sp, format!("`{kw}` is given twice; a model has one"));
+        }
+        if self.params.len() > u16::MAX as usize || self.coords.len() > 1000 {
+            self.err(Span::default(), "too many parameters or coordinates");
+        }
+    }
+
+    fn build(&mut self) -> Model {
+        let file = self.file;
+        let (name, description) = match &file.model {
+            Some((n, d)) => (n.name.clone(), d.clone()),
+            None => {
+                self.err(
+                    Span::new(0, 0),
+                    "the model has no name: start it with `model Name \"what it is\"`",
+                );
+                (String::new(), String::new())
+            }
+        };
+        let gravity = file.gravity.as_ref().and_then(|e| {
+            let v = self.expr(e);
+            self.scalar_of(v, Dim::ACCELERATION, e.span, "gravity")
+        });
+        for i in 0..file.lets.len() {
+            self.let_value(i);
+        }
+        let mut bodies = Vec::new();
+        let mut seen_coords = vec![false; self.coords.len()];
+        for i in 0..file.bodies.len() {
+            if let Some(b) = self.body(i, &mut seen_coords) {
+                bodies.push(b);
+            }
+        }
+        if file.bodies.is_empty() {
+            self.err(Span::new(0, 0), "the model has no bodies");
+        }
+        let mut terms = Vec::new();
+        let mut contacts = Vec::new();
+        let mut element_names: HashMap<String, Span> = HashMap::new();
+        for el in &file.elements {
+            if let Some(prev) = element_names.insert(el.name.name.clone(), el.name.span) {
+                let _ = prev;
+                self.err(
+                    el.name.span,
+                    format!("two force elements are named `{}`", el.name.name),
+                );
+            }
+            if let Some(t) = self.element(el) {
+                if matches!(&t.kind, TermKind::Law(l) if l.unilateral) {
+                    contacts.push(t.element.clone());
+                }
+                terms.push(t);
+            }
+        }
+        let drawings = self.drawings(&bodies);
+        Model {
+            name,
+            description,
+            params: std::mem::take(&mut self.params),
+            coords: std::mem::take(&mut self.coords),
+            inputs: std::mem::take(&mut self.inputs),
+            graph: std::mem::take(&mut self.g),
+            diff: std::mem::take(&mut self.d),
+            gravity,
+            gravity_text: file
+                .gravity
+                .as_ref()
+                .map_or(String::new(), |e| self.src(e.span)),
+            bodies,
+            terms,
+            drawings,
+            contacts,
+        }
+    }
+
+    // ---- values -----------------------------------------------------------------------------
+
+    fn scalar_of(&mut self, v: Val, want: Dim, span: Span, what: &str) -> Option<Id> {
+        match v {
+            Val::S(id, d) => {
+                if d.is_some_and(|d| d != want) {
+                    self.err(
+                        span,
+                        format!(
+                            "unit mismatch: {what} must be in {want}, this is in {}",
+                            dim_str(d)
+                        ),
+                    );
+                    return None;
+                }
+                Some(id)
+            }
+            Val::Err => None,
+            _ => {
+                self.err(span, format!("{what} must be a scalar in {want}"));
+                None
+            }
+        }
+    }
+
+    fn vector_of(&mut self, v: Val, want: Dim, span: Span, what: &str) -> Option<[Id; 2]> {
+        match v {
+            Val::V(ids, d) => {
+                if d.is_some_and(|d| d != want) {
+                    self.err(
+                        span,
+                        format!(
+                            "unit mismatch: {what} must be a vector in {want}, this is in {}",
+                            dim_str(d)
+                        ),
+                    );
+                    return None;
+                }
+                Some(ids)
+            }
+            Val::Err => None,
+            _ => {
+                self.err(span, format!("{what} must be a vector `[x, y]` in {want}"));
+                None
+            }
+        }
+    }
+
+    fn scalar_any(&mut self, v: Val, span: Span, what: &str) -> Option<(Id, Option<Dim>)> {
+        match v {
+            Val::S(id, d) => Some((id, d)),
+            Val::Err => None,
+            _ => {
+                self.err(span, format!("{what} must be a scalar"));
+                None
+            }
+        }
+    }
+
+    fn let_value(&mut self, i: usize) -> Val {
+        match self.lets[i] {
+            State::Done(v) => v,
+            State::InProgress => {
+                let (n, _) = &self.file.lets[i];
+                let (sp, name) = (n.span, n.name.clone());
+                self.err(
+                    sp,
+                    format!("`{name}` is defined in terms of itself (a cycle of definitions)"),
+                );
+                self.lets[i] = State::Done(Val::Err);
+                Val::Err
+            }
+            State::Todo => {
+                self.lets[i] = State::InProgress;
+                let e = &self.file.lets[i].1;
+                let v = self.expr(e);
+                if let State::InProgress = self.lets[i] {
+                    self.lets[i] = State::Done(v);
+                }
+                match self.lets[i] {
+                    State::Done(v) => v,
+                    _ => Val::Err,
+                }
+            }
+        }
+    }
+
+    fn body_geom(&mut self, i: usize, at: Span) -> Option<BodyGeom> {
+        match self.bodies[i] {
+            State::Done(g) => Some(g),
+            State::InProgress => {
+                let name = self.file.bodies[i].name.name.clone();
+                self.err(
+                    at,
+                    format!("the pose of `{name}` depends on itself (a cycle of definitions)"),
+                );
+                None
+            }
+            State::Todo => {
+                self.bodies[i] = State::InProgress;
+                let g = self.pose(i);
+                self.bodies[i] = match g {
+                    Some(g) => State::Done(g),
+                    None => State::Todo,
+                };
+                g
+            }
+        }
+    }
+
+    /// The centre and angle of body `i`.
+    fn pose(&mut self, i: usize) -> Option<BodyGeom> {
+        let b = &self.file.bodies[i];
+        let Some(angle_e) = &b.angle else {
+            self.err(
+                b.name.span,
+                format!(
+                    "body `{}` has no `angle`: give its absolute angle, such as `angle th`",
+                    b.name.name
+                ),
+            );
+            return None;
+        };
+        let av = self.expr(angle_e);
+        let angle = self.scalar_of(av, Dim::NONE, angle_e.span, "an angle")?;
+        let Some((pose, pose_span)) = &b.pose else {
+            self.err(
+                b.name.span,
+                format!(
+                    "body `{}` has no `pose`: use free(x, y), pin(r, P), slider(O, e, s), rolling(r, y) or at [x, y]",
+                    b.name.name
+                ),
+            );
+            return None;
+        };
+        let _ = pose_span;
+        let centre = match pose {
+            Pose::Free(x, y) => {
+                let (vx, vy) = (self.expr(x), self.expr(y));
+                let cx = self.scalar_of(vx, Dim::LENGTH, x.span, "a position");
+                let cy = self.scalar_of(vy, Dim::LENGTH, y.span, "a position");
+                [cx?, cy?]
+            }
+            Pose::Pin { local, target } => {
+                let (vl, vt) = (self.expr(local), self.expr(target));
+                let r = self.vector_of(vl, Dim::LENGTH, local.span, "a body-axes point");
+                let p = self.vector_of(vt, Dim::LENGTH, target.span, "a pin point");
+                let (r, p) = (r?, p?);
+                let rr = self.rotate(angle, r);
+                [self.g.sub(p[0], rr[0]), self.g.sub(p[1], rr[1])]
+            }
+            Pose::Slider {
+                origin,
+                direction,
+                distance,
+            } => {
+                let (vo, ve, vs) = (self.expr(origin), self.expr(direction), self.expr(distance));
+                let o = self.vector_of(vo, Dim::LENGTH, origin.span, "the slider origin");
+                let e = self.vector_of(ve, Dim::NONE, direction.span, "the slider direction");
+                let s = self.scalar_of(vs, Dim::LENGTH, distance.span, "the slider distance");
+                let (o, e, s) = (o?, e?, s?);
+                let ex = self.g.mul(s, e[0]);
+                let ey = self.g.mul(s, e[1]);
+                [self.g.add(o[0], ex), self.g.add(o[1], ey)]
+            }
+            Pose::Rolling { radius, height } => {
+                let (vr, vh) = (self.expr(radius), self.expr(height));
+                let r = self.scalar_of(vr, Dim::LENGTH, radius.span, "the rolling radius");
+                let h = self.scalar_of(vh, Dim::LENGTH, height.span, "the centre height");
+                let (r, h) = (r?, h?);
+                let x = self.g.mul(r, angle);
+                [self.g.neg(x), h]
+            }
+            Pose::At(e) => {
+                let v = self.expr(e);
+                self.vector_of(v, Dim::LENGTH, e.span, "a position")?
+            }
+        };
+        Some(BodyGeom { centre, angle })
+    }
+
+    fn rotate(&mut self, angle: Id, r: [Id; 2]) -> [Id; 2] {
+        let c = self.g.call(Fun::Cos, angle);
+        let s = self.g.call(Fun::Sin, angle);
+        let (ac, bs) = (self.g.mul(r[0], c), self.g.mul(r[1], s));
+        let (as_, bc) = (self.g.mul(r[0], s), self.g.mul(r[1], c));
+        [self.g.sub(ac, bs), self.g.add(as_, bc)]
+    }
+
+    fn body(&mut self, i: usize, seen: &mut [bool]) -> Option<Body> {
+        let b = &self.file.bodies[i];
+        for (kw, sp) in &b.repeated {
+            self.err(
+                *sp,
+                format!("`{kw}` is given twice in body `{}`", b.name.name),
+            );
+        }
+        let geom = self.body_geom(i, b.name.span);
+        let mass = match &b.mass {
+            Some(e) => {
+                let v = self.expr(e);
+                self.scalar_of(v, Dim::MASS, e.span, "a mass")
+            }
+            None => {
+                self.err(b.name.span, format!("body `{}` has no `mass`", b.name.name));
+                None
+            }
+        };
+        let inertia = match &b.inertia {
+            Some(e) => {
+                let v = self.expr(e);
+                self.scalar_of(v, Dim::INERTIA, e.span, "a moment of inertia")
+            }
+            None => {
+                self.err(
+                    b.name.span,
+                    format!(
+                        "body `{}` has no `inertia` (about its centre of mass, kg m^2)",
+                        b.name.name
+                    ),
+                );
+                None
+            }
+        };
+        let geom = geom?;
+        let mut points = Vec::new();
+        let mut names: Vec<&str> = Vec::new();
+        for (n, e) in &b.points {
+            if names.contains(&n.name.as_str())
+                || ["centre", "angle", "dir", "at"].contains(&n.name.as_str())
+            {
+                self.err(
+                    n.span,
+                    format!("body `{}` already has a member `{}`", b.name.name, n.name),
+                );
+                continue;
+            }
+            names.push(&n.name);
+            let v = self.expr(e);
+            if let Some(r) = self.vector_of(v, Dim::LENGTH, e.span, "a body point") {
+                let p = self.world_point(geom, r);
+                points.push((n.name.clone(), p));
+            }
+        }
+        for (id, e) in [(mass, &b.mass), (inertia, &b.inertia)] {
+            if let (Some(id), Some(e)) = (id, e)
+                && self.depends_on_state(id)
+            {
+                self.err(
+                    e.span,
+                    "masses and inertias may depend on parameters only, not on coordinates or inputs",
+                );
+            }
+        }
+        let deps = geom.centre.iter().chain([&geom.angle]).any(|&id| {
+            self.g.depends_on(id, |n| {
+                matches!(
+                    n,
+                    Node::Input(_) | Node::InputRate(_) | Node::Time | Node::Rate(_)
+                )
+            })
+        });
+        if deps {
+            self.err(
+                b.pose.as_ref().map_or(b.name.span, |p| p.1),
+                "a pose may depend on coordinates and parameters only (no inputs, rates or time)",
+            );
+        }
+        let mut own = Vec::new();
+        for (j, s) in seen.iter_mut().enumerate() {
+            let c = Node::Coord(j as u16);
+            let uses = geom
+                .centre
+                .iter()
+                .chain([&geom.angle])
+                .any(|&id| self.g.depends_on(id, |n| n == c));
+            if uses && !*s {
+                *s = true;
+                own.push(j);
+            }
+        }
+        let kind = match &b.pose {
+            Some((Pose::Free(..), _)) => ConstraintKind::Free,
+            Some((Pose::Pin { .. }, _)) => ConstraintKind::Pin,
+            Some((Pose::Slider { .. }, _)) => ConstraintKind::Slider,
+            Some((Pose::Rolling { .. }, _)) => ConstraintKind::Rolling,
+            _ => ConstraintKind::Explicit,
+        };
+        let constraints = 3usize.saturating_sub(own.len());
+        let description = match (&b.pose, kind) {
+            (Some((Pose::Pin { target, .. }, _)), _) => format!(
+                "pinned at {}: its pin point follows that point (holonomic, scleronomic)",
+                self.src(target.span)
+            ),
+            (
+                Some((
+                    Pose::Slider {
+                        origin, direction, ..
+                    },
+                    _,
+                )),
+                _,
+            ) => format!(
+                "slides from {} along {} (holonomic, scleronomic)",
+                self.src(origin.span),
+                self.src(direction.span)
+            ),
+            (Some((Pose::Rolling { radius, .. }, _)), _) => format!(
+                "rolls without slipping on flat ground, ẋ + ({}) θ̇ = 0: integrable to x = −({}) θ, so holonomic",
+                self.src(radius.span),
+                self.src(radius.span)
+            ),
+            (_, ConstraintKind::Free) => "free in the plane".to_string(),
+            _ => "pose given by explicit expressions of the coordinates (holonomic)".to_string(),
+        };
+        Some(Body {
+            name: b.name.name.clone(),
+            span: b.name.span,
+            mass: mass?,
+            inertia: inertia?,
+            centre: geom.centre,
+            angle: geom.angle,
+            points,
+            kind,
+            constraints,
+            description,
+            own_coords: own,
+            mass_text: b.mass.as_ref().map_or(String::new(), |e| self.src(e.span)),
+            inertia_text: b
+                .inertia
+                .as_ref()
+                .map_or(String::new(), |e| self.src(e.span)),
+        })
+    }
+
+    fn depends_on_state(&self, id: Id) -> bool {
+        self.g.depends_on(id, |n| {
+            matches!(
+                n,
+                Node::Coord(_) | Node::Rate(_) | Node::Input(_) | Node::InputRate(_) | Node::Time
+            )
+        })
+    }
+
+    fn world_point(&mut self, geom: BodyGeom, r: [Id; 2]) -> [Id; 2] {
+        let rr = self.rotate(geom.angle, r);
+        [
+            self.g.add(geom.centre[0], rr[0]),
+            self.g.add(geom.centre[1], rr[1]),
+        ]
+    }
+
+    // ---- force elements ---------------------------------------------------------------------
+
+    /// The measure of a spring or damper and its source text.
+    fn measure(&mut self, m: &Measure) -> Option<(Id, Dim, String)> {
+        match m {
+            Measure::Between(a, b) => {
+                let (va, vb) = (self.expr(a), self.expr(b));
+                let pa = self.vector_of(va, Dim::LENGTH, a.span, "a point");
+                let pb = self.vector_of(vb, Dim::LENGTH, b.span, "a point");
+                let (pa, pb) = (pa?, pb?);
+                let dx = self.g.sub(pa[0], pb[0]);
+                let dy = self.g.sub(pa[1], pb[1]);
+                let len = self.norm([dx, dy]);
+                let text = format!("|{} − {}|", self.src(a.span), self.src(b.span));
+                Some((len, Dim::LENGTH, text))
+            }
+            Measure::On(e) => {
+                let v = self.expr(e);
+                let (id, d) = self.scalar_any(v, e.span, "the measure of a spring or damper")?;
+                Some((
+                    id,
+                    d.unwrap_or(Dim::NONE),
+                    format!("({})", self.src(e.span)),
+                ))
+            }
+        }
+    }
+
+    fn norm(&mut self, v: [Id; 2]) -> Id {
+        let a = self.g.powi(v[0], 2);
+        let b = self.g.powi(v[1], 2);
+        let s = self.g.add(a, b);
+        self.g.call(Fun::Sqrt, s)
+    }
+
+    fn check(&mut self, e: &Expr, want: Dim, what: &str) -> Option<Id> {
+        let v = self.expr(e);
+        self.scalar_of(v, want, e.span, what)
+    }
+
+    fn element(&mut self, el: &ast::Element) -> Option<Term> {
+        let name = el.name.name.clone();
+        let (formula, kind) = match &el.kind {
+            ElementKind::Spring { measure, law, rest } => {
+                let (x, dim, text) = self.measure(measure)?;
+                let rest_id = match rest {
+                    Some(r) => self.check(r, dim, "the rest value")?,
+                    None => self.g.num(0.0),
+                };
+                let defl = self.g.sub(x, rest_id);
+                let rest_text = rest
+                    .as_ref()
+                    .map_or(String::new(), |r| format!(" − {}", self.src(r.span)));
+                match law {
+                    Law::Linear(k) => {
+                        let k_id = self.check(k, Dim::ENERGY.div(dim.pow(2)), "the stiffness")?;
+                        let force = self.g.mul(k_id, defl);
+                        let half = self.g.num(0.5);
+                        let sq = self.g.powi(defl, 2);
+                        let e1 = self.g.mul(k_id, sq);
+                        let energy = self.g.mul(half, e1);
+                        let zero = self.g.num(0.0);
+                        (
+                            format!("V = ½ {} ({text}{rest_text})²", self.src(k.span)),
+                            TermKind::Law(LawTerm {
+                                measure: x,
+                                force,
+                                energy,
+                                dissipation: zero,
+                                unilateral: false,
+                            }),
+                        )
+                    }
+                    Law::Nonlinear { force, energy } => {
+                        let (f, en) = self.law(defl, None, dim, force, energy)?;
+                        let zero = self.g.num(0.0);
+                        (
+                            format!(
+                                "V = {} with defl = {text}{rest_text}; force {}",
+                                self.src(energy.span),
+                                self.src(force.span)
+                            ),
+                            TermKind::Law(LawTerm {
+                                measure: x,
+                                force: f,
+                                energy: en,
+                                dissipation: zero,
+                                unilateral: false,
+                            }),
+                        )
+                    }
+                }
+            }
+            ElementKind::Torsion { a, b, k, rest } => {
+                let ga = self.body_ref(a)?;
+                let gb = self.body_ref(b)?;
+                let rel = self.g.sub(gb.angle, ga.angle);
+                let rest_id = match rest {
+                    Some(r) => self.check(r, Dim::NONE, "the rest angle")?,
+                    None => self.g.num(0.0),
+                };
+                let defl = self.g.sub(rel, rest_id);
+                let k_id = self.check(k, Dim::ENERGY, "a torsion stiffness (N m/rad)")?;
+                let force = self.g.mul(k_id, defl);
+                let sq = self.g.powi(defl, 2);
+                let half = self.g.num(0.5);
+                let e1 = self.g.mul(k_id, sq);
+                let energy = self.g.mul(half, e1);
+                let zero = self.g.num(0.0);
+                (
+                    format!(
+                        "V = ½ {} (θ_{} − θ_{}{})²",
+                        self.src(k.span),
+                        b.name,
+                        a.name,
+                        rest.as_ref()
+                            .map_or(String::new(), |r| format!(" − {}", self.src(r.span)))
+                    ),
+                    TermKind::Law(LawTerm {
+                        measure: rel,
+                        force,
+                        energy,
+                        dissipation: zero,
+                        unilateral: false,
+                    }),
+                )
+            }
+            ElementKind::Damper { measure, c } => {
+                let (x, dim, text) = self.measure(measure)?;
+                let c_id = self.check(
+                    c,
+                    Dim::POWER.div(dim.div(Dim::TIME).pow(2)),
+                    "the damping coefficient",
+                )?;
+                let xd = rate(
+                    &mut self.g,
+                    &mut self.d,
+                    x,
+                    self.coords.len(),
+                    self.inputs.len(),
+                );
+                let sq = self.g.powi(xd, 2);
+                let half = self.g.num(0.5);
+                let e1 = self.g.mul(c_id, sq);
+                let d = self.g.mul(half, e1);
+                (
+                    format!("D = ½ {} (d/dt {text})²", self.src(c.span)),
+                    TermKind::Dissipation(d),
+                )
+            }
+            ElementKind::Ring { a, b, k, ra, rb } => {
+                let ga = self.body_ref(a)?;
+                let gb = self.body_ref(b)?;
+                let k_id = self.check(k, Dim([1, 0, -2]), "the ring stiffness (N/m per radian)")?;
+                let ra_id = self.check(ra, Dim::LENGTH, "a ring radius")?;
+                let rb_id = self.check(rb, Dim::LENGTH, "a ring radius")?;
+                // V = π k (|cb − ca|² + ra² + rb² − 2 ra rb cos(θb − θa))
+                let dx = self.g.sub(gb.centre[0], ga.centre[0]);
+                let dy = self.g.sub(gb.centre[1], ga.centre[1]);
+                let dx2 = self.g.powi(dx, 2);
+                let dy2 = self.g.powi(dy, 2);
+                let ra2 = self.g.powi(ra_id, 2);
+                let rb2 = self.g.powi(rb_id, 2);
+                let rel = self.g.sub(gb.angle, ga.angle);
+                let cos = self.g.call(Fun::Cos, rel);
+                let two = self.g.num(2.0);
+                let rr = self.g.mul(ra_id, rb_id);
+                let t = self.g.mul(two, rr);
+                let t = self.g.mul(t, cos);
+                let s = self.g.sum([dx2, dy2, ra2, rb2]);
+                let s = self.g.sub(s, t);
+                let pi = self.g.num(std::f64::consts::PI);
+                let pk = self.g.mul(pi, k_id);
+                let v = self.g.mul(pk, s);
+                (
+                    format!(
+                        "V = π {k} (|c_{b} − c_{a}|² + ({ra})² + ({rb})² − 2 ({ra}) ({rb}) cos(θ_{b} − θ_{a}))",
+                        k = self.src(k.span),
+                        a = a.name,
+                        b = b.name,
+                        ra = self.src(ra.span),
+                        rb = self.src(rb.span)
+                    ),
+                    TermKind::Potential(v),
+                )
+            }
+            ElementKind::Contact {
+                deflection,
+                force,
+                energy,
+            } => {
+                let dv = self.expr(deflection);
+                let (x, dim) = self.scalar_any(dv, deflection.span, "a contact deflection")?;
+                let dim = dim.unwrap_or(Dim::LENGTH);
+                let xd = rate(
+                    &mut self.g,
+                    &mut self.d,
+                    x,
+                    self.coords.len(),
+                    self.inputs.len(),
+                );
+                let (f, en) = self.law(x, Some(xd), dim, force, energy)?;
+                // D = ½ (f(x, ẋ) − f(x, 0)) ẋ: exactly ½ c ẋ² for a linear damper.
+                let zero = self.g.num(0.0);
+                let f0 = self.g.substitute(f, &[(xd, zero)]);
+                let fd = self.g.sub(f, f0);
+                let p = self.g.mul(fd, xd);
+                let half = self.g.num(0.5);
+                let diss = self.g.mul(half, p);
+                (
+                    format!(
+                        "defl = {}; force {} while defl > 0; V = {}",
+                        self.src(deflection.span),
+                        self.src(force.span),
+                        self.src(energy.span)
+                    ),
+                    TermKind::Law(LawTerm {
+                        measure: x,
+                        force: f,
+                        energy: en,
+                        dissipation: diss,
+                        unilateral: true,
+                    }),
+                )
+            }
+            ElementKind::Potential(e) => {
+                let v = self.check(e, Dim::ENERGY, "a potential energy")?;
+                (format!("V = {}", self.src(e.span)), TermKind::Potential(v))
+            }
+            ElementKind::Dissipation(e) => {
+                let v = self.check(e, Dim::POWER, "a dissipation function")?;
+                (
+                    format!("D = {}", self.src(e.span)),
+                    TermKind::Dissipation(v),
+                )
+            }
+            ElementKind::Generalized { coord, force } => {
+                let Some(Name::Coord(j)) = self.names.get(&coord.name).copied() else {
+                    self.err(coord.span, format!("`{}` is not a coordinate", coord.name));
+                    return None;
+                };
+                let want = Dim::ENERGY.div(self.coords[j].dim);
+                let f = self.check(force, want, "this generalized force")?;
+                (
+                    format!("Q_{} += {}", coord.name, self.src(force.span)),
+                    TermKind::Generalized(j, f),
+                )
+            }
+        };
+        Some(Term {
+            element: name,
+            formula,
+            kind,
+        })
+    }
+
+    /// A force law and its energy, with `defl` bound to `defl_id` and `defl_rate` to `rate_id`.
+    ///
+    /// Both are lowered over placeholders first, so that the energy can be checked to be the
+    /// integral of the static force, `dE/d(defl) = f(defl, 0)`, at the default parameters.
+    fn law(
+        &mut self,
+        defl_id: Id,
+        rate_id: Option<Id>,
+        dim: Dim,
+        force: &Expr,
+        energy: &Expr,
+    ) -> Option<(Id, Id)> {
+        let x = self.g.leaf(Node::Local(0));
+        let xd = self.g.leaf(Node::Local(1));
+        self.locals.insert("defl", Val::S(x, Some(dim)));
+        if rate_id.is_some() {
+            self.locals
+                .insert("defl_rate", Val::S(xd, Some(dim.div(Dim::TIME))));
+        }
+        let f = self.check(force, Dim::ENERGY.div(dim), "a force law");
+        self.locals.remove("defl_rate");
+        let e = self.check(energy, Dim::ENERGY, "the energy of a force law");
+        self.locals.clear();
+        let (f, e) = (f?, e?);
+        let de = self.d.diff(&mut self.g, e, x);
+        let zero = self.g.num(0.0);
+        let f0 = self.g.substitute(f, &[(xd, zero)]);
+        let params: Vec<f64> = self.params.iter().map(|p| p.default).collect();
+        for sample in [1e-3, 1e-2, 0.1, -0.05] {
+            let env = Env {
+                params: params.clone(),
+                locals: vec![sample, 0.0],
+                ..Env::default()
+            };
+            let v = self.g.eval(&[de, f0], &env);
+            if (v[0] - v[1]).abs() > 1e-8 * (v[0].abs() + v[1].abs()) + 1e-300 {
+                self.errors.push(
+                    Diagnostic::new(
+                        energy.span,
+                        format!(
+                            "this energy does not belong to the force law: at defl = {sample} its derivative is {:.6e} but the static force is {:.6e}",
+                            v[0], v[1]
+                        ),
+                    )
+                    .with_hint("the energy must be the integral of the force at zero rate, so that dE/d(defl) = force"),
+                );
+                return None;
+            }
+        }
+        let rate_id = rate_id.unwrap_or(zero);
+        let f = self.g.substitute(f, &[(x, defl_id), (xd, rate_id)]);
+        let e = self.g.substitute(e, &[(x, defl_id)]);
+        Some((f, e))
+    }
+
+    fn body_ref(&mut self, n: &ast::Ident) -> Option<BodyGeom> {
+        match self.names.get(&n.name).copied() {
+            Some(Name::Body(i)) => self.body_geom(i, n.span),
+            _ => {
+                self.err(n.span, format!("`{}` is not a body", n.name));
+                None
+            }
+        }
+    }
+
+    fn drawings(&mut self, bodies: &[Body]) -> Vec<Drawing> {
+        let mut points = Vec::new();
+        for b in bodies {
+            points.push(b.name.clone());
+            for (n, _) in &b.points {
+                points.push(format!("{}.{n}", b.name));
+            }
+        }
+        let mut out = Vec::new();
+        for (d, _) in &self.file.draws {
+            match d {
+                Draw::Line(es) => {
+                    let mut idx = Vec::new();
+                    for e in es {
+                        let name = self.src(e.span);
+                        match points.iter().position(|p| *p == name) {
+                            Some(i) => idx.push(i),
+                            None => self.err(
+                                e.span,
+                                format!("`{name}` is not a body or a named body point; a drawn line joins those"),
+                            ),
+                        }
+                    }
+                    out.push(Drawing::Line(idx));
+                }
+                Draw::Circle { body, radius } => {
+                    let b = bodies.iter().position(|b| b.name == body.name);
+                    let r = self.params.iter().position(|p| p.name == radius.name);
+                    match (b, r) {
+                        (Some(b), Some(r)) => {
+                            let centre = points
+                                .iter()
+                                .position(|p| *p == body.name)
+                                .unwrap_or_default();
+                            if self.params[r].dim != Dim::LENGTH {
+                                self.err(
+                                    radius.span,
+                                    "a circle's radius must be a length parameter",
+                                );
+                            }
+                            out.push(Drawing::Circle {
+                                centre,
+                                radius_param: r,
+                                body: b,
+                            });
+                        }
+                        (None, _) => self.err(body.span, format!("`{}` is not a body", body.name)),
+                        (_, None) => {
+                            self.err(radius.span, format!("`{}` is not a parameter", radius.name))
+                        }
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    // ---- expressions ------------------------------------------------------------------------
+
+    fn expr(&mut self, e: &Expr) -> Val {
+        match &e.kind {
+            ExprKind::Number(v) => {
+                let id = self.g.num(*v);
+                Val::S(id, if *v == 0.0 { None } else { Some(Dim::NONE) })
+            }
+            ExprKind::Name(n) => self.name(n, e.span),
+            ExprKind::Neg(a) => match self.expr(a) {
+                Val::S(id, d) => Val::S(self.g.neg(id), d),
+                Val::V([x, y], d) => Val::V([self.g.neg(x), self.g.neg(y)], d),
+                Val::Body(_) => {
+                    self.err(e.span, "a body is not a number");
+                    Val::Err
+                }
+                Val::Err => Val::Err,
+            },
+            ExprKind::Binary(op, a, b) => {
+                let va = self.expr(a);
+                let vb = self.expr(b);
+                self.binary(*op, va, vb, a, b, e.span)
+            }
+            ExprKind::Vector(a, b) => {
+                let (va, vb) = (self.expr(a), self.expr(b));
+                match (va, vb) {
+                    (Val::S(x, dx), Val::S(y, dy)) => match unify(dx, dy) {
+                        Ok(d) => Val::V([x, y], d),
+                        Err(()) => {
+                            self.err(
+                                e.span,
+                                format!(
+                                    "unit mismatch: the components of a vector must agree, here {} and {}",
+                                    dim_str(dx),
+                                    dim_str(dy)
+                                ),
+                            );
+                            Val::Err
+                        }
+                    },
+                    (Val::Err, _) | (_, Val::Err) => Val::Err,
+                    _ => {
+                        self.err(e.span, "the components of a vector must be scalars");
+                        Val::Err
+                    }
+                }
+            }
+            ExprKind::Call(f, args) => self.call(f, args, e.span),
+            ExprKind::Member(base, m, args) => self.member(base, m, args.as_deref(), e.span),
+        }
+    }
+
+    fn name(&mut self, n: &str, span: Span) -> Val {
+        if let Some(v) = self.locals.get(n) {
+            return *v;
+        }
+        match n {
+            "pi" => return Val::S(self.g.num(std::f64::consts::PI), Some(Dim::NONE)),
+            "time" => return Val::S(self.g.leaf(Node::Time), Some(Dim::TIME)),
+            _ => {}
+        }
+        match self.names.get(n).copied() {
+            Some(Name::Param(i)) => {
+                Val::S(self.g.leaf(Node::Param(i as u16)), Some(self.params[i].dim))
+            }
+            Some(Name::Coord(i)) => {
+                Val::S(self.g.leaf(Node::Coord(i as u16)), Some(self.coords[i].dim))
+            }
+            Some(Name::Input(i)) => {
+                Val::S(self.g.leaf(Node::Input(i as u16)), Some(self.inputs[i].dim))
+            }
+            Some(Name::Let(i)) => self.let_value(i),
+            Some(Name::Body(i)) => Val::Body(i),
+            None => {
+                let mut d = Diagnostic::new(span, format!("unknown name `{n}`"));
+                if n == "defl" || n == "defl_rate" {
+                    d = d.with_hint(
+                        "`defl` and `defl_rate` exist only inside a force law or its energy",
+                    );
+                } else if let Some(close) = self.closest(n) {
+                    d = d.with_hint(format!("did you mean `{close}`?"));
+                }
+                self.errors.push(d);
+                Val::Err
+            }
+        }
+    }
+
+    /// The defined name nearest to `n` by edit distance, if it is close.
+    fn closest(&self, n: &str) -> Option<String> {
+        let dist = |a: &str, b: &str| {
+            let b: Vec<char> = b.chars().collect();
+            let mut prev: Vec<usize> = (0..=b.len()).collect();
+            for (i, ca) in a.chars().enumerate() {
+                let mut cur = vec![i + 1];
+                for (j, cb) in b.iter().enumerate() {
+                    let sub = prev[j] + usize::from(ca != *cb);
+                    cur.push(sub.min(prev[j + 1] + 1).min(cur[j] + 1));
+                }
+                prev = cur;
+            }
+            prev[b.len()]
+        };
+        self.names
+            .keys()
+            .map(|k| (dist(n, k), k))
+            .filter(|(d, k)| *d <= 2 && *d < k.len())
+            .min()
+            .map(|(_, k)| k.clone())
+    }
+
+    fn binary(&mut self, op: BinOp, va: Val, vb: Val, a: &Expr, b: &Expr, span: Span) -> Val {
+        use Val::*;
+        let g = &mut self.g;
+        match (op, va, vb) {
+            (_, Err, _) | (_, _, Err) => Err,
+            (_, Body(_), _) | (_, _, Body(_)) => {
+                self.err(
+                    span,
+                    "a body is not a value; use one of its members, such as `b.centre`",
+                );
+                Err
+            }
+            (BinOp::Add | BinOp::Sub, S(x, dx), S(y, dy)) => match unify(dx, dy) {
+                Ok(d) => S(
+                    if op == BinOp::Add {
+                        g.add(x, y)
+                    } else {
+                        g.sub(x, y)
+                    },
+                    d,
+                ),
+                _ => self.mismatch(op, dx, dy, a, b, span),
+            },
+            (BinOp::Add | BinOp::Sub, V(x, dx), V(y, dy)) => match unify(dx, dy) {
+                Ok(d) => {
+                    let f = |g: &mut Graph, p, q| {
+                        if op == BinOp::Add {
+                            g.add(p, q)
+                        } else {
+                            g.sub(p, q)
+                        }
+                    };
+                    let r = [f(g, x[0], y[0]), f(g, x[1], y[1])];
+                    V(r, d)
+                }
+                _ => self.mismatch(op, dx, dy, a, b, span),
+            },
+            (BinOp::Add | BinOp::Sub, _, _) => {
+                self.err(span, "cannot add a scalar and a vector");
+                Err
+            }
+            (BinOp::Mul, S(x, dx), S(y, dy)) => S(g.mul(x, y), mul_dim(dx, dy)),
+            (BinOp::Mul, S(s, ds), V(v, dv)) | (BinOp::Mul, V(v, dv), S(s, ds)) => {
+                V([g.mul(s, v[0]), g.mul(s, v[1])], mul_dim(ds, dv))
+            }
+            (BinOp::Mul, V(..), V(..)) => {
+                self.err(
+                    span,
+                    "cannot multiply two vectors; use dot(a, b) or cross(a, b)",
+                );
+                Err
+            }
+            (BinOp::Div, S(x, dx), S(y, dy)) => S(g.div(x, y), div_dim(dx, dy)),
+            (BinOp::Div, V(v, dv), S(s, ds)) => {
+                V([g.div(v[0], s), g.div(v[1], s)], div_dim(dv, ds))
+            }
+            (BinOp::Div, _, V(..)) => {
+                self.err(span, "cannot divide by a vector");
+                Err
+            }
+            (BinOp::Pow, S(x, dx), S(y, dy)) => {
+                if dy.is_some_and(|d| d != Dim::NONE) {
+                    self.err(
+                        b.span,
+                        format!(
+                            "an exponent must be dimensionless, this is in {}",
+                            dim_str(dy)
+                        ),
+                    );
+                    return Err;
+                }
+                let r = g.pow(x, y);
+                match dx {
+                    None => S(r, None),
+                    Some(d) if d == Dim::NONE => S(r, Some(d)),
+                    Some(d) => match g.constant(y) {
+                        Some(n) if n == n.trunc() && n.abs() <= 64.0 => S(r, Some(d.pow(n as i32))),
+                        Some(n) if n == 0.5 && d.sqrt().is_some() => S(r, d.sqrt()),
+                        _ => {
+                            self.err(
+                                b.span,
+                                format!(
+                                    "a quantity in {d} can only be raised to a constant integer power"
+                                ),
+                            );
+                            Err
+                        }
+                    },
+                }
+            }
+            (BinOp::Pow, _, _) => {
+                self.err(span, "only scalars can be raised to a power");
+                Err
+            }
+        }
+    }
+
+    fn mismatch(
+        &mut self,
+        op: BinOp,
+        dx: Option<Dim>,
+        dy: Option<Dim>,
+        a: &Expr,
+        b: &Expr,
+        span: Span,
+    ) -> Val {
+        let verb = if op == BinOp::Add { "add" } else { "subtract" };
+        let d = Diagnostic::new(
+            span,
+            format!(
+                "unit mismatch: cannot {verb} `{}` in {} and `{}` in {}",
+                self.src(a.span),
+                dim_str(dx),
+                self.src(b.span),
+                dim_str(dy)
+            ),
+        );
+        self.errors.push(d);
+        Val::Err
+    }
+
+    fn call(&mut self, f: &ast::Ident, args: &[Expr], span: Span) -> Val {
+        let vals: Vec<Val> = args.iter().map(|a| self.expr(a)).collect();
+        if vals.iter().any(|v| matches!(v, Val::Err)) {
+            return Val::Err;
+        }
+        let arity = match f.name.as_str() {
+            "sin" | "cos" | "tan" | "sqrt" | "exp" | "ln" | "abs" | "norm" => 1,
+            "atan2" | "min" | "max" | "dot" | "cross" | "rot" => 2,
+            _ => {
+                let mut d = Diagnostic::new(f.span, format!("unknown function `{}`", f.name))
+                    .with_hint("the functions are sin cos tan sqrt exp ln abs atan2 min max dot norm cross rot");
+                if self.names.contains_key(&f.name) {
+                    d = d.with_hint(format!("`{}` is a value, not a function", f.name));
+                }
+                self.errors.push(d);
+                return Val::Err;
+            }
+        };
+        if vals.len() != arity {
+            self.err(
+                span,
+                format!(
+                    "`{}` takes {arity} argument{}, got {}",
+                    f.name,
+                    if arity == 1 { "" } else { "s" },
+                    vals.len()
+                ),
+            );
+            return Val::Err;
+        }
+        let name = f.name.as_str();
+        match (name, vals.as_slice()) {
+            ("sin" | "cos" | "tan" | "exp" | "ln", [Val::S(x, d)]) => {
+                if d.is_some_and(|d| d != Dim::NONE) {
+                    self.err(
+                        args[0].span,
+                        format!(
+                            "unit mismatch: the argument of `{name}` must be dimensionless, this is in {}",
+                            dim_str(*d)
+                        ),
+                    );
+                    return Val::Err;
+                }
+                let fun = match name {
+                    "sin" => Fun::Sin,
+                    "cos" => Fun::Cos,
+                    "tan" => Fun::Tan,
+                    "exp" => Fun::Exp,
+                    _ => Fun::Ln,
+                };
+                Val::S(self.g.call(fun, *x), Some(Dim::NONE))
+            }
+            ("sqrt", [Val::S(x, d)]) => match d.map(|d| d.sqrt()) {
+                Some(None) => {
+                    self.err(
+                        args[0].span,
+                        format!(
+                            "the square root of a quantity in {} has no unit",
+                            dim_str(*d)
+                        ),
+                    );
+                    Val::Err
+                }
+                dd => Val::S(self.g.call(Fun::Sqrt, *x), dd.flatten()),
+            },
+            ("abs", [Val::S(x, d)]) => Val::S(self.g.call(Fun::Abs, *x), *d),
+            ("norm", [Val::V(v, d)]) => Val::S(self.norm(*v), *d),
+            ("atan2" | "min" | "max", [Val::S(a, da), Val::S(b, db)]) => match unify(*da, *db) {
+                Ok(d) => {
+                    let (fun, d) = match name {
+                        "atan2" => (Fun2::Atan2, Some(Dim::NONE)),
+                        "min" => (Fun2::Min, d),
+                        _ => (Fun2::Max, d),
+                    };
+                    Val::S(self.g.call2(fun, *a, *b), d)
+                }
+                Err(()) => {
+                    self.err(
+                        span,
+                        format!(
+                            "unit mismatch: the arguments of `{name}` must agree, here {} and {}",
+                            dim_str(*da),
+                            dim_str(*db)
+                        ),
+                    );
+                    Val::Err
+                }
+            },
+            ("dot" | "cross", [Val::V(a, da), Val::V(b, db)]) => {
+                let (p, q) = if name == "dot" {
+                    (self.g.mul(a[0], b[0]), self.g.mul(a[1], b[1]))
+                } else {
+                    let p = self.g.mul(a[0], b[1]);
+                    let q = self.g.mul(a[1], b[0]);
+                    (p, self.g.neg(q))
+                };
+                Val::S(self.g.add(p, q), mul_dim(*da, *db))
+            }
+            ("rot", [Val::S(th, dt), Val::V(v, dv)]) => {
+                if dt.is_some_and(|d| d != Dim::NONE) {
+                    self.err(args[0].span, "the angle of `rot` must be dimensionless");
+                    return Val::Err;
+                }
+                Val::V(self.rotate(*th, *v), *dv)
+            }
+            _ => {
+                let want = match name {
+                    "norm" => "a vector",
+                    "dot" | "cross" => "two vectors",
+                    "rot" => "an angle and a vector",
+                    _ => "scalars",
+                };
+                self.err(span, format!("`{name}` takes {want}"));
+                Val::Err
+            }
+        }
+    }
+
+    fn member(&mut self, base: &Expr, m: &ast::Ident, args: Option<&[Expr]>, span: Span) -> Val {
+        let b = self.expr(base);
+        match (b, m.name.as_str(), args) {
+            (Val::Err, _, _) => Val::Err,
+            (Val::V(v, d), "x", None) => Val::S(v[0], d),
+            (Val::V(v, d), "y", None) => Val::S(v[1], d),
+            (Val::Body(i), member, args) => {
+                let Some(geom) = self.body_geom(i, span) else {
+                    return Val::Err;
+                };
+                let body = &self.file.bodies[i];
+                match (member, args) {
+                    ("centre", None) => Val::V(geom.centre, Some(Dim::LENGTH)),
+                    ("angle", None) => Val::S(geom.angle, Some(Dim::NONE)),
+                    ("dir", Some([e])) => {
+                        let v = self.expr(e);
+                        match self.vector_of(v, Dim::NONE, e.span, "a body-fixed direction") {
+                            Some(r) => Val::V(self.rotate(geom.angle, r), Some(Dim::NONE)),
+                            None => Val::Err,
+                        }
+                    }
+                    ("at", Some([e])) => {
+                        let v = self.expr(e);
+                        match self.vector_of(v, Dim::LENGTH, e.span, "a body-axes point") {
+                            Some(r) => Val::V(self.world_point(geom, r), Some(Dim::LENGTH)),
+                            None => Val::Err,
+                        }
+                    }
+                    (p, None) => {
+                        let Some((_, local)) = body.points.iter().find(|(n, _)| n.name == p) else {
+                            let names: Vec<&str> =
+                                body.points.iter().map(|(n, _)| n.name.as_str()).collect();
+                            self.errors.push(
+                                Diagnostic::new(
+                                    m.span,
+                                    format!("body `{}` has no point `{p}`", body.name.name),
+                                )
+                                .with_hint(format!(
+                                    "its members: centre, angle, dir([a, b]), at([x, y]){}{}",
+                                    if names.is_empty() { "" } else { ", " },
+                                    names.join(", ")
+                                )),
+                            );
+                            return Val::Err;
+                        };
+                        let v = self.expr(local);
+                        match self.vector_of(v, Dim::LENGTH, local.span, "a body point") {
+                            Some(r) => Val::V(self.world_point(geom, r), Some(Dim::LENGTH)),
+                            None => Val::Err,
+                        }
+                    }
+                    _ => {
+                        self.err(m.span, format!("`{member}(...)` is not a member of a body; dir([a, b]) and at([x, y]) are"));
+                        Val::Err
+                    }
+                }
+            }
+            (Val::V(..), _, _) => {
+                self.err(
+                    m.span,
+                    format!("a vector has members `x` and `y`, not `{}`", m.name),
+                );
+                Val::Err
+            }
+            _ => {
+                self.err(m.span, format!("a scalar has no member `{}`", m.name));
+                Val::Err
+            }
+        }
+    }
+}
+
+/// The common dimension of two operands that must agree; a literal zero fits any.
+fn unify(a: Option<Dim>, b: Option<Dim>) -> std::result::Result<Option<Dim>, ()> {
+    match (a, b) {
+        (None, d) | (d, None) => Ok(d),
+        (Some(x), Some(y)) if x == y => Ok(Some(x)),
+        _ => Err(()),
+    }
+}
+
+fn mul_dim(a: Option<Dim>, b: Option<Dim>) -> Option<Dim> {
+    Some(a?.mul(b?))
+}
+
+fn div_dim(a: Option<Dim>, b: Option<Dim>) -> Option<Dim> {
+    match (a, b) {
+        (None, _) => None,
+        (Some(a), None) => Some(a),
+        (Some(a), Some(b)) => Some(a.div(b)),
+    }
+}
