@@ -1,9 +1,9 @@
 //! The compiler pipeline: text → syntax tree → checked model on one graph → equations → checks →
 //! Rust items. Every stage reports all the errors it can find before the pipeline stops.
 
-use crate::diag::{Diagnostic, Result};
-use crate::generate::{Source, generate};
-use crate::{checks, equations, lower, syntax};
+use crate::compiler::diag::{Diagnostic, Result};
+use crate::compiler::generate::{Source, generate};
+use crate::compiler::{checks, equations, lower, syntax};
 use proc_macro2::TokenStream;
 
 /// Words that cannot name a generated Rust item or field.

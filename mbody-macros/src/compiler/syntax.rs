@@ -1,17 +1,17 @@
-//! Parsing: model text to the syntax tree of [`crate::ast`], with the grammar of `model.pest`.
+//! Parsing: model text to the syntax tree of [`crate::compiler::ast`], with the grammar of `model.pest`.
 //!
 //! Operator precedence, loosest first: `+ -`, `* /`, unary `-`, `^` (right associative), so
 //! `-x^2 = -(x^2)` and `a^b^c = a^(b^c)`.
 
-use crate::ast::*;
-use crate::diag::{Diagnostic, Result, Span};
+use crate::compiler::ast::*;
+use crate::compiler::diag::{Diagnostic, Result, Span};
 use pest::Parser as _;
 use pest::iterators::Pair;
 use pest::pratt_parser::{Assoc, Op, PrattParser};
 use std::sync::OnceLock;
 
 #[derive(pest_derive::Parser)]
-#[grammar = "model.pest"]
+#[grammar = "compiler/model.pest"]
 struct Grammar;
 
 /// Deepest nesting of expressions accepted, so that no later recursive stage can overflow.
@@ -75,6 +75,26 @@ fn rule_name(r: Rule) -> String {
     }
 }
 
+/// The keywords that start a top-level statement.
+const STATEMENTS: &[Rule] = &[
+    Rule::kw_model,
+    Rule::kw_gravity,
+    Rule::kw_param,
+    Rule::kw_coord,
+    Rule::kw_input,
+    Rule::kw_let,
+    Rule::kw_body,
+    Rule::kw_spring,
+    Rule::kw_torsion,
+    Rule::kw_damper,
+    Rule::kw_ring,
+    Rule::kw_contact,
+    Rule::kw_potential,
+    Rule::kw_dissipation,
+    Rule::kw_generalized,
+    Rule::kw_draw,
+];
+
 fn syntax_error(e: pest::error::Error<Rule>, text: &str) -> Diagnostic {
     use pest::error::{ErrorVariant, InputLocation};
     let at = match e.location {
@@ -88,7 +108,18 @@ fn syntax_error(e: pest::error::Error<Rule>, text: &str) -> Diagnostic {
         .max(at + 1);
     let message = match &e.variant {
         ErrorVariant::ParsingError { positives, .. } => {
-            let mut names: Vec<String> = positives.iter().map(|r| rule_name(*r)).collect();
+            let statements = positives
+                .iter()
+                .filter(|r| format!("{r:?}").starts_with("kw_") && STATEMENTS.contains(r))
+                .count();
+            let mut names: Vec<String> = positives
+                .iter()
+                .filter(|r| statements < 4 || !STATEMENTS.contains(r))
+                .map(|r| rule_name(*r))
+                .collect();
+            if statements >= 4 {
+                names.push("a new statement".into());
+            }
             names.sort();
             names.dedup();
             let found = match text[at..].split_whitespace().next() {
@@ -581,6 +612,7 @@ fn unit(p: Pair<Rule>) -> Unit {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::compiler::diag::line_col;
 
     fn expr_of(src: &str) -> Expr {
         let f = parse(&format!("let a = {src}")).expect("parses");
@@ -703,9 +735,12 @@ mod tests {
             "{}",
             e[0].message
         );
-        assert_eq!(e[0].line_col("param k = N/m"), (1, 11));
+        assert_eq!(line_col("param k = N/m", e[0].span.start), (1, 11));
         let e = parse("body b {\n mass m\n spin x\n}").unwrap_err();
-        assert_eq!(e[0].line_col("body b {\n mass m\n spin x\n}"), (3, 2));
+        assert_eq!(
+            line_col("body b {\n mass m\n spin x\n}", e[0].span.start),
+            (3, 2)
+        );
         assert!(e[0].message.contains("found `spin`"), "{}", e[0].message);
     }
 

@@ -18,11 +18,11 @@
 //! `f(x, ẋ)` acting on a measure `x(q, u, t)` (generalized force `−f ∂x/∂q`, potential `E(x)`),
 //! and generalized forces.
 
-use crate::ast::{self, BinOp, Draw, ElementKind, Expr, ExprKind, Law, Measure, Pose};
-use crate::diag::{Diagnostic, Result, Span};
-use crate::diff::Differentiator;
-use crate::graph::{Env, Fun, Fun2, Graph, Id, Node};
-use crate::units::{self, Dim};
+use crate::compiler::ast::{self, BinOp, Draw, ElementKind, Expr, ExprKind, Law, Measure, Pose};
+use crate::compiler::diag::{Diagnostic, Result, Span};
+use crate::compiler::diff::Differentiator;
+use crate::compiler::graph::{Env, Fun, Fun2, Graph, Id, Node};
+use crate::compiler::units::{self, Dim};
 use std::collections::HashMap;
 
 /// A declared parameter, coordinate or input, values SI.
@@ -48,7 +48,6 @@ pub enum ConstraintKind {
 #[derive(Debug, Clone)]
 pub struct Body {
     pub name: String,
-    pub span: Span,
     pub mass: Id,
     pub inertia: Id,
     pub centre: [Id; 2],
@@ -129,19 +128,9 @@ impl Model {
         }
         v
     }
-
-    /// `ẋ = Σ ∂x/∂q_j q̇_j + Σ ∂x/∂u_k u̇_k + ∂x/∂t`.
-    pub fn rate(&mut self, x: Id) -> Id {
-        rate(
-            &mut self.graph,
-            &mut self.diff,
-            x,
-            self.coords.len(),
-            self.inputs.len(),
-        )
-    }
 }
 
+/// `ẋ = Σ ∂x/∂q_j q̇_j + Σ ∂x/∂u_k u̇_k + ∂x/∂t`.
 fn rate(g: &mut Graph, d: &mut Differentiator, x: Id, n: usize, m: usize) -> Id {
     let mut acc = Vec::new();
     for j in 0..n {
@@ -192,6 +181,8 @@ struct Lowerer<'a> {
     bodies: Vec<State<BodyGeom>>,
     /// `defl`, `defl_rate` inside force laws.
     locals: HashMap<&'static str, Val>,
+    /// Declarations whose unit did not resolve: their uses are not checked again.
+    bad_units: std::collections::HashSet<String>,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -252,6 +243,7 @@ pub fn lower(text: &str, file: &ast::File) -> Result<Model> {
         lets: vec![State::Todo; file.lets.len()],
         bodies: vec![State::Todo; file.bodies.len()],
         locals: HashMap::new(),
+        bad_units: Default::default(),
     };
     l.declare();
     let model = l.build();
@@ -297,6 +289,7 @@ impl<'a> Lowerer<'a> {
             Ok(r) => r,
             Err(e) => {
                 self.errors.push(e);
+                self.bad_units.insert(q.name.name.clone());
                 (Dim::NONE, 1.0)
             }
         };
@@ -732,7 +725,6 @@ impl<'a> Lowerer<'a> {
         };
         Some(Body {
             name: b.name.name.clone(),
-            span: b.name.span,
             mass: mass?,
             inertia: inertia?,
             centre: geom.centre,
@@ -1200,6 +1192,9 @@ impl<'a> Lowerer<'a> {
     fn name(&mut self, n: &str, span: Span) -> Val {
         if let Some(v) = self.locals.get(n) {
             return *v;
+        }
+        if self.bad_units.contains(n) {
+            return Val::Err;
         }
         match n {
             "pi" => return Val::S(self.g.num(std::f64::consts::PI), Some(Dim::NONE)),

@@ -6,10 +6,10 @@
 //!   The factorization is written out here (ten lines) rather than pulling a linear-algebra crate
 //!   into the compiler, which would be built a second time for the host.
 
-use crate::diag::{Diagnostic, Span};
-use crate::equations::Equations;
-use crate::graph::{Env, Node};
-use crate::lower::Model;
+use crate::compiler::diag::Diagnostic;
+use crate::compiler::equations::Equations;
+use crate::compiler::graph::{Env, Node};
+use crate::compiler::lower::Model;
 
 pub fn check(m: &Model, eq: &Equations, errors: &mut Vec<Diagnostic>) {
     let n = m.coords.len();
@@ -59,7 +59,7 @@ pub fn check(m: &Model, eq: &Equations, errors: &mut Vec<Diagnostic>) {
         let name = &m.coords[k].name;
         errors.push(
             Diagnostic::new(
-                m.coords.first().map_or(Span::default(), |c| c.span),
+                m.coords[k].span,
                 format!(
                     "the mass matrix is not positive definite at the default parameters and the reference configuration: it fails at coordinate `{name}`"
                 ),

@@ -109,10 +109,6 @@ impl Graph {
         self.nodes[id.0 as usize]
     }
 
-    pub fn len(&self) -> usize {
-        self.nodes.len()
-    }
-
     fn intern(&mut self, n: Node) -> Id {
         if let Some(&id) = self.index.get(&n) {
             return id;
@@ -415,12 +411,14 @@ mod tests {
         let one = g.num(1.0);
         assert_eq!(g.add(x, zero), x);
         assert_eq!(g.mul(x, one), x);
-        assert!(g.is_zero(g.mul(x, zero)));
+        let m = g.mul(x, zero);
+        assert!(g.is_zero(m));
         let n = g.neg(x);
         assert_eq!(g.neg(n), x);
         let two = g.num(2.0);
         let three = g.num(3.0);
-        assert_eq!(g.constant(g.mul(two, three)), Some(6.0));
+        let six = g.mul(two, three);
+        assert_eq!(g.constant(six), Some(6.0));
         // -x * -x = x^2, and cos(-x) = cos(x)
         let sq = g.mul(n, n);
         assert_eq!(sq, g.powi(x, 2));

@@ -4,7 +4,7 @@
 //! operands). A node used more than once, or that would nest deeper than [`MAX_INLINE_DEPTH`], gets
 //! its own `let`; a node used once is written inline in its user. Nothing allocates.
 
-use crate::graph::{Fun, Fun2, Graph, Id, Node};
+use crate::compiler::graph::{Fun, Fun2, Graph, Id, Node};
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
@@ -63,7 +63,6 @@ pub fn emit(g: &Graph, outputs: &[Id], leaves: &Leaves) -> Emitted {
         }
     }
     let mut e = Emitter {
-        g,
         leaves,
         expr: vec![None; size],
         depth: vec![0; size],
@@ -112,7 +111,6 @@ pub fn emit(g: &Graph, outputs: &[Id], leaves: &Leaves) -> Emitted {
 }
 
 struct Emitter<'a> {
-    g: &'a Graph,
     leaves: &'a Leaves<'a>,
     expr: Vec<Option<TokenStream>>,
     depth: Vec<usize>,

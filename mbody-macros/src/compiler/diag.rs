@@ -38,11 +38,6 @@ impl Diagnostic {
         self
     }
 
-    /// One-based line and column (in characters) of the span start.
-    pub fn line_col(&self, text: &str) -> (usize, usize) {
-        line_col(text, self.span.start)
-    }
-
     /// `file:line:col: message`, the line, a caret under the span, and the hint.
     pub fn render(&self, file: &str, text: &str) -> String {
         let start = floor_char_boundary(text, self.span.start.min(text.len()));
@@ -98,7 +93,7 @@ mod tests {
     fn renders_file_line_column_and_caret() {
         let text = "param a = 1 kg\nparam b = 2 qq \"x\"\n";
         let d = Diagnostic::new(Span::new(27, 29), "unknown unit `qq`").with_hint("try kg");
-        assert_eq!(d.line_col(text), (2, 13));
+        assert_eq!(line_col(text, d.span.start), (2, 13));
         let r = d.render("m.mbd", text);
         assert_eq!(
             r,
