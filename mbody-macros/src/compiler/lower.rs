@@ -720,7 +720,7 @@ impl<'a> Lowerer<'a> {
                 self.src(radius.span),
                 self.src(radius.span)
             ),
-            (_, ConstraintKind::Free) => "free in the plane".to_string(),
+            (Some((Pose::Free(..), _)), _) if constraints == 0 => "free in the plane".to_string(),
             _ => "pose given by explicit expressions of the coordinates (holonomic)".to_string(),
         };
         Some(Body {

@@ -1,0 +1,163 @@
+//! Models whose answers are known in closed form, compiled from the model language and run
+//! through the analyses.
+
+mod common;
+
+use common::{Rng, State, jacobian_error};
+use mbody::core::{EquilibriumOptions, Linearization, Model, find_equilibrium, undamped_modes};
+
+mbody::model!(
+    "model Pendulum \"a compound pendulum: a bar pinned at a point above its centre\"
+param m = 3 kg \"mass\"
+param r_g = 0.2 m \"radius of gyration about the centre\"
+param l = 0.5 m \"pivot to centre of mass\"
+param g = 9.81 m/s^2
+coord th = 0.3 rad \"angle from the downward vertical\"
+gravity g
+body bar {
+  mass m
+  inertia m * r_g^2
+  point pivot = [0, l]
+  pose pin([0, l], [0, 0])
+  angle th
+}
+draw line bar.pivot, bar
+"
+);
+
+mbody::model!(
+    "model Chain \"two masses and three springs between two walls\"
+param m = 2 kg
+param k = 500 N/m
+param L = 0.4 m \"spring free length\"
+coord x1 = 0.4 m
+coord x2 = 0.8 m
+body a {
+  mass m
+  inertia m * L^2
+  pose free(x1, 0)
+  angle 0
+}
+body b {
+  mass m
+  inertia m * L^2
+  pose free(x2, 0)
+  angle 0
+}
+spring left on x1 k k rest L
+spring middle between a.centre and b.centre k k rest L
+spring right on 3 * L - x2 k k rest L
+"
+);
+
+mbody::model!(
+    "model Disk \"a disk rolling without slipping, tied to a wall by a spring at its centre\"
+param m = 4 kg
+param I = 0.05 kg*m^2
+param r = 0.3 m
+param k = 900 N/m
+param g = 9.81 m/s^2
+coord th = 0.1 rad \"disk rotation\"
+gravity g
+body disk {
+  mass m
+  inertia I
+  pose rolling(r, r)
+  angle th
+}
+spring tie on disk.centre.x k k
+draw circle disk radius r
+"
+);
+
+/// The lowest nonzero frequency in rad/s, after the equilibrium from the reference configuration.
+fn omegas<M: Model>(model: &M, p: &M::Params) -> (Vec<f64>, Vec<f64>) {
+    let eq = find_equilibrium(model, p, &EquilibriumOptions::default()).expect("equilibrium");
+    let lin = Linearization::at_equilibrium(model, p, &eq).expect("linearizes");
+    let modes = undamped_modes(&lin).expect("modes");
+    let w = modes
+        .frequencies_hz()
+        .iter()
+        .map(|f| 2.0 * std::f64::consts::PI * f)
+        .collect();
+    (eq.q, w)
+}
+
+#[test]
+fn compound_pendulum_frequency() {
+    let p = PendulumParams::default();
+    let (q, w) = omegas(&Pendulum, &p);
+    assert!(q[0].abs() < 1e-12, "hangs straight down: {}", q[0]);
+    // ω² = m g l / (I_c + m l²)
+    let exact = (p.m * p.g * p.l / (p.m * p.r_g.powi(2) + p.m * p.l.powi(2))).sqrt();
+    assert!((w[0] - exact).abs() < 1e-10 * exact, "{} vs {exact}", w[0]);
+    assert_eq!(Pendulum.info().constraint_count(), 2);
+    assert_eq!(Pendulum.info().dof(), 1);
+}
+
+#[test]
+fn pendulum_energy_is_the_closed_form() {
+    let p = PendulumParams::default();
+    let th: f64 = 0.7;
+    let v = Pendulum
+        .potential_energy(&p, 0.0, &[th], &[])
+        .expect("sizes");
+    assert!((v + p.m * p.g * p.l * th.cos()).abs() < 1e-12);
+    let t = Pendulum.kinetic_energy(&p, &[th], &[2.0]).expect("sizes");
+    let i_pivot = p.m * (p.r_g.powi(2) + p.l.powi(2));
+    assert!((t - 0.5 * i_pivot * 4.0).abs() < 1e-12);
+    // M q̈ = Q with Q = −m g l sin θ − (velocity terms vanish for one angle).
+    let mut q = [0.0];
+    Pendulum
+        .forces(&p, 0.0, &[th], &[2.0], &[], &[], &mut q)
+        .expect("sizes");
+    assert!((q[0] + p.m * p.g * p.l * th.sin()).abs() < 1e-12);
+}
+
+#[test]
+fn two_masses_three_springs() {
+    let p = ChainParams::default();
+    let (q, w) = omegas(&Chain, &p);
+    assert!((q[0] - p.L).abs() < 1e-12 && (q[1] - 2.0 * p.L).abs() < 1e-12);
+    let w1 = (p.k / p.m).sqrt();
+    let w2 = (3.0 * p.k / p.m).sqrt();
+    assert!((w[0] - w1).abs() < 1e-10 * w1);
+    assert!((w[1] - w2).abs() < 1e-10 * w2);
+}
+
+#[test]
+fn rolling_disk_on_a_spring() {
+    let p = DiskParams::default();
+    let (q, w) = omegas(&Disk, &p);
+    assert!(q[0].abs() < 1e-12);
+    // ω² = k / (m + I / r²)
+    let exact = (p.k / (p.m + p.I / p.r.powi(2))).sqrt();
+    assert!((w[0] - exact).abs() < 1e-10 * exact);
+    let c = &Disk.info().constraints[0];
+    assert_eq!((c.count, c.kind), (2, mbody::core::ConstraintKind::Rolling));
+    assert!(c.description.contains("holonomic"));
+}
+
+#[test]
+fn jacobians_of_the_small_models() {
+    let mut rng = Rng(99);
+    for _ in 0..5 {
+        let s = State {
+            t: 0.0,
+            q: rng.around(&[0.0], 2.0),
+            qd: rng.around(&[0.0], 3.0),
+            u: vec![],
+            ud: vec![],
+        };
+        assert!(jacobian_error(&Pendulum, &PendulumParams::default(), &s, 0) < 1e-6);
+        assert!(jacobian_error(&Disk, &DiskParams::default(), &s, 0) < 1e-6);
+        let s = State {
+            t: 0.0,
+            q: rng.around(&[0.4, 0.8], 0.1),
+            qd: rng.around(&[0.0, 0.0], 1.0),
+            u: vec![],
+            ud: vec![],
+        };
+        assert!(jacobian_error(&Chain, &ChainParams::default(), &s, 0) < 1e-6);
+    }
+}
