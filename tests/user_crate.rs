@@ -68,17 +68,17 @@ fn a_separate_crate_compiles_edits_and_reports_errors() {
     assert!(!out.status.success());
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
-        stderr.contains("models/quarter_car.mbd:32:18: unit mismatch: the damping coefficient must be in N s/m, this is in kg/m^2 s"),
+        stderr.contains("models/quarter_car.mbd:33:29: unit mismatch: the damping coefficient must be in N s/m, this is in kg/(m^2 s)"),
         "{stderr}"
     );
     assert!(
         stderr.contains(
-            "models/quarter_car.mbd:25:8: unit mismatch: a mass must be in kg, this is in N/m"
+            "models/quarter_car.mbd:26:8: unit mismatch: a mass must be in kg, this is in N/m"
         ),
         "{stderr}"
     );
     assert!(
-        stderr.contains("25 |   mass k_t\n   |        ^^^"),
+        stderr.contains("26 |   mass k_t\n   |        ^^^"),
         "{stderr}"
     );
 

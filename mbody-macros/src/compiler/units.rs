@@ -72,10 +72,10 @@ impl fmt::Display for Dim {
         } else {
             num.join(" ")
         };
-        if den.is_empty() {
-            f.write_str(&num)
-        } else {
-            write!(f, "{num}/{}", den.join(" "))
+        match den.len() {
+            0 => f.write_str(&num),
+            1 => write!(f, "{num}/{}", den[0]),
+            _ => write!(f, "{num}/({})", den.join(" ")),
         }
     }
 }
@@ -193,6 +193,7 @@ mod tests {
     fn display() {
         assert_eq!(Dim([0, 1, -1]).to_string(), "m/s");
         assert_eq!(Dim([2, 1, -4]).to_string(), "kg^2 m/s^4");
+        assert_eq!(Dim([1, -2, -1]).to_string(), "kg/(m^2 s)");
         assert_eq!(Dim::ENERGY.to_string(), "J (N m)");
     }
 }
