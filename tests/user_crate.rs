@@ -77,10 +77,12 @@ fn a_separate_crate_compiles_edits_and_reports_errors() {
         ),
         "{stderr}"
     );
-    assert!(
-        stderr.contains("26 |   mass k_t\n   |        ^^^"),
-        "{stderr}"
-    );
+    let lines: Vec<&str> = stderr.lines().map(str::trim).collect();
+    let at = lines
+        .iter()
+        .position(|l| *l == "26 |   mass k_t")
+        .expect("the line is shown");
+    assert_eq!(lines[at + 1], "|        ^^^", "the caret is under `k_t`");
 
     // Edited again: the crate rebuilds and sees the new value.
     write_model(&dir, &good.replace("param k_s = 20e3", "param k_s = 40e3"));
