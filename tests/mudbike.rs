@@ -272,3 +272,26 @@ fn wrong_lengths_are_errors_not_panics() {
             .is_err()
     );
 }
+
+#[test]
+fn operation_counts_are_reported() {
+    let counts = MudBike.info().op_counts;
+    let names: Vec<&str> = counts.iter().map(|c| c.function).collect();
+    for f in [
+        "mass_matrix",
+        "forces",
+        "forces_dq",
+        "forces_dqd",
+        "stiffness",
+    ] {
+        assert!(names.contains(&f), "{f}");
+    }
+    for c in counts {
+        println!("{:>20} {:>6}", c.function, c.operations);
+    }
+    let mass = counts
+        .iter()
+        .find(|c| c.function == "mass_matrix")
+        .map_or(0, |c| c.operations);
+    assert!(mass > 10, "the mass matrix needs arithmetic: {mass}");
+}
