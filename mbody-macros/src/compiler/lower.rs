@@ -217,6 +217,7 @@ const BUILTINS: &[&str] = &[
     "norm",
     "cross",
     "rot",
+    "rate",
     "defl",
     "defl_rate",
 ];
@@ -1378,11 +1379,11 @@ impl<'a> Lowerer<'a> {
             return Val::Err;
         }
         let arity = match f.name.as_str() {
-            "sin" | "cos" | "tan" | "sqrt" | "exp" | "ln" | "abs" | "norm" => 1,
+            "sin" | "cos" | "tan" | "sqrt" | "exp" | "ln" | "abs" | "norm" | "rate" => 1,
             "atan2" | "min" | "max" | "dot" | "cross" | "rot" => 2,
             _ => {
                 let mut d = Diagnostic::new(f.span, format!("unknown function `{}`", f.name))
-                    .with_hint("the functions are sin cos tan sqrt exp ln abs atan2 min max dot norm cross rot");
+                    .with_hint("the functions are sin cos tan sqrt exp ln abs atan2 min max dot norm cross rot rate");
                 if self.names.contains_key(&f.name) {
                     d = d.with_hint(format!("`{}` is a value, not a function", f.name));
                 }
@@ -1438,6 +1439,22 @@ impl<'a> Lowerer<'a> {
                 dd => Val::S(self.g.call(Fun::Sqrt, *x), dd.flatten()),
             },
             ("abs", [Val::S(x, d)]) => Val::S(self.g.call(Fun::Abs, *x), *d),
+            ("rate", [v]) => {
+                let (n, m) = (self.coords.len(), self.inputs.len());
+                let per_time = |d: &Option<Dim>| d.map(|d| d.div(Dim::TIME));
+                match v {
+                    Val::S(x, d) => Val::S(rate(&mut self.g, &mut self.d, *x, n, m), per_time(d)),
+                    Val::V([x, y], d) => {
+                        let rx = rate(&mut self.g, &mut self.d, *x, n, m);
+                        let ry = rate(&mut self.g, &mut self.d, *y, n, m);
+                        Val::V([rx, ry], per_time(d))
+                    }
+                    _ => {
+                        self.err(span, "`rate` takes a scalar or a vector");
+                        Val::Err
+                    }
+                }
+            }
             ("norm", [Val::V(v, d)]) => Val::S(self.norm(*v), *d),
             ("atan2" | "min" | "max", [Val::S(a, da), Val::S(b, db)]) => match unify(*da, *db) {
                 Ok(d) => {
