@@ -2,10 +2,14 @@
 //!
 //! A model is written in the mbody model language (see the README) and compiled at build time by
 //! [`model!`]; the analyses of [`core`] answer equilibrium, stability, vibration and response
-//! questions about it.
+//! questions about it. [`report`] draws, plots and tabulates the results of any model, and
+//! [`study`] runs a whole ride-dynamics study and writes its report.
 #![warn(missing_docs)]
 
 extern crate self as mbody;
 
 pub use mbody_core as core;
 pub use mbody_macros::model;
+
+pub mod report;
+pub mod study;

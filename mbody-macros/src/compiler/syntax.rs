@@ -576,7 +576,7 @@ impl Builder {
 
 fn unit(p: Pair<Rule>) -> Unit {
     let sp = span(&p);
-    let text = p.as_str().to_string();
+    let text = p.as_str().trim().to_string();
     let mut factors = Vec::new();
     let mut sign = 1;
     for c in p.into_inner() {

@@ -1,0 +1,98 @@
+//! Report building blocks usable with any model: pictures, plots, tables and an HTML page.
+//!
+//! * [`svg`]: a small SVG writer ([`Svg`]) and its PNG rasterization ([`svg_to_png`]) with a
+//!   font compiled in, so PNGs need no system fonts;
+//! * [`drawing`]: the configuration of a model from its drawing hints and point positions, and
+//!   mode-shape pictures (equilibrium in grey, deformed by a scaled mode in colour);
+//! * [`plot`]: time-history plots with several series, event markers and shaded intervals;
+//! * [`table`]: tables as aligned terminal text or HTML;
+//! * [`html`]: a self-contained HTML report (inline SVG and style sheet).
+//!
+//! [`write_figure`] writes one picture as `NAME.svg` and `NAME.png`; [`sig`] formats a number to
+//! significant digits for tables.
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+pub mod drawing;
+pub mod html;
+pub mod plot;
+pub mod svg;
+pub mod table;
+
+pub use drawing::{Configuration, configuration, configuration_svg, mode_shape_svg};
+pub use html::{Block, HtmlReport};
+pub use plot::{Interval, Marker, Series, TimePlot};
+pub use svg::{Svg, svg_to_png};
+pub use table::Table;
+
+/// Why a report part could not be made.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum ReportError {
+    /// The data to draw is inconsistent or not finite.
+    Data(String),
+    /// Rasterizing failed.
+    Render(String),
+    /// A file could not be written.
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The operating system's message.
+        message: String,
+    },
+}
+
+impl fmt::Display for ReportError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ReportError::Data(m) => write!(f, "cannot draw: {m}"),
+            ReportError::Render(m) => write!(f, "cannot render: {m}"),
+            ReportError::Io { path, message } => {
+                write!(f, "cannot write {}: {message}", path.display())
+            }
+        }
+    }
+}
+
+impl std::error::Error for ReportError {}
+
+/// `x` with `digits` significant digits, in plain notation for moderate magnitudes and in
+/// scientific notation otherwise (`0.000123` → `1.23e-4`).
+pub fn sig(x: f64, digits: usize) -> String {
+    if !x.is_finite() {
+        return x.to_string();
+    }
+    if x == 0.0 {
+        return "0".to_string();
+    }
+    let digits = digits.max(1);
+    let e = x.abs().log10().floor() as i32;
+    if (-3..6).contains(&e) {
+        let decimals = (digits as i32 - 1 - e).max(0) as usize;
+        format!("{x:.decimals$}")
+    } else {
+        format!("{x:.prec$e}", prec = digits - 1)
+    }
+}
+
+/// Writes `bytes` to `path`, creating its directory.
+pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), ReportError> {
+    let io = |e: std::io::Error| ReportError::Io {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    };
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).map_err(io)?;
+    }
+    std::fs::write(path, bytes).map_err(io)
+}
+
+/// Writes `svg` as `dir/name.svg` and, rasterized, `dir/name.png`; returns both paths.
+pub fn write_figure(dir: &Path, name: &str, svg: &Svg) -> Result<(PathBuf, PathBuf), ReportError> {
+    let doc = svg.finish();
+    let svg_path = dir.join(format!("{name}.svg"));
+    let png_path = dir.join(format!("{name}.png"));
+    write_file(&svg_path, doc.as_bytes())?;
+    write_file(&png_path, &svg_to_png(&doc, 1.5)?)?;
+    Ok((svg_path, png_path))
+}

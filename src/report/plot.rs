@@ -1,0 +1,311 @@
+//! Time-history plots: several series against time, with event markers and shaded intervals.
+//!
+//! A [`TimePlot`] holds [`Series`] (time and value vectors), vertical [`Marker`] lines (the
+//! rear wheel reaching a step, say) and shaded [`Interval`]s (a tire off the ground). Axes get
+//! "nice" ticks (1, 2 or 5 times a power of ten); non-finite samples break a line instead of
+//! being drawn. [`TimePlot::to_svg`] gives an [`Svg`] that [`svg_to_png`](super::svg_to_png)
+//! rasterizes.
+
+use super::ReportError;
+use super::svg::{Anchor, Style, Svg};
+
+/// The colours given to series without one, in order.
+pub const PALETTE: [&str; 8] = [
+    "#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf",
+];
+
+/// One curve.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Series {
+    /// Legend text.
+    pub name: String,
+    /// Sample times.
+    pub t: Vec<f64>,
+    /// Sample values, as many as `t`.
+    pub y: Vec<f64>,
+    /// Colour; `None` takes the next one of [`PALETTE`].
+    pub colour: Option<String>,
+    /// Dashed instead of solid.
+    pub dashed: bool,
+}
+
+/// A vertical line at one time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Marker {
+    /// Its time.
+    pub t: f64,
+    /// Its label, written at the top.
+    pub label: String,
+}
+
+/// A shaded time interval.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Interval {
+    /// Start time.
+    pub start: f64,
+    /// End time.
+    pub end: f64,
+    /// Label (the legend shows each distinct label once).
+    pub label: String,
+    /// Fill colour.
+    pub colour: String,
+}
+
+/// A plot of series against time.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct TimePlot {
+    /// Title above the plot.
+    pub title: String,
+    /// Horizontal axis label.
+    pub x_label: String,
+    /// Vertical axis label.
+    pub y_label: String,
+    /// The curves.
+    pub series: Vec<Series>,
+    /// Vertical event lines.
+    pub markers: Vec<Marker>,
+    /// Shaded intervals.
+    pub intervals: Vec<Interval>,
+}
+
+/// Ticks at 1, 2 or 5 times a power of ten covering `[lo, hi]`, about `target` of them.
+pub fn nice_ticks(lo: f64, hi: f64, target: usize) -> Vec<f64> {
+    if !(lo.is_finite() && hi.is_finite()) || hi <= lo || target == 0 {
+        return vec![lo];
+    }
+    let raw = (hi - lo) / target as f64;
+    let mag = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|f| f * mag)
+        .find(|s| *s >= raw)
+        .unwrap_or(10.0 * mag);
+    let first = (lo / step).ceil() as i64;
+    let last = (hi / step).floor() as i64;
+    (first..=last).map(|k| k as f64 * step).collect()
+}
+
+/// A tick label: short, no `-0`.
+fn tick_label(v: f64, step: f64) -> String {
+    let decimals = if step >= 1.0 {
+        0
+    } else {
+        (-step.log10().floor()) as usize
+    };
+    let v = if v.abs() < step * 1e-9 { 0.0 } else { v };
+    if v != 0.0 && (v.abs() >= 1e5 || v.abs() < 1e-3) {
+        format!("{v:.1e}")
+    } else {
+        format!("{v:.decimals$}")
+    }
+}
+
+impl TimePlot {
+    /// The data range `(t_min, t_max, y_min, y_max)` over every finite sample, with a margin.
+    fn ranges(&self) -> Result<(f64, f64, f64, f64), ReportError> {
+        let mut t = (f64::INFINITY, f64::NEG_INFINITY);
+        let mut y = (f64::INFINITY, f64::NEG_INFINITY);
+        for s in &self.series {
+            if s.t.len() != s.y.len() {
+                return Err(ReportError::Data(format!(
+                    "series `{}` has {} times but {} values",
+                    s.name,
+                    s.t.len(),
+                    s.y.len()
+                )));
+            }
+            for (&ti, &yi) in s.t.iter().zip(&s.y) {
+                if ti.is_finite() && yi.is_finite() {
+                    t = (t.0.min(ti), t.1.max(ti));
+                    y = (y.0.min(yi), y.1.max(yi));
+                }
+            }
+        }
+        if !t.0.is_finite() {
+            return Err(ReportError::Data(format!(
+                "plot `{}` has no finite sample to draw",
+                self.title
+            )));
+        }
+        if t.1 <= t.0 {
+            t.1 = t.0 + 1.0;
+        }
+        if y.1 - y.0 <= 1e-12 * y.0.abs().max(y.1.abs()).max(1e-300) {
+            let pad = if y.0 == 0.0 { 1.0 } else { 0.1 * y.0.abs() };
+            y = (y.0 - pad, y.1 + pad);
+        }
+        let pad = 0.05 * (y.1 - y.0);
+        Ok((t.0, t.1, y.0 - pad, y.1 + pad))
+    }
+
+    /// Draws the plot in a `width x height` document.
+    pub fn to_svg(&self, width: f64, height: f64) -> Result<Svg, ReportError> {
+        let (t0, t1, y0, y1) = self.ranges()?;
+        let (left, right, top, bottom) = (70.0, 20.0, 36.0, 48.0);
+        let pw = (width - left - right).max(10.0);
+        let ph = (height - top - bottom).max(10.0);
+        let sx = |t: f64| left + (t - t0) / (t1 - t0) * pw;
+        let sy = |y: f64| top + (y1 - y) / (y1 - y0) * ph;
+        let mut svg = Svg::new(width, height);
+        svg.text(
+            width / 2.0,
+            22.0,
+            15.0,
+            Anchor::Middle,
+            "black",
+            &self.title,
+        );
+        for iv in &self.intervals {
+            let a = iv.start.max(t0);
+            let b = iv.end.min(t1);
+            if b > a {
+                svg.rect(
+                    sx(a),
+                    top,
+                    sx(b) - sx(a),
+                    ph,
+                    &Style::fill(&iv.colour, 0.25),
+                );
+            }
+        }
+        let grid = Style::stroke("#dddddd", 1.0);
+        let xt = nice_ticks(t0, t1, 8);
+        let xstep = if xt.len() > 1 { xt[1] - xt[0] } else { 1.0 };
+        for &t in &xt {
+            svg.line(sx(t), top, sx(t), top + ph, &grid);
+            let label = tick_label(t, xstep);
+            svg.text(sx(t), top + ph + 16.0, 11.0, Anchor::Middle, "#333", &label);
+        }
+        let yt = nice_ticks(y0, y1, 6);
+        let ystep = if yt.len() > 1 { yt[1] - yt[0] } else { 1.0 };
+        for &y in &yt {
+            svg.line(left, sy(y), left + pw, sy(y), &grid);
+            let label = tick_label(y, ystep);
+            svg.text(left - 6.0, sy(y) + 4.0, 11.0, Anchor::End, "#333", &label);
+        }
+        svg.rect(left, top, pw, ph, &Style::stroke("#444", 1.0));
+        let x_label_y = top + ph + 38.0;
+        svg.text(
+            left + pw / 2.0,
+            x_label_y,
+            12.0,
+            Anchor::Middle,
+            "black",
+            &self.x_label,
+        );
+        svg.vertical_text(16.0, top + ph / 2.0, 12.0, "black", &self.y_label);
+        for m in &self.markers {
+            if m.t >= t0 && m.t <= t1 {
+                svg.line(
+                    sx(m.t),
+                    top,
+                    sx(m.t),
+                    top + ph,
+                    &Style::stroke("#555", 1.0).dashed("5 4"),
+                );
+                svg.text(
+                    sx(m.t) + 4.0,
+                    top + 12.0,
+                    11.0,
+                    Anchor::Start,
+                    "#555",
+                    &m.label,
+                );
+            }
+        }
+        let mut legend: Vec<(String, Style)> = Vec::new();
+        for (i, s) in self.series.iter().enumerate() {
+            let colour = s
+                .colour
+                .clone()
+                .unwrap_or_else(|| PALETTE[i % PALETTE.len()].to_string());
+            let mut style = Style::stroke(&colour, 1.6);
+            if s.dashed {
+                style = style.dashed("6 3");
+            }
+            let pts: Vec<(f64, f64)> =
+                s.t.iter()
+                    .zip(&s.y)
+                    .map(|(&t, &y)| {
+                        if t.is_finite() && y.is_finite() {
+                            (sx(t), sy(y))
+                        } else {
+                            (f64::NAN, f64::NAN)
+                        }
+                    })
+                    .collect();
+            svg.polyline(&pts, &style);
+            legend.push((s.name.clone(), style));
+        }
+        let mut seen: Vec<&str> = Vec::new();
+        for iv in &self.intervals {
+            if !seen.contains(&iv.label.as_str()) {
+                seen.push(&iv.label);
+                legend.push((iv.label.clone(), Style::fill(&iv.colour, 0.25)));
+            }
+        }
+        let lx = left + pw - 150.0;
+        for (i, (name, style)) in legend.iter().enumerate() {
+            let ly = top + 14.0 + 15.0 * i as f64;
+            if style.stroke == "none" {
+                svg.rect(lx, ly - 8.0, 22.0, 9.0, style);
+            } else {
+                svg.line(lx, ly - 4.0, lx + 22.0, ly - 4.0, style);
+            }
+            svg.text(lx + 28.0, ly, 11.0, Anchor::Start, "black", name);
+        }
+        Ok(svg)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ticks_are_nice() {
+        assert_eq!(
+            nice_ticks(0.0, 1.0, 5),
+            vec![0.0, 0.2, 0.4, 0.6000000000000001, 0.8, 1.0]
+        );
+        assert_eq!(nice_ticks(-3.0, 7.0, 2), vec![0.0, 5.0]);
+    }
+
+    #[test]
+    fn plots_series_markers_and_intervals() {
+        let t: Vec<f64> = (0..200).map(|i| i as f64 * 0.01).collect();
+        let plot = TimePlot {
+            title: "test".into(),
+            x_label: "t (s)".into(),
+            y_label: "y (m)".into(),
+            series: vec![Series {
+                name: "sin".into(),
+                y: t.iter().map(|t| (6.0 * t).sin()).collect(),
+                t: t.clone(),
+                ..Series::default()
+            }],
+            markers: vec![Marker {
+                t: 0.5,
+                label: "t0".into(),
+            }],
+            intervals: vec![Interval {
+                start: 1.0,
+                end: 1.2,
+                label: "lift-off".into(),
+                colour: "orange".into(),
+            }],
+        };
+        let svg = plot.to_svg(640.0, 360.0).expect("svg").finish();
+        assert!(svg.contains("<polyline") && svg.contains("lift-off") && svg.contains("t0"));
+        let bad = TimePlot {
+            series: vec![Series {
+                name: "x".into(),
+                t: vec![0.0],
+                y: vec![],
+                ..Series::default()
+            }],
+            ..TimePlot::default()
+        };
+        assert!(bad.to_svg(100.0, 100.0).is_err());
+    }
+}

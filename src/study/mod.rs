@@ -1,0 +1,409 @@
+//! A ride-dynamics study of any model, end to end: structure, equilibrium, stiffness and
+//! stability, undamped and damped vibration, and the place where step responses plug in.
+//!
+//! [`run`] does the analyses of `mbody-core` in the order of a vibration course (Part 1: bodies,
+//! constraints, coordinates, energies; Part 2: Newton–Raphson equilibrium with pinned
+//! coordinates, `K`, stability; Part 3: `M`, undamped modes, modal decoupling, `C`, modal damping
+//! beside the exact damped poles) and keeps every result in a [`Study`]. A study renders itself
+//! as terminal text ([`Study::summary`]), JSON ([`Study::to_json`]), and an HTML report with its
+//! figures as SVG and PNG files ([`Study::write_files`]).
+//!
+//! How each damper enters `C` is found without knowing the model: a parameter whose value set to
+//! zero changes `C` but neither `M` nor `K` (at the same equilibrium) is a damping coefficient,
+//! and `C − C(without it)` is its contribution (exact: `C` is linear in each damping coefficient
+//! of a Rayleigh function).
+//!
+//! **Step responses** are not computed here: [`Study::set_step_histories`] receives the time
+//! histories of one speed (from a linear response or a nonlinear simulation) and the report,
+//! the summary and the JSON show them; until then they say that the responses are not computed.
+//!
+//! The command-line front end of the examples is [`cli`].
+
+pub mod cli;
+mod render;
+
+use mbody_core::{
+    AnalysisError, DampedModes, DynamicStability, DynamicVerdict, Equilibrium, EquilibriumOptions,
+    Linearization, ModeKind, Model, ModelInfo, Parameters, StaticStability, StaticVerdict,
+    UndampedModes, damped_modes, dynamic_stability, find_equilibrium, linearize, static_stability,
+    undamped_modes,
+};
+use nalgebra::DMatrix;
+
+use crate::report::{ReportError, Svg, drawing};
+
+/// What to study.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StudyOptions {
+    /// Coordinates pinned in the equilibrium search (a rolling coordinate, say).
+    pub pinned: Vec<String>,
+    /// Two points whose horizontal distance at equilibrium is the wheelbase (front, rear).
+    pub wheelbase_points: Option<(String, String)>,
+    /// Speeds of the step cases (m/s).
+    pub speeds: Vec<f64>,
+    /// Step height (m).
+    pub step_height: f64,
+}
+
+/// Why a study could not be done.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StudyError {
+    /// An analysis failed.
+    Analysis(AnalysisError),
+    /// A figure or file could not be made.
+    Report(ReportError),
+    /// An option is invalid.
+    Option(String),
+}
+
+impl std::fmt::Display for StudyError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            StudyError::Analysis(e) => write!(f, "analysis failed: {e}"),
+            StudyError::Report(e) => write!(f, "report failed: {e}"),
+            StudyError::Option(m) => write!(f, "{m}"),
+        }
+    }
+}
+
+impl std::error::Error for StudyError {}
+
+impl From<AnalysisError> for StudyError {
+    fn from(e: AnalysisError) -> Self {
+        StudyError::Analysis(e)
+    }
+}
+
+impl From<ReportError> for StudyError {
+    fn from(e: ReportError) -> Self {
+        StudyError::Report(e)
+    }
+}
+
+/// A damping coefficient and the part of `C` it makes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DamperContribution {
+    /// The parameter name.
+    pub parameter: &'static str,
+    /// Its value (SI).
+    pub value: f64,
+    /// `C − C(parameter = 0)`.
+    pub matrix: DMatrix<f64>,
+}
+
+/// One time history of a step case: coordinates (or any named signals) against time.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct TimeHistory {
+    /// What produced it ("linear, ideal step", "nonlinear, enveloped step", ...).
+    pub label: String,
+    /// Sample times (s).
+    pub time: Vec<f64>,
+    /// Named signals, each as long as `time` (coordinate deviations from equilibrium, say).
+    pub signals: Vec<(String, Vec<f64>)>,
+    /// Intervals in which something noteworthy holds (`"front tire off the ground"`, start,
+    /// end), shaded on the plots.
+    pub intervals: Vec<(String, f64, f64)>,
+    /// Warnings to print next to the plots (lift-off, penetration, angles out of range).
+    pub warnings: Vec<String>,
+}
+
+/// One step case: a speed, the delay of the rear input and, once computed, its histories.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepCase {
+    /// Speed (m/s).
+    pub speed: f64,
+    /// Step height (m).
+    pub height: f64,
+    /// Delay of the rear wheel's input, wheelbase / speed (s), when the wheelbase is known.
+    pub delay: Option<f64>,
+    /// The histories; empty until [`Study::set_step_histories`] supplies them.
+    pub histories: Vec<TimeHistory>,
+}
+
+/// Everything a study found.
+#[derive(Debug, Clone)]
+pub struct Study {
+    /// The model's self-description.
+    pub info: &'static ModelInfo,
+    /// Parameter values in declaration order (SI).
+    pub parameters: Vec<f64>,
+    /// The equilibrium.
+    pub equilibrium: Equilibrium,
+    /// How it was found when Newton–Raphson from the reference start did not converge.
+    pub equilibrium_note: Option<String>,
+    /// The linearization about it.
+    pub linearization: Linearization,
+    /// The verdict from `K`.
+    pub static_stability: StaticStability,
+    /// The verdict from the poles.
+    pub dynamic_stability: DynamicStability,
+    /// Undamped modes.
+    pub modes: UndampedModes,
+    /// Exact damped poles.
+    pub damped: DampedModes,
+    /// Per mode, the share of its strain energy `½ φᵀKφ` owned by each coordinate,
+    /// `φᵢ (Kφ)ᵢ / φᵀKφ` (sums to 1; empty for rigid modes).
+    pub energy_shares: Vec<Vec<f64>>,
+    /// The damping coefficients and their parts of `C`.
+    pub dampers: Vec<DamperContribution>,
+    /// The wheelbase at equilibrium (m), when [`StudyOptions::wheelbase_points`] is set.
+    pub wheelbase: Option<f64>,
+    /// The step cases.
+    pub steps: Vec<StepCase>,
+    /// Figures: file stem, caption, picture.
+    pub figures: Vec<(String, String, Svg)>,
+}
+
+/// Relative difference of two matrices, `max|a − b| / max(max|a|, tiny)`.
+fn rel_diff(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
+    (a - b).amax() / a.amax().max(f64::MIN_POSITIVE)
+}
+
+/// The damping coefficients among the parameters (see the module docs).
+fn damper_contributions<M: Model>(
+    model: &M,
+    p: &M::Params,
+    lin: &Linearization,
+) -> Vec<DamperContribution> {
+    let info = model.info();
+    let values = p.values();
+    let mut out = Vec::new();
+    for (sym, &value) in info.params.iter().zip(&values) {
+        if value == 0.0 {
+            continue;
+        }
+        let mut p0 = p.clone();
+        if p0.set(sym.name, 0.0).is_err() {
+            continue;
+        }
+        let Ok(lin0) = linearize(model, &p0, &lin.q0, &lin.u0) else {
+            continue;
+        };
+        let same_mass = rel_diff(&lin.mass, &lin0.mass) <= 1e-12;
+        let same_stiffness = rel_diff(&lin.stiffness, &lin0.stiffness) <= 1e-12;
+        let dc = &lin.damping - &lin0.damping;
+        if same_mass && same_stiffness && dc.amax() > 1e-12 * lin.damping.amax() {
+            out.push(DamperContribution {
+                parameter: sym.name,
+                value,
+                matrix: dc,
+            });
+        }
+    }
+    out
+}
+
+/// Steps of the parameter continuation in [`solve_equilibrium`].
+const CONTINUATION_STEPS: usize = 8;
+
+/// The equilibrium for `p`: Newton–Raphson from the coordinates' reference values, and when that
+/// fails, continuation from the equilibrium of the default parameters (the model file's values)
+/// to `p` in [`CONTINUATION_STEPS`] linear steps, each started from the last solution. Returns
+/// the note that says continuation was used.
+pub fn solve_equilibrium<M: Model>(
+    model: &M,
+    p: &M::Params,
+    options: &EquilibriumOptions,
+) -> Result<(Equilibrium, Option<String>), StudyError> {
+    let first = match find_equilibrium(model, p, options) {
+        Ok(eq) => return Ok((eq, None)),
+        Err(e) => e,
+    };
+    let base = M::Params::default();
+    let Ok(mut eq) = find_equilibrium(model, &base, options) else {
+        return Err(first.into());
+    };
+    let (v0, v1) = (base.values(), p.values());
+    for k in 1..=CONTINUATION_STEPS {
+        let lambda = k as f64 / CONTINUATION_STEPS as f64;
+        let mut pk = base.clone();
+        for ((sym, a), b) in model.info().params.iter().zip(&v0).zip(&v1) {
+            if a != b && pk.set(sym.name, a + lambda * (b - a)).is_err() {
+                return Err(first.into());
+            }
+        }
+        match find_equilibrium(model, &pk, &options.clone().start(eq.q.clone())) {
+            Ok(next) => eq = next,
+            Err(_) => return Err(first.into()),
+        }
+    }
+    let note = format!(
+        "Newton–Raphson from the reference coordinates did not converge ({first}); the \
+         equilibrium was found by continuation from the equilibrium of the model file's \
+         parameters in {CONTINUATION_STEPS} steps, each Newton–Raphson solve started from the \
+         previous one (the iterations below are those of the last step)."
+    );
+    Ok((eq, Some(note)))
+}
+
+/// Runs the study of `model` with parameters `p` (see the module docs).
+pub fn run<M: Model>(
+    model: &M,
+    p: &M::Params,
+    options: &StudyOptions,
+) -> Result<Study, StudyError> {
+    if let Some(v) = options
+        .speeds
+        .iter()
+        .find(|v| !(v.is_finite() && **v > 0.0))
+    {
+        return Err(StudyError::Option(format!(
+            "a speed must be a positive number of m/s, got {v}"
+        )));
+    }
+    if !options.step_height.is_finite() {
+        return Err(StudyError::Option(format!(
+            "the step height must be a finite number of metres, got {}",
+            options.step_height
+        )));
+    }
+    let info = model.info();
+    let mut eq_options = EquilibriumOptions::default();
+    for name in &options.pinned {
+        eq_options = eq_options.pin(name);
+    }
+    let (equilibrium, equilibrium_note) = solve_equilibrium(model, p, &eq_options)?;
+    let lin = Linearization::at_equilibrium(model, p, &equilibrium)?;
+    let static_stability = static_stability(&lin)?;
+    let dynamic_stability = dynamic_stability(&lin)?;
+    let modes = undamped_modes(&lin)?;
+    let damped = damped_modes(&lin)?;
+    let energy_shares = modes
+        .modes
+        .iter()
+        .map(|m| {
+            if m.kind != ModeKind::Elastic {
+                return Vec::new();
+            }
+            let x = nalgebra::DVector::from_column_slice(&m.shape);
+            let kx = &lin.stiffness * &x;
+            let total = x.dot(&kx);
+            x.iter()
+                .zip(kx.iter())
+                .map(|(a, b)| a * b / total)
+                .collect()
+        })
+        .collect();
+    let dampers = damper_contributions(model, p, &lin);
+
+    let wheelbase = match &options.wheelbase_points {
+        Some((front, rear)) => {
+            let config = drawing::configuration(model, p, &equilibrium.q)?;
+            let find = |name: &str| {
+                info.point_index(name).ok_or_else(|| {
+                    let valid: Vec<&str> = info.points.iter().map(|p| p.name).collect();
+                    StudyError::Option(format!(
+                        "no point is named `{name}`; the points are: {}",
+                        valid.join(", ")
+                    ))
+                })
+            };
+            let (i, j) = (find(front)?, find(rear)?);
+            Some((config.points[j].0 - config.points[i].0).abs())
+        }
+        None => None,
+    };
+    let steps = options
+        .speeds
+        .iter()
+        .map(|&speed| StepCase {
+            speed,
+            height: options.step_height,
+            delay: wheelbase.map(|w| w / speed),
+            histories: Vec::new(),
+        })
+        .collect();
+
+    let mut figures = Vec::new();
+    let caption = format!("{} at its static equilibrium", info.name);
+    let svg = drawing::configuration_svg(model, p, &equilibrium.q, &caption, "")?;
+    figures.push(("configuration".to_string(), caption, svg));
+    for (r, m) in modes.modes.iter().enumerate() {
+        let title = match m.kind {
+            ModeKind::Elastic => format!("mode {}: {:.3} Hz", r + 1, m.frequency_hz),
+            ModeKind::Rigid => format!("mode {}: rigid (0 Hz)", r + 1),
+            ModeKind::Unstable => format!("mode {}: unstable", r + 1),
+        };
+        let (svg, a) = drawing::mode_shape_svg(model, p, &equilibrium.q, &m.shape, &title)?;
+        let caption = format!(
+            "{title}; moves {}; drawn at amplitude {}",
+            render::dominant(&m.direction.components, 3),
+            crate::report::sig(a, 3)
+        );
+        figures.push((format!("mode_{:02}", r + 1), caption, svg));
+    }
+
+    Ok(Study {
+        info,
+        parameters: p.values(),
+        equilibrium,
+        equilibrium_note,
+        linearization: lin,
+        static_stability,
+        dynamic_stability,
+        modes,
+        damped,
+        energy_shares,
+        dampers,
+        wheelbase,
+        steps,
+        figures,
+    })
+}
+
+impl Study {
+    /// `true` when neither `K` nor the poles show an instability (zero-stiffness rigid or
+    /// rolling directions and their zero poles are allowed).
+    pub fn is_stable(&self) -> bool {
+        !matches!(
+            self.static_stability.verdict,
+            StaticVerdict::Unstable { .. }
+        ) && !matches!(
+            self.dynamic_stability.verdict,
+            DynamicVerdict::Unstable { .. }
+        )
+    }
+
+    /// The index of the elastic mode whose strain energy is most in coordinate `name`.
+    pub fn mode_dominated_by(&self, name: &str) -> Option<usize> {
+        let i = self.info.coordinate_index(name)?;
+        self.energy_shares
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| !s.is_empty())
+            .max_by(|a, b| a.1[i].total_cmp(&b.1[i]))
+            .map(|(r, _)| r)
+    }
+
+    /// Supplies the time histories of the step case at `speed` (the integration point of the
+    /// step responses). Fails when no case has that speed or a history is inconsistent.
+    pub fn set_step_histories(
+        &mut self,
+        speed: f64,
+        histories: Vec<TimeHistory>,
+    ) -> Result<(), StudyError> {
+        for h in &histories {
+            if let Some((name, v)) = h.signals.iter().find(|(_, v)| v.len() != h.time.len()) {
+                return Err(StudyError::Option(format!(
+                    "history `{}`: signal `{name}` has {} samples for {} times",
+                    h.label,
+                    v.len(),
+                    h.time.len()
+                )));
+            }
+        }
+        let speeds: Vec<String> = self.steps.iter().map(|c| c.speed.to_string()).collect();
+        let case = self
+            .steps
+            .iter_mut()
+            .find(|c| c.speed == speed)
+            .ok_or_else(|| {
+                StudyError::Option(format!(
+                    "no step case has the speed {speed} m/s; the speeds are: {}",
+                    speeds.join(", ")
+                ))
+            })?;
+        case.histories = histories;
+        Ok(())
+    }
+}

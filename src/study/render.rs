@@ -1,0 +1,1029 @@
+//! The renderings of a [`Study`]: report blocks (shared by the terminal summary and the HTML
+//! report), JSON, and the files of the report.
+
+use std::path::{Path, PathBuf};
+
+use mbody_core::{ConstraintKind, DynamicVerdict, ModeKind, StaticVerdict};
+use nalgebra::DMatrix;
+use serde_json::{Map, Value, json};
+
+use super::{Study, StudyError};
+use crate::report::{
+    Block, HtmlReport, Interval, Series, Table, TimePlot, plot::PALETTE, sig, write_figure,
+    write_file,
+};
+
+/// `name +0.93, other −0.41` for the first `n` components.
+pub(super) fn dominant(components: &[(&'static str, f64)], n: usize) -> String {
+    components
+        .iter()
+        .take(n)
+        .map(|(name, v)| format!("{name} {v:+.2}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn matrix_table(title: &str, names: &[&'static str], a: &DMatrix<f64>) -> Table {
+    let mut header = vec![""];
+    header.extend(names.iter().copied());
+    let mut t = Table::new(title, &header);
+    for (i, name) in names.iter().enumerate() {
+        let mut row = vec![name.to_string()];
+        row.extend((0..names.len()).map(|j| {
+            let v = a[(i, j)];
+            if v.abs() <= 1e-12 * a.amax() {
+                "0".to_string()
+            } else {
+                sig(v, 4)
+            }
+        }));
+        t.row(row);
+    }
+    t
+}
+
+fn kind_name(kind: ConstraintKind) -> &'static str {
+    match kind {
+        ConstraintKind::Pin => "pin",
+        ConstraintKind::Slider => "slider",
+        ConstraintKind::Rolling => "rolling without slipping",
+        ConstraintKind::Explicit => "explicit pose",
+    }
+}
+
+/// The SI unit of a symbol for display: `rad` for angles (SI unit `1`, written in deg or rad).
+fn unit(s: &mbody_core::Symbol) -> &'static str {
+    match (s.si_unit.trim(), s.unit.trim()) {
+        ("1", "rad" | "deg") => "rad",
+        ("1", _) => "-",
+        (si, _) => si,
+    }
+}
+
+impl Study {
+    fn names(&self) -> &[&'static str] {
+        &self.linearization.coordinates
+    }
+
+    fn part1(&self) -> Vec<Block> {
+        let info = self.info;
+        let nb = info.bodies.len();
+        let nc = info.constraint_count();
+        let mut b = vec![Block::Heading(
+            1,
+            "Part 1: model, kinematics, energies, equations".into(),
+        )];
+        b.push(Block::Paragraph(format!(
+            "{} ({}). {} rigid bodies move in the plane, 3 coordinates each (x, y, angle): {} \
+             coordinates. The joints eliminate {} of them, so the model has {} - {} = {} degrees \
+             of freedom, described by the {} generalized coordinates below.",
+            info.name,
+            info.description,
+            nb,
+            3 * nb,
+            nc,
+            3 * nb,
+            nc,
+            3 * nb - nc,
+            info.dof()
+        )));
+        let mut t = Table::new(
+            "Bodies and constraints",
+            &[
+                "body",
+                "own coordinates",
+                "constraint",
+                "eliminates",
+                "why holonomic",
+            ],
+        );
+        for body in info.bodies {
+            let own = body.own_coordinates.join(", ");
+            let cs: Vec<_> = info
+                .constraints
+                .iter()
+                .filter(|c| c.body == body.name)
+                .collect();
+            if cs.is_empty() {
+                t.row([
+                    body.name.to_string(),
+                    own.clone(),
+                    "free".into(),
+                    "0".into(),
+                    "-".into(),
+                ]);
+            }
+            for c in cs {
+                t.row([
+                    body.name.to_string(),
+                    own.clone(),
+                    kind_name(c.kind).to_string(),
+                    c.count.to_string(),
+                    c.description.to_string(),
+                ]);
+            }
+        }
+        b.push(Block::Table(t));
+        let rolling = info
+            .constraints
+            .iter()
+            .filter(|c| c.kind == ConstraintKind::Rolling)
+            .count();
+        b.push(Block::Paragraph(format!(
+            "Every constraint is holonomic: pins and sliders are relations between positions; \
+             the {rolling} rolling constraint(s) ẋ + r θ̇ = 0 restrict velocities but integrate \
+             to x = x0 - r θ, so they too are relations between positions, and each removes one \
+             coordinate."
+        )));
+        let mut t = Table::new(
+            "Generalized coordinates q",
+            &["#", "name", "unit", "meaning"],
+        );
+        for (i, c) in info.coordinates.iter().enumerate() {
+            t.row([
+                (i + 1).to_string(),
+                c.name.into(),
+                unit(c).into(),
+                c.doc.into(),
+            ]);
+        }
+        b.push(Block::Table(t));
+        for (kind, title) in [
+            ("T", "Kinetic energy T, body by body"),
+            (
+                "V",
+                "Potential energy V, body by body and element by element",
+            ),
+            ("D", "Rayleigh dissipation function D, damper by damper"),
+        ] {
+            let mut t = Table::new(title, &["element", "term"]);
+            for e in info.energy_terms.iter().filter(|e| e.kind == kind) {
+                t.row([e.element, e.formula]);
+            }
+            for e in info
+                .energy_terms
+                .iter()
+                .filter(|e| e.kind == "Q" && kind == "V")
+            {
+                t.row([e.element, e.formula]);
+            }
+            if !t.rows.is_empty() {
+                b.push(Block::Table(t));
+            }
+        }
+        b.push(Block::Paragraph(
+            "Here v and ω are a body's centre velocity and angular velocity, y its centre height, \
+             c its centre, θ its angle, and |a − b| the distance between two points; each is a \
+             function of q (and q̇) through the poses. A contact acts only while its deflection \
+             is positive (the tire touches the ground)."
+                .into(),
+        ));
+        b.push(Block::Paragraph(
+            "Equations of motion by Lagrange's equations, d/dt(∂T/∂q̇) − ∂T/∂q + ∂V/∂q + ∂D/∂q̇ = 0 \
+             for every coordinate. With T = ½ q̇ᵀ M(q) q̇ this is M(q) q̈ = Q(t, q, q̇, u, u̇), Q \
+             holding gravity, spring, contact and damper forces and the velocity-product \
+             (centripetal, Coriolis) terms. Without damping D = 0. The model compiler derives \
+             T, V and D from the model file, differentiates them symbolically at build time and \
+             generates M, Q, their derivatives and K = ∂²V/∂q² as Rust functions."
+                .into(),
+        ));
+        let mut t = Table::new("Parameters (SI)", &["name", "value", "unit", "meaning"]);
+        for (s, v) in info.params.iter().zip(&self.parameters) {
+            t.row([s.name.to_string(), sig(*v, 6), unit(s).into(), s.doc.into()]);
+        }
+        b.push(Block::Table(t));
+        b
+    }
+
+    fn part2(&self) -> Vec<Block> {
+        let eq = &self.equilibrium;
+        let names = self.names();
+        let mut b = vec![Block::Heading(
+            1,
+            "Part 2: equilibrium, linearization, stability".into(),
+        )];
+        let pinned: Vec<&str> = eq.pinned.iter().map(|p| p.name).collect();
+        b.push(Block::Paragraph(format!(
+            "Static equilibrium under gravity (road inputs u = 0) solves g(q) = ∂V/∂q = 0. \
+             Newton–Raphson iterates q ← q − α K⁻¹ g with the tangent stiffness K = ∂²V/∂q² as \
+             Jacobian and a step length α halved until |g| decreases. Pinned at their start \
+             value: {}. Converged in {} iterations to a residual norm {:.3e}.",
+            if pinned.is_empty() {
+                "none".to_string()
+            } else {
+                pinned.join(", ")
+            },
+            eq.iterations,
+            eq.residual
+        )));
+        if let Some(note) = &self.equilibrium_note {
+            b.push(Block::Note(note.clone()));
+        }
+        let mut t = Table::new(
+            "Newton–Raphson iterations",
+            &["iteration", "|g| (N, N m)", "α"],
+        );
+        for (k, r) in eq.history.iter().enumerate() {
+            let alpha = if k == 0 {
+                "-".into()
+            } else {
+                sig(eq.step_lengths[k - 1], 3)
+            };
+            t.row([k.to_string(), format!("{r:.3e}"), alpha]);
+        }
+        b.push(Block::Table(t));
+        let mut t = Table::new(
+            "Equilibrium",
+            &["coordinate", "value", "unit", "∂V/∂q there"],
+        );
+        let full = self.linearization.static_forces.iter().map(|f| -f);
+        for ((name, v), (g, c)) in names.iter().zip(&eq.q).zip(full.zip(self.info.coordinates)) {
+            t.row([
+                name.to_string(),
+                sig(*v, 6),
+                unit(c).into(),
+                format!("{:.2e}", g + 0.0),
+            ]);
+        }
+        b.push(Block::Table(t));
+        let zero = &eq.zero_stiffness;
+        let mut why = if zero.is_empty() {
+            "The full stiffness K has no zero eigenvalue, so no pin is needed.".to_string()
+        } else {
+            let dirs: Vec<String> = zero.iter().map(|d| dominant(&d.components, 4)).collect();
+            format!(
+                "Why the pin: K of the free system has {} zero eigenvalue(s), along [{}]. Moving \
+                 along such a direction (rolling: wheels turn and the bike translates together) \
+                 changes no energy, so K is singular, the Newton step K⁻¹ g is undefined and the \
+                 equilibrium is a family (any position along the road). Pinning a coordinate \
+                 that moves in that direction picks one member and makes the Jacobian regular.",
+                zero.len(),
+                dirs.join("; ")
+            )
+        };
+        if !eq.pinned.is_empty() {
+            let res: Vec<String> = eq
+                .pinned
+                .iter()
+                .map(|p| format!("∂V/∂{} = {:.2e}", p.name, p.residual))
+                .collect();
+            why += &format!(
+                " Check with the pin released: {} and the residual over all coordinates is \
+                 {:.2e}, so no force is needed to hold the pin and the solution is an \
+                 equilibrium of the free system too ({}).",
+                res.join(", "),
+                eq.full_residual,
+                if eq.is_free_equilibrium(1e-8) {
+                    "verified"
+                } else {
+                    "NOT verified"
+                }
+            );
+        }
+        b.push(Block::Paragraph(why));
+        if let Some(note) = eq.uniqueness_note() {
+            b.push(Block::Note(note));
+        }
+        if let Some(w) = self.wheelbase {
+            b.push(Block::Paragraph(format!(
+                "Wheelbase (horizontal distance between the tire centres at equilibrium): {} m.",
+                sig(w, 6)
+            )));
+        }
+        let lin = &self.linearization;
+        b.push(Block::Paragraph(format!(
+            "Linearization: M δq̈ + C δq̇ + K δq = B_u δu + B_ud δu̇ about the equilibrium, with \
+             M = M(q0), K = ∂²V/∂q²(q0), C = −∂Q/∂q̇. Check: K and −∂Q/∂q differ by {:.1e} \
+             (relative).",
+            lin.stiffness_mismatch
+        )));
+        b.push(Block::Table(matrix_table(
+            "Stiffness matrix K (SI)",
+            names,
+            &lin.stiffness,
+        )));
+        let mut t = Table::new(
+            "Eigenvalues of K (SI: N/m, N m/rad, N/rad)",
+            &["#", "λ", "kind"],
+        );
+        for (i, l) in self.static_stability.eigenvalues.iter().enumerate() {
+            let z = zero.iter().any(|d| d.eigenvalue == *l);
+            let kind = if z {
+                "zero (rigid or rolling)"
+            } else if *l > 0.0 {
+                "positive"
+            } else {
+                "NEGATIVE"
+            };
+            t.row([(i + 1).to_string(), sig(*l, 6), kind.into()]);
+        }
+        b.push(Block::Table(t));
+        b.push(Block::Paragraph(self.stability_sentence()));
+        b
+    }
+
+    /// The stability verdict as a sentence.
+    pub fn stability_sentence(&self) -> String {
+        let s = match &self.static_stability.verdict {
+            StaticVerdict::Stable => "K is positive definite: the equilibrium is a strict minimum \
+                                      of V, so it is stable."
+                .to_string(),
+            StaticVerdict::Neutral { zero_modes } => format!(
+                "K is positive semidefinite: every eigenvalue is positive except {} zero one(s) of \
+                 rigid or rolling motion, along which nothing pulls back and nothing pushes away. \
+                 The equilibrium is stable (a minimum of V) for every deformation of the bike; it \
+                 is neutral only in where it stands on the road.",
+                zero_modes.len()
+            ),
+            StaticVerdict::Unstable {
+                direction,
+                negative,
+            } => format!(
+                "K has {negative} negative eigenvalue(s): V decreases along [{}], so the \
+                 equilibrium is UNSTABLE.",
+                dominant(&direction.components, 4)
+            ),
+        };
+        let d = match &self.dynamic_stability.verdict {
+            DynamicVerdict::AsymptoticallyStable { zero_poles } => format!(
+                " With damping every pole has a negative real part (largest {:.3} 1/s) apart from \
+                 {zero_poles} zero pole(s) of the rolling motion: motions decay.",
+                self.dynamic_stability.max_real_part
+            ),
+            DynamicVerdict::Marginal { undamped, .. } => {
+                format!(
+                    " {} undamped oscillation(s) remain with damping.",
+                    undamped.len()
+                )
+            }
+            DynamicVerdict::Unstable { pole } => {
+                format!(
+                    " A pole {:.4}{:+.4}i grows: dynamically unstable.",
+                    pole.re, pole.im
+                )
+            }
+        };
+        s + &d
+    }
+
+    fn part3(&self) -> Vec<Block> {
+        let lin = &self.linearization;
+        let names = self.names();
+        let modes = &self.modes.modes;
+        let mut b = vec![Block::Heading(1, "Part 3: vibrations".into())];
+        b.push(Block::Table(matrix_table(
+            "Mass matrix M = ∂²T/∂q̇² at equilibrium (SI)",
+            names,
+            &lin.mass,
+        )));
+        b.push(Block::Paragraph(
+            "Undamped free vibration δq = φ cos ωt solves (K − ω² M) φ = 0: the frequencies are \
+             the roots of det(K − ω² M) = 0, computed as the eigenvalues of L⁻¹ K L⁻ᵀ with \
+             M = L Lᵀ (Cholesky)."
+                .into(),
+        ));
+        let mut t = Table::new(
+            "Undamped modes",
+            &[
+                "mode",
+                "f (Hz)",
+                "ω (rad/s)",
+                "kind",
+                "strain energy mostly in",
+            ],
+        );
+        for (r, m) in modes.iter().enumerate() {
+            let kind = match m.kind {
+                ModeKind::Rigid => "rigid/rolling",
+                ModeKind::Elastic => "elastic",
+                ModeKind::Unstable => "UNSTABLE",
+            };
+            let share = &self.energy_shares[r];
+            let mut top: Vec<(usize, f64)> = share.iter().copied().enumerate().collect();
+            top.sort_by(|a, b| b.1.total_cmp(&a.1));
+            let text = if share.is_empty() {
+                format!("moves {}", dominant(&m.direction.components, 3))
+            } else {
+                top.iter()
+                    .take(3)
+                    .filter(|(_, s)| *s > 0.05)
+                    .map(|(i, s)| format!("{} {:.0}%", names[*i], 100.0 * s))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            };
+            t.row([
+                (r + 1).to_string(),
+                sig(m.frequency_hz, 6),
+                sig(m.omega, 6),
+                kind.into(),
+                text,
+            ]);
+        }
+        b.push(Block::Table(t));
+        let mut header = vec!["coordinate".to_string()];
+        header.extend((1..=modes.len()).map(|r| format!("φ{r}")));
+        let header_ref: Vec<&str> = header.iter().map(String::as_str).collect();
+        let mut t = Table::new("Mode shapes φ (largest component 1)", &header_ref);
+        for (i, name) in names.iter().enumerate() {
+            let mut row = vec![name.to_string()];
+            row.extend(modes.iter().map(|m| format!("{:.3}", m.shape_unit_max[i])));
+            t.row(row);
+        }
+        b.push(Block::Table(t));
+        let gallery: Vec<(String, String)> = self
+            .figures
+            .iter()
+            .filter(|f| f.0.starts_with("mode_"))
+            .map(|(_, caption, svg)| (svg.finish(), caption.clone()))
+            .collect();
+        b.push(Block::Gallery(gallery));
+        let mut t = Table::new(
+            "Modal mass and stiffness (shapes with largest component 1)",
+            &["mode", "m_r = φᵀMφ", "k_r = φᵀKφ", "√(k_r/m_r)/2π (Hz)"],
+        );
+        for (r, m) in modes.iter().enumerate() {
+            let f = (m.modal_stiffness_unit_max / m.modal_mass_unit_max)
+                .max(0.0)
+                .sqrt()
+                / (2.0 * std::f64::consts::PI);
+            t.row([
+                (r + 1).to_string(),
+                sig(m.modal_mass_unit_max, 6),
+                sig(m.modal_stiffness_unit_max, 6),
+                sig(f, 6),
+            ]);
+        }
+        b.push(Block::Table(t));
+        b.push(Block::Paragraph(format!(
+            "Decoupling: the shapes are orthogonal with respect to M and K (φ_rᵀ M φ_s = 0 and \
+             φ_rᵀ K φ_s = 0 for r ≠ s), so with δq = Σ φ_r η_r and premultiplying by φ_rᵀ the \
+             undamped equations fall apart into {} independent equations m_r η̈_r + k_r η_r = \
+             φ_rᵀ B_u δu. Orthogonality errors of the mass-normalized shapes: max|XᵀMX − I| = \
+             {:.1e}, max|XᵀKX − Ω²| = {:.1e} (units of K).",
+            modes.len(),
+            self.modes.mass_orthogonality_error,
+            self.modes.stiffness_orthogonality_error
+        )));
+        b.push(Block::Paragraph(
+            "Damping: each damper adds a Rayleigh term D = ½ c ġ², g(q) the damper's length or a \
+             contact deflection. Its generalized force is Q = −∂D/∂q̇ = −c ġ ∇g with ġ = ∇g·q̇, \
+             so it adds c ∇g ∇gᵀ to C = −∂Q/∂q̇, a matrix of rank one whose entries are the \
+             products of how much each coordinate changes that length."
+                .into(),
+        ));
+        b.push(Block::Table(matrix_table(
+            "Damping matrix C at equilibrium (SI)",
+            names,
+            &lin.damping,
+        )));
+        let mut t = Table::new(
+            "How each damping coefficient enters C",
+            &["parameter", "value", "largest entries of its part of C"],
+        );
+        for d in &self.dampers {
+            let n = names.len();
+            let mut entries: Vec<(usize, usize, f64)> = (0..n)
+                .flat_map(|j| (j..n).map(move |i| (i, j)))
+                .map(|(i, j)| (i, j, d.matrix[(i, j)]))
+                .filter(|e| e.2.abs() > 1e-9 * d.matrix.amax())
+                .collect();
+            entries.sort_by(|a, b| b.2.abs().total_cmp(&a.2.abs()));
+            let text: Vec<String> = entries
+                .iter()
+                .take(5)
+                .map(|(i, j, v)| format!("({},{}) {}", names[*i], names[*j], sig(*v, 4)))
+                .collect();
+            let more = entries.len().saturating_sub(5);
+            let tail = if more > 0 {
+                format!(" … {more} more")
+            } else {
+                String::new()
+            };
+            t.row([
+                d.parameter.to_string(),
+                sig(d.value, 4),
+                text.join(", ") + &tail,
+            ]);
+        }
+        b.push(Block::Table(t));
+        b.extend(self.damping_comparison());
+        b
+    }
+
+    fn damping_comparison(&self) -> Vec<Block> {
+        let modes = &self.modes.modes;
+        let mut b = Vec::new();
+        let mut t = Table::new(
+            "Modal damping ratios ζ_r = φ_rᵀ C φ_r / (2 ω_r m_r)",
+            &["mode", "f (Hz)", "ζ_r"],
+        );
+        for (r, m) in modes.iter().enumerate() {
+            if let Some(z) = m.damping_ratio {
+                t.row([(r + 1).to_string(), sig(m.frequency_hz, 6), sig(z, 4)]);
+            }
+        }
+        b.push(Block::Table(t));
+        let d = &self.damped;
+        let mut t = Table::new(
+            "Exact damped modes: eigenvalues λ of the first-order system",
+            &[
+                "#",
+                "Re λ (1/s)",
+                "Im λ (1/s)",
+                "|λ|/2π (Hz)",
+                "damped f (Hz)",
+                "ζ = −Re λ/|λ|",
+                "kind",
+            ],
+        );
+        let mut k = 0;
+        for p in &d.oscillatory {
+            k += 1;
+            t.row([
+                k.to_string(),
+                sig(p.eigenvalue.re, 5),
+                sig(p.eigenvalue.im, 5),
+                sig(p.natural_frequency_hz, 5),
+                sig(p.damped_frequency_hz, 5),
+                sig(p.damping_ratio, 4),
+                "oscillatory pair".into(),
+            ]);
+        }
+        for l in &d.overdamped {
+            k += 1;
+            t.row([
+                k.to_string(),
+                sig(*l, 5),
+                "0".into(),
+                sig(l.abs() / (2.0 * std::f64::consts::PI), 5),
+                "-".into(),
+                "1".into(),
+                if *l < 0.0 {
+                    "real (overdamped)"
+                } else {
+                    "real, GROWING"
+                }
+                .into(),
+            ]);
+        }
+        b.push(Block::Table(t));
+        let exact: Vec<mbody_core::Complex<f64>> = d
+            .oscillatory
+            .iter()
+            .map(|p| p.eigenvalue)
+            .chain(
+                d.overdamped
+                    .iter()
+                    .map(|&l| mbody_core::Complex::new(l, 0.0)),
+            )
+            .collect();
+        let mut t = Table::new(
+            "Modal prediction λ = −ζ_r ω_r ± ω_r √(ζ_r² − 1) beside the nearest exact pole",
+            &[
+                "mode",
+                "ζ_r",
+                "predicted λ (1/s)",
+                "nearest exact λ (1/s)",
+                "its ζ",
+                "|Δλ|/|λ|",
+            ],
+        );
+        let mut worst = 0.0_f64;
+        for (r, m) in modes.iter().enumerate() {
+            let Some(z) = m.damping_ratio else { continue };
+            let w = m.omega;
+            let predicted: Vec<mbody_core::Complex<f64>> = if z < 1.0 {
+                vec![mbody_core::Complex::new(-z * w, w * (1.0 - z * z).sqrt())]
+            } else {
+                let root = (z * z - 1.0).sqrt();
+                vec![
+                    mbody_core::Complex::new(-w * (z - root), 0.0),
+                    mbody_core::Complex::new(-w * (z + root), 0.0),
+                ]
+            };
+            for l in predicted {
+                let Some(near) = exact
+                    .iter()
+                    .min_by(|a, b| (*a - l).norm().total_cmp(&(*b - l).norm()))
+                else {
+                    continue;
+                };
+                let rel = (near - l).norm() / near.norm().max(f64::MIN_POSITIVE);
+                worst = worst.max(rel);
+                let c = |x: mbody_core::Complex<f64>| format!("{} {:+.4}i", sig(x.re, 4), x.im);
+                t.row([
+                    (r + 1).to_string(),
+                    sig(z, 3),
+                    c(l),
+                    c(*near),
+                    sig(-near.re / near.norm().max(f64::MIN_POSITIVE), 3),
+                    format!("{:.1}%", 100.0 * rel),
+                ]);
+            }
+        }
+        b.push(Block::Table(t));
+        let elastic = modes.iter().filter(|m| m.kind == ModeKind::Elastic).count();
+        b.push(Block::Paragraph(format!(
+            "Comparison. Modal damping ratios treat C as if it were diagonal in the undamped \
+             modes (proportional damping): each mode would keep its shape and decay on its own. \
+             Here the largest off-diagonal term of ΦᵀCΦ is {:.2} times the largest diagonal one \
+             and the modal ratios range from {} to {}: a damper far stronger than the springs \
+             it sits beside (a modal ratio above 1) turns its mode into two real poles, and \
+             the off-diagonal terms shift and couple the others. The exact eigenvalues of the \
+             first-order system (M, C, K together) give {} oscillatory pair(s), {} real pole(s) \
+             and {} zero pole(s) for {} elastic modes; the modal prediction misses the nearest \
+             exact pole by up to {:.0}%, and the decay rates (Re λ, compare the two ζ columns) \
+             far more: for lightly damped modes next to a strong damper the modal ratio can be \
+             wrong by orders of magnitude. Frequencies from the modal picture are usable; decay \
+             rates are not: use the exact poles (and the time responses).",
+            self.modes.non_proportionality,
+            sig(
+                modes
+                    .iter()
+                    .filter_map(|m| m.damping_ratio)
+                    .fold(f64::INFINITY, f64::min),
+                3
+            ),
+            sig(
+                modes
+                    .iter()
+                    .filter_map(|m| m.damping_ratio)
+                    .fold(0.0, f64::max),
+                3
+            ),
+            d.oscillatory.len(),
+            d.overdamped.len(),
+            d.zero_poles,
+            elastic,
+            100.0 * worst
+        )));
+        b
+    }
+
+    fn step_part(&self) -> Vec<Block> {
+        let mut b = vec![Block::Heading(1, "Step responses".into())];
+        let mut t = Table::new(
+            "Step cases",
+            &[
+                "speed (m/s)",
+                "step (m)",
+                "rear delay t0 = wheelbase/v (s)",
+                "responses",
+            ],
+        );
+        for c in &self.steps {
+            t.row([
+                sig(c.speed, 4),
+                sig(c.height, 4),
+                c.delay.map_or("-".into(), |d| sig(d, 6)),
+                if c.histories.is_empty() {
+                    "not computed".to_string()
+                } else {
+                    format!("{} histories", c.histories.len())
+                },
+            ]);
+        }
+        b.push(Block::Table(t));
+        if self.steps.iter().all(|c| c.histories.is_empty()) {
+            b.push(Block::Note(
+                "The step responses are not computed in this version: the linear responses and \
+                 the nonlinear simulation are being added to mbody-core. This section will show \
+                 them when they are."
+                    .into(),
+            ));
+        }
+        for c in self.steps.iter().filter(|c| !c.histories.is_empty()) {
+            for plot in step_plots(c) {
+                if let Ok(svg) = plot.to_svg(720.0, 360.0) {
+                    b.push(Block::Figure {
+                        svg: svg.finish(),
+                        caption: plot.title.clone(),
+                    });
+                }
+            }
+            for h in &c.histories {
+                for w in &h.warnings {
+                    b.push(Block::Note(format!(
+                        "{} m/s, {}: {w}",
+                        sig(c.speed, 4),
+                        h.label
+                    )));
+                }
+            }
+        }
+        b
+    }
+
+    fn symbols(&self) -> Vec<Block> {
+        let mut list: Vec<(String, String)> = [
+            (
+                "q, q̇, q̈",
+                "generalized coordinates, their rates and accelerations",
+            ),
+            ("δq", "deviation of q from the equilibrium q0"),
+            (
+                "u, u̇",
+                "road heights under the tires and their rates (inputs)",
+            ),
+            (
+                "T, V, D",
+                "kinetic energy, potential energy, Rayleigh dissipation function",
+            ),
+            ("Q", "generalized forces, M q̈ = Q"),
+            (
+                "M, K, C",
+                "mass, stiffness and damping matrices at equilibrium",
+            ),
+            ("B_u, B_ud", "input matrices of δu and δu̇"),
+            (
+                "g(q) = ∂V/∂q",
+                "residual of the equilibrium search; α its step length",
+            ),
+            ("λ (of K)", "stiffness eigenvalue"),
+            ("ω, f = ω/2π", "undamped natural frequency (rad/s, Hz)"),
+            (
+                "φ_r, η_r",
+                "mode shape r (largest component 1) and its modal coordinate",
+            ),
+            (
+                "m_r, k_r",
+                "modal mass φ_rᵀMφ_r and modal stiffness φ_rᵀKφ_r",
+            ),
+            ("X, Ω²", "mass-normalized shapes as columns, diag(ω²)"),
+            ("ζ_r", "modal damping ratio"),
+            (
+                "λ (of the first-order system)",
+                "exact damped eigenvalue; ζ = −Re λ/|λ|",
+            ),
+            (
+                "t0",
+                "delay between the front and rear wheels reaching the step",
+            ),
+        ]
+        .iter()
+        .map(|(a, b)| (a.to_string(), b.to_string()))
+        .collect();
+        for c in self.info.coordinates {
+            list.push((
+                c.name.to_string(),
+                format!("coordinate: {} ({})", c.doc, unit(c)),
+            ));
+        }
+        for s in self.info.params {
+            list.push((
+                s.name.to_string(),
+                format!("parameter: {} ({})", s.doc, unit(s)),
+            ));
+        }
+        for s in self.info.inputs {
+            list.push((
+                s.name.to_string(),
+                format!("input: {} ({})", s.doc, unit(s)),
+            ));
+        }
+        vec![Block::Heading(1, "Symbols".into()), Block::Symbols(list)]
+    }
+
+    /// Every block of the report, in order.
+    pub fn blocks(&self) -> Vec<Block> {
+        let mut b = Vec::new();
+        if let Some((_, caption, svg)) = self.figures.iter().find(|f| f.0 == "configuration") {
+            b.push(Block::Figure {
+                svg: svg.finish(),
+                caption: caption.clone(),
+            });
+        }
+        b.extend(self.part1());
+        b.extend(self.part2());
+        b.extend(self.part3());
+        b.extend(self.step_part());
+        b.extend(self.symbols());
+        b
+    }
+
+    /// The HTML report.
+    pub fn to_html(&self) -> String {
+        let mut r = HtmlReport::new(&format!("{}: ride-dynamics report", self.info.name));
+        for block in self.blocks() {
+            r.push(block);
+        }
+        r.to_html()
+    }
+
+    /// The terminal summary: the report's text and tables, figures named by file.
+    pub fn summary(&self) -> String {
+        let mut s = format!("{}: ride-dynamics report\n", self.info.name);
+        for block in self.blocks() {
+            match block {
+                Block::Heading(_, h) => s += &format!("\n{h}\n{}\n", "=".repeat(h.chars().count())),
+                Block::Paragraph(p) => s += &format!("{}\n\n", wrap(&p, 100)),
+                Block::Note(p) => s += &format!("{}\n\n", wrap(&format!("NOTE: {p}"), 100)),
+                Block::Table(t) => s += &format!("{}\n", t.to_text()),
+                Block::Pre(p) => s += &format!("{p}\n"),
+                Block::Figure { caption, .. } => s += &format!("[figure: {caption}]\n\n"),
+                Block::Gallery(f) => {
+                    s += &format!("[{} mode-shape figures in the report]\n\n", f.len())
+                }
+                Block::Symbols(list) => {
+                    s += &format!("({} symbols defined in the HTML report)\n", list.len())
+                }
+            }
+        }
+        s
+    }
+
+    /// The results as one JSON object (see the example's documentation for the keys).
+    pub fn to_json(&self) -> Value {
+        let names = self.names();
+        let mut eq = Map::new();
+        for (n, v) in names.iter().zip(&self.equilibrium.q) {
+            eq.insert(n.to_string(), json!(v));
+        }
+        let mut damped: Vec<Value> = self
+            .damped
+            .oscillatory
+            .iter()
+            .map(|p| {
+                json!({
+                    "kind": "oscillatory",
+                    "frequency_hz": p.natural_frequency_hz,
+                    "damped_frequency_hz": p.damped_frequency_hz,
+                    "damping_ratio": p.damping_ratio,
+                    "eigenvalue": [p.eigenvalue.re, p.eigenvalue.im],
+                })
+            })
+            .collect();
+        damped.extend(self.damped.overdamped.iter().map(|l| {
+            json!({
+                "kind": "real",
+                "frequency_hz": l.abs() / (2.0 * std::f64::consts::PI),
+                "damped_frequency_hz": 0.0,
+                "damping_ratio": if *l < 0.0 { 1.0 } else { -1.0 },
+                "eigenvalue": [l, 0.0],
+            })
+        }));
+        let modal: Vec<Value> = self
+            .modes
+            .modes
+            .iter()
+            .map(|m| m.damping_ratio.map_or(Value::Null, |z| json!(z)))
+            .collect();
+        let shapes: Vec<Value> = self
+            .modes
+            .modes
+            .iter()
+            .map(|m| json!(m.shape_unit_max))
+            .collect();
+        let mut obj = json!({
+            "model": self.info.name,
+            "coordinates": names,
+            "parameters": self.info.params.iter().zip(&self.parameters)
+                .map(|(s, v)| (s.name.to_string(), json!(v))).collect::<Map<_, _>>(),
+            "equilibrium": eq,
+            "equilibrium_residual": self.equilibrium.full_residual,
+            "equilibrium_iterations": self.equilibrium.iterations,
+            "pinned": self.equilibrium.pinned.iter().map(|p| p.name).collect::<Vec<_>>(),
+            "stiffness_eigenvalues": self.static_stability.eigenvalues,
+            "stable": self.is_stable(),
+            "stability": self.stability_sentence(),
+            "frequencies_hz": self.modes.frequencies_hz(),
+            "mode_shapes": shapes,
+            "modal_energy_shares": self.energy_shares,
+            "modal_damping_ratios": modal,
+            "non_proportionality": self.modes.non_proportionality,
+            "damped_modes": damped,
+            "zero_poles": self.damped.zero_poles,
+            "step_cases": self.steps.iter().map(|c| json!({
+                "speed": c.speed, "height": c.height, "rear_delay": c.delay,
+                "computed": !c.histories.is_empty(),
+            })).collect::<Vec<_>>(),
+        });
+        if let Some(w) = self.wheelbase {
+            obj["wheelbase"] = json!(w);
+        }
+        let computed: Vec<Value> = self
+            .steps
+            .iter()
+            .filter(|c| !c.histories.is_empty())
+            .map(|c| {
+                json!({
+                    "speed": c.speed,
+                    "histories": c.histories.iter().map(|h| json!({
+                        "label": h.label, "time": h.time,
+                        "signals": h.signals.iter().map(|(n, v)| (n.clone(), json!(v)))
+                            .collect::<Map<_, _>>(),
+                        "intervals": h.intervals, "warnings": h.warnings,
+                    })).collect::<Vec<_>>(),
+                })
+            })
+            .collect();
+        if !computed.is_empty() {
+            obj["step_response"] = Value::Array(computed);
+        }
+        obj
+    }
+
+    /// Writes `report.html` and every figure as SVG and PNG into `dir`; returns the paths.
+    pub fn write_files(&self, dir: &Path) -> Result<Vec<PathBuf>, StudyError> {
+        let mut paths = Vec::new();
+        for (stem, _, svg) in &self.figures {
+            let (s, p) = write_figure(dir, stem, svg)?;
+            paths.push(s);
+            paths.push(p);
+        }
+        for c in &self.steps {
+            for (k, plot) in step_plots(c).iter().enumerate() {
+                let svg = plot.to_svg(720.0, 360.0)?;
+                let (s, p) = write_figure(dir, &format!("step_{}ms_{}", c.speed, k + 1), &svg)?;
+                paths.push(s);
+                paths.push(p);
+            }
+        }
+        let html = dir.join("report.html");
+        write_file(&html, self.to_html().as_bytes())?;
+        paths.push(html);
+        Ok(paths)
+    }
+}
+
+/// One plot per signal of a step case, every history of the case overlaid (the integration
+/// point of the step responses: this is all that needs their data).
+pub fn step_plots(case: &super::StepCase) -> Vec<TimePlot> {
+    let mut signals: Vec<&str> = Vec::new();
+    for h in &case.histories {
+        for (n, _) in &h.signals {
+            if !signals.contains(&n.as_str()) {
+                signals.push(n);
+            }
+        }
+    }
+    signals
+        .iter()
+        .map(|name| {
+            let series = case
+                .histories
+                .iter()
+                .enumerate()
+                .filter_map(|(k, h)| {
+                    let (_, y) = h.signals.iter().find(|(n, _)| n == name)?;
+                    Some(Series {
+                        name: h.label.clone(),
+                        t: h.time.clone(),
+                        y: y.clone(),
+                        colour: Some(PALETTE[k % PALETTE.len()].to_string()),
+                        dashed: k > 0,
+                    })
+                })
+                .collect();
+            let intervals = case
+                .histories
+                .iter()
+                .flat_map(|h| h.intervals.iter())
+                .map(|(label, a, b)| Interval {
+                    start: *a,
+                    end: *b,
+                    label: label.clone(),
+                    colour: "#ff9900".into(),
+                })
+                .collect();
+            let markers = case
+                .delay
+                .map(|t0| crate::report::Marker {
+                    t: t0,
+                    label: "rear wheel at the step".into(),
+                })
+                .into_iter()
+                .collect();
+            TimePlot {
+                title: format!(
+                    "{name}: step {} m at {} m/s",
+                    sig(case.height, 3),
+                    sig(case.speed, 3)
+                ),
+                x_label: "t (s)".into(),
+                y_label: name.to_string(),
+                series,
+                markers,
+                intervals,
+            }
+        })
+        .collect()
+}
+
+/// Wraps `text` at word boundaries to lines of at most `width` characters.
+fn wrap(text: &str, width: usize) -> String {
+    let mut out = String::new();
+    let mut line = String::new();
+    for word in text.split_whitespace() {
+        if !line.is_empty() && line.chars().count() + 1 + word.chars().count() > width {
+            out += &line;
+            out.push('\n');
+            line.clear();
+        }
+        if !line.is_empty() {
+            line.push(' ');
+        }
+        line += word;
+    }
+    out + &line
+}
