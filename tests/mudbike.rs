@@ -295,3 +295,24 @@ fn operation_counts_are_reported() {
         .map_or(0, |c| c.operations);
     assert!(mass > 10, "the mass matrix needs arithmetic: {mass}");
 }
+
+#[test]
+fn body_angles_are_named() {
+    let angles: Vec<Option<&str>> = MudBike
+        .info()
+        .bodies
+        .iter()
+        .map(|b| b.angle_coordinate)
+        .collect();
+    assert_eq!(
+        angles,
+        [
+            Some("th_f"),
+            Some("th_F"),
+            Some("th_B"),
+            Some("th_tF"),
+            Some("th_tB"),
+            Some("beta")
+        ]
+    );
+}

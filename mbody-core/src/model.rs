@@ -153,6 +153,9 @@ pub struct BodyInfo {
     pub centre: usize,
     /// The coordinates first introduced by its pose.
     pub own_coordinates: &'static [&'static str],
+    /// The coordinate that is the body's absolute angle, where the angle is one coordinate
+    /// (`None` where it is an expression or constant).
+    pub angle_coordinate: Option<&'static str>,
 }
 
 /// A named point (a body point or a body centre) of [`Model::points`].

@@ -29,20 +29,15 @@ pub const MODE_MAX_ANGLE: f64 = 0.6;
 pub struct Configuration {
     /// Point positions `(x, y)`, in the order of [`ModelInfo::points`].
     pub points: Vec<(f64, f64)>,
-    /// Each body's angle (rad), `None` when the body has no own angle coordinate.
+    /// Each body's angle (rad), `None` when it is not one coordinate.
     pub angles: Vec<Option<f64>>,
     /// Each drawing's circle radius (0 for lines).
     pub radii: Vec<f64>,
 }
 
-/// The index of the angle coordinate of body `body`, if it has one of its own.
+/// The index of the coordinate that is the angle of body `body`, if there is one.
 pub fn body_angle_coordinate(info: &ModelInfo, body: usize) -> Option<usize> {
-    let b = info.bodies.get(body)?;
-    b.own_coordinates.iter().find_map(|name| {
-        let i = info.coordinate_index(name)?;
-        let c = &info.coordinates[i];
-        (c.si_unit.trim() == "1" && c.unit.trim() == "rad").then_some(i)
-    })
+    info.coordinate_index(info.bodies.get(body)?.angle_coordinate?)
 }
 
 /// The configuration of `model` at the coordinates `q`.

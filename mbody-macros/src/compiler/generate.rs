@@ -3,7 +3,7 @@
 
 use crate::compiler::emit::{Emitted, Leaves, emit, float, var};
 use crate::compiler::equations::Equations;
-use crate::compiler::graph::Id;
+use crate::compiler::graph::{Id, Node};
 use crate::compiler::lower::{ConstraintKind, Drawing, Model, Symbol, TermKind};
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
@@ -194,7 +194,16 @@ pub fn generate(m: &Model, eq: &Equations, source: &Source) -> TokenStream {
             all_points.iter().position(|p| p.0 == b.name).unwrap_or_default(),
         );
         let own = b.own_coords.iter().map(|&j| s(&m.coords[j].name));
-        quote! { ::mbody::core::BodyInfo { name: #bn, centre: #centre, own_coordinates: &[#(#own),*] } }
+        let angle = match m.graph.node(b.angle) {
+            Node::Coord(j) => {
+                let name = s(&m.coords[j as usize].name);
+                quote! { Some(#name) }
+            }
+            _ => quote! { None },
+        };
+        quote! {
+            ::mbody::core::BodyInfo { name: #bn, centre: #centre, own_coordinates: &[#(#own),*], angle_coordinate: #angle }
+        }
     });
     let constraint_items = m.bodies.iter().filter(|b| b.constraints > 0).map(|b| {
         let bn = s(&b.name);
