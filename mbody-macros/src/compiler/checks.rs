@@ -74,7 +74,10 @@ fn cholesky(n: usize, a: &[f64]) -> Result<Vec<f64>, usize> {
     let mut l = vec![0.0; n * n];
     for j in 0..n {
         let d = a[j + j * n] - (0..j).map(|k| l[j + k * n] * l[j + k * n]).sum::<f64>();
-        if !(d > 1e-12 * a[j + j * n].abs().max(f64::MIN_POSITIVE)) {
+        // A NaN pivot fails too.
+        if d.partial_cmp(&(1e-12 * a[j + j * n].abs().max(f64::MIN_POSITIVE)))
+            != Some(std::cmp::Ordering::Greater)
+        {
             return Err(j);
         }
         let d = d.sqrt();

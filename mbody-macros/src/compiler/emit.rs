@@ -237,3 +237,59 @@ pub fn var(prefix: &str, k: u16) -> TokenStream {
     let v = format_ident!("{}_{}", prefix, k);
     quote! { #v }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::compiler::graph::Fun;
+
+    fn leaves() -> Leaves<'static> {
+        Leaves {
+            params: &[],
+            coords: 2,
+            inputs: 0,
+        }
+    }
+
+    #[test]
+    fn shared_nodes_get_one_let_and_single_uses_are_inlined() {
+        let mut g = Graph::new();
+        let x = g.leaf(Node::Coord(0));
+        let y = g.leaf(Node::Coord(1));
+        let s = g.call(Fun::Sin, x);
+        let a = g.mul(s, y);
+        let b = g.add(s, y);
+        let e = emit(&g, &[a, b], &leaves());
+        let body = e.body.to_string();
+        assert_eq!(body.matches("let ").count(), 1, "{body}");
+        assert!(body.contains("f64 :: sin (q_0)"), "{body}");
+        // Operands are in canonical (arena) order: y was interned before sin(x).
+        assert_eq!(
+            e.outputs[0].to_string(),
+            format!("(q_1 * {})", format_ident!("v{}", s.0))
+        );
+        assert_eq!(e.operations, 3);
+        assert_eq!(e.uses.q, vec![true, true]);
+        assert_eq!(e.zero, vec![false, false]);
+    }
+
+    #[test]
+    fn long_chains_are_cut_into_lets() {
+        let mut g = Graph::new();
+        let mut e = g.leaf(Node::Coord(0));
+        for _ in 0..40 {
+            e = g.call(Fun::Sin, e);
+        }
+        let out = emit(&g, &[e], &leaves());
+        let lets = out.body.to_string().matches("let ").count();
+        // Inline nesting stays within the limit: one let per MAX_INLINE_DEPTH + 1 levels.
+        assert_eq!(lets, 40 / (MAX_INLINE_DEPTH + 1));
+    }
+
+    #[test]
+    fn constants_are_plain_literals() {
+        assert_eq!(float(2.5).to_string(), "2.5f64");
+        assert_eq!(float(-2.5).to_string(), "(- 2.5f64)");
+        assert_eq!(float(f64::INFINITY).to_string(), "f64 :: INFINITY");
+    }
+}

@@ -25,7 +25,8 @@ fn si_unit(sym: &Symbol) -> String {
         "1".into()
     } else {
         let t = sym.dim.to_string();
-        t.split(' ').next().unwrap_or("").to_string()
+        // `J (N m)` is J.
+        t.split(" (").next().unwrap_or_default().to_string()
     }
 }
 

@@ -143,8 +143,8 @@ impl Graph {
     pub fn add(&mut self, a: Id, b: Id) -> Id {
         match (self.constant(a), self.constant(b)) {
             (Some(x), Some(y)) => return self.num(x + y),
-            (Some(x), _) if x == 0.0 => return b,
-            (_, Some(y)) if y == 0.0 => return a,
+            (Some(0.0), _) => return b,
+            (_, Some(0.0)) => return a,
             _ => {}
         }
         let (a, b) = if a <= b { (a, b) } else { (b, a) };
@@ -171,10 +171,10 @@ impl Graph {
         match (self.constant(a), self.constant(b)) {
             (Some(x), Some(y)) => return self.num(x * y),
             (Some(x), _) | (_, Some(x)) if x == 0.0 => return self.num(0.0),
-            (Some(x), _) if x == 1.0 => return b,
-            (_, Some(y)) if y == 1.0 => return a,
-            (Some(x), _) if x == -1.0 => return self.neg(b),
-            (_, Some(y)) if y == -1.0 => return self.neg(a),
+            (Some(1.0), _) => return b,
+            (_, Some(1.0)) => return a,
+            (Some(-1.0), _) => return self.neg(b),
+            (_, Some(-1.0)) => return self.neg(a),
             _ => {}
         }
         // Pull signs out so that -a*b and a*-b share a*b.
@@ -200,8 +200,8 @@ impl Graph {
     pub fn div(&mut self, a: Id, b: Id) -> Id {
         match (self.constant(a), self.constant(b)) {
             (Some(x), Some(y)) if y != 0.0 => return self.num(x / y),
-            (Some(x), _) if x == 0.0 => return self.num(0.0),
-            (_, Some(y)) if y == 1.0 => return a,
+            (Some(0.0), _) => return self.num(0.0),
+            (_, Some(1.0)) => return a,
             _ => {}
         }
         if a == b {
