@@ -379,3 +379,28 @@ fn random_text_never_panics() {
         assert!(result.is_ok(), "panicked on:\n{src}");
     }
 }
+
+#[test]
+fn the_macro_entry_reports_bad_arguments_as_compile_errors() {
+    use quote::quote;
+    for input in [
+        quote! {},
+        quote! { 42 },
+        quote! { "a.mbd", "b.mbd" },
+        quote! { foo },
+    ] {
+        let out = super::expand(input).to_string();
+        assert!(out.contains("compile_error"), "{out}");
+        assert!(out.contains("takes one string literal"), "{out}");
+    }
+    let out = super::expand(quote! { "no/such/model.mbd" }).to_string();
+    assert!(out.contains("cannot read model file"), "{out}");
+    let text = format!("{}spring z on x k q\n", base());
+    let out = super::expand(quote! { #text }).to_string();
+    assert!(out.contains("<inline>:17:17: unknown name `q`"), "{out}");
+    let out = super::expand(quote! { #BASE }).to_string();
+    assert!(
+        out.contains("impl :: mbody :: core :: Model for Osc"),
+        "{out}"
+    );
+}
