@@ -316,3 +316,67 @@ fn body_angles_are_named() {
         ]
     );
 }
+
+#[test]
+fn equilibrium_from_the_reference_start_for_other_parameters() {
+    for (name, value) in [
+        ("k_sus", 2e5),
+        ("k_sus", 5e4),
+        ("m_b", 100.0),
+        ("k_pel", 4e3),
+    ] {
+        let mut p = MudBikeParams::default();
+        p.set(name, value).expect("known");
+        let eq = find_equilibrium(&MudBike, &p, &EquilibriumOptions::default().pin("th_tF"));
+        match eq {
+            Ok(eq) => assert!(eq.residual < 1e-10 && eq.full_residual < 1e-9, "{name}"),
+            Err(e) => panic!("{name} = {value}: {e}"),
+        }
+    }
+}
+
+#[test]
+fn static_forces_close_every_contact() {
+    let p = MudBikeParams::default();
+    let mut q = equilibrium().q;
+    let rest = |q: &[f64]| {
+        let (mut f, mut s) = ([0.0; 11], [0.0; 11]);
+        MudBike
+            .forces(&p, 0.0, q, &[0.0; 11], &[0.0; 2], &[0.0; 2], &mut f)
+            .expect("sizes");
+        MudBike
+            .static_forces(&p, 0.0, q, &[0.0; 2], &mut s)
+            .expect("sizes");
+        (f, s)
+    };
+    let (f, s) = rest(&q);
+    assert_eq!(f, s, "in contact both are the same");
+    // Lift the front tire ring 2 cm off the ground: the contact force is gone from Q only.
+    q[9] = p.r_tire + 0.02;
+    let (f, s) = rest(&q);
+    let (mut defl, mut k) = ([0.0; 2], [0.0; 121]);
+    MudBike
+        .contact_deflections(&p, 0.0, &q, &[0.0; 2], &mut defl)
+        .expect("sizes");
+    assert!((defl[0] + 0.02).abs() < 1e-15);
+    let smooth_contact = p.k_cont0 * defl[0] + p.k_cont2 * defl[0].powi(3);
+    assert!((s[9] - f[9] - smooth_contact).abs() < 1e-9 * smooth_contact.abs());
+    // And its derivative is minus the tangent stiffness there.
+    MudBike
+        .stiffness(&p, 0.0, &q, &[0.0; 2], &mut k)
+        .expect("sizes");
+    let kmax = k.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let h = 1e-6;
+    for j in 0..11 {
+        let (mut qp, mut qm) = (q.clone(), q.clone());
+        qp[j] += h;
+        qm[j] -= h;
+        let (_, sp) = rest(&qp);
+        let (_, sm) = rest(&qm);
+        for i in 0..11 {
+            let fd = (sp[i] - sm[i]) / (2.0 * h);
+            let err = (fd + k[i + 11 * j]).abs();
+            assert!(err < 1e-7 * kmax, "({i}, {j}): {fd} vs {}", -k[i + 11 * j]);
+        }
+    }
+}

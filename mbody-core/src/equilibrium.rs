@@ -172,10 +172,7 @@ fn residual<M: Model>(
     q: &[f64],
     u: &[f64],
 ) -> Result<Option<DVector<f64>>, AnalysisError> {
-    let n = q.len();
-    let qd = vec![0.0; n];
-    let ud = vec![0.0; u.len()];
-    match evaluate::forces(model, p, 0.0, q, &qd, u, &ud) {
+    match evaluate::static_forces(model, p, 0.0, q, u) {
         Ok(f) => Ok(Some(-f)),
         Err(AnalysisError::NotFinite { .. }) => Ok(None),
         Err(e) => Err(e),

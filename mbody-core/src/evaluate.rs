@@ -125,6 +125,21 @@ pub fn forces<M: Model>(
     Ok(DVector::from_vec(out))
 }
 
+/// Static generalized forces `Q(t, q, 0, u, 0)` with every contact closed, length `n`.
+pub fn static_forces<M: Model>(
+    model: &M,
+    p: &M::Params,
+    t: f64,
+    q: &[f64],
+    u: &[f64],
+) -> Result<DVector<f64>, AnalysisError> {
+    let names = coordinate_names(model);
+    let mut out = vec![0.0; names.len()];
+    model.static_forces(p, t, q, u, &mut out)?;
+    check_vector("static_forces", "static generalized force", &names, &out)?;
+    Ok(DVector::from_vec(out))
+}
+
 /// Which Jacobian of `Q` to evaluate.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ForceJacobian {

@@ -304,6 +304,25 @@ pub trait Model {
         out: &mut [f64],
     ) -> Result<(), SizeError>;
 
+    /// The static generalized forces `Q(t, q, 0, u, 0)` with every unilateral contact closed
+    /// (its smooth law, also where it has lifted off): the residual whose root is a static
+    /// equilibrium, consistent with the tangent stiffness `∂²V/∂q²`.
+    ///
+    /// The default evaluates [`Model::forces`] at rest, which is the same for a model without
+    /// unilateral contacts; the generated code overrides it.
+    fn static_forces(
+        &self,
+        p: &Self::Params,
+        t: f64,
+        q: &[f64],
+        u: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), SizeError> {
+        let qd = vec![0.0; q.len()];
+        let ud = vec![0.0; u.len()];
+        self.forces(p, t, q, &qd, u, &ud, out)
+    }
+
     /// `∂Q/∂q`, `n x n`.
     #[allow(clippy::too_many_arguments)]
     fn forces_dq(

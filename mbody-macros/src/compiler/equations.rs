@@ -22,6 +22,8 @@ use crate::compiler::lower::{Model, TermKind};
 pub struct Equations {
     pub mass: Vec<Id>,
     pub forces: Vec<Id>,
+    /// `Q` at rest with every contact closed.
+    pub static_forces: Vec<Id>,
     pub forces_dq: Vec<Id>,
     pub forces_dqd: Vec<Id>,
     pub forces_du: Vec<Id>,
@@ -106,6 +108,8 @@ pub fn derive(m: &mut Model) -> Equations {
     let mut d_terms = Vec::new();
     let mut d_force_terms = Vec::new();
     let mut q_terms: Vec<Vec<Id>> = inertial;
+    // The same forces with every contact closed, for the static residual.
+    let mut smooth_terms: Vec<Vec<Id>> = vec![Vec::new(); n];
     let mut deflections = Vec::new();
     for t in &m.terms {
         match &t.kind {
@@ -131,9 +135,14 @@ pub fn derive(m: &mut Model) -> Equations {
                     let dx = d.diff(g, l.measure, qi);
                     let fq = g.mul(f, dx);
                     q_terms[i].push(g.neg(fq));
+                    let fq = g.mul(l.force, dx);
+                    smooth_terms[i].push(g.neg(fq));
                 }
             }
-            TermKind::Generalized(j, f) => q_terms[*j].push(*f),
+            TermKind::Generalized(j, f) => {
+                q_terms[*j].push(*f);
+                smooth_terms[*j].push(*f);
+            }
         }
     }
     let grad_v = g.sum(grad_terms);
@@ -141,10 +150,21 @@ pub fn derive(m: &mut Model) -> Equations {
     for i in 0..n {
         let dv = d.diff(g, grad_v, q[i]);
         q_terms[i].push(g.neg(dv));
+        smooth_terms[i].push(g.neg(dv));
         let dd = d.diff(g, d_force, r[i]);
         q_terms[i].push(g.neg(dd));
+        smooth_terms[i].push(g.neg(dd));
     }
     let forces: Vec<Id> = q_terms.into_iter().map(|t| g.sum(t)).collect();
+    let zero = g.num(0.0);
+    let at_rest: Vec<(Id, Id)> = r.iter().chain(&ud).map(|&v| (v, zero)).collect();
+    let static_forces: Vec<Id> = smooth_terms
+        .into_iter()
+        .map(|t| {
+            let s = g.sum(t);
+            g.substitute(s, &at_rest)
+        })
+        .collect();
     let potential = g.sum(v_terms);
     let kinetic = g.sum(kinetic);
     let dissipation = g.sum(d_terms);
@@ -176,6 +196,7 @@ pub fn derive(m: &mut Model) -> Equations {
     Equations {
         mass,
         forces,
+        static_forces,
         forces_dq,
         forces_dqd,
         forces_du,

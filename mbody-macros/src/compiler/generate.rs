@@ -145,6 +145,7 @@ pub fn generate(m: &Model, eq: &Equations, source: &Source) -> TokenStream {
     };
     let mass = emit_fn("mass_matrix", &eq.mass);
     let forces = emit_fn("forces", &eq.forces);
+    let static_forces = emit_fn("static_forces", &eq.static_forces);
     let forces_dq = emit_fn("forces_dq", &eq.forces_dq);
     let forces_dqd = emit_fn("forces_dqd", &eq.forces_dqd);
     let forces_du = emit_fn("forces_du", &eq.forces_du);
@@ -170,6 +171,7 @@ pub fn generate(m: &Model, eq: &Equations, source: &Source) -> TokenStream {
         &forces_bodies[3],
         &forces_bodies[4],
     );
+    let static_body = array_fn(&sig, &static_forces, &["q", "u"]);
     let kinetic_body = scalar_fn(&sig, &kinetic, &["q", "qd"]);
     let potential_body = scalar_fn(&sig, &potential, &["q", "u"]);
     let dissipation_body = scalar_fn(&sig, &dissipation, &all);
@@ -397,6 +399,10 @@ pub fn generate(m: &Model, eq: &Equations, source: &Source) -> TokenStream {
 
             fn forces(&self, p: &#params_ty, t: f64, q: &[f64], qd: &[f64], u: &[f64], ud: &[f64], out: &mut [f64]) -> ::core::result::Result<(), ::mbody::core::SizeError> {
                 #f0
+            }
+
+            fn static_forces(&self, p: &#params_ty, t: f64, q: &[f64], u: &[f64], out: &mut [f64]) -> ::core::result::Result<(), ::mbody::core::SizeError> {
+                #static_body
             }
 
             fn forces_dq(&self, p: &#params_ty, t: f64, q: &[f64], qd: &[f64], u: &[f64], ud: &[f64], out: &mut [f64]) -> ::core::result::Result<(), ::mbody::core::SizeError> {
