@@ -198,7 +198,7 @@ const CONTINUATION_STEPS: usize = 8;
 
 /// The equilibrium for `p`: Newton–Raphson from the coordinates' reference values, and when that
 /// fails, continuation from the equilibrium of the default parameters (the model file's values)
-/// to `p` in [`CONTINUATION_STEPS`] linear steps, each started from the last solution. Returns
+/// to `p` in `CONTINUATION_STEPS` linear steps, each started from the last solution. Returns
 /// the note that says continuation was used.
 pub fn solve_equilibrium<M: Model>(
     model: &M,
