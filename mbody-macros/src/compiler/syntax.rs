@@ -144,8 +144,15 @@ fn syntax_error(e: pest::error::Error<Rule>, text: &str) -> Diagnostic {
 }
 
 /// Parses a whole model file.
+///
+/// A syntax error does not stop the search for more: the statement that holds it is blanked out
+/// (its characters become spaces, so positions stay) and the rest is parsed again, up to
+/// [`MAX_SYNTAX_ERRORS`] errors.
 pub fn parse(text: &str) -> Result<File> {
-    let mut pairs = Grammar::parse(Rule::file, text).map_err(|e| vec![syntax_error(e, text)])?;
+    let mut pairs = match Grammar::parse(Rule::file, text) {
+        Ok(p) => p,
+        Err(e) => return Err(recover(text, syntax_error(e, text))),
+    };
     let mut b = Builder {
         errors: Vec::new(),
         depth: 0,
@@ -161,6 +168,86 @@ pub fn parse(text: &str) -> Result<File> {
     } else {
         Err(b.errors)
     }
+}
+
+/// Most syntax errors reported from one file.
+const MAX_SYNTAX_ERRORS: usize = 10;
+
+/// The words that start a top-level statement, for finding statement boundaries in broken text.
+const STATEMENT_WORDS: &[&str] = &[
+    "model",
+    "gravity",
+    "param",
+    "coord",
+    "input",
+    "let",
+    "body",
+    "spring",
+    "torsion",
+    "damper",
+    "ring",
+    "contact",
+    "potential",
+    "dissipation",
+    "generalized",
+    "draw",
+];
+
+/// The byte offsets of the lines that start with a statement word.
+fn statement_starts(text: &str) -> Vec<usize> {
+    let mut starts = Vec::new();
+    let mut at = 0;
+    for line in text.split_inclusive('\n') {
+        let word: String = line
+            .trim_start()
+            .chars()
+            .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+            .collect();
+        if STATEMENT_WORDS.contains(&word.as_str()) {
+            starts.push(at);
+        }
+        at += line.len();
+    }
+    starts
+}
+
+/// Collects further syntax errors after `first` by blanking the broken statements one by one.
+fn recover(text: &str, first: Diagnostic) -> Vec<Diagnostic> {
+    let starts = statement_starts(text);
+    let mut masked = text.to_string();
+    let mut errors = vec![first];
+    while errors.len() < MAX_SYNTAX_ERRORS {
+        let at = errors[errors.len() - 1].span.start;
+        // An error found at the start of a statement ends the statement before it.
+        let begin = starts.iter().rev().find(|&&s| s < at).copied().unwrap_or(0);
+        let end = starts
+            .iter()
+            .find(|&&s| s > at)
+            .copied()
+            .unwrap_or(text.len());
+        masked = masked
+            .char_indices()
+            .map(|(i, c)| {
+                if (begin..end).contains(&i) && c != '\n' {
+                    ' '
+                } else {
+                    c
+                }
+            })
+            .collect();
+        match Grammar::parse(Rule::file, &masked) {
+            Ok(_) => break,
+            Err(e) => {
+                let d = syntax_error(e, &masked);
+                // Stop where blanking made no progress, or reached the end of the file.
+                if d.span.start < end || end >= text.len() {
+                    break;
+                }
+                errors.push(d);
+            }
+        }
+    }
+    errors
 }
 
 struct Builder {
@@ -742,6 +829,15 @@ mod tests {
             (3, 2)
         );
         assert!(e[0].message.contains("found `spin`"), "{}", e[0].message);
+    }
+
+    #[test]
+    fn syntax_errors_in_several_statements_are_all_reported() {
+        let src = "param a = 1 kg\nparam b = kg\nbody x {\n mass a\n mass\n}\nspring s on a k\nparam c = 2 m\nlet d = c +\n";
+        let e = parse(src).unwrap_err();
+        let at: Vec<(usize, usize)> = e.iter().map(|d| line_col(src, d.span.start)).collect();
+        assert_eq!(at, vec![(2, 11), (6, 1), (8, 1), (10, 1)], "{e:#?}");
+        assert!(e[0].message.contains("expected a number"));
     }
 
     #[test]
