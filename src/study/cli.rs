@@ -1,5 +1,6 @@
 //! The command line of a study example: `[--speed V]... [--step H] [--set NAME=VALUE]...
-//! [--out DIR] [--json] [--help]`.
+//! [--out DIR] [--json] [--help]`, or `serve [--port N]` for the model's web page
+//! ([`crate::serve::main`]).
 //!
 //! [`main`] parses the arguments, runs the [`Study`](super::Study), writes the report files and
 //! prints the summary (or, with `--json`, one JSON object) to `out`. Errors go to `err`; the exit
@@ -60,7 +61,8 @@ pub fn usage<M: Model>(model: &M, defaults: &Defaults) -> String {
          --set NAME=VALUE  set a model parameter (SI units); parameters: {names}\n\
          --out DIR         output directory (default {o})\n\
          --json            print one JSON object instead of the summary\n\
-         --help            print this text\n",
+         --help            print this text\n\n\
+         {p} serve [--port N] serves a page to explore the model (serve --help tells more)\n",
         p = defaults.program,
         m = model.info().name,
         s = speeds.join(" "),
@@ -151,6 +153,9 @@ pub fn main<M: Model>(
     out: &mut dyn Write,
     err: &mut dyn Write,
 ) -> i32 {
+    if args.first().map(String::as_str) == Some("serve") {
+        return crate::serve::main(model, &defaults.options, &args[1..], out, err);
+    }
     let parsed = match parse(args) {
         Ok(a) => a,
         Err(e) => {

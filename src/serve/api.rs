@@ -1,0 +1,584 @@
+//! `POST /api/compute`: the form's values in, the study's results out, as JSON.
+//!
+//! The request body is one JSON object:
+//!
+//! ```text
+//! {"parameters": {"k_sus": "1.2e5", ...},   // text or numbers, SI; missing ones keep defaults
+//!  "step_height": "0.1", "speeds": "1, 5, 10",   // the step case (text, or number / array)
+//!  "signal": "y_f"}                             // the step-response signal to plot
+//! ```
+//!
+//! A body that is not such an object (not JSON, a key or parameter name that does not exist, a
+//! value that is neither text nor a number) is malformed: `400` with a message. Values that
+//! are wrong for the model (not a number, not finite, a mass or moment of inertia that is not
+//! positive, a speed that is not positive) and analyses that fail (an equilibrium that does not
+//! converge) give `422` with `field_errors` (by field) and `result_errors` (by result:
+//! `equilibrium`, `modes`, `steps`, `general`). Success is `200` with the results (see
+//! [`Api::compute`]). Both carry `server_ms`, the time the request took on the server.
+
+use std::time::Instant;
+
+use mbody_core::{
+    AnalysisError, Complex, DynamicVerdict, ModeKind, Model, Parameters, StaticVerdict, Symbol,
+};
+use serde_json::{Map, Value, json};
+
+use super::StepResponses;
+use super::animate::mode_animation;
+use super::http::Response;
+use crate::report::{Interval, Marker, Series, TimePlot, plot::PALETTE, sig};
+use crate::study::{Study, StudyError, StudyOptions, run};
+
+/// Most step speeds in one request.
+pub const MAX_SPEEDS: usize = 8;
+/// Most samples of one plotted series (longer histories are thinned evenly).
+pub const MAX_PLOT_SAMPLES: usize = 1000;
+
+/// The computing side of the server: the model, its default study and the step responses.
+pub struct Api<'m, M: Model> {
+    model: &'m M,
+    defaults: StudyOptions,
+    steps: Option<StepResponses<M>>,
+}
+
+/// A parsed request: parameters and study options, or what is wrong with them.
+struct Input<P> {
+    params: P,
+    options: StudyOptions,
+    signal: Option<String>,
+    field_errors: Map<String, Value>,
+}
+
+/// A malformed request body: the `400` message.
+struct Malformed(String);
+
+/// The SI unit shown for a symbol: `rad` for angles, `-` for other dimensionless values, and
+/// `N m/rad` (`N m s/rad`) for what the model file writes per angle, where SI would say `J`.
+pub fn display_unit(s: &Symbol) -> &'static str {
+    let per_angle = s.unit.contains("rad") || s.unit.contains("deg");
+    match (s.si_unit.trim(), s.unit.trim()) {
+        ("1", "rad" | "deg") => "rad",
+        ("J", _) if per_angle => "N m/rad",
+        ("N m s", _) if per_angle => "N m s/rad",
+        ("1", _) => "-",
+        (si, _) => si,
+    }
+}
+
+/// What must hold for a parameter of this unit beyond being finite, as an error message.
+fn physical_error(s: &Symbol, v: f64) -> Option<String> {
+    match s.si_unit.trim() {
+        "kg" if v <= 0.0 => Some(format!("a mass must be positive, got {v} kg")),
+        "kg m^2" if v <= 0.0 => Some(format!(
+            "a moment of inertia must be positive, got {v} kg m^2"
+        )),
+        _ => None,
+    }
+}
+
+/// A number from a JSON text or number value: `Ok(Err(message))` when the value is text that
+/// is not a finite number, `Err` when it is neither text nor a number.
+fn number(v: &Value) -> Result<Result<f64, String>, Malformed> {
+    let x = match v {
+        Value::Number(x) => x.as_f64().ok_or_else(|| "not a number".to_string()),
+        Value::String(s) => match s.trim().parse::<f64>() {
+            Ok(x) => Ok(x),
+            Err(_) if s.trim().is_empty() => Err("a value is needed".to_string()),
+            Err(_) => Err(format!("`{}` is not a number", s.trim())),
+        },
+        other => {
+            return Err(Malformed(format!(
+                "a value must be text or a number, got {other}"
+            )));
+        }
+    };
+    Ok(x.and_then(|x| {
+        if x.is_finite() {
+            Ok(x)
+        } else {
+            Err(format!("{x} is not a finite number"))
+        }
+    }))
+}
+
+/// The speeds of a `"1, 5, 10"` text or a number array.
+fn speeds(v: &Value) -> Result<Result<Vec<f64>, String>, Malformed> {
+    let items: Vec<Value> = match v {
+        Value::String(s) => s
+            .split([',', ' ', ';'])
+            .filter(|t| !t.trim().is_empty())
+            .map(|t| Value::String(t.to_string()))
+            .collect(),
+        Value::Array(a) => a.clone(),
+        Value::Number(_) => vec![v.clone()],
+        other => {
+            return Err(Malformed(format!(
+                "`speeds` must be text or an array of numbers, got {other}"
+            )));
+        }
+    };
+    if items.len() > MAX_SPEEDS {
+        return Ok(Err(format!(
+            "at most {MAX_SPEEDS} speeds, got {}",
+            items.len()
+        )));
+    }
+    let mut out = Vec::new();
+    for item in &items {
+        match number(item)? {
+            Ok(x) if x > 0.0 => out.push(x),
+            Ok(x) => return Ok(Err(format!("a speed must be positive, got {x} m/s"))),
+            Err(e) => return Ok(Err(e)),
+        }
+    }
+    Ok(Ok(out))
+}
+
+/// Which result an analysis error concerns.
+fn result_of(e: &StudyError) -> &'static str {
+    match e {
+        StudyError::Analysis(
+            AnalysisError::NoConvergence { .. } | AnalysisError::SingularStiffness { .. },
+        ) => "equilibrium",
+        StudyError::Analysis(
+            AnalysisError::MassMatrixNotPositiveDefinite { .. }
+            | AnalysisError::EigenNoConvergence { .. },
+        ) => "modes",
+        StudyError::Option(_) => "steps",
+        _ => "general",
+    }
+}
+
+/// The verdicts as two short sentences (from `K` and from the poles).
+fn verdicts(study: &Study) -> (String, String) {
+    let list = |c: &[(&'static str, f64)]| {
+        c.iter()
+            .take(3)
+            .map(|(n, v)| format!("{n} {v:+.2}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let s = match &study.static_stability.verdict {
+        StaticVerdict::Stable => "K is positive definite: the equilibrium is a strict minimum of \
+                                  the potential energy (stable)."
+            .to_string(),
+        StaticVerdict::Neutral { zero_modes } => format!(
+            "K is positive semidefinite with {} zero eigenvalue(s) (rigid or rolling motion: \
+             neutral along {}); stable in every other direction.",
+            zero_modes.len(),
+            zero_modes
+                .iter()
+                .map(|d| format!("[{}]", list(&d.components)))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+        StaticVerdict::Unstable {
+            direction,
+            negative,
+        } => format!(
+            "K has {negative} negative eigenvalue(s): the potential energy decreases along [{}], \
+             so the equilibrium is UNSTABLE.",
+            list(&direction.components)
+        ),
+    };
+    let d = match &study.dynamic_stability.verdict {
+        DynamicVerdict::AsymptoticallyStable { zero_poles } => format!(
+            "Every non-zero pole has a negative real part (the largest is {} 1/s; {zero_poles} \
+             zero pole(s)): free motions decay.",
+            sig(study.dynamic_stability.max_real_part, 3)
+        ),
+        DynamicVerdict::Marginal { undamped, .. } => format!(
+            "{} pole pair(s) lie on the imaginary axis: undamped oscillations remain.",
+            undamped.len()
+        ),
+        DynamicVerdict::Unstable { pole } => format!(
+            "The pole {} {:+.4}i has a positive real part: motions grow (UNSTABLE).",
+            sig(pole.re, 4),
+            pole.im
+        ),
+    };
+    (s, d)
+}
+
+/// For each undamped mode, the exact pole nearest to its modal prediction
+/// `−ζω + iω√(1−ζ²)` (or the slower real root when `ζ ≥ 1`), each exact pole used at most once
+/// (closest pairs first).
+fn nearest_poles(study: &Study) -> Vec<Option<Complex<f64>>> {
+    let modes = &study.modes.modes;
+    let exact: Vec<Complex<f64>> = study
+        .damped
+        .oscillatory
+        .iter()
+        .map(|p| p.eigenvalue)
+        .chain(
+            study
+                .damped
+                .overdamped
+                .iter()
+                .map(|&l| Complex::new(l, 0.0)),
+        )
+        .collect();
+    let mut pairs = Vec::new();
+    for (r, m) in modes.iter().enumerate() {
+        let Some(z) = m.damping_ratio else { continue };
+        let w = m.omega;
+        let predicted = if z < 1.0 {
+            Complex::new(-z * w, w * (1.0 - z * z).sqrt())
+        } else {
+            Complex::new(-w * (z - (z * z - 1.0).sqrt()), 0.0)
+        };
+        for (k, l) in exact.iter().enumerate() {
+            let d = (l - predicted).norm() / predicted.norm().max(f64::MIN_POSITIVE);
+            pairs.push((d, r, k));
+        }
+    }
+    pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut out = vec![None; modes.len()];
+    let mut used = vec![false; exact.len()];
+    for (_, r, k) in pairs {
+        if out[r].is_none() && !used[k] {
+            out[r] = Some(exact[k]);
+            used[k] = true;
+        }
+    }
+    out
+}
+
+/// `values` thinned evenly to at most [`MAX_PLOT_SAMPLES`] (first and last kept).
+fn thin(values: &[f64]) -> Vec<f64> {
+    if values.len() <= MAX_PLOT_SAMPLES {
+        return values.to_vec();
+    }
+    let last = values.len() - 1;
+    (0..MAX_PLOT_SAMPLES)
+        .map(|k| values[k * last / (MAX_PLOT_SAMPLES - 1)])
+        .collect()
+}
+
+impl<'m, M: Model> Api<'m, M> {
+    /// The API of `model` with the default study `defaults`.
+    pub fn new(model: &'m M, defaults: &StudyOptions, steps: Option<StepResponses<M>>) -> Self {
+        Api {
+            model,
+            defaults: defaults.clone(),
+            steps,
+        }
+    }
+
+    /// Parses a request body (see the module docs).
+    fn parse(&self, body: &[u8]) -> Result<Input<M::Params>, Malformed> {
+        let info = self.model.info();
+        let value: Value = serde_json::from_slice(body)
+            .map_err(|e| Malformed(format!("the request body is not JSON: {e}")))?;
+        let Value::Object(object) = value else {
+            return Err(Malformed("the request body must be a JSON object".into()));
+        };
+        let mut input = Input {
+            params: M::Params::default(),
+            options: self.defaults.clone(),
+            signal: None,
+            field_errors: Map::new(),
+        };
+        for (key, v) in &object {
+            match key.as_str() {
+                "parameters" => {
+                    let Value::Object(given) = v else {
+                        return Err(Malformed("`parameters` must be an object".into()));
+                    };
+                    for (name, v) in given {
+                        let Some(sym) = info.params.iter().find(|s| s.name == name) else {
+                            let valid: Vec<&str> = info.params.iter().map(|s| s.name).collect();
+                            return Err(Malformed(format!(
+                                "no parameter is named `{name}`; the parameters are: {}",
+                                valid.join(", ")
+                            )));
+                        };
+                        let checked = number(v)?.and_then(|x| match physical_error(sym, x) {
+                            Some(e) => Err(e),
+                            None => Ok(x),
+                        });
+                        match checked
+                            .and_then(|x| input.params.set(sym.name, x).map_err(|e| e.to_string()))
+                        {
+                            Ok(()) => {}
+                            Err(e) => {
+                                input.field_errors.insert(name.clone(), Value::String(e));
+                            }
+                        }
+                    }
+                }
+                "step_height" => match number(v)? {
+                    Ok(h) => input.options.step_height = h,
+                    Err(e) => {
+                        input.field_errors.insert(key.clone(), Value::String(e));
+                    }
+                },
+                "speeds" => match speeds(v)? {
+                    Ok(s) => input.options.speeds = s,
+                    Err(e) => {
+                        input.field_errors.insert(key.clone(), Value::String(e));
+                    }
+                },
+                "signal" => match v {
+                    Value::String(s) => input.signal = Some(s.clone()),
+                    Value::Null => {}
+                    other => {
+                        return Err(Malformed(format!("`signal` must be text, got {other}")));
+                    }
+                },
+                other => {
+                    return Err(Malformed(format!(
+                        "unknown key `{other}`; the keys are parameters, step_height, speeds, \
+                         signal"
+                    )));
+                }
+            }
+        }
+        Ok(input)
+    }
+
+    /// Answers one compute request (see the module docs). The `200` body holds `equilibrium`,
+    /// `stability`, `modes` (with modal and exact damping ratios), `animations` (one SVG per
+    /// mode), `configuration` (SVG), `steps` and `server_ms`.
+    pub fn compute(&self, body: &[u8]) -> Response {
+        let start = Instant::now();
+        let ms = |start: Instant| start.elapsed().as_secs_f64() * 1e3;
+        let input = match self.parse(body) {
+            Ok(i) => i,
+            Err(Malformed(m)) => {
+                return Response::json(400, &json!({ "error": m, "server_ms": ms(start) }));
+            }
+        };
+        let failure = |fields: Map<String, Value>, results: Map<String, Value>| {
+            Response::json(
+                422,
+                &json!({
+                    "ok": false,
+                    "field_errors": fields,
+                    "result_errors": results,
+                    "server_ms": ms(start),
+                }),
+            )
+        };
+        if !input.field_errors.is_empty() {
+            return failure(input.field_errors, Map::new());
+        }
+        let mut study = match run(self.model, &input.params, &input.options) {
+            Ok(s) => s,
+            Err(e) => {
+                let mut results = Map::new();
+                results.insert(result_of(&e).into(), Value::String(e.to_string()));
+                return failure(Map::new(), results);
+            }
+        };
+        let step_error = self
+            .steps
+            .and_then(|f| f(self.model, &input.params, &mut study).err());
+        let analyses_ms = ms(start);
+        let mut out = match self.results(&input.params, &study, input.signal.as_deref()) {
+            Ok(v) => v,
+            Err(e) => {
+                let mut results = Map::new();
+                results.insert("general".into(), Value::String(e));
+                return failure(Map::new(), results);
+            }
+        };
+        if let Some(e) = step_error {
+            out["steps"]["error"] = Value::String(e);
+        }
+        out["analyses_ms"] = json!(analyses_ms);
+        out["server_ms"] = json!(ms(start));
+        Response::json(200, &out)
+    }
+
+    /// The results of a study as JSON.
+    fn results(&self, p: &M::Params, study: &Study, signal: Option<&str>) -> Result<Value, String> {
+        let info = study.info;
+        let eq = &study.equilibrium;
+        let coordinates: Vec<Value> = info
+            .coordinates
+            .iter()
+            .zip(&eq.q)
+            .map(|(c, q)| {
+                json!({
+                    "name": c.name,
+                    "unit": display_unit(c),
+                    "doc": c.doc,
+                    "value": q,
+                    "reference": c.default,
+                    "pinned": eq.pinned.iter().any(|pc| pc.name == c.name),
+                })
+            })
+            .collect();
+        let (static_text, dynamic_text) = verdicts(study);
+        let near = nearest_poles(study);
+        let mut modes = Vec::new();
+        let mut animations = Vec::new();
+        for (r, m) in study.modes.modes.iter().enumerate() {
+            let kind = match m.kind {
+                ModeKind::Elastic => "elastic",
+                ModeKind::Rigid => "rigid",
+                ModeKind::Unstable => "unstable",
+            };
+            let shares = &study.energy_shares[r];
+            let mut top: Vec<(usize, f64)> = shares.iter().copied().enumerate().collect();
+            top.sort_by(|a, b| b.1.total_cmp(&a.1));
+            let energy: Vec<Value> = top
+                .iter()
+                .take(3)
+                .filter(|(_, s)| *s > 0.05)
+                .map(|(i, s)| json!({ "coordinate": info.coordinates[*i].name, "share": s }))
+                .collect();
+            let moves: Vec<Value> = m
+                .direction
+                .components
+                .iter()
+                .take(3)
+                .map(|(name, v)| json!({ "coordinate": name, "component": v }))
+                .collect();
+            let exact = near[r].map(|l| {
+                json!({
+                    "re": l.re,
+                    "im": l.im,
+                    "zeta": -l.re / l.norm().max(f64::MIN_POSITIVE),
+                    "damped_frequency_hz": l.im.abs() / (2.0 * std::f64::consts::PI),
+                })
+            });
+            modes.push(json!({
+                "number": r + 1,
+                "kind": kind,
+                "frequency_hz": m.frequency_hz,
+                "omega": m.omega,
+                "modal_zeta": m.damping_ratio,
+                "exact": exact,
+                "energy": energy,
+                "moves": moves,
+            }));
+            let title = match m.kind {
+                ModeKind::Elastic => format!("mode {}: {} Hz", r + 1, sig(m.frequency_hz, 4)),
+                ModeKind::Rigid => format!("mode {}: rigid (0 Hz)", r + 1),
+                ModeKind::Unstable => format!("mode {}: unstable", r + 1),
+            };
+            animations.push(
+                mode_animation(self.model, p, &eq.q, &m.shape, &title)
+                    .map_err(|e| format!("mode {}: {e}", r + 1))?,
+            );
+        }
+        let configuration = study
+            .figures
+            .iter()
+            .find(|f| f.0 == "configuration")
+            .map(|f| f.2.finish());
+        Ok(json!({
+            "ok": true,
+            "model": info.name,
+            "equilibrium": {
+                "coordinates": coordinates,
+                "iterations": eq.iterations,
+                "residual": eq.residual,
+                "note": study.equilibrium_note,
+            },
+            "stability": {
+                "stable": study.is_stable(),
+                "static": static_text,
+                "dynamic": dynamic_text,
+                "non_proportionality": study.modes.non_proportionality,
+            },
+            "modes": modes,
+            "animations": animations,
+            "configuration": configuration,
+            "steps": self.steps_json(study, signal)?,
+        }))
+    }
+
+    /// The step cases and, for the chosen signal, one plot per computed case.
+    fn steps_json(&self, study: &Study, signal: Option<&str>) -> Result<Value, String> {
+        let mut signals: Vec<&str> = Vec::new();
+        for h in study.steps.iter().flat_map(|c| &c.histories) {
+            for (name, _) in &h.signals {
+                if !signals.contains(&name.as_str()) {
+                    signals.push(name);
+                }
+            }
+        }
+        let chosen = signal
+            .filter(|s| signals.contains(s))
+            .or(signals.first().copied());
+        let mut cases = Vec::new();
+        for case in &study.steps {
+            let mut plot = Value::Null;
+            if let Some(name) = chosen.filter(|_| !case.histories.is_empty()) {
+                let series = case
+                    .histories
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(k, h)| {
+                        let (_, y) = h.signals.iter().find(|(n, _)| n == name)?;
+                        Some(Series {
+                            name: h.label.clone(),
+                            t: thin(&h.time),
+                            y: thin(y),
+                            colour: Some(PALETTE[k % PALETTE.len()].to_string()),
+                            dashed: k > 0,
+                        })
+                    })
+                    .collect();
+                let intervals = case
+                    .histories
+                    .iter()
+                    .flat_map(|h| &h.intervals)
+                    .map(|(label, a, b)| Interval {
+                        start: *a,
+                        end: *b,
+                        label: label.clone(),
+                        colour: "#ff9900".into(),
+                    })
+                    .collect();
+                let markers = case
+                    .delay
+                    .map(|t| Marker {
+                        t,
+                        label: "second input reaches the step".into(),
+                    })
+                    .into_iter()
+                    .collect();
+                let p = TimePlot {
+                    title: format!(
+                        "{name}: step {} m at {} m/s",
+                        sig(case.height, 3),
+                        sig(case.speed, 3)
+                    ),
+                    x_label: "t (s)".into(),
+                    y_label: name.to_string(),
+                    series,
+                    markers,
+                    intervals,
+                };
+                plot = Value::String(
+                    p.to_svg(640.0, 320.0)
+                        .map_err(|e| format!("step plot at {} m/s: {e}", case.speed))?
+                        .finish(),
+                );
+            }
+            let warnings: Vec<String> = case
+                .histories
+                .iter()
+                .flat_map(|h| h.warnings.iter().map(move |w| format!("{}: {w}", h.label)))
+                .collect();
+            cases.push(json!({
+                "speed": case.speed,
+                "height": case.height,
+                "delay": case.delay,
+                "computed": !case.histories.is_empty(),
+                "plot": plot,
+                "warnings": warnings,
+            }));
+        }
+        Ok(json!({
+            "applies": !study.info.inputs.is_empty(),
+            "signals": signals,
+            "signal": chosen,
+            "cases": cases,
+        }))
+    }
+}

@@ -1,0 +1,310 @@
+// The model explorer page (src/serve/page.rs): posts the form to /api/compute on every change
+// and fills the result sections. Errors go next to their field or result; the last good
+// results stay on the page. Written for this project; no library.
+"use strict";
+
+(function () {
+  const form = document.getElementById("parameters");
+  const status = document.getElementById("status");
+  const modeSelect = document.getElementById("mode-select");
+  const signalSelect = document.getElementById("signal-select");
+  let sequence = 0;
+  let last = null;
+  let selectedMode = null;
+
+  function el(tag, attrs, text) {
+    const e = document.createElement(tag);
+    for (const [k, v] of Object.entries(attrs || {})) e.setAttribute(k, v);
+    if (text !== undefined && text !== null) e.textContent = String(text);
+    return e;
+  }
+
+  function sig(x, digits) {
+    if (x === null || x === undefined) return "-";
+    if (!isFinite(x)) return String(x);
+    if (x === 0) return "0";
+    const e = Math.floor(Math.log10(Math.abs(x)));
+    if (e >= -3 && e < 6) return x.toFixed(Math.max(0, digits - 1 - e));
+    return x.toExponential(digits - 1);
+  }
+
+  function table(header, rows, numeric) {
+    const t = el("table");
+    const head = el("thead");
+    const tr = el("tr");
+    header.forEach((h) => tr.appendChild(el("th", {}, h)));
+    head.appendChild(tr);
+    t.appendChild(head);
+    const body = el("tbody");
+    rows.forEach((r) => {
+      const row = el("tr");
+      r.forEach((c, j) => row.appendChild(el("td", numeric[j] ? { class: "num" } : {}, c)));
+      body.appendChild(row);
+    });
+    t.appendChild(body);
+    return t;
+  }
+
+  function request() {
+    const parameters = {};
+    const body = { parameters: parameters };
+    form.querySelectorAll("input").forEach((input) => {
+      if (input.dataset.kind === "parameter") parameters[input.name] = input.value;
+      else body[input.name] = input.value;
+    });
+    if (signalSelect.value) body.signal = signalSelect.value;
+    return body;
+  }
+
+  function clearErrors() {
+    document.querySelectorAll(".error").forEach((e) => (e.textContent = ""));
+    form.querySelectorAll("input.invalid").forEach((i) => {
+      i.classList.remove("invalid");
+      i.removeAttribute("aria-invalid");
+    });
+  }
+
+  function showErrors(fields, results) {
+    for (const [name, message] of Object.entries(fields || {})) {
+      const slot = document.getElementById("e-" + name);
+      const input = document.getElementById("f-" + name);
+      if (slot) slot.textContent = message;
+      if (input) {
+        input.classList.add("invalid");
+        input.setAttribute("aria-invalid", "true");
+      }
+    }
+    for (const [name, message] of Object.entries(results || {})) {
+      const slot = document.getElementById("r-" + name) || document.getElementById("r-general");
+      slot.textContent = message;
+    }
+  }
+
+  function renderEquilibrium(eq) {
+    const box = document.getElementById("equilibrium");
+    box.replaceChildren();
+    const rows = eq.coordinates.map((c) => [
+      c.name, sig(c.value, 6), c.unit, sig(c.reference, 4), c.pinned ? "pinned" : "", c.doc,
+    ]);
+    box.appendChild(table(["coordinate", "value", "unit", "reference", "", "meaning"], rows,
+      [false, true, false, true, false, false]));
+    box.appendChild(el("p", { class: "hint" },
+      "Newton–Raphson: " + eq.iterations + " iterations, residual " + sig(eq.residual, 3) + "."));
+    if (eq.note) box.appendChild(el("p", { class: "note" }, eq.note));
+  }
+
+  function renderStability(s) {
+    const box = document.getElementById("stability");
+    box.replaceChildren();
+    const verdict = el("p", { class: "verdict " + (s.stable ? "stable" : "unstable") },
+      s.stable ? "Stable" : "UNSTABLE");
+    verdict.id = "verdict";
+    box.appendChild(verdict);
+    box.appendChild(el("p", {}, s.static));
+    box.appendChild(el("p", {}, s.dynamic));
+  }
+
+  function selectMode(index) {
+    if (!last) return;
+    selectedMode = index;
+    modeSelect.value = String(index);
+    document.querySelectorAll("#modes tbody tr").forEach((tr) => {
+      tr.classList.toggle("selected", Number(tr.dataset.mode) === index);
+    });
+    // The SVG comes from the server, which escapes every text in it.
+    const box = document.getElementById("animation");
+    box.innerHTML = last.animations[index] || "";
+    startAnimation(box);
+  }
+
+  // The mode animation: every element of the picture's moving group carries its frames in
+  // data-points, data-cx, ... attributes ("frame;frame;…", numbers separated by spaces or
+  // commas); one cycle takes data-period seconds, interpolated linearly between frames.
+  const ANIMATED = ["points", "cx", "cy", "x1", "y1", "x2", "y2"];
+  let animation = null;
+
+  function startAnimation(box) {
+    const svg = box.querySelector("svg.mode-animation");
+    animation = null;
+    if (!svg) return;
+    const items = [];
+    svg.querySelectorAll("g.moving > *").forEach((e) => {
+      ANIMATED.forEach((name) => {
+        const text = e.getAttribute("data-" + name);
+        if (!text) return;
+        const frames = text.split(";").map((f) => f.trim().split(/[ ,]+/).map(Number));
+        if (frames.length > 1) items.push({ e: e, name: name, frames: frames });
+      });
+    });
+    const period = 1000 * Number(svg.dataset.period || 2);
+    animation = { items: items, period: period, start: performance.now() };
+  }
+
+  function tick(now) {
+    requestAnimationFrame(tick);
+    if (animation) {
+      // The frame time can be a little before the start taken in startAnimation.
+      const elapsed = Math.max(0, now - animation.start);
+      const phase = (elapsed % animation.period) / animation.period;
+      animation.items.forEach((it) => {
+        const n = it.frames.length - 1;
+        const k = Math.min(Math.floor(phase * n), n - 1);
+        const f = phase * n - k;
+        const a = it.frames[k];
+        const b = it.frames[k + 1];
+        const v = a.map((x, i) => x + f * (b[i] - x));
+        if (it.name === "points") {
+          const pairs = [];
+          for (let i = 0; i + 1 < v.length; i += 2) {
+            pairs.push(v[i].toFixed(2) + "," + v[i + 1].toFixed(2));
+          }
+          it.e.setAttribute("points", pairs.join(" "));
+        } else {
+          it.e.setAttribute(it.name, v[0].toFixed(2));
+        }
+      });
+    }
+  }
+  requestAnimationFrame(tick);
+
+  function renderModes(r) {
+    const box = document.getElementById("modes");
+    box.replaceChildren();
+    const rows = r.modes.map((m) => [
+      m.number,
+      m.kind === "elastic" ? sig(m.frequency_hz, 5) : (m.kind === "rigid" ? "0" : "unstable"),
+      m.kind === "elastic" ? sig(m.omega, 5) : "-",
+      m.kind,
+      m.modal_zeta === null ? "-" : sig(m.modal_zeta, 3),
+      m.exact ? sig(m.exact.zeta, 3) : "-",
+      m.exact ? sig(m.exact.damped_frequency_hz, 5) : "-",
+      m.energy.length
+        ? m.energy.map((e) => e.coordinate + " " + Math.round(100 * e.share) + "%").join(", ")
+        : "moves " + m.moves.map((c) => c.coordinate).join(", "),
+    ]);
+    const t = table(["mode", "f (Hz)", "ω (rad/s)", "kind", "modal ζ", "exact ζ",
+      "damped f (Hz)", "strain energy mostly in"], rows,
+    [true, true, true, false, true, true, true, false]);
+    t.querySelectorAll("tbody tr").forEach((tr, i) => {
+      tr.dataset.mode = String(i);
+      tr.dataset.energy = r.modes[i].energy.length ? r.modes[i].energy[0].coordinate : "";
+      tr.addEventListener("click", () => selectMode(i));
+    });
+    box.appendChild(t);
+    box.appendChild(el("p", { class: "hint" },
+      "Modal ζ = φᵀCφ/(2ωm) treats C as proportional; exact ζ = −Re λ/|λ| of the damped pole " +
+      "nearest the modal prediction. Non-proportionality of C: " +
+      sig(r.stability.non_proportionality, 3) + "."));
+    modeSelect.replaceChildren();
+    r.modes.forEach((m, i) => {
+      const label = "mode " + m.number + (m.kind === "elastic" ? ": " + sig(m.frequency_hz, 4) +
+        " Hz" : ": " + m.kind);
+      modeSelect.appendChild(el("option", { value: String(i) }, label));
+    });
+    let pick = selectedMode;
+    if (pick === null || pick >= r.modes.length) {
+      pick = Math.max(0, r.modes.findIndex((m) => m.kind === "elastic"));
+    }
+    selectMode(pick);
+    document.getElementById("configuration").innerHTML = r.configuration || "";
+  }
+
+  function renderSteps(s) {
+    const box = document.getElementById("steps");
+    box.replaceChildren();
+    const keep = signalSelect.value;
+    signalSelect.replaceChildren();
+    s.signals.forEach((name) => signalSelect.appendChild(el("option", { value: name }, name)));
+    signalSelect.value = s.signal || keep;
+    signalSelect.disabled = s.signals.length === 0;
+    if (!s.applies) {
+      box.appendChild(el("p", { class: "note" }, "The model has no inputs: no step responses."));
+      return;
+    }
+    if (s.error) box.appendChild(el("p", { class: "error" }, s.error));
+    if (s.cases.length === 0) box.appendChild(el("p", { class: "note" }, "No speeds given."));
+    s.cases.forEach((c) => {
+      const fig = el("figure", { class: "step-case" });
+      const head = "step " + sig(c.height, 3) + " m at " + sig(c.speed, 3) + " m/s" +
+        (c.delay === null ? "" : ", second input delayed " + sig(c.delay, 4) + " s");
+      fig.appendChild(el("figcaption", {}, head));
+      if (c.plot) {
+        const plot = el("div", { class: "step-plot" });
+        plot.innerHTML = c.plot;
+        fig.appendChild(plot);
+      } else {
+        fig.appendChild(el("p", { class: "note" }, "Step response not computed."));
+      }
+      c.warnings.forEach((w) => fig.appendChild(el("p", { class: "note" }, w)));
+      box.appendChild(fig);
+    });
+  }
+
+  function render(r) {
+    last = r;
+    renderEquilibrium(r.equilibrium);
+    renderStability(r.stability);
+    renderModes(r);
+    renderSteps(r.steps);
+  }
+
+  async function compute() {
+    const mine = ++sequence;
+    status.textContent = "Computing…";
+    status.classList.remove("stale");
+    let reply;
+    let body;
+    try {
+      reply = await fetch("/api/compute", {
+        method: "POST",
+        headers: { "Content-Type": "application/json" },
+        body: JSON.stringify(request()),
+      });
+      body = await reply.json();
+    } catch (e) {
+      if (mine !== sequence) return;
+      clearErrors();
+      showErrors({}, { general: "The server did not answer: " + e });
+      status.textContent = "Not computed; the results shown are the last good ones.";
+      status.classList.add("stale");
+      return;
+    }
+    if (mine !== sequence) return;
+    clearErrors();
+    if (reply.ok) {
+      render(body);
+      status.textContent = "Recomputed in " + sig(body.server_ms, 3) + " ms of server time (" +
+        sig(body.analyses_ms, 3) + " ms analyses).";
+      status.dataset.serverMs = String(body.server_ms);
+      document.body.dataset.computed = String(mine);
+      return;
+    }
+    showErrors(body.field_errors, body.result_errors);
+    if (body.error) showErrors({}, { general: body.error });
+    status.textContent = (last ? "Not recomputed: fix the marked values. The results shown are " +
+      "those of the last good values." : "Not computed: fix the marked values.");
+    status.classList.add("stale");
+    document.body.dataset.failed = String(mine);
+  }
+
+  let timer = null;
+  function soon() {
+    clearTimeout(timer);
+    timer = setTimeout(compute, 120);
+  }
+
+  form.addEventListener("submit", (e) => {
+    e.preventDefault();
+    clearTimeout(timer);
+    compute();
+  });
+  form.addEventListener("change", soon);
+  document.getElementById("reset").addEventListener("click", () => {
+    form.querySelectorAll("input").forEach((i) => (i.value = i.dataset.default));
+    clearTimeout(timer);
+    compute();
+  });
+  modeSelect.addEventListener("change", () => selectMode(Number(modeSelect.value)));
+  signalSelect.addEventListener("change", () => compute());
+  compute();
+})();

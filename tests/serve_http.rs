@@ -1,0 +1,413 @@
+//! The page server over plain HTTP: the page and the compute API for any model, results against
+//! the study, errors by field and by result, malformed requests answered with 4xx and a message
+//! (never a crash: the server keeps answering), limits, loopback-only hosts, and the time of one
+//! recomputation of the mud bike.
+
+mod serve_support;
+
+use std::io::{Read, Write};
+use std::net::{SocketAddr, TcpStream};
+use std::time::Duration;
+
+use mbody::core::Model;
+use mbody::serve::ServeOptions;
+use mbody::study::{StudyOptions, run};
+use serde_json::Value;
+use serve_support::start;
+
+mbody::model!("models/mudbike.mbd");
+
+mbody::model!(
+    "model Chain \"two masses and three springs between two walls\"
+param m = 2 kg
+param k = 500 N/m
+param L = 0.4 m \"spring free length\"
+coord x1 = 0.4 m
+coord x2 = 0.8 m
+body a {
+  mass m
+  inertia m * L^2
+  pose free(x1, 0)
+  angle 0
+}
+body b {
+  mass m
+  inertia m * L^2
+  pose free(x2, 0)
+  angle 0
+}
+spring left on x1 k k rest L
+spring middle between a.centre and b.centre k k rest L
+spring right on 3 * L - x2 k k rest L
+"
+);
+
+fn mudbike_study() -> StudyOptions {
+    StudyOptions {
+        pinned: vec!["th_tF".into()],
+        wheelbase_points: Some(("front_tire".into(), "rear_tire".into())),
+        speeds: vec![1.0, 5.0, 10.0],
+        step_height: 0.1,
+    }
+}
+
+/// Sends `bytes` as they are and reads the whole answer: (status, headers, body).
+fn raw(addr: SocketAddr, bytes: &[u8]) -> (u16, String, String) {
+    let mut s = TcpStream::connect(addr).expect("connects");
+    s.set_read_timeout(Some(Duration::from_secs(30)))
+        .expect("timeout");
+    s.write_all(bytes).expect("request sent");
+    let mut answer = Vec::new();
+    s.read_to_end(&mut answer).expect("answer read");
+    let text = String::from_utf8(answer).expect("UTF-8 answer");
+    let (head, body) = text.split_once("\r\n\r\n").expect("a head and a body");
+    let status = head
+        .split(' ')
+        .nth(1)
+        .and_then(|c| c.parse().ok())
+        .unwrap_or_else(|| panic!("no status in `{head}`"));
+    (status, head.to_string(), body.to_string())
+}
+
+fn get(addr: SocketAddr, path: &str) -> (u16, String, String) {
+    raw(
+        addr,
+        format!("GET {path} HTTP/1.1\r\nHost: {addr}\r\n\r\n").as_bytes(),
+    )
+}
+
+fn post(addr: SocketAddr, body: &str) -> (u16, Value) {
+    let (status, _, text) = raw(
+        addr,
+        format!(
+            "POST /api/compute HTTP/1.1\r\nHost: {addr}\r\nContent-Type: application/json\r\n\
+             Content-Length: {}\r\n\r\n{body}",
+            body.len()
+        )
+        .as_bytes(),
+    );
+    let v = serde_json::from_str(&text).unwrap_or_else(|e| panic!("not JSON ({e}): {text}"));
+    (status, v)
+}
+
+/// Equal but for the last bits that JSON text may round.
+fn close(a: f64, b: f64) {
+    assert!((a - b).abs() <= 1e-14 * b.abs().max(1e-300), "{a} vs {b}");
+}
+
+#[test]
+fn page_and_results_of_the_mud_bike() {
+    let server = start(&MudBike, ServeOptions::new(mudbike_study()), None);
+    let addr = server.addr;
+    let (status, head, page) = get(addr, "/");
+    assert_eq!(status, 200);
+    assert!(head.contains("Content-Security-Policy"), "{head}");
+    for p in MudBike.info().params {
+        assert!(page.contains(&format!("id=\"f-{}\"", p.name)), "{}", p.name);
+        let doc = mbody::report::svg::escape(p.doc);
+        assert!(page.contains(&doc), "{} doc", p.name);
+    }
+    for group in ["Masses and inertias", "Stiffnesses", "Damping", "Step case"] {
+        assert!(page.contains(group), "{group}");
+    }
+    assert_eq!(get(addr, "/page.js").0, 200);
+    assert_eq!(get(addr, "/page.css").0, 200);
+
+    // The results are the study's.
+    let (status, r) = post(
+        addr,
+        r#"{"parameters": {"k_sus": "2e5"}, "speeds": "2, 4"}"#,
+    );
+    assert_eq!(status, 200, "{r}");
+    let mut p = MudBikeParams::default();
+    mbody::core::Parameters::set(&mut p, "k_sus", 2e5).expect("k_sus");
+    let mut options = mudbike_study();
+    options.speeds = vec![2.0, 4.0];
+    let study = run(&MudBike, &p, &options).expect("study");
+    let modes = r["modes"].as_array().expect("modes");
+    assert_eq!(modes.len(), study.modes.modes.len());
+    for (m, s) in modes.iter().zip(&study.modes.modes) {
+        close(m["frequency_hz"].as_f64().expect("f"), s.frequency_hz);
+        match s.damping_ratio {
+            Some(z) => close(m["modal_zeta"].as_f64().expect("zeta"), z),
+            None => assert!(m["modal_zeta"].is_null()),
+        }
+    }
+    let q: Vec<f64> = r["equilibrium"]["coordinates"]
+        .as_array()
+        .expect("coordinates")
+        .iter()
+        .map(|c| c["value"].as_f64().expect("value"))
+        .collect();
+    q.iter()
+        .zip(&study.equilibrium.q)
+        .for_each(|(a, b)| close(*a, *b));
+    assert_eq!(r["stability"]["stable"], true);
+    // Every elastic mode has an exact pole and an animation.
+    for m in modes.iter().filter(|m| m["kind"] == "elastic") {
+        assert!(m["exact"]["zeta"].as_f64().is_some(), "{m}");
+    }
+    let animations = r["animations"].as_array().expect("animations");
+    assert_eq!(animations.len(), modes.len());
+    assert!(
+        animations[1]
+            .as_str()
+            .is_some_and(|s| s.contains("data-points"))
+    );
+    // No step histories yet: every case says so.
+    let cases = r["steps"]["cases"].as_array().expect("cases");
+    assert_eq!(cases.len(), 2);
+    assert!(
+        cases
+            .iter()
+            .all(|c| c["computed"] == false && c["plot"].is_null())
+    );
+
+    // Recomputing the mud bike takes under 100 ms of server time (optimized build; the
+    // unoptimized test build gets ten times that).
+    let limit = if cfg!(debug_assertions) {
+        1000.0
+    } else {
+        100.0
+    };
+    let mut best = f64::INFINITY;
+    for _ in 0..5 {
+        let (_, r) = post(addr, r#"{"parameters": {"k_sus": "1.5e5"}}"#);
+        best = best.min(r["server_ms"].as_f64().expect("server_ms"));
+    }
+    println!("mud bike recomputation: {best:.1} ms of server time");
+    assert!(best < limit, "{best} ms of server time, limit {limit} ms");
+    server.stop();
+}
+
+#[test]
+fn wrong_values_are_reported_by_field_and_by_result() {
+    let server = start(&MudBike, ServeOptions::new(mudbike_study()), None);
+    let addr = server.addr;
+    let (status, r) = post(
+        addr,
+        r#"{"parameters": {"m_b": "-70", "k_sus": "abc", "c_sus": "", "g": "inf"},
+            "speeds": "5, -1", "step_height": "high"}"#,
+    );
+    assert_eq!(status, 422, "{r}");
+    let f = &r["field_errors"];
+    let says = |field: &str, text: &str| {
+        assert!(
+            f[field].as_str().is_some_and(|m| m.contains(text)),
+            "{field}: {}",
+            f[field]
+        );
+    };
+    says("m_b", "mass must be positive");
+    says("k_sus", "`abc` is not a number");
+    says("c_sus", "a value is needed");
+    says("g", "not a finite number");
+    says("speeds", "a speed must be positive");
+    says("step_height", "not a number");
+    // No ground contact: the equilibrium does not converge, reported at the equilibrium.
+    let (status, r) = post(addr, r#"{"parameters": {"k_cont0": "0", "k_cont2": "0"}}"#);
+    assert_eq!(status, 422, "{r}");
+    assert!(
+        r["result_errors"]["equilibrium"]
+            .as_str()
+            .is_some_and(|m| m.contains("equilibrium not found")),
+        "{r}"
+    );
+    // And the server goes on computing.
+    assert_eq!(post(addr, "{}").0, 200);
+    server.stop();
+}
+
+#[test]
+fn malformed_requests_get_4xx_with_a_message() {
+    let mut options = ServeOptions::new(mudbike_study());
+    options.max_body = 1024;
+    options.timeout = Duration::from_millis(300);
+    let server = start(&MudBike, options, None);
+    let addr = server.addr;
+    let host = format!("Host: {addr}\r\n");
+    let cases: Vec<(String, u16, &str)> = vec![
+        ("HELLO\r\n\r\n".into(), 400, "malformed request line"),
+        (format!("GET / HTTP/2.0\r\n{host}\r\n"), 505, "HTTP/1.1"),
+        (
+            format!("get / HTTP/1.1\r\n{host}\r\n"),
+            400,
+            "malformed method",
+        ),
+        (format!("GET nowhere HTTP/1.1\r\n{host}\r\n"), 400, "path"),
+        (
+            "GET / HTTP/1.1\r\n\r\n".into(),
+            400,
+            "Host header is missing",
+        ),
+        (
+            "GET / HTTP/1.1\r\nHost: attacker.example:80\r\n\r\n".into(),
+            403,
+            "only requests to 127.0.0.1",
+        ),
+        (
+            format!("GET / HTTP/1.1\r\n{host}bad header\r\n\r\n"),
+            400,
+            "header",
+        ),
+        (
+            format!("GET /nope HTTP/1.1\r\n{host}\r\n"),
+            404,
+            "nothing is at",
+        ),
+        (
+            format!("GET /../Cargo.toml HTTP/1.1\r\n{host}\r\n"),
+            404,
+            "nothing is at",
+        ),
+        (
+            format!("GET /src/serve/page.js HTTP/1.1\r\n{host}\r\n"),
+            404,
+            "nothing",
+        ),
+        (format!("DELETE / HTTP/1.1\r\n{host}\r\n"), 405, "use GET"),
+        (
+            format!("GET /api/compute HTTP/1.1\r\n{host}\r\n"),
+            405,
+            "use POST",
+        ),
+        (
+            format!("POST /api/compute HTTP/1.1\r\n{host}Content-Length: 99999\r\n\r\n"),
+            413,
+            "at most 1024",
+        ),
+        (
+            format!(
+                "POST /api/compute HTTP/1.1\r\n{host}Transfer-Encoding: chunked\r\n\r\n0\r\n\r\n"
+            ),
+            411,
+            "Content-Length",
+        ),
+        (
+            format!("POST /api/compute HTTP/1.1\r\n{host}Content-Length: x\r\n\r\n"),
+            400,
+            "malformed Content-Length",
+        ),
+        (
+            format!(
+                "POST /api/compute HTTP/1.1\r\n{host}Content-Length: 2\r\nContent-Length: 2\r\n\r\n{{}}"
+            ),
+            400,
+            "more than one Content-Length",
+        ),
+        (
+            format!(
+                "GET / HTTP/1.1\r\n{host}X-Big: {}\r\n\r\n",
+                "a".repeat(20_000)
+            ),
+            431,
+            "head is larger",
+        ),
+        (
+            format!("GET / HTTP/1.1\r\n{host}"),
+            408,
+            "not received in time",
+        ),
+        (
+            format!("POST /api/compute HTTP/1.1\r\n{host}Content-Length: 10\r\n\r\n{{}}"),
+            408,
+            "not received in time",
+        ),
+    ];
+    for (request, status, text) in &cases {
+        let (got, _, body) = raw(addr, request.as_bytes());
+        assert_eq!(got, *status, "{request:?}: {body}");
+        assert!(body.contains(text), "{request:?}: {body}");
+    }
+    let bodies: [(&str, &str); 7] = [
+        ("not json", "not JSON"),
+        ("[1, 2]", "must be a JSON object"),
+        (r#"{"colour": "red"}"#, "unknown key `colour`"),
+        (
+            r#"{"parameters": {"k_suss": "1"}}"#,
+            "no parameter is named `k_suss`",
+        ),
+        (r#"{"parameters": [1]}"#, "`parameters` must be an object"),
+        (r#"{"parameters": {"k_sus": {"v": 1}}}"#, "text or a number"),
+        (r#"{"signal": 3}"#, "`signal` must be text"),
+    ];
+    for (body, text) in bodies {
+        let (status, r) = post(addr, body);
+        assert_eq!(status, 400, "{body}: {r}");
+        assert!(
+            r["error"].as_str().is_some_and(|m| m.contains(text)),
+            "{body}: {r}"
+        );
+    }
+    // Invalid UTF-8 and a body cut short.
+    let (status, _, body) = raw(
+        addr,
+        format!("POST /api/compute HTTP/1.1\r\n{host}Content-Length: 2\r\n\r\n\u{0}\u{1}")
+            .as_bytes(),
+    );
+    assert_eq!(status, 400, "{body}");
+    let mut s = TcpStream::connect(addr).expect("connects");
+    s.write_all(
+        format!("POST /api/compute HTTP/1.1\r\n{host}Content-Length: 50\r\n\r\n{{").as_bytes(),
+    )
+    .expect("sent");
+    s.shutdown(std::net::Shutdown::Write).expect("half close");
+    let mut answer = String::new();
+    s.read_to_string(&mut answer).expect("answer");
+    assert!(answer.starts_with("HTTP/1.1 400"), "{answer}");
+    // After all that the server still serves.
+    assert_eq!(get(addr, "/").0, 200);
+    assert_eq!(post(addr, "{}").0, 200);
+    server.stop();
+}
+
+#[test]
+fn any_model_gets_a_page() {
+    let study = StudyOptions {
+        pinned: Vec::new(),
+        wheelbase_points: None,
+        speeds: Vec::new(),
+        step_height: 0.0,
+    };
+    let server = start(&Chain, ServeOptions::new(study), None);
+    let addr = server.addr;
+    let (status, _, page) = get(addr, "/");
+    assert_eq!(status, 200);
+    assert!(page.contains("<h1>Chain</h1>") && page.contains("id=\"f-k\""));
+    assert!(
+        page.contains("no inputs"),
+        "no step case for a model without inputs"
+    );
+    let (status, r) = post(addr, r#"{"parameters": {"k": 800}}"#);
+    assert_eq!(status, 200, "{r}");
+    // Two equal masses between three equal springs: √(k/m) and √(3k/m).
+    let f: Vec<f64> = r["modes"]
+        .as_array()
+        .expect("modes")
+        .iter()
+        .map(|m| m["frequency_hz"].as_f64().expect("f"))
+        .collect();
+    let w = (800.0_f64 / 2.0).sqrt() / (2.0 * std::f64::consts::PI);
+    assert!(
+        (f[0] - w).abs() < 1e-9 * w && (f[1] - 3f64.sqrt() * w).abs() < 1e-9 * w,
+        "{f:?}"
+    );
+    // No drawing hints: the bodies are drawn as dots, and they move.
+    assert_eq!(r["modes"][0]["kind"], "elastic");
+    assert!(
+        r["animations"][0]
+            .as_str()
+            .is_some_and(|s| s.contains("class=\"dot\"") && s.contains("data-cx")),
+        "{}",
+        r["animations"][0]
+    );
+    assert_eq!(r["steps"]["applies"], false);
+    let (status, r) = post(addr, r#"{"parameters": {"m": "0"}}"#);
+    assert_eq!(status, 422);
+    assert!(
+        r["field_errors"]["m"]
+            .as_str()
+            .is_some_and(|m| m.contains("mass must be positive"))
+    );
+    server.stop();
+}

@@ -1,0 +1,54 @@
+//! Starting a model's page server for a test: on an ephemeral loopback port, in a thread.
+
+use std::net::SocketAddr;
+use std::time::Duration;
+
+use mbody::core::Model;
+use mbody::serve::{ServeOptions, Server, StepResponses, Stopper};
+
+/// A running server: its address, its stopper and its thread.
+pub struct Running {
+    /// Where it listens.
+    pub addr: SocketAddr,
+    stopper: Stopper,
+    thread: Option<std::thread::JoinHandle<()>>,
+}
+
+impl Running {
+    /// Stops the server and waits for its thread.
+    pub fn stop(mut self) {
+        self.stopper.stop();
+        if let Some(t) = self.thread.take() {
+            t.join().expect("the server thread ends without a panic");
+        }
+    }
+}
+
+/// Serves `model` with `options` (its port replaced by 0) in a thread.
+pub fn start<M: Model + Sync + 'static>(
+    model: &'static M,
+    mut options: ServeOptions,
+    steps: Option<StepResponses<M>>,
+) -> Running {
+    options.port = 0;
+    let (tx, rx) = std::sync::mpsc::channel();
+    let thread = std::thread::spawn(move || {
+        let mut server = Server::bind(model, options).expect("binds 127.0.0.1:0");
+        if let Some(f) = steps {
+            server = server.with_steps(f);
+        }
+        let addr = server.local_addr().expect("address");
+        tx.send((addr, server.stopper().expect("stopper")))
+            .expect("the test waits");
+        server.run().expect("serves");
+    });
+    let (addr, stopper) = rx
+        .recv_timeout(Duration::from_secs(30))
+        .expect("the server starts");
+    assert!(addr.ip().is_loopback(), "bound to loopback: {addr}");
+    Running {
+        addr,
+        stopper,
+        thread: Some(thread),
+    }
+}
