@@ -105,3 +105,148 @@ pub(crate) fn mass_cholesky(
         direction: dir.components,
     })
 }
+
+/// An allocation-free Cholesky factorization `A = L Lᵀ` of a small symmetric positive definite
+/// matrix, for the inner loop of the simulation. `L` is stored by rows, so that every inner
+/// product runs over contiguous memory.
+#[derive(Debug, Clone)]
+pub(crate) struct SmallCholesky {
+    n: usize,
+    l: Vec<f64>,
+    /// `1 / l_jj`: multiplications instead of divisions in the inner loops.
+    inv: Vec<f64>,
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+impl SmallCholesky {
+    pub(crate) fn new(n: usize) -> Self {
+        SmallCholesky {
+            n,
+            l: vec![0.0; n * n],
+            inv: vec![0.0; n],
+        }
+    }
+
+    /// Factors `a` (`n x n`, column-major, lower triangle read); `false` when a pivot is not
+    /// positive and finite.
+    pub(crate) fn factor(&mut self, a: &[f64]) -> bool {
+        let n = self.n;
+        for j in 0..n {
+            let (done, rest) = self.l.split_at_mut(j * n);
+            let row_j = &mut rest[..n];
+            // Row j of L: l_jk = (a_jk − Σ_{i<k} l_ji l_ki) / l_kk for k < j.
+            for k in 0..j {
+                let row_k = &done[k * n..k * n + n];
+                row_j[k] = (a[j + k * n] - dot(&row_j[..k], &row_k[..k])) * self.inv[k];
+            }
+            let d = a[j + j * n] - dot(&row_j[..j], &row_j[..j]);
+            if !(d > 0.0 && d.is_finite()) {
+                return false;
+            }
+            row_j[j] = d.sqrt();
+            self.inv[j] = 1.0 / row_j[j];
+        }
+        true
+    }
+
+    /// Solves `A x = b` in place with the last factorization.
+    pub(crate) fn solve(&self, b: &mut [f64]) {
+        let n = self.n;
+        for i in 0..n {
+            let row = &self.l[i * n..i * n + n];
+            b[i] = (b[i] - dot(&row[..i], &b[..i])) * self.inv[i];
+        }
+        for i in (0..n).rev() {
+            let row = &self.l[i * n..i * n + n];
+            b[i] *= self.inv[i];
+            let x = b[i];
+            for (bk, l) in b[..i].iter_mut().zip(&row[..i]) {
+                *bk -= l * x;
+            }
+        }
+    }
+}
+
+/// An allocation-free LU factorization with partial pivoting `P A = L U` of a small square
+/// matrix, stored by rows (the Newton matrix of the simulation).
+#[derive(Debug, Clone)]
+pub(crate) struct SmallLu {
+    n: usize,
+    lu: Vec<f64>,
+    perm: Vec<usize>,
+    /// `1 / u_kk`.
+    inv: Vec<f64>,
+}
+
+impl SmallLu {
+    pub(crate) fn new(n: usize) -> Self {
+        SmallLu {
+            n,
+            lu: vec![0.0; n * n],
+            perm: (0..n).collect(),
+            inv: vec![0.0; n],
+        }
+    }
+
+    /// Factors the matrix whose row-major entries `row_major` holds; `false` when singular.
+    pub(crate) fn factor(&mut self, row_major: &[f64]) -> bool {
+        let n = self.n;
+        self.lu.copy_from_slice(row_major);
+        for (i, p) in self.perm.iter_mut().enumerate() {
+            *p = i;
+        }
+        for k in 0..n {
+            let (mut best, mut piv) = (0.0, k);
+            for i in k..n {
+                let v = self.lu[i * n + k].abs();
+                if v > best {
+                    best = v;
+                    piv = i;
+                }
+            }
+            if !(best > 0.0 && best.is_finite()) {
+                return false;
+            }
+            if piv != k {
+                for c in 0..n {
+                    self.lu.swap(k * n + c, piv * n + c);
+                }
+                self.perm.swap(k, piv);
+            }
+            let (top, bottom) = self.lu.split_at_mut((k + 1) * n);
+            let row_k = &top[k * n..];
+            let inv = 1.0 / row_k[k];
+            self.inv[k] = inv;
+            for row_i in bottom.chunks_exact_mut(n) {
+                let f = row_i[k] * inv;
+                row_i[k] = f;
+                if f != 0.0 {
+                    for (a, b) in row_i[k + 1..].iter_mut().zip(&row_k[k + 1..]) {
+                        *a -= f * b;
+                    }
+                }
+            }
+        }
+        true
+    }
+
+    /// Solves `A x = b` in place; `work` has length `n`.
+    pub(crate) fn solve(&self, b: &mut [f64], work: &mut [f64]) {
+        let n = self.n;
+        for (w, &p) in work.iter_mut().zip(&self.perm) {
+            *w = b[p];
+        }
+        for i in 0..n {
+            let row = &self.lu[i * n..i * n + n];
+            work[i] -= dot(&row[..i], &work[..i]);
+        }
+        for i in (0..n).rev() {
+            let row = &self.lu[i * n..i * n + n];
+            work[i] = (work[i] - dot(&row[i + 1..], &work[i + 1..])) * self.inv[i];
+        }
+        b[..n].copy_from_slice(&work[..n]);
+    }
+}

@@ -63,6 +63,13 @@ pub enum AnalysisError {
         /// Every valid name, in declaration order.
         valid: Vec<&'static str>,
     },
+    /// No point has the name asked for.
+    UnknownPoint {
+        /// The name asked for.
+        name: String,
+        /// Every valid name, in the order of the point list.
+        valid: Vec<&'static str>,
+    },
     /// An option has a value that cannot work.
     InvalidOption {
         /// The option.
@@ -71,6 +78,15 @@ pub enum AnalysisError {
         value: String,
         /// What would be valid.
         expected: &'static str,
+    },
+    /// The time integration could not continue.
+    IntegrationFailed {
+        /// The time reached (s).
+        time: f64,
+        /// The step size at the failure (s).
+        step: f64,
+        /// Why: the step underflowed, the Newton iteration diverged, too many steps, ...
+        reason: &'static str,
     },
     /// An eigenvalue iteration did not converge (the matrix is finite, so this is rare).
     EigenNoConvergence {
@@ -150,11 +166,21 @@ impl fmt::Display for AnalysisError {
                 "no coordinate is named `{name}`; the coordinates are: {}",
                 valid.join(", ")
             ),
+            AnalysisError::UnknownPoint { name, valid } => write!(
+                f,
+                "no point is named `{name}`; the points are: {}",
+                valid.join(", ")
+            ),
             AnalysisError::InvalidOption {
                 option,
                 value,
                 expected,
             } => write!(f, "option `{option}` is {value}; it must be {expected}"),
+            AnalysisError::IntegrationFailed { time, step, reason } => write!(
+                f,
+                "the time integration stopped at t = {time} s with step {step:e} s: {reason}; \
+                 loosen the tolerances, shorten the run, or check the model near that time"
+            ),
             AnalysisError::EigenNoConvergence { matrix, size } => write!(
                 f,
                 "the eigenvalue iteration for the {size} x {size} {matrix} did not converge"

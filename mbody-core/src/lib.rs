@@ -7,24 +7,41 @@
 //! * [`linearize`](mod@linearize): `M δq̈ + C δq̇ + K δq = B_u δu + B_ud δu̇` about an equilibrium, and its
 //!   first-order form;
 //! * [`stability`](mod@stability): verdicts from the stiffness eigenvalues and from the damped poles;
-//! * [`modes`]: undamped modes (`K x = ω² M x`), modal damping, and the exact damped poles.
+//! * [`modes`]: undamped modes (`K x = ω² M x`), modal damping, and the exact damped poles;
+//! * [`damped`]: complex damped mode shapes, their pairing with the undamped modes (MAC) and
+//!   modal against exact damping ratios;
+//! * [`road`]: road inputs per channel (steps, ramps, bumps, sampled and enveloped steps);
+//! * [`response`]: exact linear time responses (matrix exponential, first-order hold, ideal steps
+//!   as state jumps);
+//! * [`simulate`](mod@simulate): nonlinear simulation with an L-stable implicit integrator, contact lift-off
+//!   and touchdown located as events, and warnings;
+//! * [`history`]: the sampled time histories both give.
 //!
 //! Errors are typed ([`AnalysisError`]); no analysis panics on bad input.
 #![warn(missing_docs)]
 
+pub mod damped;
 pub mod direction;
 mod eigen;
 pub mod equilibrium;
 pub mod error;
 pub mod evaluate;
+pub mod history;
 pub mod linearize;
 mod model;
 pub mod modes;
+pub mod response;
+pub mod road;
+pub mod simulate;
 pub mod stability;
+mod trbdf2;
+mod warnings;
 
+pub use damped::{DampedShape, DampedShapes, DampingComparison, damped_mode_shapes};
 pub use direction::CoordinateDirection;
 pub use equilibrium::{Equilibrium, EquilibriumOptions, PinnedCoordinate, find_equilibrium};
 pub use error::AnalysisError;
+pub use history::{Energies, SampleGrid, TimeHistory};
 pub use linearize::{Linearization, StateSpace, linearize};
 pub use model::{
     BodyInfo, Constraint, ConstraintKind, Drawing, EnergyTerm, Model, ModelInfo, OpCount,
@@ -35,6 +52,12 @@ pub use modes::{
     damped_modes_with, undamped_modes, undamped_modes_with,
 };
 pub use nalgebra::Complex;
+pub use response::{PointJacobian, ResponseOptions, linear_response};
+pub use road::{Jump, Profile, RoadInput, Side, enveloped_width, horizontal_distance};
+pub use simulate::{
+    ContactHistory, CoordinateRange, DistanceLimit, Simulation, SimulationOptions, SolverStats,
+    Warning, WarningKind, WarningLimits, simulate,
+};
 pub use stability::{
     DynamicStability, DynamicVerdict, Stability, StabilityOptions, StaticStability, StaticVerdict,
     dynamic_stability, dynamic_stability_with, stability, static_stability, static_stability_with,

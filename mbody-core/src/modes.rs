@@ -26,7 +26,7 @@
 //! conjugate pair is reported once (the one with `Im λ > 0`) with damped frequency
 //! `|Im λ|/2π`, natural frequency `|λ|/2π` and damping ratio `−Re λ/|λ|`; real poles (overdamped
 //! modes, or divergent ones when positive) are listed separately; zero poles (rigid-body modes)
-//! are counted. Complex eigenvectors (damped mode shapes) are not computed.
+//! are counted. The complex eigenvectors (damped mode shapes) are in [`damped`](crate::damped).
 
 use std::f64::consts::PI;
 

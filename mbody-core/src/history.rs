@@ -1,0 +1,178 @@
+//! Time histories on a uniform sample grid: the common output of the linear response and the
+//! nonlinear simulation, so that the two can be overlaid.
+//!
+//! Samples are at `t_k = k Δt`, `k = 0 … K`, `K = round(t_end / Δt)`. Every matrix holds one
+//! column per sample: coordinates `q` (absolute, not deviations), rates `q̇`, accelerations `q̈`,
+//! inputs `u`, `u̇` (right limits at a breakpoint; the Dirac of an ideal step is not sampled) and
+//! point positions (`x, y` pairs, in the order of [`ModelInfo::points`](crate::ModelInfo)). At a
+//! jump time the sample is the value just after the jump.
+
+use nalgebra::DMatrix;
+
+use crate::error::AnalysisError;
+
+/// A uniform sample grid `t_k = k Δt` up to `t_end`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SampleGrid {
+    /// The last sample time (s), `>= 0`.
+    pub t_end: f64,
+    /// The sample interval `Δt > 0` (s).
+    pub dt: f64,
+}
+
+impl Default for SampleGrid {
+    fn default() -> Self {
+        SampleGrid {
+            t_end: 3.0,
+            dt: 1e-3,
+        }
+    }
+}
+
+/// At most this many samples (a guard against a mistyped `Δt`).
+pub const MAX_SAMPLES: usize = 100_000_000;
+
+impl SampleGrid {
+    /// The number of intervals `K`, checked.
+    pub fn intervals(&self) -> Result<usize, AnalysisError> {
+        if !(self.dt.is_finite() && self.dt > 0.0) {
+            return Err(AnalysisError::InvalidOption {
+                option: "dt",
+                value: self.dt.to_string(),
+                expected: "a positive finite sample interval",
+            });
+        }
+        let k = self.t_end / self.dt;
+        if !(self.t_end.is_finite() && self.t_end >= 0.0) || k > MAX_SAMPLES as f64 {
+            return Err(AnalysisError::InvalidOption {
+                option: "t_end",
+                value: self.t_end.to_string(),
+                expected: "a finite end time >= 0 with at most 1e8 samples",
+            });
+        }
+        Ok(k.round() as usize)
+    }
+
+    /// The sample times.
+    pub fn times(&self) -> Result<Vec<f64>, AnalysisError> {
+        let k = self.intervals()?;
+        Ok((0..=k).map(|i| i as f64 * self.dt).collect())
+    }
+}
+
+/// Kinetic and potential energy per sample.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Energies {
+    /// `T` (J).
+    pub kinetic: Vec<f64>,
+    /// `V` (J).
+    pub potential: Vec<f64>,
+}
+
+impl Energies {
+    /// `T + V` per sample.
+    pub fn total(&self) -> Vec<f64> {
+        self.kinetic
+            .iter()
+            .zip(&self.potential)
+            .map(|(t, v)| t + v)
+            .collect()
+    }
+}
+
+/// Sampled time histories (see the module docs).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TimeHistory {
+    /// Coordinate names, the rows of `q`, `qd`, `qdd`.
+    pub coordinates: Vec<&'static str>,
+    /// Input names, the rows of `u`, `ud`.
+    pub inputs: Vec<&'static str>,
+    /// Point names; point `i` is rows `2i` (x) and `2i + 1` (y) of `positions`.
+    pub points: Vec<&'static str>,
+    /// Sample times (s).
+    pub t: Vec<f64>,
+    /// Coordinates, `n x samples`.
+    pub q: DMatrix<f64>,
+    /// Rates, `n x samples`.
+    pub qd: DMatrix<f64>,
+    /// Accelerations, `n x samples`.
+    pub qdd: DMatrix<f64>,
+    /// Inputs, `m x samples`.
+    pub u: DMatrix<f64>,
+    /// Input rates, `m x samples`.
+    pub ud: DMatrix<f64>,
+    /// Point positions, `2 points x samples` (empty rows when no points were asked for).
+    pub positions: DMatrix<f64>,
+    /// `T` and `V` per sample (the nonlinear simulation gives them; the linear response not).
+    pub energy: Option<Energies>,
+}
+
+fn row(m: &DMatrix<f64>, i: usize) -> Vec<f64> {
+    m.row(i).iter().copied().collect()
+}
+
+impl TimeHistory {
+    pub(crate) fn zeros(
+        coordinates: Vec<&'static str>,
+        inputs: Vec<&'static str>,
+        points: Vec<&'static str>,
+        t: Vec<f64>,
+    ) -> Self {
+        let (n, m, p, k) = (coordinates.len(), inputs.len(), points.len(), t.len());
+        TimeHistory {
+            q: DMatrix::zeros(n, k),
+            qd: DMatrix::zeros(n, k),
+            qdd: DMatrix::zeros(n, k),
+            u: DMatrix::zeros(m, k),
+            ud: DMatrix::zeros(m, k),
+            positions: DMatrix::zeros(2 * p, k),
+            coordinates,
+            inputs,
+            points,
+            t,
+            energy: None,
+        }
+    }
+
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// `true` when there are no samples.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+
+    fn index(&self, name: &str) -> Option<usize> {
+        self.coordinates.iter().position(|c| *c == name)
+    }
+
+    /// The history of the coordinate `name`.
+    pub fn coordinate(&self, name: &str) -> Option<Vec<f64>> {
+        self.index(name).map(|i| row(&self.q, i))
+    }
+
+    /// The history of the rate of `name`.
+    pub fn velocity(&self, name: &str) -> Option<Vec<f64>> {
+        self.index(name).map(|i| row(&self.qd, i))
+    }
+
+    /// The history of the acceleration of `name`.
+    pub fn acceleration(&self, name: &str) -> Option<Vec<f64>> {
+        self.index(name).map(|i| row(&self.qdd, i))
+    }
+
+    /// The history of the input `name`.
+    pub fn input(&self, name: &str) -> Option<Vec<f64>> {
+        let i = self.inputs.iter().position(|c| *c == name)?;
+        Some(row(&self.u, i))
+    }
+
+    /// The `x` and `y` histories of the point `name`.
+    pub fn point(&self, name: &str) -> Option<(Vec<f64>, Vec<f64>)> {
+        let i = self.points.iter().position(|c| *c == name)?;
+        (2 * i + 1 < self.positions.nrows())
+            .then(|| (row(&self.positions, 2 * i), row(&self.positions, 2 * i + 1)))
+    }
+}

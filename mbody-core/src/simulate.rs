@@ -1,0 +1,764 @@
+//! Nonlinear simulation of `M(q) q̈ = Q(t, q, q̇, u(t), u̇(t))`.
+//!
+//! **First-order form.** `x = (q, q̇)`, `ẋ = f(t, x) = (q̇, M(q)⁻¹ Q)`, with the Jacobian
+//! `J = [[0, I], [M⁻¹ ∂Q/∂q, M⁻¹ ∂Q/∂q̇]]` from the generated force Jacobians (the term
+//! `−M⁻¹ (∂M/∂q) q̈` is left out: `J` only drives the Newton iteration, not the accuracy).
+//!
+//! **Integrator.** The models are stiff (the mud bike has modes up to 78 Hz next to a fast
+//! overdamped one, and a cubic contact law), so the integrator is implicit and L-stable:
+//! TR-BDF2 with an embedded third-order error estimate, step-size control and cubic Hermite
+//! dense output (crate-private module `trbdf2`). A crate was considered: `diffsol` (BDF/SDIRK
+//! with root finding) pulls in `faer`, `petgraph`, `serde` and its own linear-algebra layers,
+//! which costs minutes of the 2-core CI budget for a 22-state dense problem, and its event API
+//! would still need the restart logic below. TR-BDF2 on nalgebra's dense LU is about 300
+//! lines, uses the generated Jacobians directly, and its accuracy is checked by the tests
+//! (closed-form linear responses, energy conservation, agreement with the exact linear
+//! response).
+//!
+//! **Discontinuities.** Steps end exactly at every [breakpoint](crate::RoadInput::breakpoints)
+//! of the inputs, where `u̇` may jump (the stage at the step end sees the limit from before),
+//! and the integrator restarts there. An ideal step of height `Y` in input `j` puts the impulse
+//! `∂Q/∂u̇ e_j Y δ(t − τ)` into the forces: the rates jump by
+//! `Δq̇ = M⁻¹ ∂Q/∂u̇ e_j Y`, with `∂Q/∂u̇` evaluated at `q`, `q̇` before the jump and the input half
+//! way up the step (exact when `Q` is affine in `u̇` with a coefficient that does not change
+//! during the jump, as for a contact damper that stays in contact).
+//!
+//! **Contacts.** The generated `Q` multiplies each contact force by `H(δ)` of its deflection
+//! `δ` ([`Model::contact_deflections`]), so `f` is discontinuous where `δ` changes sign
+//! (the damper force `c δ̇` does not vanish at `δ = 0`). After every accepted step the signs of
+//! `δ` at its end are compared with the contact states; a change is located on the dense
+//! output by the Illinois method, the step is cut back to the first switch, the state there is
+//! taken from the dense output, and the integrator restarts with a fresh Jacobian. A contact is
+//! on when `δ > 0`.
+//!
+//! The Newton iterations of the implicit stages evaluate `M` and `Q` only (no factorization of
+//! `M`): see the crate-private `trbdf2` module. `M` is factored for `f` itself, at the start
+//! of the run, after each discontinuity and at each sample.
+//!
+//! **Output.** The same [`TimeHistory`] as the linear response, on the same sample grid, with
+//! `q̈ = f(t, x)` at each sample, the point positions [`Model::points`] and `T`, `V` per sample;
+//! the contact deflections and lift-off intervals; [`Warning`]s of
+//! [`WarningLimits`] (lift-off, penetration, point distances, coordinate ranges); and solver
+//! counters.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::eigen::SmallCholesky;
+
+use crate::error::AnalysisError;
+use crate::evaluate::{check_parameters, check_vector, coordinate_names, input_names};
+use crate::history::{Energies, SampleGrid, TimeHistory};
+use crate::model::{Model, check_len};
+use crate::road::{RoadInput, Side, point_index};
+use crate::trbdf2::{Attempt, OdeSystem, Stepper, Tolerances, hermite};
+use crate::warnings::Watch;
+pub use crate::warnings::{CoordinateRange, DistanceLimit, Warning, WarningKind, WarningLimits};
+
+/// Options of [`simulate`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulationOptions {
+    /// The sample grid.
+    pub grid: SampleGrid,
+    /// Relative tolerance of the local error (default `1e-4`: for the mud bike after the 0.1 m
+    /// enveloped step, lift-off times within 2e-4 s of a run at `1e-8`; tighten it for
+    /// quantitative comparisons).
+    pub rtol: f64,
+    /// Absolute tolerance of the local error, SI units of each state (default `1e-6`).
+    pub atol: f64,
+    /// First step size (s, default `1e-5`).
+    pub initial_step: f64,
+    /// Largest step size (s, default `1e-2`): a contact that lifts off and touches down within
+    /// one step would go unnoticed.
+    pub max_step: f64,
+    /// Largest number of attempted steps (default `10⁷`).
+    pub max_steps: usize,
+    /// What to warn about.
+    pub limits: WarningLimits,
+}
+
+impl Default for SimulationOptions {
+    fn default() -> Self {
+        SimulationOptions {
+            grid: SampleGrid::default(),
+            rtol: 1e-4,
+            atol: 1e-6,
+            initial_step: 1e-5,
+            max_step: 1e-2,
+            max_steps: 10_000_000,
+            limits: WarningLimits::default(),
+        }
+    }
+}
+
+/// One unilateral contact's history.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContactHistory {
+    /// Its name.
+    pub name: &'static str,
+    /// Deflection per sample (m, positive in contact).
+    pub deflection: Vec<f64>,
+    /// Lift-off intervals `(start, end)`, located as events; `end` is `None` when still off at
+    /// the end.
+    pub lift_off: Vec<(f64, Option<f64>)>,
+}
+
+/// Solver counters.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct SolverStats {
+    /// Accepted steps.
+    pub steps: usize,
+    /// Rejected steps (error too large or Newton failure).
+    pub rejected: usize,
+    /// Evaluations of `M` and `Q` (in the Newton iterations, and of `f = (q̇, M⁻¹Q)` with a
+    /// Cholesky factorization after restarts).
+    pub rhs_evaluations: usize,
+    /// Jacobian evaluations.
+    pub jacobians: usize,
+    /// LU factorizations of the iteration matrix.
+    pub factorizations: usize,
+    /// Newton iterations that did not converge (each retried with a fresh Jacobian or a
+    /// smaller step).
+    pub newton_failures: usize,
+    /// Contact switches located.
+    pub events: usize,
+}
+
+/// The result of [`simulate`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Simulation {
+    /// The sampled histories, with energies.
+    pub history: TimeHistory,
+    /// One entry per contact.
+    pub contacts: Vec<ContactHistory>,
+    /// Excursions beyond the limits, by start time.
+    pub warnings: Vec<Warning>,
+    /// Solver counters.
+    pub stats: SolverStats,
+}
+
+struct System<'a, M: Model> {
+    model: &'a M,
+    p: &'a M::Params,
+    road: &'a RoadInput,
+    n: usize,
+    u: Vec<f64>,
+    ud: Vec<f64>,
+    mass: Vec<f64>,
+    force: Vec<f64>,
+    names: Vec<&'static str>,
+    chol: SmallCholesky,
+}
+
+impl<M: Model> System<'_, M> {
+    /// Factors `M(q)` into `self.chol`; `Ok(false)` when it is not finite, the typed error when
+    /// it is not positive definite.
+    fn mass_factor(&mut self, q: &[f64]) -> Result<bool, AnalysisError> {
+        self.model.mass_matrix(self.p, q, &mut self.mass)?;
+        if self.mass.iter().any(|v| !v.is_finite()) {
+            return Ok(false);
+        }
+        if self.chol.factor(&self.mass) {
+            return Ok(true);
+        }
+        let m = DMatrix::from_column_slice(self.n, self.n, &self.mass);
+        crate::eigen::mass_cholesky(&m, &self.names)?;
+        // Positive definite by the eigenvalues but not by the pivots: tiny pivots.
+        Ok(false)
+    }
+}
+
+impl<M: Model> OdeSystem for System<'_, M> {
+    fn rhs(
+        &mut self,
+        t: f64,
+        at_end: bool,
+        x: &DVector<f64>,
+        out: &mut DVector<f64>,
+    ) -> Result<bool, AnalysisError> {
+        let n = self.n;
+        let side = if at_end { Side::Left } else { Side::Right };
+        self.road.eval_into(t, side, &mut self.u, &mut self.ud);
+        let (q, v) = x.as_slice().split_at(n);
+        if !self.mass_factor(q)? {
+            return Ok(false);
+        }
+        self.model
+            .forces(self.p, t, q, v, &self.u, &self.ud, &mut self.force)?;
+        self.chol.solve(&mut self.force);
+        let o = out.as_mut_slice();
+        o[..n].copy_from_slice(v);
+        o[n..].copy_from_slice(&self.force);
+        Ok(o.iter().all(|v| v.is_finite()))
+    }
+
+    fn mass_and_forces(
+        &mut self,
+        t: f64,
+        at_end: bool,
+        q: &[f64],
+        v: &[f64],
+        mass: &mut [f64],
+        force: &mut [f64],
+    ) -> Result<bool, AnalysisError> {
+        let side = if at_end { Side::Left } else { Side::Right };
+        self.road.eval_into(t, side, &mut self.u, &mut self.ud);
+        self.model.mass_matrix(self.p, q, mass)?;
+        self.model
+            .forces(self.p, t, q, v, &self.u, &self.ud, force)?;
+        Ok(mass.iter().chain(force.iter()).all(|v| v.is_finite()))
+    }
+
+    fn jacobian(
+        &mut self,
+        t: f64,
+        x: &DVector<f64>,
+        mass: &mut [f64],
+        dq: &mut [f64],
+        dqd: &mut [f64],
+    ) -> Result<bool, AnalysisError> {
+        self.road
+            .eval_into(t, Side::Right, &mut self.u, &mut self.ud);
+        let (q, v) = x.as_slice().split_at(self.n);
+        let (p, u, ud) = (self.p, &self.u, &self.ud);
+        self.model.mass_matrix(p, q, mass)?;
+        self.model.forces_dq(p, t, q, v, u, ud, dq)?;
+        self.model.forces_dqd(p, t, q, v, u, ud, dqd)?;
+        Ok(mass
+            .iter()
+            .chain(dq.iter())
+            .chain(dqd.iter())
+            .all(|v| v.is_finite()))
+    }
+}
+
+fn check_positive(option: &'static str, v: f64) -> Result<(), AnalysisError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(AnalysisError::InvalidOption {
+            option,
+            value: v.to_string(),
+            expected: "a positive finite number",
+        })
+    }
+}
+
+/// The watched quantities, resolved to indices.
+struct Watches {
+    lift_off: Vec<Watch>,
+    penetration: Vec<(usize, f64, Watch)>,
+    distances: Vec<(usize, usize, f64, Watch)>,
+    ranges: Vec<(usize, f64, f64, Watch)>,
+}
+
+impl Watches {
+    fn new<M: Model>(model: &M, limits: &WarningLimits) -> Result<Self, AnalysisError> {
+        let info = model.info();
+        let names = coordinate_names(model);
+        let mut penetration = Vec::new();
+        if let Some(limit) = limits.max_contact_deflection {
+            check_positive("max_contact_deflection", limit)?;
+            for (i, &contact) in info.contacts.iter().enumerate() {
+                penetration.push((
+                    i,
+                    limit,
+                    Watch::new(WarningKind::Penetration { contact, limit }),
+                ));
+            }
+        }
+        let mut distances = Vec::new();
+        for d in &limits.distances {
+            check_positive("distance limit", d.max)?;
+            let (ia, ib) = (point_index(model, &d.a)?, point_index(model, &d.b)?);
+            let kind = WarningKind::Distance {
+                a: info.points[ia].name,
+                b: info.points[ib].name,
+                limit: d.max,
+            };
+            distances.push((ia, ib, d.max, Watch::new(kind)));
+        }
+        let mut ranges = Vec::new();
+        for r in &limits.ranges {
+            let i = names
+                .iter()
+                .position(|c| *c == r.coordinate)
+                .ok_or_else(|| AnalysisError::UnknownCoordinate {
+                    name: r.coordinate.clone(),
+                    valid: names.clone(),
+                })?;
+            if !(r.min.is_finite() && r.max.is_finite() && r.min < r.max) {
+                return Err(AnalysisError::InvalidOption {
+                    option: "coordinate range",
+                    value: format!("[{}, {}]", r.min, r.max),
+                    expected: "finite bounds with min < max",
+                });
+            }
+            let kind = WarningKind::OutOfRange {
+                coordinate: names[i],
+                min: r.min,
+                max: r.max,
+            };
+            ranges.push((i, r.min, r.max, Watch::new(kind)));
+        }
+        let lift_off = info
+            .contacts
+            .iter()
+            .map(|&contact| Watch::new(WarningKind::LiftOff { contact }))
+            .collect();
+        Ok(Watches {
+            lift_off,
+            penetration,
+            distances,
+            ranges,
+        })
+    }
+}
+
+/// The mutable state of a run besides the integrator.
+struct Run {
+    hist: TimeHistory,
+    kinetic: Vec<f64>,
+    potential: Vec<f64>,
+    contacts: Vec<ContactHistory>,
+    warnings: Vec<Warning>,
+    watches: Watches,
+    lift_off_warnings: bool,
+    on: Vec<bool>,
+    defl: Vec<f64>,
+    points: Vec<f64>,
+}
+
+impl Run {
+    fn record<M: Model>(
+        &mut self,
+        sys: &mut System<'_, M>,
+        k: usize,
+        t: f64,
+        x: &DVector<f64>,
+        f: &mut DVector<f64>,
+    ) -> Result<(), AnalysisError> {
+        let n = sys.n;
+        if !sys.rhs(t, false, x, f)? {
+            return Err(AnalysisError::NotFinite {
+                what: "acceleration at a sample",
+                name: format!("t = {t}"),
+                index: k,
+                value: f64::NAN,
+            });
+        }
+        let (q, v) = x.as_slice().split_at(n);
+        self.hist.q.column_mut(k).copy_from_slice(q);
+        self.hist.qd.column_mut(k).copy_from_slice(v);
+        self.hist.qdd.column_mut(k).copy_from(&f.rows(n, n));
+        self.hist.u.column_mut(k).copy_from_slice(&sys.u);
+        self.hist.ud.column_mut(k).copy_from_slice(&sys.ud);
+        sys.model.points(sys.p, q, &mut self.points)?;
+        self.hist
+            .positions
+            .column_mut(k)
+            .copy_from_slice(&self.points);
+        self.kinetic[k] = sys.model.kinetic_energy(sys.p, q, v)?;
+        self.potential[k] = sys.model.potential_energy(sys.p, t, q, &sys.u)?;
+        sys.model
+            .contact_deflections(sys.p, t, q, &sys.u, &mut self.defl)?;
+        let w = &mut self.warnings;
+        for (i, c) in self.contacts.iter_mut().enumerate() {
+            c.deflection[k] = self.defl[i];
+            if self.lift_off_warnings && !self.on[i] {
+                self.watches.lift_off[i].update(w, t, -self.defl[i], -self.defl[i]);
+            }
+        }
+        for (i, limit, watch) in &mut self.watches.penetration {
+            let d = self.defl[*i];
+            watch.check(w, t, d, d - *limit);
+        }
+        for (a, b, max, watch) in &mut self.watches.distances {
+            let dx = self.points[2 * *a] - self.points[2 * *b];
+            let dy = self.points[2 * *a + 1] - self.points[2 * *b + 1];
+            let d = dx.hypot(dy);
+            watch.check(w, t, d, d - *max);
+        }
+        for (i, min, max, watch) in &mut self.watches.ranges {
+            let v = q[*i];
+            watch.check(w, t, v, (*min - v).max(v - *max));
+        }
+        Ok(())
+    }
+
+    /// A contact switched at `t`.
+    fn switch(&mut self, i: usize, t: f64, on: bool) {
+        self.on[i] = on;
+        let c = &mut self.contacts[i];
+        if on {
+            if let Some(last) = c.lift_off.last_mut() {
+                last.1 = Some(t);
+            }
+            self.watches.lift_off[i].close(&mut self.warnings, t);
+        } else {
+            c.lift_off.push((t, None));
+            if self.lift_off_warnings {
+                self.watches.lift_off[i].open(&mut self.warnings, t, 0.0, 0.0);
+            }
+        }
+    }
+}
+
+/// Contact deflections at `(t, x)`.
+fn deflections<M: Model>(
+    sys: &mut System<'_, M>,
+    t: f64,
+    side: Side,
+    x: &DVector<f64>,
+    out: &mut [f64],
+) -> Result<(), AnalysisError> {
+    sys.road.eval_into(t, side, &mut sys.u, &mut sys.ud);
+    let q = &x.as_slice()[..sys.n];
+    sys.model.contact_deflections(sys.p, t, q, &sys.u, out)?;
+    Ok(())
+}
+
+/// Applies the ideal steps at `t` to the rates (see the module docs).
+fn apply_jumps<M: Model>(
+    sys: &mut System<'_, M>,
+    jumps: &[crate::road::Jump],
+    t: f64,
+    x: &mut DVector<f64>,
+) -> Result<(), AnalysisError> {
+    let n = sys.n;
+    let m = sys.u.len();
+    for j in jumps {
+        sys.road.eval_into(t, Side::Left, &mut sys.u, &mut sys.ud);
+        sys.u[j.channel] += 0.5 * j.height;
+        let (q, v) = x.as_slice().split_at(n);
+        let mut dud = vec![0.0; n * m];
+        sys.model
+            .forces_dud(sys.p, t, q, v, &sys.u, &sys.ud, &mut dud)?;
+        if !sys.mass_factor(q)? {
+            return Err(AnalysisError::NotFinite {
+                what: "mass matrix entry at a jump",
+                name: format!("t = {t}"),
+                index: 0,
+                value: f64::NAN,
+            });
+        }
+        let mut dv: Vec<f64> = (0..n).map(|i| dud[i + j.channel * n] * j.height).collect();
+        sys.chol.solve(&mut dv);
+        for i in 0..n {
+            x[n + i] += dv[i];
+        }
+    }
+    Ok(())
+}
+
+/// Simulates `model` from `(q0, q̇0)` at `t = 0` under `road` (see the module docs).
+pub fn simulate<M: Model>(
+    model: &M,
+    p: &M::Params,
+    q0: &[f64],
+    qd0: &[f64],
+    road: &RoadInput,
+    options: &SimulationOptions,
+) -> Result<Simulation, AnalysisError> {
+    check_parameters(model, p)?;
+    let names = coordinate_names(model);
+    let inputs = input_names(model);
+    check_vector("q0", "start coordinate", &names, q0)?;
+    check_vector("qd0", "start rate", &names, qd0)?;
+    check_len("road channels", road.channels().len(), inputs.len())?;
+    check_positive("rtol", options.rtol)?;
+    check_positive("atol", options.atol)?;
+    check_positive("initial_step", options.initial_step)?;
+    check_positive("max_step", options.max_step)?;
+    let times = options.grid.times()?;
+    let t_end = times.last().copied().unwrap_or(0.0);
+    let info = model.info();
+    let (n, m, nc) = (names.len(), inputs.len(), info.contacts.len());
+    let eps = 1e-12 * t_end.max(1.0);
+
+    let mut sys = System {
+        model,
+        p,
+        road,
+        n,
+        u: vec![0.0; m],
+        ud: vec![0.0; m],
+        mass: vec![0.0; n * n],
+        force: vec![0.0; n],
+        names: names.clone(),
+        chol: SmallCholesky::new(n),
+    };
+    let samples = times.len();
+    let point_names = info.points.iter().map(|p| p.name).collect();
+    let mut run = Run {
+        hist: TimeHistory::zeros(names.clone(), inputs, point_names, times),
+        kinetic: vec![0.0; samples],
+        potential: vec![0.0; samples],
+        contacts: info
+            .contacts
+            .iter()
+            .map(|&name| ContactHistory {
+                name,
+                deflection: vec![0.0; samples],
+                lift_off: Vec::new(),
+            })
+            .collect(),
+        warnings: Vec::new(),
+        watches: Watches::new(model, &options.limits)?,
+        lift_off_warnings: options.limits.lift_off,
+        on: vec![true; nc],
+        defl: vec![0.0; nc],
+        points: vec![0.0; 2 * info.points.len()],
+    };
+    let all_jumps: Vec<_> = road
+        .jumps()
+        .into_iter()
+        .filter(|j| j.time >= -eps && j.time <= t_end + eps)
+        .collect();
+    let mut stops: Vec<f64> = road
+        .breakpoints()
+        .into_iter()
+        .filter(|&b| b > eps && b < t_end - eps)
+        .collect();
+    stops.push(t_end);
+
+    let mut x = DVector::from_iterator(2 * n, q0.iter().chain(qd0).copied());
+    let start_jumps: Vec<_> = all_jumps
+        .iter()
+        .copied()
+        .filter(|j| j.time <= eps)
+        .collect();
+    apply_jumps(&mut sys, &start_jumps, 0.0, &mut x)?;
+    let mut d_new = vec![0.0; nc];
+    deflections(&mut sys, 0.0, Side::Right, &x, &mut d_new)?;
+    for (i, &d) in d_new.iter().enumerate() {
+        if d <= 0.0 {
+            run.switch(i, 0.0, false);
+        }
+    }
+    let tol = Tolerances {
+        rtol: options.rtol,
+        atol: options.atol,
+    };
+    let mut stepper = Stepper::new(n, tol);
+    let mut f = DVector::zeros(2 * n);
+    let mut xs = DVector::zeros(2 * n);
+    run.record(&mut sys, 0, 0.0, &x, &mut f)?;
+    let fail = |t: f64, h: f64, reason| AnalysisError::IntegrationFailed {
+        time: t,
+        step: h,
+        reason,
+    };
+    if !stepper.restart(&mut sys, 0.0, &x)? {
+        return Err(fail(
+            0.0,
+            0.0,
+            "the right-hand side is not finite at the start",
+        ));
+    }
+    let mut stats = SolverStats::default();
+    let mut next_sample = 1;
+    let mut next_stop = 0;
+    let mut t = 0.0;
+    let mut h = options.initial_step.min(options.max_step);
+    let mut attempts = 0;
+    let mut err_prev = 1.0;
+    let mut rejected_last = false;
+    while t < t_end - eps {
+        attempts += 1;
+        if attempts > options.max_steps {
+            return Err(fail(t, h, "the maximum number of steps was reached"));
+        }
+        while stops[next_stop] <= t + eps {
+            next_stop += 1;
+        }
+        let stop = stops[next_stop];
+        h = h.min(options.max_step);
+        let hit = t + 1.01 * h >= stop;
+        if hit {
+            h = stop - t;
+        }
+        if h <= 1e-14 * t.abs().max(1.0) {
+            return Err(fail(t, h, "the step size underflowed"));
+        }
+        let err = match stepper.attempt(&mut sys, t, &x, h)? {
+            Attempt::Accepted(err) => err,
+            Attempt::Rejected(err) => {
+                stats.rejected += 1;
+                h *= Stepper::factor_rejected(err);
+                rejected_last = true;
+                continue;
+            }
+            Attempt::Failed => {
+                stats.rejected += 1;
+                rejected_last = true;
+                h *= 0.25;
+                continue;
+            }
+        };
+        stats.steps += 1;
+        let t1 = t + h;
+        // Contact switches in (t, t1].
+        deflections(&mut sys, t1, Side::Left, &stepper.x_new, &mut d_new)?;
+        let mut t_next = t1;
+        let mut switched: Vec<usize> = Vec::new();
+        for (i, &d) in d_new.iter().enumerate() {
+            if (d > 0.0) != run.on[i] {
+                let ts = locate(&mut sys, &stepper, t, h, &x, i, run.on[i], &mut xs)?;
+                if ts < t_next - eps {
+                    t_next = ts;
+                    switched.clear();
+                }
+                if ts <= t_next + eps {
+                    switched.push(i);
+                }
+            }
+        }
+        // Samples in (t, t_next].
+        while next_sample < run.hist.len() && run.hist.t[next_sample] <= t_next + eps {
+            let ts = run.hist.t[next_sample].min(t_next);
+            hermite(
+                &x,
+                &stepper.k1,
+                &stepper.x_new,
+                &stepper.k3,
+                h,
+                (ts - t) / h,
+                &mut xs,
+            );
+            run.record(&mut sys, next_sample, ts, &xs, &mut f)?;
+            next_sample += 1;
+        }
+        if switched.is_empty() {
+            x.copy_from(&stepper.x_new);
+        } else {
+            hermite(
+                &x,
+                &stepper.k1,
+                &stepper.x_new,
+                &stepper.k3,
+                h,
+                (t_next - t) / h,
+                &mut xs,
+            );
+            x.copy_from(&xs);
+        }
+        let jumps_here: Vec<_> = all_jumps
+            .iter()
+            .copied()
+            .filter(|j| hit && switched.is_empty() && (j.time - t_next).abs() <= eps)
+            .collect();
+        t = t_next;
+        if !jumps_here.is_empty() {
+            apply_jumps(&mut sys, &jumps_here, t, &mut x)?;
+            let k = next_sample - 1;
+            if (run.hist.t[k] - t).abs() <= eps {
+                run.record(&mut sys, k, t, &x, &mut f)?;
+            }
+        }
+        for &i in &switched {
+            let on = !run.on[i];
+            run.switch(i, t, on);
+            stats.events += 1;
+        }
+        if !switched.is_empty() || hit {
+            if !stepper.restart(&mut sys, t, &x)? {
+                return Err(fail(
+                    t,
+                    h,
+                    "the right-hand side is not finite after a restart",
+                ));
+            }
+        } else {
+            std::mem::swap(&mut stepper.k1, &mut stepper.k3);
+        }
+        h *= Stepper::factor_accepted(err, err_prev, rejected_last);
+        err_prev = err;
+        rejected_last = false;
+    }
+    // Samples not yet written (t_end reached within eps of the last sample).
+    while next_sample < run.hist.len() {
+        let ts = run.hist.t[next_sample];
+        run.record(&mut sys, next_sample, ts, &x, &mut f)?;
+        next_sample += 1;
+    }
+    let c = stepper.counters;
+    stats.rhs_evaluations = c.rhs;
+    stats.jacobians = c.jacobians;
+    stats.factorizations = c.factorizations;
+    stats.newton_failures = c.newton_failures;
+    let mut warnings = run.warnings;
+    warnings.sort_by(|a, b| a.start.total_cmp(&b.start));
+    let mut history = run.hist;
+    history.energy = Some(Energies {
+        kinetic: run.kinetic,
+        potential: run.potential,
+    });
+    Ok(Simulation {
+        history,
+        contacts: run.contacts,
+        warnings,
+        stats,
+    })
+}
+
+/// The first time in `(t, t + h]` at which contact `i` is no longer `on` (Illinois method on
+/// the dense output); returns the end of the final bracket on the switched side.
+#[allow(clippy::too_many_arguments)]
+fn locate<M: Model>(
+    sys: &mut System<'_, M>,
+    st: &Stepper,
+    t: f64,
+    h: f64,
+    x: &DVector<f64>,
+    i: usize,
+    on: bool,
+    xs: &mut DVector<f64>,
+) -> Result<f64, AnalysisError> {
+    let mut d = vec![0.0; sys.model.info().contacts.len()];
+    let mut g = |theta: f64, xs: &mut DVector<f64>| -> Result<f64, AnalysisError> {
+        hermite(x, &st.k1, &st.x_new, &st.k3, h, theta, xs);
+        let side = if theta >= 1.0 {
+            Side::Left
+        } else {
+            Side::Right
+        };
+        deflections(sys, t + theta * h, side, xs, &mut d)?;
+        // Positive on the side the contact starts on.
+        Ok(if on { d[i] } else { -d[i] + f64::MIN_POSITIVE })
+    };
+    let (mut a, mut b) = (0.0_f64, 1.0_f64);
+    let (mut ga, mut gb) = (g(a, xs)?, g(b, xs)?);
+    if ga <= 0.0 {
+        // Already switched at the step start (a touching contact): switch at once.
+        return Ok(t + 1e-9 * h);
+    }
+    let mut side = 0;
+    for _ in 0..100 {
+        if b - a <= 1e-10 {
+            break;
+        }
+        let c = if gb < 0.0 && ga > 0.0 {
+            (a * gb - b * ga) / (gb - ga)
+        } else {
+            0.5 * (a + b)
+        };
+        let c = if c > a && c < b { c } else { 0.5 * (a + b) };
+        let gc = g(c, xs)?;
+        if gc > 0.0 {
+            a = c;
+            ga = gc;
+            if side == 1 {
+                gb *= 0.5;
+            }
+            side = 1;
+        } else {
+            b = c;
+            gb = gc;
+            if side == -1 {
+                ga *= 0.5;
+            }
+            side = -1;
+        }
+    }
+    Ok(t + b * h)
+}

@@ -1,0 +1,201 @@
+//! Warnings of a nonlinear simulation: where its results leave the range in which the model
+//! means anything.
+//!
+//! Each warning is one excursion: it opens at the first sample (or event) where a limit is
+//! exceeded, records the worst value, and closes at the first sample where it no longer is.
+//! Lift-off intervals open and close at the located events; the other limits are checked at the
+//! sample times (so their start and end are accurate to the sample interval).
+
+use std::fmt;
+
+/// A limit on the distance between two named points (say a tire ring centre and its rim
+/// centre: the ring moving further from its rim than the space between them).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DistanceLimit {
+    /// First point name (`body` or `body.point`).
+    pub a: String,
+    /// Second point name.
+    pub b: String,
+    /// The largest distance that is still meaningful (m).
+    pub max: f64,
+}
+
+/// The range in which a coordinate is meaningful (an angle, say).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CoordinateRange {
+    /// The coordinate name.
+    pub coordinate: String,
+    /// Smallest meaningful value (SI).
+    pub min: f64,
+    /// Largest meaningful value (SI).
+    pub max: f64,
+}
+
+/// What the simulation watches.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WarningLimits {
+    /// Warn when a unilateral contact lifts off (default `true`).
+    pub lift_off: bool,
+    /// Warn when a contact deflection exceeds this (m; default 0.05). `None`: no check.
+    pub max_contact_deflection: Option<f64>,
+    /// Point-distance limits (default none: point names are model specific).
+    pub distances: Vec<DistanceLimit>,
+    /// Coordinate ranges (default none).
+    pub ranges: Vec<CoordinateRange>,
+}
+
+impl Default for WarningLimits {
+    fn default() -> Self {
+        WarningLimits {
+            lift_off: true,
+            max_contact_deflection: Some(0.05),
+            distances: Vec::new(),
+            ranges: Vec::new(),
+        }
+    }
+}
+
+/// What a warning is about.
+#[derive(Debug, Clone, PartialEq)]
+pub enum WarningKind {
+    /// A contact lost contact; the value is the largest gap `−deflection` (m).
+    LiftOff {
+        /// The contact.
+        contact: &'static str,
+    },
+    /// A contact deflection beyond the limit; the value is the deflection (m).
+    Penetration {
+        /// The contact.
+        contact: &'static str,
+        /// The limit (m).
+        limit: f64,
+    },
+    /// Two points further apart than the limit; the value is the distance (m).
+    Distance {
+        /// First point.
+        a: &'static str,
+        /// Second point.
+        b: &'static str,
+        /// The limit (m).
+        limit: f64,
+    },
+    /// A coordinate outside its range; the value is the coordinate.
+    OutOfRange {
+        /// The coordinate.
+        coordinate: &'static str,
+        /// Range minimum.
+        min: f64,
+        /// Range maximum.
+        max: f64,
+    },
+}
+
+/// One excursion beyond a limit.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Warning {
+    /// What.
+    pub kind: WarningKind,
+    /// When it began (s).
+    pub start: f64,
+    /// When it ended (s); `None` when it lasted to the end of the run.
+    pub end: Option<f64>,
+    /// The worst value (see [`WarningKind`]).
+    pub worst: f64,
+    /// When the worst value was reached (s).
+    pub worst_time: f64,
+}
+
+impl fmt::Display for Warning {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let end = self
+            .end
+            .map_or_else(|| "the end".to_string(), |e| format!("{e:.4} s"));
+        let span = format!("from {:.4} s to {end}", self.start);
+        match &self.kind {
+            WarningKind::LiftOff { contact } => write!(
+                f,
+                "contact `{contact}` lifts off {span}, largest gap {:.4} m at {:.4} s",
+                self.worst, self.worst_time
+            ),
+            WarningKind::Penetration { contact, limit } => write!(
+                f,
+                "contact `{contact}` deflects more than {limit} m {span}, up to {:.4} m at {:.4} s",
+                self.worst, self.worst_time
+            ),
+            WarningKind::Distance { a, b, limit } => write!(
+                f,
+                "`{a}` and `{b}` are more than {limit} m apart {span}, up to {:.4} m at {:.4} s",
+                self.worst, self.worst_time
+            ),
+            WarningKind::OutOfRange {
+                coordinate,
+                min,
+                max,
+            } => write!(
+                f,
+                "`{coordinate}` leaves [{min}, {max}] {span}, reaching {:.4} at {:.4} s",
+                self.worst, self.worst_time
+            ),
+        }
+    }
+}
+
+/// One watched quantity: how far beyond its limit a value is (`> 0`: exceeded).
+pub(crate) struct Watch {
+    kind: WarningKind,
+    open: Option<usize>,
+    best_excess: f64,
+}
+
+impl Watch {
+    pub fn new(kind: WarningKind) -> Self {
+        Watch {
+            kind,
+            open: None,
+            best_excess: 0.0,
+        }
+    }
+
+    /// Opens a warning at `t` (if none is open).
+    pub fn open(&mut self, out: &mut Vec<Warning>, t: f64, value: f64, excess: f64) {
+        if self.open.is_none() {
+            self.open = Some(out.len());
+            self.best_excess = excess;
+            out.push(Warning {
+                kind: self.kind.clone(),
+                start: t,
+                end: None,
+                worst: value,
+                worst_time: t,
+            });
+        }
+    }
+
+    /// Updates the open warning's worst value.
+    pub fn update(&mut self, out: &mut [Warning], t: f64, value: f64, excess: f64) {
+        if let Some(i) = self.open
+            && excess > self.best_excess
+        {
+            self.best_excess = excess;
+            out[i].worst = value;
+            out[i].worst_time = t;
+        }
+    }
+
+    /// Closes the open warning at `t`.
+    pub fn close(&mut self, out: &mut [Warning], t: f64) {
+        if let Some(i) = self.open.take() {
+            out[i].end = Some(t);
+        }
+    }
+
+    /// Checks a sampled value: opens, updates or closes.
+    pub fn check(&mut self, out: &mut Vec<Warning>, t: f64, value: f64, excess: f64) {
+        if excess > 0.0 {
+            self.open(out, t, value, excess);
+            self.update(out, t, value, excess);
+        } else {
+            self.close(out, t);
+        }
+    }
+}
