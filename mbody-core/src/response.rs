@@ -132,17 +132,23 @@ impl Propagator {
     /// `x ← Φ x + Γ₁ δu + Γ₂ s` with `z = (x, δu, s)`, by blocks of rows whose accumulators
     /// stay in registers.
     fn step(&self, z: &[f64], x: &mut [f64]) {
-        for r0 in (0..self.padded).step_by(BLOCK) {
-            let mut acc = [0.0; BLOCK];
-            for (j, &c) in z.iter().enumerate() {
-                let col = &self.top[j * self.padded + r0..j * self.padded + r0 + BLOCK];
-                for (a, &v) in acc.iter_mut().zip(col) {
-                    *a += v * c;
-                }
+        propagate(&self.top, self.padded, self.rows, z, x);
+    }
+}
+
+/// `x = top · z` by blocks of rows, compiled for the processor's widest vector unit at run time.
+#[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx", "aarch64+neon"))]
+fn propagate(top: &[f64], padded: usize, rows: usize, z: &[f64], x: &mut [f64]) {
+    for r0 in (0..padded).step_by(BLOCK) {
+        let mut acc = [0.0; BLOCK];
+        for (j, &c) in z.iter().enumerate() {
+            let col = &top[j * padded + r0..j * padded + r0 + BLOCK];
+            for (a, &v) in acc.iter_mut().zip(col) {
+                *a += v * c;
             }
-            let end = (r0 + BLOCK).min(self.rows);
-            x[r0..end].copy_from_slice(&acc[..end - r0]);
         }
+        let end = (r0 + BLOCK).min(rows);
+        x[r0..end].copy_from_slice(&acc[..end - r0]);
     }
 }
 
