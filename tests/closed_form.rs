@@ -161,3 +161,59 @@ fn jacobians_of_the_small_models() {
         assert!(jacobian_error(&Chain, &ChainParams::default(), &s, 0) < 1e-6);
     }
 }
+
+/// Free vibration from an initial angle: the linear response and the nonlinear simulation of the
+/// rolling disk (a linear system) both follow θ0 cos ωt, and the pendulum's simulation keeps its
+/// energy.
+#[test]
+fn free_vibration_in_closed_form() {
+    use mbody::core::{
+        ResponseOptions, RoadInput, SampleGrid, SimulationOptions, linear_response, simulate,
+    };
+    let p = DiskParams::default();
+    let eq = find_equilibrium(&Disk, &p, &EquilibriumOptions::default()).expect("equilibrium");
+    let lin = Linearization::at_equilibrium(&Disk, &p, &eq).expect("linearizes");
+    let w = (p.k / (p.m + p.I / p.r.powi(2))).sqrt();
+    let th0 = 0.05;
+    let road = RoadInput::new(Vec::new()).expect("no inputs");
+    let grid = SampleGrid {
+        t_end: 2.0,
+        dt: 1e-3,
+    };
+    let linear = linear_response(
+        &lin,
+        &road,
+        None,
+        &ResponseOptions {
+            grid,
+            initial: Some((vec![th0], vec![0.0])),
+        },
+    )
+    .expect("response");
+    let options = SimulationOptions {
+        grid,
+        rtol: 1e-9,
+        atol: 1e-12,
+        ..Default::default()
+    };
+    let sim = simulate(&Disk, &p, &[th0], &[0.0], &road, &options).expect("simulates");
+    let lin_th = linear.coordinate("th").expect("th");
+    let sim_th = sim.history.coordinate("th").expect("th");
+    for (k, t) in linear.t.iter().enumerate() {
+        let exact = th0 * (w * t).cos();
+        assert!((lin_th[k] - exact).abs() < 1e-9 * th0, "linear at {t}");
+        // TR-BDF2 is second order: at rtol 1e-9 its local errors of ~1e-9 add up over some
+        // 3·10⁴ steps to a phase error of a few 1e-6 after 2 s.
+        assert!(
+            (sim_th[k] - exact).abs() < 1e-5 * th0,
+            "nonlinear at {t}: {} vs {exact}",
+            sim_th[k]
+        );
+    }
+
+    let p = PendulumParams::default();
+    let sim = simulate(&Pendulum, &p, &[1.0], &[0.0], &road, &options).expect("simulates");
+    let e = sim.history.energy.as_ref().expect("energies").total();
+    let drift = e.iter().fold(0.0f64, |a, v| a.max((v - e[0]).abs()));
+    assert!(drift < 1e-6 * e[0].abs(), "energy drift {drift}");
+}
