@@ -28,6 +28,8 @@ pub enum ExprKind {
     Vector(Box<Expr>, Box<Expr>),
     /// `base.name` or `base.name(args)`.
     Member(Box<Expr>, Ident, Option<Vec<Expr>>),
+    /// A dimensionless value with a unit: `0.15 [m]`.
+    WithUnit(Box<Expr>, Unit),
 }
 
 #[derive(Debug, Clone, PartialEq)]

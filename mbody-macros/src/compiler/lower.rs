@@ -1187,6 +1187,32 @@ impl<'a> Lowerer<'a> {
             }
             ExprKind::Call(f, args) => self.call(f, args, e.span),
             ExprKind::Member(base, m, args) => self.member(base, m, args.as_deref(), e.span),
+            ExprKind::WithUnit(inner, unit) => {
+                let v = self.expr(inner);
+                let (dim, factor) = match units::resolve(unit) {
+                    Ok(r) => r,
+                    Err(d) => {
+                        self.errors.push(d);
+                        return Val::Err;
+                    }
+                };
+                let f = self.g.num(factor);
+                let dimensionless = |d: Option<Dim>| d.is_none_or(|d| d == Dim::NONE);
+                match v {
+                    Val::S(x, d) if dimensionless(d) => Val::S(self.g.mul(x, f), Some(dim)),
+                    Val::V([x, y], d) if dimensionless(d) => {
+                        Val::V([self.g.mul(x, f), self.g.mul(y, f)], Some(dim))
+                    }
+                    Val::Err => Val::Err,
+                    _ => {
+                        self.err(
+                            e.span,
+                            "a unit can be given to a dimensionless number or vector only",
+                        );
+                        Val::Err
+                    }
+                }
+            }
         }
     }
 

@@ -611,6 +611,16 @@ impl Builder {
         let mut e = self.primary(first);
         for m in inner {
             let end = span(&m).end;
+            if m.as_rule() == Rule::unit_annot {
+                let Some(u) = m.into_inner().next() else {
+                    continue;
+                };
+                e = Expr {
+                    span: Span::new(e.span.start, end),
+                    kind: ExprKind::WithUnit(Box::new(e), unit(u)),
+                };
+                continue;
+            }
             let mut c = m.into_inner();
             let Some(name) = c.next() else { continue };
             let args = c.next().map(|a| self.args(a));
@@ -718,6 +728,7 @@ mod tests {
                 args.iter().map(show).collect::<Vec<_>>().join(",")
             ),
             ExprKind::Vector(a, b) => format!("[{},{}]", show(a), show(b)),
+            ExprKind::WithUnit(e, u) => format!("{} [{}]", show(e), u.text),
             ExprKind::Member(b, m, args) => match args {
                 Some(a) => format!(
                     "{}.{}({})",
@@ -747,6 +758,10 @@ mod tests {
             "frame.dir([sin(a),0.001]).x"
         );
         assert_eq!(show(&expr_of("atan2(y, x)")), "atan2(y,x)");
+        assert_eq!(
+            show(&expr_of("[1, 2] [m] + 3 [m/s^2] * t")),
+            "([1,2] [m] Add (3 [m/s^2] Mul t))"
+        );
         let e = expr_of("90deg");
         assert_eq!(e.kind, ExprKind::Number(std::f64::consts::FRAC_PI_2));
         let e = expr_of("45°");

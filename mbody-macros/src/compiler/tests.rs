@@ -132,6 +132,30 @@ fn unknown_and_duplicate_names() {
 }
 
 #[test]
+fn values_with_units() {
+    let src = with("  inertia m * x0^2", "  inertia m * (100 [mm])^2");
+    assert_eq!(errors(&src), Vec::new());
+    fails(
+        &with("  inertia m * x0^2", "  inertia m * (100 [s])^2"),
+        "moment of inertia must be in kg m^2",
+        11,
+        11,
+    );
+    fails(
+        &with("  inertia m * x0^2", "  inertia m * x0 [m]"),
+        "a unit can be given to a dimensionless number or vector only",
+        11,
+        15,
+    );
+    fails(
+        &with("  inertia m * x0^2", "  inertia m * (1 [parsec])^2"),
+        "unknown unit `parsec`",
+        11,
+        19,
+    );
+}
+
+#[test]
 fn cycles_of_definitions() {
     let src = with("gravity g", "gravity g\nlet a = b + x\nlet b = 2 * a");
     let es = errors(&src);
