@@ -6,69 +6,11 @@ mod common;
 use common::{Rng, State, jacobian_error};
 use mbody::core::{EquilibriumOptions, Linearization, Model, find_equilibrium, undamped_modes};
 
-mbody::model!(
-    "model Pendulum \"a compound pendulum: a bar pinned at a point above its centre\"
-param m = 3 kg \"mass\"
-param r_g = 0.2 m \"radius of gyration about the centre\"
-param l = 0.5 m \"pivot to centre of mass\"
-param g = 9.81 m/s^2
-coord th = 0.3 rad \"angle from the downward vertical\"
-gravity g
-body bar {
-  mass m
-  inertia m * r_g^2
-  point pivot = [0, l]
-  pose pin([0, l], [0, 0])
-  angle th
-}
-draw line bar.pivot, bar
-"
-);
+mbody::model!("models/pendulum.mbd");
 
-mbody::model!(
-    "model Chain \"two masses and three springs between two walls\"
-param m = 2 kg
-param k = 500 N/m
-param L = 0.4 m \"spring free length\"
-coord x1 = 0.4 m
-coord x2 = 0.8 m
-body a {
-  mass m
-  inertia m * L^2
-  pose free(x1, 0)
-  angle 0
-}
-body b {
-  mass m
-  inertia m * L^2
-  pose free(x2, 0)
-  angle 0
-}
-spring left on x1 k k rest L
-spring middle between a.centre and b.centre k k rest L
-spring right on 3 * L - x2 k k rest L
-"
-);
+mbody::model!("models/two_mass_chain.mbd");
 
-mbody::model!(
-    "model Disk \"a disk rolling without slipping, tied to a wall by a spring at its centre\"
-param m = 4 kg
-param I = 0.05 kg*m^2
-param r = 0.3 m
-param k = 900 N/m
-param g = 9.81 m/s^2
-coord th = 0.1 rad \"disk rotation\"
-gravity g
-body disk {
-  mass m
-  inertia I
-  pose rolling(r, r)
-  angle th
-}
-spring tie on disk.centre.x k k
-draw circle disk radius r
-"
-);
+mbody::model!("models/rolling_disk.mbd");
 
 /// The lowest nonzero frequency in rad/s, after the equilibrium from the reference configuration.
 fn omegas<M: Model>(model: &M, p: &M::Params) -> (Vec<f64>, Vec<f64>) {
