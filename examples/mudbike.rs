@@ -2,15 +2,43 @@
 //!
 //! Parts 1–3 of the Engineering Dynamics assignment on the model of `models/mudbike.mbd`:
 //! structure, energies and equations; equilibrium with the front tire's rotation pinned,
-//! stiffness and stability; mass matrix, undamped and damped modes. Prints a summary (or JSON
-//! with `--json`) and writes an HTML report with SVG and PNG figures to `target/mudbike/`.
+//! stiffness and stability; mass matrix, undamped and damped modes; the responses to a 0.1 m
+//! step at 1, 5 and 10 m/s with the rear wheel lagging (exact linear, and the nonlinear model
+//! with the enveloped step). Prints a summary (or JSON with `--json`) and writes an HTML report
+//! with SVG and PNG figures and the step histories as CSV to `target/mudbike/`.
 //! All the work is in [`mbody::study`]; this file only names the model and its choices.
 
 use std::process::ExitCode;
 
-use mbody::study::{StudyOptions, cli};
+use mbody::core::{CoordinateRange, DistanceLimit, WarningLimits};
+use mbody::study::{StepOptions, StudyOptions, cli};
 
 mbody::model!("models/mudbike.mbd");
+
+/// The step responses (specs/mudbike.md, "The step in the nonlinear model"): the enveloped step
+/// of the tire radius `r_tire`, and the limits beyond which the nonlinear model means nothing:
+/// lift-off, a contact deflection beyond 0.05 m, a tire ring further than the 0.1 m between
+/// ring and rim (r_tire − r_wheel) from its rim's centre, a frame pitch beyond ±0.5 rad.
+fn step_options() -> StepOptions {
+    let ring = |side: &str| DistanceLimit {
+        a: format!("{side}_rim"),
+        b: format!("{side}_tire"),
+        max: 0.1,
+    };
+    StepOptions {
+        tire_radius: Some("r_tire".into()),
+        limits: WarningLimits {
+            distances: vec![ring("front"), ring("rear")],
+            ranges: vec![CoordinateRange {
+                coordinate: "th_f".into(),
+                min: -0.5,
+                max: 0.5,
+            }],
+            ..WarningLimits::default()
+        },
+        ..StepOptions::default()
+    }
+}
 
 fn main() -> ExitCode {
     let defaults = cli::Defaults {
@@ -22,6 +50,7 @@ fn main() -> ExitCode {
             wheelbase_points: Some(("front_tire".into(), "rear_tire".into())),
             speeds: vec![1.0, 5.0, 10.0],
             step_height: 0.1,
+            step: step_options(),
         },
     };
     let args: Vec<String> = std::env::args().skip(1).collect();

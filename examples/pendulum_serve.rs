@@ -34,6 +34,7 @@ fn main() -> ExitCode {
         wheelbase_points: None,
         speeds: Vec::new(),
         step_height: 0.0,
+        ..StudyOptions::default()
     };
     let args: Vec<String> = std::env::args().skip(1).collect();
     let code = mbody::serve::main(

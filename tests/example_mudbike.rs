@@ -1,25 +1,54 @@
 //! The mud bike example's logic, called as the example calls it (`mbody::study::cli::main`):
-//! the spec's numbers through the JSON, the files of the report, `--set`, and bad input.
+//! the spec's numbers through the JSON, the step responses (`step_response`: the exact settled
+//! state, the rate jumps of the ideal step, settling, lift-off in the nonlinear run), the files
+//! of the report, `--set`, and bad input.
 
 use std::path::{Path, PathBuf};
 
-use mbody::study::{StudyOptions, cli};
+use mbody::core::{CoordinateRange, DistanceLimit, SampleGrid, WarningLimits};
+use mbody::study::{StepOptions, StudyOptions, cli, steps};
 use serde_json::Value;
 
 mbody::model!("models/mudbike.mbd");
+
+/// The example's study options (examples/mudbike.rs).
+fn options() -> StudyOptions {
+    let ring = |side: &str| DistanceLimit {
+        a: format!("{side}_rim"),
+        b: format!("{side}_tire"),
+        max: 0.1,
+    };
+    StudyOptions {
+        pinned: vec!["th_tF".into()],
+        wheelbase_points: Some(("front_tire".into(), "rear_tire".into())),
+        speeds: vec![1.0, 5.0, 10.0],
+        step_height: 0.1,
+        step: StepOptions {
+            tire_radius: Some("r_tire".into()),
+            limits: WarningLimits {
+                distances: vec![ring("front"), ring("rear")],
+                ranges: vec![CoordinateRange {
+                    coordinate: "th_f".into(),
+                    min: -0.5,
+                    max: 0.5,
+                }],
+                ..WarningLimits::default()
+            },
+            ..StepOptions::default()
+        },
+    }
+}
 
 fn defaults(out: &Path) -> cli::Defaults {
     cli::Defaults {
         program: "mudbike".into(),
         out_dir: out.to_path_buf(),
-        options: StudyOptions {
-            pinned: vec!["th_tF".into()],
-            wheelbase_points: Some(("front_tire".into(), "rear_tire".into())),
-            speeds: vec![1.0, 5.0, 10.0],
-            step_height: 0.1,
-        },
+        options: options(),
     }
 }
+
+/// Arguments that keep a run short in the unoptimized test build: one speed, 0.5 s.
+const SHORT: [&str; 4] = ["--speed", "5", "--t-end", "0.5"];
 
 /// A fresh directory under the target directory's temp area.
 fn temp_dir(name: &str) -> PathBuf {
@@ -138,18 +167,185 @@ fn spec_numbers_through_json() {
             "{d}"
         );
     }
-    // Step responses are not computed yet, so the key is absent and no case claims them.
-    assert!(j.get("step_response").is_none());
     for c in j["step_cases"].as_array().expect("cases") {
-        assert_eq!(c["computed"], Value::Bool(false));
+        assert_eq!(c["computed"], Value::Bool(true));
         six(f(&c["rear_delay"]) * f(&c["speed"]), 0.849845);
     }
+    check_step_response(&j);
+}
+
+/// The `step_response` of the full run (1, 5 and 10 m/s over 3 s at 1 ms).
+fn check_step_response(j: &Value) {
+    let steps = j["step_response"].as_object().expect("step_response");
+    let mut keys: Vec<&str> = steps.keys().map(String::as_str).collect();
+    keys.sort_unstable();
+    assert_eq!(keys, ["1", "10", "5"]);
+    let wheelbase = f(&j["wheelbase"]);
+    let p = &j["parameters"];
+    let y = 0.1;
+    // The impulse of the contact damper launches the tire ring: c_cont Y / m_tire.
+    let launch = f(&p["c_cont"]) * y / f(&p["m_tire"]);
+    assert!((launch - 20.0).abs() < 1e-12);
+    let heights = ["y_f", "y_tF", "y_tB"];
+    for (key, v) in [("1", 1.0), ("5", 5.0), ("10", 10.0)] {
+        let s = &steps[key];
+        assert!(
+            (f(&s["t0"]) - wheelbase / v).abs() < 1e-9,
+            "{key}: t0 {}",
+            s["t0"]
+        );
+        assert_eq!(f(&s["t_end"]), 3.0);
+        for name in j["coordinates"].as_array().expect("coordinates") {
+            let name = name.as_str().expect("name");
+            let c = &s["coordinates"][name];
+            let (max, min, last) = (f(&c["max"]), f(&c["min"]), f(&c["final"]));
+            assert!(min <= last && last <= max, "{key} {name}: {c}");
+            // The exact settled state K δq = B_u Y (independent of the time response): every
+            // height Y higher, nothing else moved (momentum keeps the rolling direction at 0).
+            let settled = f(&c["settled"]);
+            let expected = if heights.contains(&name) { y } else { 0.0 };
+            assert!(
+                (settled - expected).abs() < 1e-9,
+                "{key} {name}: settled {settled}"
+            );
+            // The response moves every coordinate but the rolling one's equilibrium value.
+            assert!(max - min > 1e-4, "{key} {name} does not move: {c}");
+        }
+        assert!(f(&s["settled_residual"]) < 1e-9);
+        // The ideal step's heights start at the equilibrium: the minimum of y_f is 0 at t = 0.
+        assert_eq!(f(&s["coordinates"]["y_f"]["min"]), 0.0);
+        // The rates jump at each step by M⁻¹ B_ud Y: only the stepped tire ring, at 20 m/s.
+        let jumps = s["rate_jumps"].as_array().expect("rate jumps");
+        assert_eq!(jumps.len(), 2, "{key}: both steps within 3 s");
+        for (jump, (input, tire, time)) in jumps
+            .iter()
+            .zip([("u_F", "y_tF", 0.0), ("u_B", "y_tB", wheelbase / v)])
+        {
+            assert_eq!(jump["input"], input);
+            assert!((f(&jump["time"]) - time).abs() < 1e-9);
+            for (name, rate) in jump["rates"].as_object().expect("rates") {
+                let expected = if name == tire { launch } else { 0.0 };
+                assert!(
+                    (f(rate) - expected).abs() < 1e-9,
+                    "{key} {input}: {name} {rate}"
+                );
+            }
+        }
+        // The heights settle to the exact settled state within the 30 s followed (2 % of Y).
+        let settling = &s["settling"];
+        assert_eq!(
+            settling["settled_within_horizon"],
+            Value::Bool(true),
+            "{key}"
+        );
+        assert!((f(&settling["band"]) - 0.02 * y).abs() < 1e-15);
+        let t = f(&settling["time"]);
+        assert!(t > 3.0 && t < 30.0, "{key}: settling time {t}");
+        let mut settled: Vec<&str> = settling["coordinates"]
+            .as_object()
+            .expect("settling coordinates")
+            .keys()
+            .map(String::as_str)
+            .collect();
+        settled.sort_unstable();
+        assert_eq!(settled, ["y_f", "y_tB", "y_tF"]);
+        // The modal energies: one per mode; the dominant ones are named.
+        let e = &s["modal_energy"];
+        assert_eq!(e["peak"].as_array().expect("peak").len(), 11);
+        assert!(e["most_at_steps"]["mode"].as_u64().is_some());
+        assert!(e["most_at_end"]["label"].as_str().is_some());
+        // The enveloped step has no impulse: its tire heights stay below the ideal step's.
+        for tire in ["y_tF", "y_tB"] {
+            let env = f(&s["enveloped"][tire]["max"]);
+            let ideal = f(&s["coordinates"][tire]["max"]);
+            assert!(env > 0.09 && env < ideal, "{key} {tire}: {env} vs {ideal}");
+        }
+        // The nonlinear run: same grid, every coordinate, warnings as sentences.
+        let nl = &s["nonlinear"];
+        let lift = nl["lift_off"].as_array().expect("lift-off");
+        let warnings = nl["warnings"].as_array().expect("warnings");
+        if v >= 5.0 {
+            // Lift-off is flagged at 5 and 10 m/s: both tires leave the ground.
+            for contact in ["front_ground", "rear_ground"] {
+                assert!(
+                    lift.iter().any(|l| l["contact"] == contact),
+                    "{key}: {contact} never lifts off"
+                );
+            }
+            assert_eq!(nl["within_limits"], Value::Bool(false));
+            assert!(
+                warnings
+                    .iter()
+                    .any(|w| w.as_str().is_some_and(|w| w.contains("lifts off"))),
+                "{key}: {warnings:?}"
+            );
+            assert!(
+                nl["validity"]
+                    .as_str()
+                    .is_some_and(|t| t.contains("OUTSIDE its range of validity")),
+                "{key}"
+            );
+            // And the frame pitches beyond the stated ±0.5 rad.
+            assert!(
+                warnings
+                    .iter()
+                    .any(|w| w.as_str().is_some_and(|w| w.contains("`th_f` leaves"))),
+                "{key}: {warnings:?}"
+            );
+        }
+        for l in lift {
+            let start = f(&l["start"]);
+            assert!(start > 0.0 && l["end"].as_f64().is_none_or(|e| e > start));
+        }
+        assert!(nl["coordinates"]["y_f"]["max"].as_f64().is_some());
+        assert_eq!(s["not_computed"].as_array().map(Vec::len), Some(0));
+    }
+}
+
+#[test]
+fn ideal_step_settles_to_the_exact_settled_state() {
+    // The exact linear response is exact on any grid: followed for 3000 s (the slowest pole
+    // decays as exp(−0.012 t)), every coordinate ends at the settled state solved from
+    // K δq = B_u Y, the rolling direction included.
+    let p = MudBikeParams::default();
+    let mut o = options();
+    o.speeds = vec![5.0];
+    o.step.grid = SampleGrid {
+        t_end: 3000.0,
+        dt: 2.5,
+    };
+    o.step.tire_radius = None;
+    let mut study = mbody::study::run(&MudBike, &p, &o).expect("study");
+    steps::compute(&MudBike, &p, &mut study).expect("steps");
+    let a = study.steps[0].analysis.as_ref().expect("analysis");
+    let settled = a.settled.as_ref().expect("settled state");
+    for (i, e) in a.ideal.iter().enumerate() {
+        assert!(
+            (e.last - settled[i]).abs() < 2e-5,
+            "{}: {} vs {}",
+            study.linearization.coordinates[i],
+            e.last,
+            settled[i]
+        );
+    }
+    let y = study
+        .linearization
+        .coordinates
+        .iter()
+        .position(|c| *c == "y_f");
+    let i = y.expect("y_f");
+    assert!((a.ideal[i].last - 0.1).abs() < 1e-9);
+    // Without a tire radius the enveloped step and the nonlinear run say why they are missing.
+    assert!(a.enveloped.is_none() && a.nonlinear.is_none());
+    assert!(a.not_computed.iter().any(|w| w.contains("no tire radius")));
 }
 
 #[test]
 fn report_and_figures_are_written() {
     let dir = temp_dir("mudbike_files");
-    let j = json(&["--out", dir.to_str().expect("path")], &temp_dir("unused"));
+    let mut args = vec!["--out", dir.to_str().expect("path")];
+    args.extend(SHORT);
+    let j = json(&args, &temp_dir("unused"));
     for key in [
         "coordinates",
         "equilibrium",
@@ -167,13 +363,24 @@ fn report_and_figures_are_written() {
     let html = std::fs::read_to_string(dir.join("report.html")).expect("report");
     assert!(html.starts_with("<!DOCTYPE html>") && html.trim_end().ends_with("</html>"));
     assert!(
-        html.matches("<svg").count() >= 12,
-        "configuration and 11 mode shapes inline"
+        html.matches("<svg").count() >= 12 + 11,
+        "configuration, 11 mode shapes and 11 step plots inline"
     );
-    assert!(
-        html.contains("not computed"),
-        "the report says the step responses are missing"
-    );
+    for text in [
+        "Step responses",
+        "Comparison of the speeds",
+        "Peaks of the ideal-step linear response",
+        "OUTSIDE its range of validity",
+        "lifts off",
+        "front_ground off",
+    ] {
+        assert!(html.contains(text), "the report lacks `{text}`");
+    }
+    let plot = std::fs::read_to_string(dir.join("step_5ms_y_f.svg")).expect("step plot");
+    assert!(plot.contains("<polyline") && plot.contains(steps::NONLINEAR));
+    let csv = std::fs::read_to_string(dir.join("step_5ms.csv")).expect("csv");
+    assert_eq!(csv.lines().count(), 1 + 501, "a header and 501 samples");
+    assert!(csv.starts_with("t,linear ideal step x_f"));
     for stem in ["configuration", "mode_02", "mode_11"] {
         let svg = std::fs::read_to_string(dir.join(format!("{stem}.svg"))).expect("svg");
         assert!(svg.starts_with("<svg") && svg.contains("<circle"));
@@ -182,13 +389,20 @@ fn report_and_figures_are_written() {
         assert!(png.len() > 2000);
     }
     let files = j["files"].as_array().expect("files");
-    assert_eq!(files.len(), 2 * 12 + 1);
+    assert_eq!(
+        files.len(),
+        2 * (12 + 11) + 1 + 1,
+        "figures, the CSV, the report"
+    );
+    assert_eq!(j["step_response"]["5"]["t_end"], 0.5);
 }
 
 #[test]
 fn stiffer_suspension_raises_the_suspension_mode() {
     let suspension_frequency = |args: &[&str]| {
-        let j = json(args, &temp_dir("mudbike_set"));
+        let mut all = SHORT.to_vec();
+        all.extend_from_slice(args);
+        let j = json(&all, &temp_dir("mudbike_set"));
         let s = j["coordinates"]
             .as_array()
             .expect("coordinates")
@@ -225,6 +439,14 @@ fn bad_input_is_an_error_listing_valid_names() {
     assert_eq!(code, 2, "{err}");
     let (code, _, err) = run(&["--speed", "-1"], &dir);
     assert_eq!(code, 2, "{err}");
+    let (code, _, err) = run(&["--t-end", "-1"], &dir);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("t_end"), "{err}");
+    let (code, _, err) = run(&["--dt", "0"], &dir);
+    assert_eq!(code, 2, "{err}");
+    let (code, _, err) = run(&["--speed", "5", "--speed", "5"], &dir);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("given twice"), "{err}");
     let (code, _, err) = run(&["--frobnicate"], &dir);
     assert_eq!(code, 2);
     assert!(err.contains("usage"), "{err}");
@@ -235,7 +457,7 @@ fn bad_input_is_an_error_listing_valid_names() {
 
 #[test]
 fn summary_has_the_three_parts() {
-    let (code, out, err) = run(&[], &temp_dir("mudbike_summary"));
+    let (code, out, err) = run(&SHORT, &temp_dir("mudbike_summary"));
     assert_eq!(code, 0, "{err}");
     for text in [
         "Part 1",
@@ -245,7 +467,14 @@ fn summary_has_the_three_parts() {
         "Eigenvalues of K",
         "Modal damping ratios",
         "Exact damped modes",
-        "not computed",
+        "Step responses",
+        "Ideal step, rate jumps",
+        "y_tF by 20.00 m/s",
+        "Deviations from equilibrium at 5.000 m/s",
+        "warnings of the nonlinear, enveloped step simulation",
+        "Comparison of the speeds",
+        "Settling, dominant modes and the nonlinear run",
+        "Dominant modes",
     ] {
         assert!(out.contains(text), "summary lacks `{text}`");
     }

@@ -1,6 +1,6 @@
 //! The explorer page in a real browser: headless Chromium (Debian's `chromium`, started here)
 //! loads the mud bike's page, recomputes after a change of the suspension stiffness, plays a
-//! mode animation, shows step plots, shows errors next to bad values while the page keeps
+//! mode animation, shows the real step responses with the nonlinear run's warnings, shows errors next to bad values while the page keeps
 //! working, and saves a screenshot; then the same server code serves a second model (the
 //! compound pendulum of the closed-form tests).
 //!
@@ -13,9 +13,9 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 use browser::Browser;
-use mbody::core::{ModeKind, Model};
+use mbody::core::{Model, SampleGrid};
 use mbody::serve::ServeOptions;
-use mbody::study::{Study, StudyOptions, TimeHistory};
+use mbody::study::{StepOptions, StudyOptions, steps};
 use serde_json::Value;
 use serve_support::start;
 
@@ -39,52 +39,6 @@ body bar {
 draw line bar.pivot, bar
 "
 );
-
-/// A stand-in for the step responses, which the study does not compute yet: per step case one
-/// history, the first elastic mode's damped step response shape `h φ (1 − e^{−ζωt} cos ω_d t)`.
-/// It exercises the page's plotting of whatever histories a study carries.
-fn step_double(_: &MudBike, _: &MudBikeParams, study: &mut Study) -> Result<(), String> {
-    let mode = study
-        .modes
-        .modes
-        .iter()
-        .find(|m| m.kind == ModeKind::Elastic)
-        .ok_or("no elastic mode")?
-        .clone();
-    let (w, z) = (mode.omega, mode.damping_ratio.unwrap_or(0.1).min(0.9));
-    let wd = w * (1.0 - z * z).sqrt();
-    let names: Vec<String> = study
-        .info
-        .coordinates
-        .iter()
-        .map(|c| c.name.to_string())
-        .collect();
-    for case in study.steps.clone() {
-        let time: Vec<f64> = (0..=1500).map(|k| k as f64 * 1e-3).collect();
-        let signals = names
-            .iter()
-            .zip(&mode.shape_unit_max)
-            .map(|(name, phi)| {
-                let y = time
-                    .iter()
-                    .map(|t| case.height * phi * (1.0 - (-z * w * t).exp() * (wd * t).cos()))
-                    .collect();
-                (name.clone(), y)
-            })
-            .collect();
-        let history = TimeHistory {
-            label: "test double".into(),
-            time,
-            signals,
-            intervals: vec![("marked interval".into(), 0.2, 0.3)],
-            warnings: Vec::new(),
-        };
-        study
-            .set_step_histories(case.speed, vec![history])
-            .map_err(|e| e.to_string())?;
-    }
-    Ok(())
-}
 
 const WAIT: Duration = Duration::from_secs(30);
 
@@ -166,13 +120,28 @@ fn out_dir() -> PathBuf {
 
 #[test]
 fn page_in_chromium() {
+    // The real step responses (the study's page hook), on a short grid for the unoptimized
+    // test build.
     let mudbike = StudyOptions {
         pinned: vec!["th_tF".into()],
         wheelbase_points: Some(("front_tire".into(), "rear_tire".into())),
         speeds: vec![1.0, 5.0, 10.0],
         step_height: 0.1,
+        step: StepOptions {
+            grid: SampleGrid {
+                t_end: 0.5,
+                dt: 1e-3,
+            },
+            settling_horizon: 1.0,
+            tire_radius: Some("r_tire".into()),
+            ..StepOptions::default()
+        },
     };
-    let server = start(&MudBike, ServeOptions::new(mudbike), Some(step_double));
+    let server = start(
+        &MudBike,
+        ServeOptions::new(mudbike),
+        Some(steps::full_page_hook::<MudBike>),
+    );
     let addr = server.addr;
     let dir = out_dir();
     let mut b = Browser::start(&dir, 1400, 2000);
@@ -216,6 +185,13 @@ fn page_in_chromium() {
     assert!(moves, "the animation plays: the bike moves");
     let plots = b.eval("document.querySelectorAll('#steps .step-plot svg polyline').length");
     assert!(plots.as_u64().unwrap_or(0) >= 3, "step plots: {plots}");
+    let steps_text = b.eval("document.getElementById('steps').textContent");
+    assert!(
+        steps_text
+            .as_str()
+            .is_some_and(|t| t.contains("OUTSIDE its range of validity") && t.contains("lifts off")),
+        "the nonlinear run's warnings are next to the plots: {steps_text}"
+    );
 
     // Stiffer suspension: the suspension mode's frequency rises, about as √2 for twice the
     // stiffness (its strain energy is almost all in the suspension).
@@ -297,6 +273,7 @@ fn page_in_chromium() {
         wheelbase_points: None,
         speeds: Vec::new(),
         step_height: 0.0,
+        ..StudyOptions::default()
     };
     let server = start(&Pendulum, ServeOptions::new(none), None);
     let addr = server.addr;

@@ -9,9 +9,9 @@ use std::io::{Read, Write};
 use std::net::{SocketAddr, TcpStream};
 use std::time::Duration;
 
-use mbody::core::Model;
+use mbody::core::{Model, SampleGrid};
 use mbody::serve::ServeOptions;
-use mbody::study::{StudyOptions, run};
+use mbody::study::{StepOptions, StudyOptions, run, steps};
 use serde_json::Value;
 use serve_support::start;
 
@@ -48,6 +48,7 @@ fn mudbike_study() -> StudyOptions {
         wheelbase_points: Some(("front_tire".into(), "rear_tire".into())),
         speeds: vec![1.0, 5.0, 10.0],
         step_height: 0.1,
+        ..StudyOptions::default()
     }
 }
 
@@ -178,6 +179,88 @@ fn page_and_results_of_the_mud_bike() {
     println!("mud bike recomputation: {best:.1} ms of server time");
     assert!(best < limit, "{best} ms of server time, limit {limit} ms");
     server.stop();
+}
+
+#[test]
+fn real_step_responses_on_the_page() {
+    // The study's own step hook, on a short grid for the unoptimized test build.
+    let mut study = mudbike_study();
+    study.step = StepOptions {
+        grid: SampleGrid {
+            t_end: 0.4,
+            dt: 1e-3,
+        },
+        settling_horizon: 1.0,
+        tire_radius: Some("r_tire".into()),
+        ..StepOptions::default()
+    };
+    let server = start(
+        &MudBike,
+        ServeOptions::new(study.clone()),
+        Some(steps::full_page_hook::<MudBike>),
+    );
+    let addr = server.addr;
+    let (status, r) = post(addr, r#"{"speeds": "5", "signal": "y_tF"}"#);
+    assert_eq!(status, 200, "{r}");
+    let s = &r["steps"];
+    assert_eq!(s["signal"], "y_tF");
+    assert_eq!(s["signals"].as_array().map(Vec::len), Some(11));
+    let case = &s["cases"][0];
+    assert_eq!(case["computed"], true);
+    let plot = case["plot"].as_str().expect("plot");
+    // Three histories overlaid, lift-off shaded.
+    for label in [
+        steps::IDEAL,
+        steps::ENVELOPED,
+        steps::NONLINEAR,
+        "front_ground off",
+    ] {
+        assert!(plot.contains(label), "plot lacks `{label}`");
+    }
+    let warnings = case["warnings"].as_array().expect("warnings");
+    assert!(
+        warnings[0]
+            .as_str()
+            .is_some_and(|w| w.contains("OUTSIDE its range of validity")),
+        "{warnings:?}"
+    );
+    assert!(!s["comparison"].as_array().expect("comparison").is_empty());
+    // The same numbers as the study's own computation.
+    let p = MudBikeParams::default();
+    let mut options = study.clone();
+    options.speeds = vec![5.0];
+    let mut expected = run(&MudBike, &p, &options).expect("study");
+    steps::compute(&MudBike, &p, &mut expected).expect("steps");
+    let a = expected.steps[0].analysis.as_ref().expect("analysis");
+    assert!(a.nonlinear.as_ref().is_some_and(|n| !n.lift_off.is_empty()));
+    server.stop();
+    // The page's own hook leaves the nonlinear run out and says so; without a tire radius
+    // there is no enveloped step either.
+    for (radius, histories, why) in [
+        (Some("r_tire"), 2, steps::PAGE_WITHOUT_NONLINEAR),
+        (None, 1, "no tire radius"),
+    ] {
+        let mut options = study.clone();
+        options.step.tire_radius = radius.map(String::from);
+        let server = start(
+            &MudBike,
+            ServeOptions::new(options),
+            Some(steps::page_hook::<MudBike>),
+        );
+        let (status, r) = post(server.addr, r#"{"speeds": "5"}"#);
+        assert_eq!(status, 200, "{r}");
+        let case = &r["steps"]["cases"][0];
+        assert_eq!(case["computed"], true);
+        let plot = case["plot"].as_str().expect("plot");
+        assert_eq!(plot.matches("<polyline").count(), histories, "{radius:?}");
+        assert!(
+            case["notes"][0]
+                .as_str()
+                .is_some_and(|n| n.contains("Not computed") && n.contains(why)),
+            "{case}"
+        );
+        server.stop();
+    }
 }
 
 #[test]
@@ -368,6 +451,7 @@ fn any_model_gets_a_page() {
         wheelbase_points: None,
         speeds: Vec::new(),
         step_height: 0.0,
+        ..StudyOptions::default()
     };
     let server = start(&Chain, ServeOptions::new(study), None);
     let addr = server.addr;

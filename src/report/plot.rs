@@ -85,6 +85,45 @@ pub fn nice_ticks(lo: f64, hi: f64, target: usize) -> Vec<f64> {
     (first..=last).map(|k| k as f64 * step).collect()
 }
 
+/// The points of a polyline in screen coordinates, reduced to at most four per pixel column
+/// (the first, lowest, highest and last, in their order): what a line of a dense time history
+/// looks like at that width, with its peaks kept. Non-finite points (line breaks) stay.
+pub fn decimate(pts: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    let mut out = Vec::with_capacity(pts.len().min(4096));
+    let mut i = 0;
+    while i < pts.len() {
+        let (x, _) = pts[i];
+        if !x.is_finite() {
+            out.push(pts[i]);
+            i += 1;
+            continue;
+        }
+        let column = x.floor();
+        let mut j = i;
+        let (mut lo, mut hi) = (i, i);
+        while j < pts.len() && pts[j].0.is_finite() && pts[j].0.floor() == column {
+            if pts[j].1 < pts[lo].1 {
+                lo = j;
+            }
+            if pts[j].1 > pts[hi].1 {
+                hi = j;
+            }
+            j += 1;
+        }
+        let mut keep = [i, lo, hi, j - 1];
+        keep.sort_unstable();
+        let mut last = usize::MAX;
+        for k in keep {
+            if k != last {
+                out.push(pts[k]);
+                last = k;
+            }
+        }
+        i = j;
+    }
+    out
+}
+
 /// A tick label: short, no `-0`.
 fn tick_label(v: f64, step: f64) -> String {
     let decimals = if step >= 1.0 {
@@ -234,7 +273,7 @@ impl TimePlot {
                         }
                     })
                     .collect();
-            svg.polyline(&pts, &style);
+            svg.polyline(&decimate(&pts), &style);
             legend.push((s.name.clone(), style));
         }
         let mut seen: Vec<&str> = Vec::new();
@@ -261,6 +300,24 @@ impl TimePlot {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn decimation_keeps_peaks_and_breaks() {
+        let pts: Vec<(f64, f64)> = (0..1000)
+            .map(|k| (k as f64 / 100.0, ((k * 7) % 13) as f64))
+            .chain([(f64::NAN, f64::NAN), (10.5, 3.0)])
+            .collect();
+        let d = decimate(&pts);
+        assert!(d.len() <= 4 * 11 + 2, "{}", d.len());
+        let max = d
+            .iter()
+            .filter(|p| p.1.is_finite())
+            .map(|p| p.1)
+            .fold(0.0, f64::max);
+        assert_eq!(max, 12.0);
+        assert!(d.iter().any(|p| p.0.is_nan()));
+        assert_eq!(d.last(), Some(&(10.5, 3.0)));
+    }
 
     #[test]
     fn ticks_are_nice() {

@@ -26,13 +26,11 @@ use serde_json::{Map, Value, json};
 use super::StepResponses;
 use super::animate::mode_animation;
 use super::http::Response;
-use crate::report::{Interval, Marker, Series, TimePlot, plot::PALETTE, sig};
-use crate::study::{Study, StudyError, StudyOptions, run};
+use crate::report::sig;
+use crate::study::{Study, StudyError, StudyOptions, run, step_plot};
 
 /// Most step speeds in one request.
 pub const MAX_SPEEDS: usize = 8;
-/// Most samples of one plotted series (longer histories are thinned evenly).
-pub const MAX_PLOT_SAMPLES: usize = 1000;
 
 /// The computing side of the server: the model, its default study and the step responses.
 pub struct Api<'m, M: Model> {
@@ -242,17 +240,6 @@ fn nearest_poles(study: &Study) -> Vec<Option<Complex<f64>>> {
         }
     }
     out
-}
-
-/// `values` thinned evenly to at most [`MAX_PLOT_SAMPLES`] (first and last kept).
-fn thin(values: &[f64]) -> Vec<f64> {
-    if values.len() <= MAX_PLOT_SAMPLES {
-        return values.to_vec();
-    }
-    let last = values.len() - 1;
-    (0..MAX_PLOT_SAMPLES)
-        .map(|k| values[k * last / (MAX_PLOT_SAMPLES - 1)])
-        .collect()
 }
 
 impl<'m, M: Model> Api<'m, M> {
@@ -508,63 +495,27 @@ impl<'m, M: Model> Api<'m, M> {
         for case in &study.steps {
             let mut plot = Value::Null;
             if let Some(name) = chosen.filter(|_| !case.histories.is_empty()) {
-                let series = case
-                    .histories
-                    .iter()
-                    .enumerate()
-                    .filter_map(|(k, h)| {
-                        let (_, y) = h.signals.iter().find(|(n, _)| n == name)?;
-                        Some(Series {
-                            name: h.label.clone(),
-                            t: thin(&h.time),
-                            y: thin(y),
-                            colour: Some(PALETTE[k % PALETTE.len()].to_string()),
-                            dashed: k > 0,
-                        })
-                    })
-                    .collect();
-                let intervals = case
-                    .histories
-                    .iter()
-                    .flat_map(|h| &h.intervals)
-                    .map(|(label, a, b)| Interval {
-                        start: *a,
-                        end: *b,
-                        label: label.clone(),
-                        colour: "#ff9900".into(),
-                    })
-                    .collect();
-                let markers = case
-                    .delay
-                    .map(|t| Marker {
-                        t,
-                        label: "second input reaches the step".into(),
-                    })
-                    .into_iter()
-                    .collect();
-                let p = TimePlot {
-                    title: format!(
-                        "{name}: step {} m at {} m/s",
-                        sig(case.height, 3),
-                        sig(case.speed, 3)
-                    ),
-                    x_label: "t (s)".into(),
-                    y_label: name.to_string(),
-                    series,
-                    markers,
-                    intervals,
-                };
+                // The SVG keeps at most four points per pixel column of a series.
+                let p = step_plot(case, name);
                 plot = Value::String(
                     p.to_svg(640.0, 320.0)
                         .map_err(|e| format!("step plot at {} m/s: {e}", case.speed))?
                         .finish(),
                 );
             }
-            let warnings: Vec<String> = case
-                .histories
-                .iter()
-                .flat_map(|h| h.warnings.iter().map(move |w| format!("{}: {w}", h.label)))
-                .collect();
+            let mut warnings: Vec<String> = Vec::new();
+            let mut notes: Vec<String> = Vec::new();
+            if let Some(a) = &case.analysis {
+                notes.extend(a.not_computed.iter().map(|w| format!("Not computed: {w}.")));
+                if let Some(nl) = &a.nonlinear {
+                    warnings.push(study.validity_sentence(case, nl));
+                }
+            }
+            warnings.extend(
+                case.histories
+                    .iter()
+                    .flat_map(|h| h.warnings.iter().map(move |w| format!("{}: {w}", h.label))),
+            );
             cases.push(json!({
                 "speed": case.speed,
                 "height": case.height,
@@ -572,6 +523,7 @@ impl<'m, M: Model> Api<'m, M> {
                 "computed": !case.histories.is_empty(),
                 "plot": plot,
                 "warnings": warnings,
+                "notes": notes,
             }));
         }
         Ok(json!({
@@ -579,6 +531,7 @@ impl<'m, M: Model> Api<'m, M> {
             "signals": signals,
             "signal": chosen,
             "cases": cases,
+            "comparison": study.step_comparison(),
         }))
     }
 }

@@ -13,8 +13,13 @@
 //! field or per result; the page shows them there and keeps the last good results.
 //!
 //! Nothing here knows a particular model. Step responses are plotted when the study has step
-//! histories; [`Server::with_steps`] gives the function that supplies them (until then the page
-//! says they are not computed).
+//! histories; [`Server::with_steps`] gives the function that supplies them (without one the
+//! page says they are not computed). [`serve`] gives the study's own,
+//! [`page_hook`](crate::study::steps::page_hook): the exact linear responses and, as the study
+//! options ask ([`StepOptions`](crate::study::StepOptions)), the enveloped step and the
+//! nonlinear simulation, with the parts it could not compute listed under the plots. The
+//! front and rear inputs are the model's inputs in declaration order, delayed by the wheelbase
+//! between the study options' wheelbase points.
 //!
 //! **Safety.** Requests never touch files: the page, its script and style sheet are compiled in.
 //! One request per connection, head and body size limits, read and write timeouts and a cap on
@@ -332,9 +337,10 @@ fn route(
 }
 
 /// Serves `model` on `127.0.0.1:options.port` until the process ends, after printing the
-/// address to standard output: the one line a model needs for its page.
+/// address to standard output: the one line a model needs for its page. The step responses
+/// are the study's ([`page_hook`](crate::study::steps::page_hook)).
 pub fn serve<M: Model>(model: &M, options: ServeOptions) -> Result<(), ServeError> {
-    let server = Server::bind(model, options)?;
+    let server = Server::bind(model, options)?.with_steps(crate::study::steps::page_hook::<M>);
     println!(
         "serving {} at http://{}/ (Ctrl-C stops)",
         model.info().name,

@@ -235,9 +235,11 @@
       } else {
         fig.appendChild(el("p", { class: "note" }, "Step response not computed."));
       }
+      (c.notes || []).forEach((w) => fig.appendChild(el("p", { class: "note" }, w)));
       c.warnings.forEach((w) => fig.appendChild(el("p", { class: "note" }, w)));
       box.appendChild(fig);
     });
+    (s.comparison || []).forEach((t) => box.appendChild(el("p", { class: "comparison" }, t)));
   }
 
   function render(r) {

@@ -1,9 +1,10 @@
-//! The command line of a study example: `[--speed V]... [--step H] [--set NAME=VALUE]...
-//! [--out DIR] [--json] [--help]`, or `serve [--port N]` for the model's web page
-//! ([`crate::serve::main`]).
+//! The command line of a study example: `[--speed V]... [--step H] [--t-end T] [--dt D]
+//! [--set NAME=VALUE]... [--out DIR] [--json] [--help]`, or `serve [--port N]` for the model's
+//! web page ([`crate::serve::main`]).
 //!
-//! [`main`] parses the arguments, runs the [`Study`](super::Study), writes the report files and
-//! prints the summary (or, with `--json`, one JSON object) to `out`. Errors go to `err`; the exit
+//! [`main`] parses the arguments, runs the [`Study`](super::Study) and its step responses
+//! ([`steps::compute`]), writes the report files and prints the summary
+//! (or, with `--json`, one JSON object) to `out`. Errors go to `err`; the exit
 //! code is 0 on success, 2 for a bad command line (an unknown option or parameter, a value that
 //! is not a number: the message lists what is valid) and 1 when the analysis or writing fails.
 //! Nothing panics on bad input.
@@ -13,7 +14,7 @@ use std::path::PathBuf;
 
 use mbody_core::{Model, ParamError, Parameters};
 
-use super::{StudyOptions, run};
+use super::{StudyOptions, run, steps};
 
 /// What the example fixes: its name, the default output directory and the study options.
 #[derive(Debug, Clone, PartialEq)]
@@ -33,6 +34,10 @@ pub struct Args {
     pub speeds: Vec<f64>,
     /// `--step`.
     pub step: Option<f64>,
+    /// `--t-end`: the end of the step responses' grid (s).
+    pub t_end: Option<f64>,
+    /// `--dt`: the sample interval of the step responses (s).
+    pub dt: Option<f64>,
     /// `--set` pairs in order.
     pub set: Vec<(String, f64)>,
     /// `--out`.
@@ -53,17 +58,24 @@ pub fn usage<M: Model>(model: &M, defaults: &Defaults) -> String {
         .map(|v| v.to_string())
         .collect();
     format!(
-        "usage: {p} [--speed V]... [--step H] [--set NAME=VALUE]... [--out DIR] [--json]\n\n\
+        "usage: {p} [--speed V]... [--step H] [--t-end T] [--dt D] [--set NAME=VALUE]...\n\
+         {pad} [--out DIR] [--json]\n\n\
          Analyses the {m} model: structure and energies, equilibrium, stiffness and stability,\n\
-         undamped and damped modes; writes an HTML report and its figures (SVG and PNG).\n\n\
+         undamped and damped modes, step responses; writes an HTML report and its figures\n\
+         (SVG and PNG) and the step histories (CSV).\n\n\
          --speed V         step-case speed in m/s, repeatable (default {s})\n\
          --step H          step height in m (default {h})\n\
+         --t-end T         length of the step responses in s (default {t})\n\
+         --dt D            their sample interval in s (default {d})\n\
          --set NAME=VALUE  set a model parameter (SI units); parameters: {names}\n\
          --out DIR         output directory (default {o})\n\
          --json            print one JSON object instead of the summary\n\
          --help            print this text\n\n\
          {p} serve [--port N] serves a page to explore the model (serve --help tells more)\n",
         p = defaults.program,
+        pad = " ".repeat(7 + defaults.program.len()),
+        t = defaults.options.step.grid.t_end,
+        d = defaults.options.step.grid.dt,
         m = model.info().name,
         s = speeds.join(" "),
         h = defaults.options.step_height,
@@ -84,6 +96,8 @@ pub fn parse(args: &[String]) -> Result<Args, String> {
     let mut a = Args {
         speeds: Vec::new(),
         step: None,
+        t_end: None,
+        dt: None,
         set: Vec::new(),
         out: None,
         json: false,
@@ -107,6 +121,8 @@ pub fn parse(args: &[String]) -> Result<Args, String> {
         match flag {
             "--speed" => a.speeds.push(number("--speed", &value("--speed")?)?),
             "--step" => a.step = Some(number("--step", &value("--step")?)?),
+            "--t-end" => a.t_end = Some(number("--t-end", &value("--t-end")?)?),
+            "--dt" => a.dt = Some(number("--dt", &value("--dt")?)?),
             "--out" => a.out = Some(PathBuf::from(value("--out")?)),
             "--set" => {
                 let v = match it.next() {
@@ -125,8 +141,8 @@ pub fn parse(args: &[String]) -> Result<Args, String> {
             "--help" | "-h" => a.help = true,
             other => {
                 return Err(format!(
-                    "unknown option `{other}`; the options are --speed, --step, --set, --out, \
-                     --json, --help"
+                    "unknown option `{other}`; the options are --speed, --step, --t-end, --dt, \
+                     --set, --out, --json, --help"
                 ));
             }
         }
@@ -179,17 +195,31 @@ pub fn main<M: Model>(
     if let Some(h) = parsed.step {
         options.step_height = h;
     }
+    if let Some(t) = parsed.t_end {
+        options.step.grid.t_end = t;
+    }
+    if let Some(d) = parsed.dt {
+        options.step.grid.dt = d;
+    }
     if let Some(v) = options.speeds.iter().find(|v| **v <= 0.0) {
         let _ = writeln!(err, "error: --speed must be positive, got {v}");
         return 2;
     }
-    let study = match run(model, &p, &options) {
+    if let Err(e) = options.step.grid.intervals() {
+        let _ = writeln!(err, "error: --t-end/--dt: {e}");
+        return 2;
+    }
+    let mut study = match run(model, &p, &options) {
         Ok(s) => s,
         Err(e) => {
             let _ = writeln!(err, "error: {e}");
             return 1;
         }
     };
+    if let Err(e) = steps::compute(model, &p, &mut study) {
+        let _ = writeln!(err, "error: step responses: {e}");
+        return 1;
+    }
     let dir = parsed
         .out
         .clone()
@@ -235,8 +265,10 @@ mod tests {
             "--set",
             "k=1e3",
             "--json",
+            "--t-end=0.5",
         ]))
         .expect("ok");
+        assert_eq!(a.t_end, Some(0.5));
         assert_eq!(a.speeds, vec![2.0, 3.0]);
         assert_eq!(a.set, vec![("k".to_string(), 1e3)]);
         assert!(a.json);

@@ -13,14 +13,18 @@
 //! and `C − C(without it)` is its contribution (exact: `C` is linear in each damping coefficient
 //! of a Rayleigh function).
 //!
-//! **Step responses** are not computed here: [`Study::set_step_histories`] receives the time
-//! histories of one speed (from a linear response or a nonlinear simulation) and the report,
-//! the summary and the JSON show them; until then they say that the responses are not computed.
+//! **Step responses** are computed by [`steps::compute`] after [`run`] (the command line does
+//! both; the page server calls it through its step hook, [`steps::page_hook`]). It hands each
+//! speed's time histories to [`Study::set_step_histories`] and keeps its numbers in
+//! [`StepCase::analysis`]; the report, the summary and the JSON show them, and say which parts
+//! were not computed and why.
 //!
 //! The command-line front end of the examples is [`cli`].
 
 pub mod cli;
 mod render;
+mod step_report;
+pub mod steps;
 
 use mbody_core::{
     AnalysisError, DampedModes, DynamicStability, DynamicVerdict, Equilibrium, EquilibriumOptions,
@@ -31,9 +35,11 @@ use mbody_core::{
 use nalgebra::DMatrix;
 
 use crate::report::{ReportError, Svg, drawing};
+pub use step_report::{step_plot, step_plots};
+pub use steps::{StepAnalysis, StepOptions};
 
 /// What to study.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct StudyOptions {
     /// Coordinates pinned in the equilibrium search (a rolling coordinate, say).
     pub pinned: Vec<String>,
@@ -43,6 +49,8 @@ pub struct StudyOptions {
     pub speeds: Vec<f64>,
     /// Step height (m).
     pub step_height: f64,
+    /// How the step responses are computed ([`steps::compute`]).
+    pub step: StepOptions,
 }
 
 /// Why a study could not be done.
@@ -118,6 +126,9 @@ pub struct StepCase {
     pub delay: Option<f64>,
     /// The histories; empty until [`Study::set_step_histories`] supplies them.
     pub histories: Vec<TimeHistory>,
+    /// What [`steps::compute`] found (extremes, settled state, settling, modal energies,
+    /// the nonlinear run) and what it could not compute.
+    pub analysis: Option<StepAnalysis>,
 }
 
 /// Everything a study found.
@@ -125,6 +136,8 @@ pub struct StepCase {
 pub struct Study {
     /// The model's self-description.
     pub info: &'static ModelInfo,
+    /// The options it was run with.
+    pub options: StudyOptions,
     /// Parameter values in declaration order (SI).
     pub parameters: Vec<f64>,
     /// The equilibrium.
@@ -251,6 +264,16 @@ pub fn run<M: Model>(
             "a speed must be a positive number of m/s, got {v}"
         )));
     }
+    if let Some((_, v)) = options
+        .speeds
+        .iter()
+        .enumerate()
+        .find(|(i, v)| options.speeds[..*i].contains(v))
+    {
+        return Err(StudyError::Option(format!(
+            "the speed {v} m/s is given twice; each step case needs its own speed"
+        )));
+    }
     if !options.step_height.is_finite() {
         return Err(StudyError::Option(format!(
             "the step height must be a finite number of metres, got {}",
@@ -311,6 +334,7 @@ pub fn run<M: Model>(
             height: options.step_height,
             delay: wheelbase.map(|w| w / speed),
             histories: Vec::new(),
+            analysis: None,
         })
         .collect();
 
@@ -335,6 +359,7 @@ pub fn run<M: Model>(
 
     Ok(Study {
         info,
+        options: options.clone(),
         parameters: p.values(),
         equilibrium,
         equilibrium_note,

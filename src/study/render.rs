@@ -7,11 +7,9 @@ use mbody_core::{ConstraintKind, DynamicVerdict, ModeKind, StaticVerdict};
 use nalgebra::DMatrix;
 use serde_json::{Map, Value, json};
 
+use super::step_report::{PLOT_SIZE, step_plots};
 use super::{Study, StudyError};
-use crate::report::{
-    Block, HtmlReport, Interval, Series, Table, TimePlot, plot::PALETTE, sig, write_figure,
-    write_file,
-};
+use crate::report::{Block, HtmlReport, Table, sig, write_figure, write_file};
 
 /// `name +0.93, other −0.41` for the first `n` components.
 pub(super) fn dominant(components: &[(&'static str, f64)], n: usize) -> String {
@@ -660,60 +658,6 @@ impl Study {
         b
     }
 
-    fn step_part(&self) -> Vec<Block> {
-        let mut b = vec![Block::Heading(1, "Step responses".into())];
-        let mut t = Table::new(
-            "Step cases",
-            &[
-                "speed (m/s)",
-                "step (m)",
-                "rear delay t0 = wheelbase/v (s)",
-                "responses",
-            ],
-        );
-        for c in &self.steps {
-            t.row([
-                sig(c.speed, 4),
-                sig(c.height, 4),
-                c.delay.map_or("-".into(), |d| sig(d, 6)),
-                if c.histories.is_empty() {
-                    "not computed".to_string()
-                } else {
-                    format!("{} histories", c.histories.len())
-                },
-            ]);
-        }
-        b.push(Block::Table(t));
-        if self.steps.iter().all(|c| c.histories.is_empty()) {
-            b.push(Block::Note(
-                "The step responses are not computed in this version: the linear responses and \
-                 the nonlinear simulation are being added to mbody-core. This section will show \
-                 them when they are."
-                    .into(),
-            ));
-        }
-        for c in self.steps.iter().filter(|c| !c.histories.is_empty()) {
-            for plot in step_plots(c) {
-                if let Ok(svg) = plot.to_svg(720.0, 360.0) {
-                    b.push(Block::Figure {
-                        svg: svg.finish(),
-                        caption: plot.title.clone(),
-                    });
-                }
-            }
-            for h in &c.histories {
-                for w in &h.warnings {
-                    b.push(Block::Note(format!(
-                        "{} m/s, {}: {w}",
-                        sig(c.speed, 4),
-                        h.label
-                    )));
-                }
-            }
-        }
-        b
-    }
-
     fn symbols(&self) -> Vec<Block> {
         let mut list: Vec<(String, String)> = [
             (
@@ -822,7 +766,8 @@ impl Study {
                 Block::Pre(p) => s += &format!("{p}\n"),
                 Block::Figure { caption, .. } => s += &format!("[figure: {caption}]\n\n"),
                 Block::Gallery(f) => {
-                    s += &format!("[{} mode-shape figures in the report]\n\n", f.len())
+                    let first = f.first().map_or("", |(_, c)| c.as_str());
+                    s += &format!("[{} figures in the report: {first}, ...]\n\n", f.len())
                 }
                 Block::Symbols(list) => {
                     s += &format!("({} symbols defined in the HTML report)\n", list.len())
@@ -901,24 +846,8 @@ impl Study {
         if let Some(w) = self.wheelbase {
             obj["wheelbase"] = json!(w);
         }
-        let computed: Vec<Value> = self
-            .steps
-            .iter()
-            .filter(|c| !c.histories.is_empty())
-            .map(|c| {
-                json!({
-                    "speed": c.speed,
-                    "histories": c.histories.iter().map(|h| json!({
-                        "label": h.label, "time": h.time,
-                        "signals": h.signals.iter().map(|(n, v)| (n.clone(), json!(v)))
-                            .collect::<Map<_, _>>(),
-                        "intervals": h.intervals, "warnings": h.warnings,
-                    })).collect::<Vec<_>>(),
-                })
-            })
-            .collect();
-        if !computed.is_empty() {
-            obj["step_response"] = Value::Array(computed);
+        if let Some(steps) = self.step_json() {
+            obj["step_response"] = steps;
         }
         obj
     }
@@ -932,11 +861,20 @@ impl Study {
             paths.push(p);
         }
         for c in &self.steps {
+            let names = c.histories.first().map(|h| &h.signals);
             for (k, plot) in step_plots(c).iter().enumerate() {
-                let svg = plot.to_svg(720.0, 360.0)?;
-                let (s, p) = write_figure(dir, &format!("step_{}ms_{}", c.speed, k + 1), &svg)?;
+                let svg = plot.to_svg(PLOT_SIZE.0, PLOT_SIZE.1)?;
+                let name = names
+                    .and_then(|n| n.get(k))
+                    .map_or_else(|| (k + 1).to_string(), |(n, _)| n.clone());
+                let (s, p) = write_figure(dir, &format!("step_{}ms_{name}", c.speed), &svg)?;
                 paths.push(s);
                 paths.push(p);
+            }
+            if !c.histories.is_empty() {
+                let csv = dir.join(format!("step_{}ms.csv", c.speed));
+                write_file(&csv, step_csv(c).as_bytes())?;
+                paths.push(csv);
             }
         }
         let html = dir.join("report.html");
@@ -946,68 +884,34 @@ impl Study {
     }
 }
 
-/// One plot per signal of a step case, every history of the case overlaid (the integration
-/// point of the step responses: this is all that needs their data).
-pub fn step_plots(case: &super::StepCase) -> Vec<TimePlot> {
-    let mut signals: Vec<&str> = Vec::new();
+/// The histories of a step case as CSV: `t` and one column per history and signal (the
+/// histories may have different lengths; missing samples are empty).
+fn step_csv(case: &super::StepCase) -> String {
+    let mut out = String::from("t");
+    let longest = case
+        .histories
+        .iter()
+        .max_by_key(|h| h.time.len())
+        .map_or(&[][..], |h| &h.time[..]);
     for h in &case.histories {
         for (n, _) in &h.signals {
-            if !signals.contains(&n.as_str()) {
-                signals.push(n);
-            }
+            out += &format!(",{} {n}", h.label.replace(',', ""));
         }
     }
-    signals
-        .iter()
-        .map(|name| {
-            let series = case
-                .histories
-                .iter()
-                .enumerate()
-                .filter_map(|(k, h)| {
-                    let (_, y) = h.signals.iter().find(|(n, _)| n == name)?;
-                    Some(Series {
-                        name: h.label.clone(),
-                        t: h.time.clone(),
-                        y: y.clone(),
-                        colour: Some(PALETTE[k % PALETTE.len()].to_string()),
-                        dashed: k > 0,
-                    })
-                })
-                .collect();
-            let intervals = case
-                .histories
-                .iter()
-                .flat_map(|h| h.intervals.iter())
-                .map(|(label, a, b)| Interval {
-                    start: *a,
-                    end: *b,
-                    label: label.clone(),
-                    colour: "#ff9900".into(),
-                })
-                .collect();
-            let markers = case
-                .delay
-                .map(|t0| crate::report::Marker {
-                    t: t0,
-                    label: "rear wheel at the step".into(),
-                })
-                .into_iter()
-                .collect();
-            TimePlot {
-                title: format!(
-                    "{name}: step {} m at {} m/s",
-                    sig(case.height, 3),
-                    sig(case.speed, 3)
-                ),
-                x_label: "t (s)".into(),
-                y_label: name.to_string(),
-                series,
-                markers,
-                intervals,
+    out.push('\n');
+    for (k, t) in longest.iter().enumerate() {
+        out += &t.to_string();
+        for h in &case.histories {
+            for (_, v) in &h.signals {
+                out.push(',');
+                if let Some(x) = v.get(k) {
+                    out += &x.to_string();
+                }
             }
-        })
-        .collect()
+        }
+        out.push('\n');
+    }
+    out
 }
 
 /// Wraps `text` at word boundaries to lines of at most `width` characters.

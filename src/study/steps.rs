@@ -1,0 +1,771 @@
+//! The step responses of a study: the lagged step of the step cases, linear and nonlinear.
+//!
+//! [`compute`] fills in every [`StepCase`](super::StepCase) of a [`Study`] for the model's
+//! parameters. The step of height `Y` reaches the inputs in their declaration order: one input
+//! sees it at `t = 0`; two inputs are front and rear, the second one `t0 = wheelbase / v` later
+//! (the wheelbase from [`StudyOptions::wheelbase_points`](super::StudyOptions)). Per speed:
+//!
+//! 1. **The exact linear response to the ideal step** (`u = Y H(t)`, `Y H(t − t0)`), by
+//!    [`linear_response`]: exact on any grid, with the jump of the rates
+//!    `Δq̇ = M⁻¹ B_ud e_j Y` that the impulse `B_ud Y δ(t)` of a damper on the input gives.
+//! 2. **The enveloped step** (when [`StepOptions::tire_radius`] names the tire radius `r`,
+//!    `0 < Y ≤ r`): the path of the centre of a tire of radius `r` rolling over the edge, whose
+//!    rate is finite. Its linear response, and with [`StepOptions::nonlinear`] the nonlinear
+//!    simulation of the same input from the equilibrium at rest, watched by
+//!    [`StepOptions::limits`] (lift-off, penetration, point distances, coordinate ranges):
+//!    lift-off intervals are shaded on the plots and every warning is kept with the case.
+//! 3. **What the numbers say**: the extremes of every coordinate's deviation from the
+//!    equilibrium; the exact settled state; the settling time; the modal energies.
+//!
+//! **Settled state.** After the last step the inputs are constant, so the linear response
+//! tends to the solution of `K δq = B_u δu`. It is solved on the coordinates not pinned in the
+//! equilibrium search; along each zero-stiffness direction `z` (rolling) `K` says nothing, but
+//! when `C z = 0` and `zᵀB_u = zᵀB_ud = 0` the momentum `zᵀM δq̇` stays 0 from rest, so
+//! `zᵀM δq = 0` for all time, which fixes that component. The result is independent of the
+//! time response and is its reference.
+//!
+//! **Settling time** of a length coordinate that the step moves in the settled state (the
+//! heights, for a vehicle): the time after which its deviation stays within
+//! [`StepOptions::settling_band`] · |Y| of the settled value. The ideal-step response is
+//! computed up to [`StepOptions::settling_horizon`] for it (exact, so only the samples cost);
+//! the plots and extremes use [`StepOptions::grid`].
+//!
+//! **Modal energies.** With the mass-normalized undamped shapes `X` (columns `x_r`),
+//! `η = Xᵀ M δq`, and the static deflection of the current input `η_s(t) = Xᵀ M δq_s(t)`,
+//! `E_r = ½ η̇_r² + ½ ω_r² (η_r − η_s,r)²` sums exactly to the energy of the motion about the
+//! static deflection (`X` diagonalizes `M` and `K`). The mode with the largest peak `E_r` took
+//! the most of the steps' energy; the mode with the largest `E_r` at the end of the grid is
+//! the one still ringing, which decides the settling.
+
+use mbody_core::{
+    AnalysisError, Linearization, Model, Parameters, Profile, ResponseOptions, RoadInput,
+    SampleGrid, SimulationOptions, WarningKind, WarningLimits, linear_response, simulate,
+};
+use nalgebra::{DMatrix, DVector};
+
+use super::{Study, StudyError, TimeHistory};
+
+/// What the step responses compute.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepOptions {
+    /// The sample grid of the plots, extremes and the nonlinear simulation (default 3 s at
+    /// 1 ms).
+    pub grid: SampleGrid,
+    /// How long the ideal-step response is followed to find the settling time (s, default 30;
+    /// at least the grid's end).
+    pub settling_horizon: f64,
+    /// The settling band as a fraction of the step height (default 0.02).
+    pub settling_band: f64,
+    /// The parameter holding the tire radius of the enveloped step (`None`: no enveloped step,
+    /// hence no nonlinear simulation).
+    pub tire_radius: Option<String>,
+    /// Simulate the nonlinear model with the enveloped step (default `true`).
+    pub nonlinear: bool,
+    /// What the nonlinear simulation warns about (the range in which the model means
+    /// anything).
+    pub limits: WarningLimits,
+}
+
+impl Default for StepOptions {
+    fn default() -> Self {
+        StepOptions {
+            grid: SampleGrid::default(),
+            settling_horizon: 30.0,
+            settling_band: 0.02,
+            tire_radius: None,
+            nonlinear: true,
+            limits: WarningLimits::default(),
+        }
+    }
+}
+
+/// The largest, smallest and last value of one coordinate's deviation from equilibrium.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Extremes {
+    /// Largest deviation.
+    pub max: f64,
+    /// Smallest deviation.
+    pub min: f64,
+    /// Deviation at the end of the grid.
+    pub last: f64,
+}
+
+impl Extremes {
+    /// The largest `|deviation|`.
+    pub fn peak(&self) -> f64 {
+        self.max.abs().max(self.min.abs())
+    }
+}
+
+/// The jump of the rates at one ideal step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RateJump {
+    /// The input that steps.
+    pub input: &'static str,
+    /// When (s).
+    pub time: f64,
+    /// `Δq̇ = M⁻¹ B_ud e_j Y`, per coordinate.
+    pub rates: Vec<f64>,
+}
+
+/// The settling of the coordinates the step moves.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Settling {
+    /// The band half-width (SI units of the coordinates: `band fraction · |Y|`).
+    pub band: f64,
+    /// How far the response was followed (s).
+    pub horizon: f64,
+    /// Per settling coordinate (index): the settling time, `None` when not settled within
+    /// the horizon.
+    pub coordinates: Vec<(usize, Option<f64>)>,
+}
+
+impl Settling {
+    /// The largest settling time of the coordinates: `Some(None)` when one has not settled,
+    /// `None` when there is no settling coordinate.
+    pub fn time(&self) -> Option<Option<f64>> {
+        if self.coordinates.is_empty() {
+            return None;
+        }
+        let mut worst = 0.0_f64;
+        for (_, t) in &self.coordinates {
+            match t {
+                Some(t) => worst = worst.max(*t),
+                None => return Some(None),
+            }
+        }
+        Some(Some(worst))
+    }
+}
+
+/// The nonlinear simulation of one step case.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NonlinearRun {
+    /// Extremes of every coordinate's deviation.
+    pub extremes: Vec<Extremes>,
+    /// Lift-off intervals: contact, start, end (`None`: still off at the end).
+    pub lift_off: Vec<(&'static str, f64, Option<f64>)>,
+    /// The simulation's warnings, as sentences.
+    pub warnings: Vec<String>,
+    /// What the warnings are about, each once (`lift-off of `front_ground``, ...).
+    pub kinds: Vec<String>,
+    /// When the first warning began (s).
+    pub first_warning: Option<f64>,
+    /// Accepted steps of the integrator.
+    pub steps: usize,
+}
+
+/// Everything computed for one step case besides its histories.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepAnalysis {
+    /// The time of the step at each input (s).
+    pub input_times: Vec<f64>,
+    /// Extremes of the ideal-step linear response, per coordinate.
+    pub ideal: Vec<Extremes>,
+    /// The exact settled deviation, per coordinate (`None` when the step drives a
+    /// zero-stiffness direction).
+    pub settled: Option<Vec<f64>>,
+    /// `|K δq − B_u δu|` of the settled state, relative to `|B_u δu|`.
+    pub settled_residual: f64,
+    /// The rate jumps at the ideal steps within the grid.
+    pub rate_jumps: Vec<RateJump>,
+    /// The settling of the length coordinates the step moves.
+    pub settling: Option<Settling>,
+    /// The largest `|δq − settled|` of those coordinates over the last fifth of the grid
+    /// ([`TAIL`]): what is still ringing at its end.
+    pub residual_at_end: Option<f64>,
+    /// Peak modal energy per undamped mode (J).
+    pub modal_peak: Vec<f64>,
+    /// Modal energy at the end of the grid per undamped mode (J).
+    pub modal_end: Vec<f64>,
+    /// Modal energy per mode at the last sample before and the first at or after the last
+    /// input's step, and what that step alone would put into each mode from rest (J): more
+    /// than the sum means it adds to the motion already there, less that it partly cancels it.
+    pub modal_around_last_step: Option<[Vec<f64>; 3]>,
+    /// Extremes of the linear response to the enveloped step.
+    pub enveloped: Option<Vec<Extremes>>,
+    /// Contacts whose deflection the linear responses take negative (the ground would pull
+    /// the tire): history label, contact, first time, total time (s).
+    pub tension: Vec<(&'static str, &'static str, f64, f64)>,
+    /// The nonlinear simulation of the enveloped step.
+    pub nonlinear: Option<NonlinearRun>,
+    /// What was not computed, and why.
+    pub not_computed: Vec<String>,
+}
+
+/// Label of the ideal-step linear history.
+pub const IDEAL: &str = "linear, ideal step";
+/// Label of the enveloped-step linear history.
+pub const ENVELOPED: &str = "linear, enveloped step";
+/// Label of the nonlinear history.
+pub const NONLINEAR: &str = "nonlinear, enveloped step";
+
+/// The residual at the end is taken over the last `1 / TAIL` of the grid.
+pub const TAIL: usize = 5;
+
+/// Relative size below which a settled deviation counts as zero.
+const ZERO: f64 = 1e-9;
+
+/// Fills in the step histories and analyses of every step case of `study` (see the module
+/// docs). Parts that cannot be computed for this model or these options are listed in
+/// [`StepAnalysis::not_computed`]; an error is returned only for an analysis that fails.
+pub fn compute<M: Model>(model: &M, p: &M::Params, study: &mut Study) -> Result<(), StudyError> {
+    compute_with(model, p, study, None)
+}
+
+/// Why the page leaves the nonlinear simulation out.
+pub const PAGE_WITHOUT_NONLINEAR: &str = "the nonlinear simulation: left out on the page so that \
+     a recomputation stays within 100 ms (the command-line report has it)";
+
+/// [`compute`] as the page server's step hook ([`crate::serve::Server::with_steps`]): the
+/// exact linear responses to the ideal and the enveloped step, without the nonlinear
+/// simulation (it takes about as long as all the rest of a recomputation), which the page
+/// lists as not computed.
+pub fn page_hook<M: Model>(model: &M, p: &M::Params, study: &mut Study) -> Result<(), String> {
+    compute_with(model, p, study, Some(PAGE_WITHOUT_NONLINEAR)).map_err(|e| e.to_string())
+}
+
+/// [`compute`] as a page server's step hook with everything the study options ask for, the
+/// nonlinear simulation included.
+pub fn full_page_hook<M: Model>(model: &M, p: &M::Params, study: &mut Study) -> Result<(), String> {
+    compute(model, p, study).map_err(|e| e.to_string())
+}
+
+/// [`compute`], leaving the nonlinear simulation out for the reason `without_nonlinear`.
+fn compute_with<M: Model>(
+    model: &M,
+    p: &M::Params,
+    study: &mut Study,
+    without_nonlinear: Option<&str>,
+) -> Result<(), StudyError> {
+    let options = study.options.step.clone();
+    let grid = options.grid;
+    let samples = grid.intervals()? + 1;
+    if !(options.settling_band.is_finite() && options.settling_band > 0.0) {
+        return Err(StudyError::Option(format!(
+            "the settling band must be a positive fraction of the step, got {}",
+            options.settling_band
+        )));
+    }
+    if !options.settling_horizon.is_finite() {
+        return Err(StudyError::Option(format!(
+            "the settling horizon must be a finite time, got {}",
+            options.settling_horizon
+        )));
+    }
+    let lin = study.linearization.clone();
+    let n = lin.dof();
+    let inputs = lin.inputs.len();
+    let radius = match &options.tire_radius {
+        Some(name) => {
+            let i = study
+                .info
+                .params
+                .iter()
+                .position(|s| s.name == name)
+                .ok_or_else(|| {
+                    let valid: Vec<&str> = study.info.params.iter().map(|s| s.name).collect();
+                    StudyError::Option(format!(
+                        "no parameter is named `{name}` (the tire radius of the enveloped step); \
+                         the parameters are: {}",
+                        valid.join(", ")
+                    ))
+                })?;
+            Some(p.values()[i])
+        }
+        None => None,
+    };
+    let mut long = grid;
+    long.t_end = options.settling_horizon.max(grid.t_end);
+    let time: Vec<f64> = grid.times()?;
+    let ss = lin.state_space()?;
+    let to_modal = study.modes.shapes.transpose() * &lin.mass;
+    let omega2: Vec<f64> = study
+        .modes
+        .modes
+        .iter()
+        .map(|m| m.omega_squared.max(0.0))
+        .collect();
+    for c in 0..study.steps.len() {
+        let (speed, y) = (study.steps[c].speed, study.steps[c].height);
+        let mut not_computed = Vec::new();
+        let delays = match (inputs, study.steps[c].delay) {
+            (0, _) => {
+                study.steps[c].analysis = Some(empty(
+                    "the model has no inputs, so it has no step responses".into(),
+                ));
+                continue;
+            }
+            (1, _) => vec![0.0],
+            (2, Some(t0)) => vec![0.0, t0],
+            (2, None) => {
+                study.steps[c].analysis = Some(empty(
+                    "the second input's delay needs the wheelbase: name the two points in \
+                     the study options (wheelbase points)"
+                        .into(),
+                ));
+                continue;
+            }
+            (m, _) => {
+                study.steps[c].analysis = Some(empty(format!(
+                    "the lagged step is defined for one or two inputs (front, rear); this model \
+                     has {m}"
+                )));
+                continue;
+            }
+        };
+        let (per_unit_input, settled_residual) = settled_states(study, &lin)?;
+        let settled = per_unit_input.as_ref().map(|s| {
+            (0..n)
+                .map(|i| y * s.iter().map(|v| v[i]).sum::<f64>())
+                .collect::<Vec<f64>>()
+        });
+        if settled.is_none() {
+            not_computed.push(
+                "the settled state: the step drives a zero-stiffness direction (the model \
+                 drifts)"
+                    .into(),
+            );
+        }
+        // 1. The ideal step, exact, followed to the settling horizon.
+        let ideal_road = RoadInput::lagged(
+            &Profile::Step {
+                height: y,
+                time: 0.0,
+            },
+            &delays,
+        )?;
+        let response = linear_response(
+            &lin,
+            &ideal_road,
+            None,
+            &ResponseOptions {
+                grid: long,
+                ..Default::default()
+            },
+        )?;
+        let deviation = |h: &mbody_core::TimeHistory, i: usize, k: usize| h.q[(i, k)] - lin.q0[i];
+        let count = samples.min(response.len());
+        let signals = |h: &mbody_core::TimeHistory| -> Vec<(String, Vec<f64>)> {
+            (0..n)
+                .map(|i| {
+                    let v = (0..count.min(h.len()))
+                        .map(|k| deviation(h, i, k))
+                        .collect();
+                    (lin.coordinates[i].to_string(), v)
+                })
+                .collect()
+        };
+        let ideal_history = TimeHistory {
+            label: IDEAL.into(),
+            time: time[..count].to_vec(),
+            signals: signals(&response),
+            intervals: Vec::new(),
+            warnings: Vec::new(),
+        };
+        let ideal = extremes(&ideal_history);
+        let mut tension = Vec::new();
+        tension_of(model, p, &response, count, IDEAL, &mut tension)?;
+        let rate_jumps: Vec<RateJump> = ideal_road
+            .jumps()
+            .iter()
+            .filter(|j| j.time <= grid.t_end)
+            .map(|j| RateJump {
+                input: lin.inputs[j.channel],
+                time: j.time,
+                rates: (0..n)
+                    .map(|i| ss.b_d[(n + i, j.channel)] * j.height)
+                    .collect(),
+            })
+            .collect();
+        let settling = settled.as_ref().map(|s| {
+            let band = options.settling_band * y.abs();
+            let coordinates = (0..n)
+                .filter(|&i| {
+                    study.info.coordinates[i].si_unit.trim() == "m"
+                        && s[i].abs() > ZERO * y.abs().max(f64::MIN_POSITIVE)
+                })
+                .map(|i| {
+                    let last_out = (0..response.len())
+                        .rev()
+                        .find(|&k| (deviation(&response, i, k) - s[i]).abs() > band);
+                    let t = match last_out {
+                        None => Some(0.0),
+                        Some(k) if k + 1 < response.len() => Some(response.t[k + 1]),
+                        Some(_) => None,
+                    };
+                    (i, t)
+                })
+                .collect();
+            Settling {
+                band,
+                horizon: long.t_end,
+                coordinates,
+            }
+        });
+        let residual_at_end = settling.as_ref().and_then(|st| {
+            let s = settled.as_ref()?;
+            let from = count - count.div_ceil(TAIL);
+            st.coordinates
+                .iter()
+                .flat_map(|(i, _)| (from..count).map(move |k| (*i, k)))
+                .map(|(i, k)| (deviation(&response, i, k) - s[i]).abs())
+                .reduce(f64::max)
+        });
+        let last_step = delays.iter().copied().fold(0.0, f64::max);
+        let (modal_peak, modal_end, modal_around_last_step) = match &per_unit_input {
+            Some(per_input) => {
+                let e = modal_energies(
+                    &response,
+                    count,
+                    &lin,
+                    &ideal_road,
+                    per_input,
+                    &to_modal,
+                    &omega2,
+                );
+                let after = response.t.iter().position(|&t| t >= last_step);
+                let around = match (after, per_input.last()) {
+                    (Some(k), Some(ss_last)) if k > 0 && k < e.len() && last_step > 0.0 => {
+                        // The last input's step alone: its rate jump and its static shift.
+                        let j = per_input.len() - 1;
+                        let jump =
+                            DVector::from_iterator(n, (0..n).map(|i| ss.b_d[(n + i, j)] * y));
+                        let shift = ss_last * y;
+                        let (d_rate, d_pos) = (&to_modal * jump, &to_modal * shift);
+                        let alone = (0..omega2.len())
+                            .map(|r| 0.5 * (d_rate[r].powi(2) + omega2[r] * d_pos[r].powi(2)))
+                            .collect();
+                        Some([e[k - 1].clone(), e[k].clone(), alone])
+                    }
+                    _ => None,
+                };
+                let peak = (0..omega2.len())
+                    .map(|r| e.iter().map(|x| x[r]).fold(0.0, f64::max))
+                    .collect();
+                (peak, e.last().cloned().unwrap_or_default(), around)
+            }
+            None => (Vec::new(), Vec::new(), None),
+        };
+        let mut histories = vec![ideal_history];
+
+        // 2. The enveloped step: linear, then nonlinear.
+        let mut enveloped = None;
+        let mut nonlinear = None;
+        match radius {
+            None => not_computed.push(
+                "the enveloped step and the nonlinear simulation: no tire radius is named in \
+                 the study options"
+                    .into(),
+            ),
+            Some(r) if !(y > 0.0 && y <= r) => not_computed.push(format!(
+                "the enveloped step and the nonlinear simulation: a tire of radius {r} m \
+                 envelopes an edge of height 0 < Y <= {r} m, not {y} m"
+            )),
+            Some(r) => {
+                let profile = Profile::EnvelopedStep {
+                    height: y,
+                    radius: r,
+                    speed,
+                    start: 0.0,
+                };
+                let road = RoadInput::lagged(&profile, &delays)?;
+                let lr = linear_response(
+                    &lin,
+                    &road,
+                    None,
+                    &ResponseOptions {
+                        grid,
+                        ..Default::default()
+                    },
+                )?;
+                let h = TimeHistory {
+                    label: ENVELOPED.into(),
+                    time: lr.t.clone(),
+                    signals: signals(&lr),
+                    intervals: Vec::new(),
+                    warnings: Vec::new(),
+                };
+                enveloped = Some(extremes(&h));
+                tension_of(model, p, &lr, lr.len(), ENVELOPED, &mut tension)?;
+                histories.push(h);
+                if let Some(why) = without_nonlinear.filter(|_| options.nonlinear) {
+                    not_computed.push(why.to_string());
+                } else if options.nonlinear {
+                    let sim_options = SimulationOptions {
+                        grid,
+                        limits: options.limits.clone(),
+                        ..Default::default()
+                    };
+                    let at_rest = vec![0.0; n];
+                    match simulate(model, p, &lin.q0, &at_rest, &road, &sim_options) {
+                        Ok(s) => {
+                            let t_end = s.history.t.last().copied().unwrap_or(0.0);
+                            let lift_off: Vec<(&'static str, f64, Option<f64>)> = s
+                                .contacts
+                                .iter()
+                                .flat_map(|c| c.lift_off.iter().map(|(a, b)| (c.name, *a, *b)))
+                                .collect();
+                            let warnings: Vec<String> =
+                                s.warnings.iter().map(|w| w.to_string()).collect();
+                            let mut kinds: Vec<String> = Vec::new();
+                            for w in &s.warnings {
+                                let k = kind_text(&w.kind);
+                                if !kinds.contains(&k) {
+                                    kinds.push(k);
+                                }
+                            }
+                            let first_warning = s.warnings.iter().map(|w| w.start).reduce(f64::min);
+                            let h = TimeHistory {
+                                label: NONLINEAR.into(),
+                                time: s.history.t.clone(),
+                                signals: signals(&s.history),
+                                intervals: lift_off
+                                    .iter()
+                                    .map(|(c, a, b)| (format!("{c} off"), *a, b.unwrap_or(t_end)))
+                                    .collect(),
+                                warnings: warnings.clone(),
+                            };
+                            nonlinear = Some(NonlinearRun {
+                                extremes: extremes(&h),
+                                lift_off,
+                                warnings,
+                                kinds,
+                                first_warning,
+                                steps: s.stats.steps,
+                            });
+                            histories.push(h);
+                        }
+                        Err(e) => not_computed.push(format!(
+                            "the nonlinear simulation of the enveloped step: {e}"
+                        )),
+                    }
+                } else {
+                    not_computed
+                        .push("the nonlinear simulation: switched off in the study options".into());
+                }
+            }
+        }
+        study.set_step_histories(speed, histories)?;
+        study.steps[c].analysis = Some(StepAnalysis {
+            input_times: delays,
+            ideal,
+            settled,
+            settled_residual,
+            rate_jumps,
+            settling,
+            residual_at_end,
+            modal_peak,
+            modal_end,
+            modal_around_last_step,
+            enveloped,
+            tension,
+            nonlinear,
+            not_computed,
+        });
+    }
+    Ok(())
+}
+
+/// A warning's subject in a few words.
+fn kind_text(kind: &WarningKind) -> String {
+    match kind {
+        WarningKind::LiftOff { contact } => format!("lift-off of `{contact}`"),
+        WarningKind::Penetration { contact, limit } => {
+            format!("`{contact}` deflected beyond {limit} m")
+        }
+        WarningKind::Distance { a, b, limit } => format!("`{a}` and `{b}` over {limit} m apart"),
+        WarningKind::OutOfRange {
+            coordinate,
+            min,
+            max,
+        } => format!("`{coordinate}` outside [{min}, {max}]"),
+    }
+}
+
+/// Appends, per contact of the model, when the first `count` samples of the linear response
+/// `h` take its deflection negative (the linear model lets the ground pull the tire).
+fn tension_of<M: Model>(
+    model: &M,
+    p: &M::Params,
+    h: &mbody_core::TimeHistory,
+    count: usize,
+    label: &'static str,
+    out: &mut Vec<(&'static str, &'static str, f64, f64)>,
+) -> Result<(), StudyError> {
+    let contacts = model.info().contacts;
+    if contacts.is_empty() {
+        return Ok(());
+    }
+    let mut d = vec![0.0; contacts.len()];
+    let mut first: Vec<Option<f64>> = vec![None; contacts.len()];
+    let mut total = vec![0.0; contacts.len()];
+    let dt = if h.len() > 1 { h.t[1] - h.t[0] } else { 0.0 };
+    let mut q = vec![0.0; h.q.nrows()];
+    let mut u = vec![0.0; h.u.nrows()];
+    for k in 0..count.min(h.len()) {
+        q.iter_mut().enumerate().for_each(|(i, v)| *v = h.q[(i, k)]);
+        u.iter_mut().enumerate().for_each(|(i, v)| *v = h.u[(i, k)]);
+        model
+            .contact_deflections(p, h.t[k], &q, &u, &mut d)
+            .map_err(AnalysisError::from)?;
+        for (c, &dc) in d.iter().enumerate() {
+            if dc < 0.0 {
+                first[c].get_or_insert(h.t[k]);
+                total[c] += dt;
+            }
+        }
+    }
+    for (c, f) in first.iter().enumerate() {
+        if let Some(t) = f {
+            out.push((label, contacts[c], *t, total[c]));
+        }
+    }
+    Ok(())
+}
+
+/// An analysis that says only why nothing was computed.
+fn empty(why: String) -> StepAnalysis {
+    StepAnalysis {
+        input_times: Vec::new(),
+        ideal: Vec::new(),
+        settled: None,
+        settled_residual: 0.0,
+        rate_jumps: Vec::new(),
+        settling: None,
+        residual_at_end: None,
+        modal_peak: Vec::new(),
+        modal_end: Vec::new(),
+        modal_around_last_step: None,
+        enveloped: None,
+        tension: Vec::new(),
+        nonlinear: None,
+        not_computed: vec![why],
+    }
+}
+
+/// Extremes of every signal of `h`.
+fn extremes(h: &TimeHistory) -> Vec<Extremes> {
+    h.signals
+        .iter()
+        .map(|(_, v)| Extremes {
+            max: v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            min: v.iter().copied().fold(f64::INFINITY, f64::min),
+            last: v.last().copied().unwrap_or(f64::NAN),
+        })
+        .collect()
+}
+
+/// The settled deviation of a unit step of each input alone, one vector per input.
+type UnitSettled = Vec<DVector<f64>>;
+
+/// The settled deviation for a unit step of each input alone (see the module docs), and the
+/// relative residual of their sum; `None` when an input drives a zero-stiffness direction.
+fn settled_states(
+    study: &Study,
+    lin: &Linearization,
+) -> Result<(Option<UnitSettled>, f64), StudyError> {
+    let n = lin.dof();
+    let pinned: Vec<usize> = study.equilibrium.pinned.iter().map(|p| p.index).collect();
+    let free: Vec<usize> = (0..n).filter(|i| !pinned.contains(i)).collect();
+    let k = &lin.stiffness;
+    let kff = DMatrix::from_fn(free.len(), free.len(), |a, b| k[(free[a], free[b])]);
+    let Some(lu) = Some(kff.lu()).filter(|lu| lu.is_invertible()) else {
+        return Ok((None, f64::NAN));
+    };
+    let zs: Vec<DVector<f64>> = study
+        .equilibrium
+        .zero_stiffness
+        .iter()
+        .map(|d| DVector::from_column_slice(&d.vector))
+        .collect();
+    let scale = |m: &DMatrix<f64>| m.amax().max(f64::MIN_POSITIVE);
+    for z in &zs {
+        let drives = (&lin.damping * z).amax() > 1e-9 * scale(&lin.damping)
+            || (lin.b_u.transpose() * z).amax() > 1e-9 * scale(&lin.b_u)
+            || (lin.b_ud.transpose() * z).amax() > 1e-9 * scale(&lin.b_ud);
+        if drives {
+            return Ok((None, f64::NAN));
+        }
+    }
+    let zmat = DMatrix::from_columns(&zs);
+    let mut out = Vec::new();
+    let mut total = DVector::zeros(n);
+    let mut force_total = DVector::zeros(n);
+    for j in 0..lin.inputs.len() {
+        let force = lin.b_u.column(j).into_owned();
+        let rhs = DVector::from_iterator(free.len(), free.iter().map(|&i| force[i]));
+        let Some(sol) = lu.solve(&rhs) else {
+            return Ok((None, f64::NAN));
+        };
+        let mut dq = DVector::zeros(n);
+        for (a, &i) in free.iter().enumerate() {
+            dq[i] = sol[a];
+        }
+        if !zs.is_empty() {
+            // zᵀ M δq = 0 along every zero-stiffness direction.
+            let mz = &lin.mass * &zmat;
+            let g = zmat.transpose() * &mz;
+            let Some(a) = g.lu().solve(&(-(mz.transpose() * &dq))) else {
+                return Ok((None, f64::NAN));
+            };
+            dq += &zmat * a;
+        }
+        total += &dq;
+        force_total += force;
+        out.push(dq);
+    }
+    let residual = (k * &total - &force_total).amax() / force_total.amax().max(f64::MIN_POSITIVE);
+    if !total.iter().all(|v| v.is_finite()) {
+        return Err(AnalysisError::NotFinite {
+            what: "settled state",
+            name: "δq".into(),
+            index: 0,
+            value: f64::NAN,
+        }
+        .into());
+    }
+    Ok((Some(out), residual))
+}
+
+/// The modal energies about the static deflection of the current input (`per_input`: the
+/// settled state of a unit step of each input), per sample (the first `count` of `h`) and mode
+/// (see the module docs).
+fn modal_energies(
+    h: &mbody_core::TimeHistory,
+    count: usize,
+    lin: &Linearization,
+    road: &RoadInput,
+    per_input: &[DVector<f64>],
+    to_modal: &DMatrix<f64>,
+    omega2: &[f64],
+) -> Vec<Vec<f64>> {
+    let n = lin.dof();
+    let modes = to_modal.nrows();
+    let mut out = Vec::with_capacity(count);
+    let mut dq = DVector::zeros(n);
+    let mut dqd = DVector::zeros(n);
+    for k in 0..count.min(h.len()) {
+        let u = road.values(h.t[k]);
+        for i in 0..n {
+            let mut s = 0.0;
+            for (j, base) in per_input.iter().enumerate() {
+                let du = u.get(j).copied().unwrap_or(0.0) - lin.u0.get(j).copied().unwrap_or(0.0);
+                s += base[i] * du;
+            }
+            dq[i] = h.q[(i, k)] - lin.q0[i] - s;
+            dqd[i] = h.qd[(i, k)];
+        }
+        let eta = to_modal * &dq;
+        let etad = to_modal * &dqd;
+        out.push(
+            (0..modes)
+                .map(|r| {
+                    let w2 = omega2.get(r).copied().unwrap_or(0.0);
+                    0.5 * (etad[r] * etad[r] + w2 * eta[r] * eta[r])
+                })
+                .collect(),
+        );
+    }
+    out
+}
