@@ -8,24 +8,7 @@ use std::process::ExitCode;
 
 use mbody::study::StudyOptions;
 
-mbody::model!(
-    "model Pendulum \"a compound pendulum: a bar pinned at a point above its centre\"
-param m = 3 kg \"mass\"
-param r_g = 0.2 m \"radius of gyration about the centre\"
-param l = 0.5 m \"pivot to centre of mass\"
-param g = 9.81 m/s^2
-coord th = 0.3 rad \"angle from the downward vertical\"
-gravity g
-body bar {
-  mass m
-  inertia m * r_g^2
-  point pivot = [0, l]
-  pose pin([0, l], [0, 0])
-  angle th
-}
-draw line bar.pivot, bar
-"
-);
+mbody::model!("models/pendulum.mbd");
 
 fn main() -> ExitCode {
     // No pinned coordinates, no step cases: the pendulum has no inputs.

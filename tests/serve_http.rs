@@ -17,30 +17,7 @@ use serve_support::start;
 
 mbody::model!("models/mudbike.mbd");
 
-mbody::model!(
-    "model Chain \"two masses and three springs between two walls\"
-param m = 2 kg
-param k = 500 N/m
-param L = 0.4 m \"spring free length\"
-coord x1 = 0.4 m
-coord x2 = 0.8 m
-body a {
-  mass m
-  inertia m * L^2
-  pose free(x1, 0)
-  angle 0
-}
-body b {
-  mass m
-  inertia m * L^2
-  pose free(x2, 0)
-  angle 0
-}
-spring left on x1 k k rest L
-spring middle between a.centre and b.centre k k rest L
-spring right on 3 * L - x2 k k rest L
-"
-);
+mbody::model!("models/two_mass_chain.mbd");
 
 fn mudbike_study() -> StudyOptions {
     StudyOptions {
