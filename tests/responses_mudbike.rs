@@ -12,7 +12,10 @@ use mbody::core::{
 mbody::model!("models/mudbike.mbd");
 
 fn setup() -> (MudBikeParams, Linearization) {
-    let p = MudBikeParams::default();
+    setup_with(MudBikeParams::default())
+}
+
+fn setup_with(p: MudBikeParams) -> (MudBikeParams, Linearization) {
     let eq = find_equilibrium(&MudBike, &p, &EquilibriumOptions::default().pin("th_tF"))
         .expect("equilibrium");
     let lin = Linearization::at_equilibrium(&MudBike, &p, &eq).expect("linearization");
@@ -185,8 +188,8 @@ fn ideal_step_settles_with_every_height_raised() {
 
 /// The largest `|nonlinear − linear|` over the heights and angles, relative to the largest
 /// linear deviation of the same coordinate.
-fn disagreement(y: f64) -> f64 {
-    let (p, lin) = setup();
+fn disagreement(y: f64, p: MudBikeParams) -> f64 {
+    let (p, lin) = setup_with(p);
     let v = 5.0;
     let profile = Profile::EnvelopedStep {
         height: y,
@@ -248,11 +251,31 @@ fn small_enveloped_steps_agree_with_the_linear_response() {
     // contact stiffness by 3 k_cont2 δ0 Δ for a deflection change Δ): the disagreement
     // shrinks with Y. At 1 mm it is 2.6 % of the peak in the tire heights, below 1 % in the
     // frame and rider motion.
-    let (big, small) = (disagreement(1e-3), disagreement(1e-4));
+    let p = MudBikeParams::default;
+    let (big, small) = (disagreement(1e-3, p()), disagreement(1e-4, p()));
     assert!(big < 0.03, "1 mm step: {big}");
     assert!(small < 0.005, "0.1 mm step: {small}");
     let ratio = big / small;
     assert!(ratio > 5.0, "ratio {ratio}");
+}
+
+/// Without the cubic term of the contact law (the linear term raised to the same contact
+/// stiffness at the default static deflection), a 1 mm step gives nonlinear and linear responses
+/// within 1 % of the peak: what separates them with the cubic law is that law.
+#[test]
+fn with_a_linear_contact_law_a_1_mm_step_agrees_to_1_percent() {
+    let (p0, lin0) = setup();
+    let i = lin0
+        .coordinates
+        .iter()
+        .position(|c| *c == "y_tF")
+        .expect("y_tF");
+    let delta0 = p0.r_tire - lin0.q0[i];
+    let mut p = MudBikeParams::default();
+    p.k_cont0 += 3.0 * p.k_cont2 * delta0 * delta0;
+    p.k_cont2 = 0.0;
+    let d = disagreement(1e-3, p);
+    assert!(d < 0.01, "1 mm step with a linear contact law: {d}");
 }
 
 #[test]
