@@ -20,6 +20,7 @@
 //! Errors are typed ([`AnalysisError`]); no analysis panics on bad input.
 #![warn(missing_docs)]
 
+pub mod comfort;
 pub mod damped;
 pub mod direction;
 mod eigen;
@@ -37,6 +38,7 @@ pub mod stability;
 mod trbdf2;
 mod warnings;
 
+pub use comfort::{Comfort, ComfortOptions, RoadClass, Weighting, comfort, frequency_response};
 pub use damped::{DampedShape, DampedShapes, DampingComparison, damped_mode_shapes};
 pub use direction::CoordinateDirection;
 pub use equilibrium::{Equilibrium, EquilibriumOptions, PinnedCoordinate, find_equilibrium};

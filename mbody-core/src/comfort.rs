@@ -1,0 +1,277 @@
+//! Ride comfort on a random road: the ISO 2631-1 frequency-weighted RMS acceleration of a point,
+//! from the frequency response of the linearized model and an ISO 8608 road spectrum.
+//!
+//! **Road.** ISO 8608 gives the displacement spectral density of a road as a function of the
+//! spatial frequency `n` (cycles/m): `G_d(n) = G_d(n₀) (n / n₀)^(−2)`, `n₀ = 0.1 /m`, with
+//! `G_d(n₀) = 16·10⁻⁶ · 4^k m³` for the classes A, B, C, … (k = 0, 1, 2, …). At speed `v` the road
+//! height under a wheel has the one-sided time spectrum `S_u(f) = G_d(f / v) / v`.
+//!
+//! **Response.** Every input channel sees the same road, channel `i` delayed by `τᵢ` (the rear
+//! wheel `wheelbase / v` behind the front). For a road height `U e^{jωt}` the linearized model
+//! `M δq̈ + C δq̇ + K δq = B_u δu + B_ud δu̇` answers with `δq = X(ω) U`,
+//!
+//! ```text
+//! (K − ω² M + jω C) X = Σᵢ (B_u + jω B_ud) eᵢ e^{−jω τᵢ}
+//! ```
+//!
+//! and the acceleration of a point with linearized position `p0 + J δq` is `−ω² J X(ω) U`.
+//!
+//! **Weighting.** ISO 2631-1 (Annex A) weights acceleration by `W(f) = H_h H_l H_t H_s` (band
+//! limits, acceleration–velocity transition, upward step):
+//!
+//! ```text
+//! H_h = 1 / (1 + √2 ω₁/s + ω₁²/s²)            H_l = 1 / (1 + √2 s/ω₂ + s²/ω₂²)
+//! H_t = (1 + s/ω₃) / (1 + s/(Q₄ω₄) + s²/ω₄²)   H_s = (1 + s/(Q₅ω₅) + s²/ω₅²) / (1 + s/(Q₆ω₆) + s²/ω₆²) · ω₅²/ω₆²
+//! ```
+//!
+//! `Wk` (vertical, seated): f₁ = 0.4, f₂ = 100, f₃ = f₄ = 12.5 Hz, Q₄ = 0.63, f₅ = 2.37 Hz,
+//! Q₅ = 0.91, f₆ = 3.35 Hz, Q₆ = 0.91. `Wd` (horizontal): f₁ = 0.4, f₂ = 100, f₃ = f₄ = 2 Hz,
+//! Q₄ = 0.63, no upward step.
+//!
+//! **Result.** `a_w = √(∫ W(f)² |−ω² J_y X(ω)|² S_u(f) df)`, integrated by Simpson's rule on a
+//! logarithmic grid over the band (0.5 to 80 Hz by default, the standard's comfort band).
+
+use nalgebra::{Complex, DMatrix, DVector};
+
+use crate::error::AnalysisError;
+use crate::linearize::Linearization;
+use crate::response::PointJacobian;
+
+/// An ISO 2631-1 frequency weighting.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Weighting {
+    /// Vertical acceleration, seated or standing (comfort and health).
+    Wk,
+    /// Horizontal acceleration.
+    Wd,
+}
+
+impl Weighting {
+    /// `|W(j 2π f)|` at the frequency `f` (Hz).
+    pub fn gain(self, f: f64) -> f64 {
+        let s = Complex::new(0.0, 2.0 * std::f64::consts::PI * f);
+        let w = |hz: f64| 2.0 * std::f64::consts::PI * hz;
+        let one = Complex::new(1.0, 0.0);
+        let (w1, w2) = (w(0.4), w(100.0));
+        let sqrt2 = std::f64::consts::SQRT_2;
+        let hh = one / (one + sqrt2 * w1 / s + w1 * w1 / (s * s));
+        let hl = one / (one + sqrt2 * s / w2 + s * s / (w2 * w2));
+        let (f3, q4) = match self {
+            Weighting::Wk => (12.5, 0.63),
+            Weighting::Wd => (2.0, 0.63),
+        };
+        let (w3, w4) = (w(f3), w(f3));
+        let ht = (one + s / w3) / (one + s / (q4 * w4) + s * s / (w4 * w4));
+        let hs = match self {
+            Weighting::Wk => {
+                let (w5, q5, w6, q6) = (w(2.37), 0.91, w(3.35), 0.91);
+                (one + s / (q5 * w5) + s * s / (w5 * w5))
+                    / (one + s / (q6 * w6) + s * s / (w6 * w6))
+                    * (w5 * w5 / (w6 * w6))
+            }
+            Weighting::Wd => one,
+        };
+        (hh * hl * ht * hs).norm()
+    }
+}
+
+/// An ISO 8608 road class.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RoadClass {
+    /// Very good.
+    A,
+    /// Good.
+    B,
+    /// Average.
+    C,
+    /// Poor.
+    D,
+    /// Very poor.
+    E,
+}
+
+impl RoadClass {
+    /// `G_d(n₀)` at `n₀ = 0.1 cycles/m`, m³ (the class's geometric mean).
+    pub fn reference_density(self) -> f64 {
+        let k = match self {
+            RoadClass::A => 0,
+            RoadClass::B => 1,
+            RoadClass::C => 2,
+            RoadClass::D => 3,
+            RoadClass::E => 4,
+        };
+        16e-6 * 4f64.powi(k)
+    }
+
+    /// The one-sided time spectrum `S_u(f) = G_d(f / v) / v` of the road height under a wheel at
+    /// speed `v` (m²/Hz).
+    pub fn time_density(self, f: f64, v: f64) -> f64 {
+        let n = f / v;
+        self.reference_density() * (n / 0.1).powi(-2) / v
+    }
+}
+
+/// What [`comfort`] computes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ComfortOptions {
+    /// The point whose vertical acceleration is weighted (a name of `ModelInfo::points`).
+    pub point: String,
+    /// The road.
+    pub road: RoadClass,
+    /// Speed (m/s).
+    pub speed: f64,
+    /// Delay of each input channel behind the first (s), one per input; for a bicycle
+    /// `[0, wheelbase / v]`.
+    pub delays: Vec<f64>,
+    /// The weighting.
+    pub weighting: Weighting,
+    /// Frequency band (Hz).
+    pub band: (f64, f64),
+    /// Frequencies in the band (odd, for Simpson's rule).
+    pub samples: usize,
+}
+
+impl Default for ComfortOptions {
+    fn default() -> Self {
+        ComfortOptions {
+            point: String::new(),
+            road: RoadClass::B,
+            speed: 5.0,
+            delays: Vec::new(),
+            weighting: Weighting::Wk,
+            band: (0.5, 80.0),
+            samples: 801,
+        }
+    }
+}
+
+/// The result of [`comfort`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Comfort {
+    /// Frequency-weighted RMS acceleration `a_w` (m/s²).
+    pub weighted_rms: f64,
+    /// Unweighted RMS acceleration over the band (m/s²).
+    pub rms: f64,
+    /// The frequencies (Hz).
+    pub frequencies: Vec<f64>,
+    /// `|a(f)| / |u(f)|`: acceleration per unit road height (1/s²).
+    pub acceleration_gain: Vec<f64>,
+    /// The weighted acceleration spectrum `W² |a|² S_u` ((m/s²)²/Hz).
+    pub weighted_density: Vec<f64>,
+}
+
+/// `X(ω)`: the coordinates' complex amplitudes per unit road height.
+pub fn frequency_response(
+    lin: &Linearization,
+    delays: &[f64],
+    f: f64,
+) -> Result<DVector<Complex<f64>>, AnalysisError> {
+    let n = lin.dof();
+    let m = lin.inputs.len();
+    if delays.len() != m {
+        return Err(AnalysisError::InvalidOption {
+            option: "delays",
+            value: format!("{} delays", delays.len()),
+            expected: "one delay per input channel",
+        });
+    }
+    let w = 2.0 * std::f64::consts::PI * f;
+    let jw = Complex::new(0.0, w);
+    let a = DMatrix::from_fn(n, n, |i, j| {
+        Complex::new(lin.stiffness[(i, j)] - w * w * lin.mass[(i, j)], 0.0)
+            + jw * lin.damping[(i, j)]
+    });
+    let b = DVector::from_fn(n, |i, _| {
+        (0..m)
+            .map(|k| {
+                (Complex::new(lin.b_u[(i, k)], 0.0) + jw * lin.b_ud[(i, k)])
+                    * Complex::from_polar(1.0, -w * delays[k])
+            })
+            .sum::<Complex<f64>>()
+    });
+    a.lu().solve(&b).ok_or(AnalysisError::InvalidOption {
+        option: "frequency",
+        value: format!("{f} Hz"),
+        expected: "a frequency that is not a resonance of the undamped system",
+    })
+}
+
+/// ISO 2631-1 weighted RMS acceleration of a point on an ISO 8608 road (see the module docs).
+pub fn comfort(
+    lin: &Linearization,
+    points: &PointJacobian,
+    options: &ComfortOptions,
+) -> Result<Comfort, AnalysisError> {
+    let (f_lo, f_hi) = options.band;
+    if !(f_lo > 0.0 && f_hi > f_lo && f_hi.is_finite()) {
+        return Err(AnalysisError::InvalidOption {
+            option: "band",
+            value: format!("{f_lo} to {f_hi} Hz"),
+            expected: "0 < lower < upper, finite",
+        });
+    }
+    if !(options.speed > 0.0 && options.speed.is_finite()) {
+        return Err(AnalysisError::InvalidOption {
+            option: "speed",
+            value: options.speed.to_string(),
+            expected: "a positive speed in m/s",
+        });
+    }
+    if options.samples < 3 || options.samples.is_multiple_of(2) {
+        return Err(AnalysisError::InvalidOption {
+            option: "samples",
+            value: options.samples.to_string(),
+            expected: "an odd number of frequencies, at least 3",
+        });
+    }
+    let Some(k) = points.points.iter().position(|p| *p == options.point) else {
+        return Err(AnalysisError::UnknownPoint {
+            name: options.point.clone(),
+            valid: points.points.clone(),
+        });
+    };
+    // The vertical row of the point in the Jacobian (rows x, y per point).
+    let row = points.jacobian.row(2 * k + 1);
+    let ratio = (f_hi / f_lo).ln();
+    let count = options.samples;
+    let mut frequencies = Vec::with_capacity(count);
+    let mut gain = Vec::with_capacity(count);
+    let mut weighted = Vec::with_capacity(count);
+    let mut plain = Vec::with_capacity(count);
+    for i in 0..count {
+        let f = f_lo * (ratio * i as f64 / (count - 1) as f64).exp();
+        let x = frequency_response(lin, &options.delays, f)?;
+        let w = 2.0 * std::f64::consts::PI * f;
+        let y: Complex<f64> = row.iter().zip(x.iter()).map(|(r, xi)| xi * *r).sum();
+        let a = y.norm() * w * w;
+        let s = options.road.time_density(f, options.speed);
+        let wt = options.weighting.gain(f);
+        frequencies.push(f);
+        gain.push(a);
+        weighted.push(wt * wt * a * a * s);
+        plain.push(a * a * s);
+    }
+    // Simpson's rule in ln f: ∫ g df = ∫ g f d(ln f).
+    let h = ratio / (count - 1) as f64;
+    let integral = |g: &[f64]| {
+        let mut sum = 0.0;
+        for i in 0..count {
+            let c = if i == 0 || i == count - 1 {
+                1.0
+            } else if i % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
+            sum += c * g[i] * frequencies[i];
+        }
+        sum * h / 3.0
+    };
+    Ok(Comfort {
+        weighted_rms: integral(&weighted).sqrt(),
+        rms: integral(&plain).sqrt(),
+        frequencies,
+        acceleration_gain: gain,
+        weighted_density: weighted,
+    })
+}

@@ -1,0 +1,156 @@
+//! Ride comfort: the ISO 2631-1 weighting against the standard's table, the frequency response
+//! against the closed form of a base-excited oscillator, and the RMS integral against a closed
+//! form.
+
+use mbody_core::{
+    ComfortOptions, Linearization, PointJacobian, RoadClass, Weighting, comfort, frequency_response,
+};
+use nalgebra::{Complex, DMatrix, DVector};
+
+/// A mass `m` on a spring `k` and damper `c` to a base that follows the road.
+fn oscillator(m: f64, k: f64, c: f64) -> (Linearization, PointJacobian) {
+    let one = |v: f64| DMatrix::from_element(1, 1, v);
+    let lin = Linearization {
+        coordinates: vec!["y"],
+        inputs: vec!["u"],
+        q0: vec![0.0],
+        u0: vec![0.0],
+        mass: one(m),
+        stiffness: one(k),
+        damping: one(c),
+        b_u: one(k),
+        b_ud: one(c),
+        static_forces: vec![0.0],
+        stiffness_mismatch: 0.0,
+    };
+    let points = PointJacobian {
+        points: vec!["mass"],
+        p0: DVector::zeros(2),
+        jacobian: DMatrix::from_column_slice(2, 1, &[0.0, 1.0]),
+    };
+    (lin, points)
+}
+
+/// ISO 2631-1:1997 Table 3, `Wk` at the one-third-octave band centres 1 to 80 Hz.
+const WK_TABLE: [(f64, f64); 20] = [
+    (1.0, 0.482),
+    (1.25, 0.484),
+    (1.6, 0.494),
+    (2.0, 0.531),
+    (2.5, 0.631),
+    (3.15, 0.804),
+    (4.0, 0.967),
+    (5.0, 1.039),
+    (6.3, 1.054),
+    (8.0, 1.036),
+    (10.0, 0.988),
+    (12.5, 0.902),
+    (16.0, 0.768),
+    (20.0, 0.636),
+    (25.0, 0.513),
+    (31.5, 0.405),
+    (40.0, 0.314),
+    (50.0, 0.246),
+    (63.0, 0.186),
+    (80.0, 0.132),
+];
+
+#[test]
+fn wk_follows_the_standard_table() {
+    for (f, w) in WK_TABLE {
+        // The table gives three decimals at the nominal band centres.
+        let g = Weighting::Wk.gain(f);
+        assert!((g - w).abs() <= 0.001, "Wk({f} Hz) = {g}, table {w}");
+    }
+    // Horizontal weighting: flat at 1 Hz, falling as 1/f above the 2 Hz transition.
+    let ratio = Weighting::Wd.gain(40.0) / Weighting::Wd.gain(20.0);
+    assert!((ratio - 0.5).abs() < 0.02, "{ratio}");
+    assert!((Weighting::Wd.gain(1.0) - 1.0).abs() < 0.02);
+}
+
+#[test]
+fn frequency_response_of_a_base_excited_oscillator() {
+    let (m, k, c) = (2.0, 800.0, 6.0);
+    let (lin, _) = oscillator(m, k, c);
+    for f in [0.3, 3.18, 10.0, 40.0] {
+        let w = 2.0 * std::f64::consts::PI * f;
+        let exact = Complex::new(k, w * c) / Complex::new(k - m * w * w, w * c);
+        let x = frequency_response(&lin, &[0.0], f).expect("response");
+        assert!((x[0] - exact).norm() < 1e-12 * exact.norm(), "{f} Hz");
+        // A delay only turns the phase.
+        let xd = frequency_response(&lin, &[0.1], f).expect("response");
+        assert!((xd[0] - exact * Complex::from_polar(1.0, -w * 0.1)).norm() < 1e-12 * exact.norm());
+    }
+}
+
+#[test]
+fn rms_of_a_point_that_follows_the_road() {
+    // A very stiff, light suspension: the mass follows the road, |X| = 1 to 3e-7 in the band,
+    // so a² S_u = (2πf)⁴ G n₀² v / f² and the RMS over [f_lo, f_hi] is closed form.
+    let (lin, points) = oscillator(1e-6, 1e6, 1e-3);
+    let options = ComfortOptions {
+        point: "mass".into(),
+        road: RoadClass::C,
+        speed: 8.0,
+        delays: vec![0.0],
+        ..Default::default()
+    };
+    let r = comfort(&lin, &points, &options).expect("comfort");
+    let g = RoadClass::C.reference_density() * 0.1f64.powi(2) * 8.0;
+    let (lo, hi) = options.band;
+    let exact = ((2.0 * std::f64::consts::PI).powi(4) * g * (hi.powi(3) - lo.powi(3)) / 3.0).sqrt();
+    assert!((r.rms - exact).abs() < 1e-6 * exact, "{} vs {exact}", r.rms);
+    assert!(r.weighted_rms < r.rms);
+}
+
+#[test]
+fn a_rougher_road_class_doubles_the_weighted_rms() {
+    let (lin, points) = oscillator(300.0, 2e4, 1.5e3);
+    let run = |road| {
+        let options = ComfortOptions {
+            point: "mass".into(),
+            road,
+            delays: vec![0.0],
+            ..Default::default()
+        };
+        comfort(&lin, &points, &options)
+            .expect("comfort")
+            .weighted_rms
+    };
+    let (b, c) = (run(RoadClass::B), run(RoadClass::C));
+    assert!((c / b - 2.0).abs() < 1e-12, "{}", c / b);
+}
+
+#[test]
+fn bad_options_are_errors() {
+    let (lin, points) = oscillator(1.0, 1.0, 1.0);
+    let base = ComfortOptions {
+        point: "mass".into(),
+        delays: vec![0.0],
+        ..Default::default()
+    };
+    for options in [
+        ComfortOptions {
+            point: "nose".into(),
+            ..base.clone()
+        },
+        ComfortOptions {
+            speed: -1.0,
+            ..base.clone()
+        },
+        ComfortOptions {
+            band: (5.0, 1.0),
+            ..base.clone()
+        },
+        ComfortOptions {
+            samples: 100,
+            ..base.clone()
+        },
+        ComfortOptions {
+            delays: vec![],
+            ..base.clone()
+        },
+    ] {
+        assert!(comfort(&lin, &points, &options).is_err(), "{options:?}");
+    }
+}

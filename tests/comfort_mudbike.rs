@@ -1,0 +1,64 @@
+//! Ride comfort of the mud bike's rider on ISO 8608 roads, ISO 2631-1 weighted.
+
+use mbody::core::{
+    ComfortOptions, EquilibriumOptions, Linearization, PointJacobian, RoadClass, comfort,
+    find_equilibrium, frequency_response, horizontal_distance,
+};
+
+mbody::model!("models/mudbike.mbd");
+
+fn setup() -> (Linearization, PointJacobian, f64) {
+    let p = MudBikeParams::default();
+    let eq = find_equilibrium(&MudBike, &p, &EquilibriumOptions::default().pin("th_tF"))
+        .expect("equilibrium");
+    let lin = Linearization::at_equilibrium(&MudBike, &p, &eq).expect("linearization");
+    let points = PointJacobian::of(&MudBike, &p, &lin.q0).expect("point Jacobian");
+    let wb = horizontal_distance(&MudBike, &p, &lin.q0, "front_tire", "rear_tire").expect("wb");
+    (lin, points, wb)
+}
+
+#[test]
+fn a_slow_road_lifts_the_whole_bike() {
+    // Far below the first resonance the bike rides the road rigidly: every height moves with it.
+    let (lin, _, _) = setup();
+    let x = frequency_response(&lin, &[0.0, 0.0], 0.01).expect("response");
+    for name in ["y_f", "y_tF", "y_tB"] {
+        let i = lin
+            .coordinates
+            .iter()
+            .position(|c| *c == name)
+            .expect("coordinate");
+        assert!(
+            (x[i].re - 1.0).abs() < 1e-3 && x[i].im.abs() < 1e-2,
+            "{name}: {}",
+            x[i]
+        );
+    }
+}
+
+#[test]
+fn rider_comfort_on_iso_roads() {
+    let (lin, points, wb) = setup();
+    let run = |road, speed: f64| {
+        let options = ComfortOptions {
+            point: "rider".into(),
+            road,
+            speed,
+            delays: vec![0.0, wb / speed],
+            ..Default::default()
+        };
+        comfort(&lin, &points, &options).expect("comfort")
+    };
+    for v in [1.0, 5.0, 10.0] {
+        let b = run(RoadClass::B, v);
+        println!(
+            "class B at {v} m/s: a_w = {:.4} m/s², unweighted {:.4} m/s²",
+            b.weighted_rms, b.rms
+        );
+        assert!(b.weighted_rms > 0.0 && b.weighted_rms < b.rms);
+        let c = run(RoadClass::C, v);
+        assert!((c.weighted_rms / b.weighted_rms - 2.0).abs() < 1e-12);
+    }
+    // Faster over the same road is rougher for the rider.
+    assert!(run(RoadClass::B, 10.0).weighted_rms > run(RoadClass::B, 1.0).weighted_rms);
+}
