@@ -4,14 +4,15 @@
 //! structure, energies and equations; equilibrium with the front tire's rotation pinned,
 //! stiffness and stability; mass matrix, undamped and damped modes; the responses to a 0.1 m
 //! step at 1, 5 and 10 m/s with the rear wheel lagging (exact linear, and the nonlinear model
-//! with the enveloped step). Prints a summary (or JSON with `--json`) and writes an HTML report
+//! with the enveloped step); the rider's ISO 2631-1 ride comfort on ISO 8608 roads of classes A
+//! to D at the same speeds. Prints a summary (or JSON with `--json`) and writes an HTML report
 //! with SVG and PNG figures and the step histories as CSV to `target/mudbike/`.
 //! All the work is in [`mbody::study`]; this file only names the model and its choices.
 
 use std::process::ExitCode;
 
-use mbody::core::{CoordinateRange, DistanceLimit, WarningLimits};
-use mbody::study::{StepOptions, StudyOptions, cli};
+use mbody::core::{CoordinateRange, DistanceLimit, RoadClass, WarningLimits, Weighting};
+use mbody::study::{ComfortStudy, StepOptions, StudyOptions, cli};
 
 mbody::model!("models/mudbike.mbd");
 
@@ -51,6 +52,12 @@ fn main() -> ExitCode {
             speeds: vec![1.0, 5.0, 10.0],
             step_height: 0.1,
             step: step_options(),
+            // The rider's ride comfort on good to poor roads at the step speeds.
+            comfort: Some(ComfortStudy::new(
+                "rider",
+                &[RoadClass::A, RoadClass::B, RoadClass::C, RoadClass::D],
+                Weighting::Wk,
+            )),
         },
     };
     let args: Vec<String> = std::env::args().skip(1).collect();

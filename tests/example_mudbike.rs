@@ -5,8 +5,12 @@
 
 use std::path::{Path, PathBuf};
 
-use mbody::core::{CoordinateRange, DistanceLimit, SampleGrid, WarningLimits};
-use mbody::study::{StepOptions, StudyOptions, cli, steps};
+use mbody::core::{
+    ComfortOptions, CoordinateRange, DistanceLimit, EquilibriumOptions, Linearization,
+    PointJacobian, RoadClass, SampleGrid, WarningLimits, Weighting, comfort, find_equilibrium,
+    horizontal_distance,
+};
+use mbody::study::{ComfortStudy, StepOptions, StudyOptions, cli, steps};
 use serde_json::Value;
 
 mbody::model!("models/mudbike.mbd");
@@ -36,6 +40,11 @@ fn options() -> StudyOptions {
             },
             ..StepOptions::default()
         },
+        comfort: Some(ComfortStudy::new(
+            "rider",
+            &[RoadClass::A, RoadClass::B, RoadClass::C, RoadClass::D],
+            Weighting::Wk,
+        )),
     }
 }
 
@@ -172,6 +181,79 @@ fn spec_numbers_through_json() {
         six(f(&c["rear_delay"]) * f(&c["speed"]), 0.849845);
     }
     check_step_response(&j);
+    check_comfort(&j);
+}
+
+/// The `comfort` of the full run against an independent call of `mbody::core::comfort`: the
+/// equilibrium, linearization, point Jacobian and wheelbase computed here, the front input at
+/// 0 and the rear `wheelbase / v` later.
+fn check_comfort(j: &Value) {
+    let c = &j["comfort"];
+    assert_eq!(c["point"], "rider");
+    assert_eq!(c["weighting"], "Wk");
+    assert_eq!(c["classes"], serde_json::json!(["A", "B", "C", "D"]));
+    let p = MudBikeParams::default();
+    let eq = find_equilibrium(&MudBike, &p, &EquilibriumOptions::default().pin("th_tF"))
+        .expect("equilibrium");
+    let lin = Linearization::at_equilibrium(&MudBike, &p, &eq).expect("linearization");
+    let points = PointJacobian::of(&MudBike, &p, lin.q0.as_slice()).expect("point Jacobian");
+    let wb = horizontal_distance(&MudBike, &p, lin.q0.as_slice(), "front_tire", "rear_tire")
+        .expect("wheelbase");
+    let by_speed = c["by_speed"].as_object().expect("by_speed");
+    let mut keys: Vec<&str> = by_speed.keys().map(String::as_str).collect();
+    keys.sort_unstable();
+    assert_eq!(keys, ["1", "10", "5"]);
+    for (key, v) in [("1", 1.0), ("5", 5.0), ("10", 10.0)] {
+        let at = &by_speed[key];
+        for (name, road) in [
+            ("A", RoadClass::A),
+            ("B", RoadClass::B),
+            ("C", RoadClass::C),
+            ("D", RoadClass::D),
+        ] {
+            let direct = comfort(
+                &lin,
+                &points,
+                &ComfortOptions {
+                    point: "rider".into(),
+                    road,
+                    speed: v,
+                    delays: vec![0.0, wb / v],
+                    weighting: Weighting::Wk,
+                    ..ComfortOptions::default()
+                },
+            )
+            .expect("comfort");
+            for (field, expected) in [("weighted_rms", direct.weighted_rms), ("rms", direct.rms)] {
+                let got = f(&at[name][field]);
+                assert!(
+                    (got - expected).abs() <= 1e-12 * expected,
+                    "{key} m/s class {name} {field}: {got} vs {expected}"
+                );
+            }
+            assert!(at[name]["scale"].as_str().is_some_and(|s| !s.is_empty()));
+        }
+        // A class rougher is a road spectrum 4× larger: a_w exactly twice (linear model).
+        let (b, cc) = (f(&at["B"]["weighted_rms"]), f(&at["C"]["weighted_rms"]));
+        assert!((cc / b - 2.0).abs() < 1e-12, "{key}: C/B = {}", cc / b);
+        // The delays are the step responses' delays.
+        let d = c["delays"][key].as_array().expect("delays");
+        assert_eq!(f(&d[0]), 0.0);
+        assert!((f(&d[1]) - f(&j["step_response"][key]["t0"])).abs() < 1e-15);
+        // Both tires touch at equilibrium; their RMS deflection grows with the road.
+        for tire in ["front_ground", "rear_ground"] {
+            let t = &c["tire_deflection"][key][tire];
+            assert!(f(&t["static"]) > 0.0, "{key} {tire}: {t}");
+            assert!(f(&t["rms"]["D"]) > f(&t["rms"]["A"]), "{key} {tire}: {t}");
+        }
+    }
+    let text = c["interpretation"].as_array().expect("interpretation");
+    assert!(
+        text.iter()
+            .any(|t| t.as_str().is_some_and(|t| t.contains("ISO 2631-1 Annex C"))),
+        "{text:?}"
+    );
+    assert!(c["caveat"].as_str().is_some_and(|t| t.contains("linear")));
 }
 
 /// The `step_response` of the full run (1, 5 and 10 m/s over 3 s at 1 ms).
@@ -373,9 +455,21 @@ fn report_and_figures_are_written() {
         "OUTSIDE its range of validity",
         "lifts off",
         "front_ground off",
+        "Ride comfort on random roads",
+        "Wk-weighted RMS acceleration a_w of `rider`",
+        "<th>class D</th>",
+        "ISO 2631-1 Annex C",
+        "Wk-weighted acceleration spectrum of `rider`, class B road",
+        "RMS tire deflection over static deflection",
     ] {
         assert!(html.contains(text), "the report lacks `{text}`");
     }
+    let spectrum = std::fs::read_to_string(dir.join("comfort_spectrum.svg")).expect("spectrum");
+    assert!(spectrum.contains("<polyline") && spectrum.contains("f (Hz)"));
+    assert!(
+        html.contains("a_w² is the area under each curve"),
+        "the spectrum's figure"
+    );
     let plot = std::fs::read_to_string(dir.join("step_5ms_y_f.svg")).expect("step plot");
     assert!(plot.contains("<polyline") && plot.contains(steps::NONLINEAR));
     let csv = std::fs::read_to_string(dir.join("step_5ms.csv")).expect("csv");
@@ -391,9 +485,11 @@ fn report_and_figures_are_written() {
     let files = j["files"].as_array().expect("files");
     assert_eq!(
         files.len(),
-        2 * (12 + 11) + 1 + 1,
-        "figures, the CSV, the report"
+        2 * (12 + 11 + 1) + 1 + 1,
+        "figures (the comfort spectrum too), the CSV, the report"
     );
+    let c = &j["comfort"]["by_speed"]["5"];
+    assert!(f(&c["B"]["weighted_rms"]) > 0.0 && f(&c["D"]["rms"]) > 0.0);
     assert_eq!(j["step_response"]["5"]["t_end"], 0.5);
 }
 
@@ -475,6 +571,10 @@ fn summary_has_the_three_parts() {
         "Comparison of the speeds",
         "Settling, dominant modes and the nonlinear run",
         "Dominant modes",
+        "Ride comfort on random roads",
+        "speed (m/s)  class A  class B  class C  class D",
+        "Against the comfort scale of ISO 2631-1 Annex C",
+        "linear model's values",
     ] {
         assert!(out.contains(text), "summary lacks `{text}`");
     }

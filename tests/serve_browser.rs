@@ -1,6 +1,7 @@
 //! The explorer page in a real browser: headless Chromium (Debian's `chromium`, started here)
 //! loads the mud bike's page, recomputes after a change of the suspension stiffness, plays a
-//! mode animation, shows the real step responses with the nonlinear run's warnings, shows errors next to bad values while the page keeps
+//! mode animation, shows the real step responses with the nonlinear run's warnings and the ride
+//! comfort table, shows errors next to bad values while the page keeps
 //! working, and saves a screenshot; then the same server code serves a second model (the
 //! compound pendulum of the closed-form tests).
 //!
@@ -13,9 +14,9 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 use browser::Browser;
-use mbody::core::{Model, SampleGrid};
+use mbody::core::{Model, RoadClass, SampleGrid, Weighting};
 use mbody::serve::ServeOptions;
-use mbody::study::{StepOptions, StudyOptions, steps};
+use mbody::study::{ComfortStudy, StepOptions, StudyOptions, steps};
 use serde_json::Value;
 use serve_support::start;
 
@@ -119,6 +120,11 @@ fn page_in_chromium() {
             tire_radius: Some("r_tire".into()),
             ..StepOptions::default()
         },
+        comfort: Some(ComfortStudy::new(
+            "rider",
+            &[RoadClass::A, RoadClass::B, RoadClass::C, RoadClass::D],
+            Weighting::Wk,
+        )),
     };
     let server = start(
         &MudBike,
@@ -160,6 +166,17 @@ fn page_in_chromium() {
     assert_eq!(
         b.eval("document.getElementById('verdict').textContent"),
         "Stable"
+    );
+
+    // The ride comfort: a_w and the unweighted RMS, one row per speed, read on the ISO scale.
+    let rows = b.eval("document.querySelectorAll('#comfort table tbody tr').length");
+    assert_eq!(rows.as_u64(), Some(6), "two comfort tables of three speeds");
+    let comfort = b.eval("document.getElementById('comfort').textContent");
+    assert!(
+        comfort
+            .as_str()
+            .is_some_and(|t| t.contains("class B") && t.contains("ISO 2631-1 Annex C")),
+        "{comfort}"
     );
 
     // A mode animation plays, and the step plots are drawn (one per speed).

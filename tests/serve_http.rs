@@ -9,9 +9,9 @@ use std::io::{Read, Write};
 use std::net::{SocketAddr, TcpStream};
 use std::time::Duration;
 
-use mbody::core::{Model, SampleGrid};
+use mbody::core::{Model, RoadClass, SampleGrid, Weighting};
 use mbody::serve::ServeOptions;
-use mbody::study::{StepOptions, StudyOptions, run, steps};
+use mbody::study::{ComfortStudy, StepOptions, StudyOptions, run, steps};
 use serde_json::Value;
 use serve_support::start;
 
@@ -25,6 +25,11 @@ fn mudbike_study() -> StudyOptions {
         wheelbase_points: Some(("front_tire".into(), "rear_tire".into())),
         speeds: vec![1.0, 5.0, 10.0],
         step_height: 0.1,
+        comfort: Some(ComfortStudy::new(
+            "rider",
+            &[RoadClass::A, RoadClass::B, RoadClass::C, RoadClass::D],
+            Weighting::Wk,
+        )),
         ..StudyOptions::default()
     }
 }
@@ -90,6 +95,7 @@ fn page_and_results_of_the_mud_bike() {
     }
     assert_eq!(get(addr, "/page.js").0, 200);
     assert_eq!(get(addr, "/page.css").0, 200);
+    assert!(page.contains("id=\"comfort\""), "a ride-comfort section");
 
     // The results are the study's.
     let (status, r) = post(
@@ -132,6 +138,24 @@ fn page_and_results_of_the_mud_bike() {
             .as_str()
             .is_some_and(|s| s.contains("data-points"))
     );
+    // The ride comfort at the request's speeds, the study's numbers, as a table.
+    let c = &r["comfort"];
+    assert_eq!(c["table"]["header"][1], "class A");
+    assert_eq!(c["table"]["rows"].as_array().map(Vec::len), Some(2));
+    let expected = study.comfort.as_ref().expect("comfort");
+    for (k, case) in expected.cases.iter().enumerate() {
+        let key = case.speed.to_string();
+        for (road, x) in &case.results {
+            let name = mbody::study::comfort::class_name(*road);
+            close(
+                c["by_speed"][key.as_str()][name]["weighted_rms"]
+                    .as_f64()
+                    .expect("a_w"),
+                x.weighted_rms,
+            );
+        }
+        assert_eq!(c["table"]["rows"][k][0], mbody::report::sig(case.speed, 4));
+    }
     // No step histories yet: every case says so.
     let cases = r["steps"]["cases"].as_array().expect("cases");
     assert_eq!(cases.len(), 2);
@@ -463,6 +487,7 @@ fn any_model_gets_a_page() {
         r["animations"][0]
     );
     assert_eq!(r["steps"]["applies"], false);
+    assert!(r["comfort"].is_null() && !page.contains("id=\"comfort\""));
     let (status, r) = post(addr, r#"{"parameters": {"m": "0"}}"#);
     assert_eq!(status, 422);
     assert!(

@@ -3,7 +3,8 @@
 //! A [`TimePlot`] holds [`Series`] (time and value vectors), vertical [`Marker`] lines (the
 //! rear wheel reaching a step, say) and shaded [`Interval`]s (a tire off the ground). Axes get
 //! "nice" ticks (1, 2 or 5 times a power of ten); non-finite samples break a line instead of
-//! being drawn. [`TimePlot::to_svg`] gives an [`Svg`] that [`svg_to_png`](super::svg_to_png)
+//! being drawn. With [`TimePlot::log_x`] the horizontal axis is logarithmic (a spectrum against
+//! frequency, say): ticks at 1, 2 and 5 times the powers of ten, samples at `x ≤ 0` left out. [`TimePlot::to_svg`] gives an [`Svg`] that [`svg_to_png`](super::svg_to_png)
 //! rasterizes.
 
 use super::ReportError;
@@ -66,6 +67,8 @@ pub struct TimePlot {
     pub markers: Vec<Marker>,
     /// Shaded intervals.
     pub intervals: Vec<Interval>,
+    /// A logarithmic horizontal axis (samples at `x ≤ 0` are not drawn).
+    pub log_x: bool,
 }
 
 /// Ticks at 1, 2 or 5 times a power of ten covering `[lo, hi]`, about `target` of them.
@@ -124,6 +127,30 @@ pub fn decimate(pts: &[(f64, f64)]) -> Vec<(f64, f64)> {
     out
 }
 
+/// Ticks of a logarithmic axis over `[lo, hi]` (`0 < lo < hi`): 1, 2 and 5 times the powers of
+/// ten, or only the powers of ten when the range spans more than three decades.
+pub fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
+    if !(lo > 0.0 && hi > lo && hi.is_finite()) {
+        return vec![lo];
+    }
+    let (first, last) = (lo.log10().floor() as i32, hi.log10().ceil() as i32);
+    let factors: &[f64] = if last - first > 3 {
+        &[1.0]
+    } else {
+        &[1.0, 2.0, 5.0]
+    };
+    let mut out = Vec::new();
+    for e in first..=last {
+        for f in factors {
+            let v = f * 10f64.powi(e);
+            if v >= lo * (1.0 - 1e-12) && v <= hi * (1.0 + 1e-12) {
+                out.push(v);
+            }
+        }
+    }
+    out
+}
+
 /// A tick label: short, no `-0`.
 fn tick_label(v: f64, step: f64) -> String {
     let decimals = if step >= 1.0 {
@@ -154,7 +181,7 @@ impl TimePlot {
                 )));
             }
             for (&ti, &yi) in s.t.iter().zip(&s.y) {
-                if ti.is_finite() && yi.is_finite() {
+                if ti.is_finite() && yi.is_finite() && (ti > 0.0 || !self.log_x) {
                     t = (t.0.min(ti), t.1.max(ti));
                     y = (y.0.min(yi), y.1.max(yi));
                 }
@@ -167,7 +194,7 @@ impl TimePlot {
             )));
         }
         if t.1 <= t.0 {
-            t.1 = t.0 + 1.0;
+            t.1 = if self.log_x { 10.0 * t.0 } else { t.0 + 1.0 };
         }
         if y.1 - y.0 <= 1e-12 * y.0.abs().max(y.1.abs()).max(1e-300) {
             let pad = if y.0 == 0.0 { 1.0 } else { 0.1 * y.0.abs() };
@@ -183,7 +210,10 @@ impl TimePlot {
         let (left, right, top, bottom) = (70.0, 20.0, 36.0, 48.0);
         let pw = (width - left - right).max(10.0);
         let ph = (height - top - bottom).max(10.0);
-        let sx = |t: f64| left + (t - t0) / (t1 - t0) * pw;
+        // The horizontal position: linear in t, or in log t on a logarithmic axis.
+        let axis = |t: f64| if self.log_x { t.ln() } else { t };
+        let (a0, a1) = (axis(t0), axis(t1));
+        let sx = |t: f64| left + (axis(t) - a0) / (a1 - a0) * pw;
         let sy = |y: f64| top + (y1 - y) / (y1 - y0) * ph;
         let mut svg = Svg::new(width, height);
         svg.text(
@@ -208,11 +238,21 @@ impl TimePlot {
             }
         }
         let grid = Style::stroke("#dddddd", 1.0);
-        let xt = nice_ticks(t0, t1, 8);
+        let xt = if self.log_x {
+            log_ticks(t0, t1)
+        } else {
+            nice_ticks(t0, t1, 8)
+        };
         let xstep = if xt.len() > 1 { xt[1] - xt[0] } else { 1.0 };
         for &t in &xt {
             svg.line(sx(t), top, sx(t), top + ph, &grid);
-            let label = tick_label(t, xstep);
+            // On a logarithmic axis each label gets the decimals of its own power of ten.
+            let step = if self.log_x {
+                10f64.powf(t.log10().floor())
+            } else {
+                xstep
+            };
+            let label = tick_label(t, step);
             svg.text(sx(t), top + ph + 16.0, 11.0, Anchor::Middle, "#333", &label);
         }
         let yt = nice_ticks(y0, y1, 6);
@@ -266,7 +306,7 @@ impl TimePlot {
                 s.t.iter()
                     .zip(&s.y)
                     .map(|(&t, &y)| {
-                        if t.is_finite() && y.is_finite() {
+                        if t.is_finite() && y.is_finite() && (t > 0.0 || !self.log_x) {
                             (sx(t), sy(y))
                         } else {
                             (f64::NAN, f64::NAN)
@@ -320,6 +360,32 @@ mod tests {
     }
 
     #[test]
+    fn log_axis_has_decade_ticks() {
+        assert_eq!(
+            log_ticks(0.5, 80.0),
+            vec![0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0]
+        );
+        assert_eq!(
+            log_ticks(0.01, 1000.0),
+            vec![0.01, 0.1, 1.0, 10.0, 100.0, 1000.0]
+        );
+        let f: Vec<f64> = (0..50).map(|i| 0.5 * 1.1f64.powi(i)).collect();
+        let plot = TimePlot {
+            title: "spectrum".into(),
+            series: vec![Series {
+                name: "s".into(),
+                y: f.iter().map(|f| 1.0 / f).collect(),
+                t: std::iter::once(0.0).chain(f[1..].iter().copied()).collect(),
+                ..Series::default()
+            }],
+            log_x: true,
+            ..TimePlot::default()
+        };
+        let svg = plot.to_svg(640.0, 360.0).expect("svg").finish();
+        assert!(svg.contains("<polyline") && svg.contains(">10<") && svg.contains(">0.5<"));
+    }
+
+    #[test]
     fn ticks_are_nice() {
         assert_eq!(
             nice_ticks(0.0, 1.0, 5),
@@ -351,6 +417,7 @@ mod tests {
                 label: "lift-off".into(),
                 colour: "orange".into(),
             }],
+            log_x: false,
         };
         let svg = plot.to_svg(640.0, 360.0).expect("svg").finish();
         assert!(svg.contains("<polyline") && svg.contains("lift-off") && svg.contains("t0"));

@@ -198,6 +198,24 @@ fn verdicts(study: &Study) -> (String, String) {
     (s, d)
 }
 
+/// The ride comfort of the page: `null` when the study has none or the model no inputs, else
+/// the study's `comfort` JSON with the two tables as rows of text.
+fn comfort_json(study: &Study) -> Value {
+    let Some(c) = study
+        .comfort
+        .as_ref()
+        .filter(|_| !study.info.inputs.is_empty())
+    else {
+        return Value::Null;
+    };
+    let mut v = c.to_json();
+    for (key, weighted) in [("table", true), ("unweighted", false)] {
+        let t = c.table(weighted);
+        v[key] = json!({"title": t.title, "header": t.header, "rows": t.rows});
+    }
+    v
+}
+
 /// For each undamped mode, the exact pole nearest to its modal prediction
 /// `−ζω + iω√(1−ζ²)` (or the slower real root when `ζ ≥ 1`), each exact pole used at most once
 /// (closest pairs first).
@@ -475,6 +493,7 @@ impl<'m, M: Model> Api<'m, M> {
             "animations": animations,
             "configuration": configuration,
             "steps": self.steps_json(study, signal)?,
+            "comfort": comfort_json(study),
         }))
     }
 

@@ -242,12 +242,33 @@
     (s.comparison || []).forEach((t) => box.appendChild(el("p", { class: "comparison" }, t)));
   }
 
+  // The ride comfort (a section only when the study has a comfort point): a_w per speed and
+  // road class, its reading on the ISO 2631-1 scale and the linear model's caveat.
+  function renderComfort(c) {
+    const box = document.getElementById("comfort");
+    if (!box) return;
+    box.replaceChildren();
+    if (!c) return;
+    if (c.not_computed) {
+      box.appendChild(el("p", { class: "note" }, "Not computed: " + c.not_computed + "."));
+      return;
+    }
+    [c.table, c.unweighted].forEach((t) => {
+      const tab = table(t.header, t.rows, t.header.map((_, j) => true));
+      tab.insertBefore(el("caption", {}, t.title), tab.firstChild);
+      box.appendChild(tab);
+    });
+    (c.interpretation || []).forEach((t) => box.appendChild(el("p", { class: "comparison" }, t)));
+    if (c.caveat) box.appendChild(el("p", { class: "note" }, c.caveat));
+  }
+
   function render(r) {
     last = r;
     renderEquilibrium(r.equilibrium);
     renderStability(r.stability);
     renderModes(r);
     renderSteps(r.steps);
+    renderComfort(r.comfort);
   }
 
   async function compute() {

@@ -5,7 +5,8 @@
 //! lengths, angles, stiffnesses, damping, accelerations, others; declaration order inside a
 //! group), each with its name, SI unit, doc and default, and an error slot. When the model has
 //! inputs, a step-case group holds the step height and the speeds. The result sections are
-//! empty slots that the script fills from `POST /api/compute`.
+//! empty slots that the script fills from `POST /api/compute`; the ride-comfort section is
+//! there when the model has inputs and the study options name a comfort point.
 
 use mbody_core::{ModelInfo, Symbol};
 
@@ -166,7 +167,7 @@ pub fn render(info: &ModelInfo, study: &StudyOptions) -> String {
 </figure>
 </div>
 </section>
-<section id="steps-section">
+{comfort}<section id="steps-section">
 <h2>Step responses</h2>
 <div class="error result-error" id="r-steps" role="alert"></div>
 <p><label for="signal-select">Signal</label> <select id="signal-select"></select></p>
@@ -183,6 +184,11 @@ pub fn render(info: &ModelInfo, study: &StudyOptions) -> String {
         dof = info.dof(),
         coordinates = escape(&coordinates.join(", ")),
         source = escape(info.source),
+        comfort = if info.inputs.is_empty() || study.comfort.is_none() {
+            ""
+        } else {
+            "<section id=\"comfort-section\">\n<h2>Ride comfort</h2>\n<div id=\"comfort\"></div>\n</section>\n"
+        },
     )
 }
 

@@ -19,9 +19,14 @@
 //! [`StepCase::analysis`]; the report, the summary and the JSON show them, and say which parts
 //! were not computed and why.
 //!
+//! **Ride comfort** (when [`StudyOptions::comfort`] names a point) is computed by [`run`] for
+//! the step cases' speeds ([`comfort::compute`]): the ISO 2631-1 weighted RMS acceleration on
+//! ISO 8608 road classes, shown after the step responses.
+//!
 //! The command-line front end of the examples is [`cli`].
 
 pub mod cli;
+pub mod comfort;
 mod render;
 mod step_report;
 pub mod steps;
@@ -35,6 +40,7 @@ use mbody_core::{
 use nalgebra::DMatrix;
 
 use crate::report::{ReportError, Svg, drawing};
+pub use comfort::{ComfortAnalysis, ComfortStudy};
 pub use step_report::{step_plot, step_plots};
 pub use steps::{StepAnalysis, StepOptions};
 
@@ -51,6 +57,8 @@ pub struct StudyOptions {
     pub step_height: f64,
     /// How the step responses are computed ([`steps::compute`]).
     pub step: StepOptions,
+    /// The ride comfort at the step speeds ([`comfort::compute`]); `None`: not studied.
+    pub comfort: Option<ComfortStudy>,
 }
 
 /// Why a study could not be done.
@@ -163,6 +171,8 @@ pub struct Study {
     pub wheelbase: Option<f64>,
     /// The step cases.
     pub steps: Vec<StepCase>,
+    /// The ride comfort, when [`StudyOptions::comfort`] asks for it.
+    pub comfort: Option<ComfortAnalysis>,
     /// Figures: file stem, caption, picture.
     pub figures: Vec<(String, String, Svg)>,
 }
@@ -337,6 +347,17 @@ pub fn run<M: Model>(
             analysis: None,
         })
         .collect();
+    let comfort = match &options.comfort {
+        Some(c) => Some(comfort::compute(
+            model,
+            p,
+            &lin,
+            &options.speeds,
+            wheelbase,
+            c,
+        )?),
+        None => None,
+    };
 
     let mut figures = Vec::new();
     let caption = format!("{} at its static equilibrium", info.name);
@@ -372,6 +393,7 @@ pub fn run<M: Model>(
         dampers,
         wheelbase,
         steps,
+        comfort,
         figures,
     })
 }

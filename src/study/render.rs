@@ -7,6 +7,7 @@ use mbody_core::{ConstraintKind, DynamicVerdict, ModeKind, StaticVerdict};
 use nalgebra::DMatrix;
 use serde_json::{Map, Value, json};
 
+use super::comfort::{FIGURE as COMFORT_FIGURE, PLOT_SIZE as COMFORT_PLOT};
 use super::step_report::{PLOT_SIZE, step_plots};
 use super::{Study, StudyError};
 use crate::report::{Block, HtmlReport, Table, sig, write_figure, write_file};
@@ -741,6 +742,7 @@ impl Study {
         b.extend(self.part2());
         b.extend(self.part3());
         b.extend(self.step_part());
+        b.extend(self.comfort_part());
         b.extend(self.symbols());
         b
     }
@@ -849,6 +851,9 @@ impl Study {
         if let Some(steps) = self.step_json() {
             obj["step_response"] = steps;
         }
+        if let Some(c) = &self.comfort {
+            obj["comfort"] = c.to_json();
+        }
         obj
     }
 
@@ -876,6 +881,12 @@ impl Study {
                 write_file(&csv, step_csv(c).as_bytes())?;
                 paths.push(csv);
             }
+        }
+        if let Some(plot) = self.comfort.as_ref().and_then(|c| c.spectrum_plot()) {
+            let svg = plot.to_svg(COMFORT_PLOT.0, COMFORT_PLOT.1)?;
+            let (s, p) = write_figure(dir, COMFORT_FIGURE, &svg)?;
+            paths.push(s);
+            paths.push(p);
         }
         let html = dir.join("report.html");
         write_file(&html, self.to_html().as_bytes())?;

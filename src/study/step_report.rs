@@ -783,5 +783,6 @@ pub fn step_plot(case: &StepCase, name: &str) -> TimePlot {
         series,
         markers,
         intervals,
+        log_x: false,
     }
 }

@@ -289,28 +289,15 @@ fn compute_with<M: Model>(
     for c in 0..study.steps.len() {
         let (speed, y) = (study.steps[c].speed, study.steps[c].height);
         let mut not_computed = Vec::new();
-        let delays = match (inputs, study.steps[c].delay) {
-            (0, _) => {
-                study.steps[c].analysis = Some(empty(
-                    "the model has no inputs, so it has no step responses".into(),
-                ));
-                continue;
-            }
-            (1, _) => vec![0.0],
-            (2, Some(t0)) => vec![0.0, t0],
-            (2, None) => {
-                study.steps[c].analysis = Some(empty(
-                    "the second input's delay needs the wheelbase: name the two points in \
-                     the study options (wheelbase points)"
-                        .into(),
-                ));
-                continue;
-            }
-            (m, _) => {
-                study.steps[c].analysis = Some(empty(format!(
-                    "the lagged step is defined for one or two inputs (front, rear); this model \
-                     has {m}"
-                )));
+        let delays = match input_delays(inputs, study.steps[c].delay) {
+            Ok(d) => d,
+            Err(why) => {
+                let why = if inputs == 0 {
+                    "the model has no inputs, so it has no step responses".to_string()
+                } else {
+                    why
+                };
+                study.steps[c].analysis = Some(empty(why));
                 continue;
             }
         };
@@ -565,6 +552,26 @@ fn compute_with<M: Model>(
         });
     }
     Ok(())
+}
+
+/// The delay of each input behind the first, for the inputs in declaration order (see the
+/// module docs): one input at `t = 0`; two inputs front and rear, the second `rear_delay`
+/// (wheelbase / v) later. `Err` says why the delays are not defined (no inputs, no wheelbase,
+/// more than two inputs). The ride comfort ([`super::comfort`]) uses the same delays.
+pub fn input_delays(inputs: usize, rear_delay: Option<f64>) -> Result<Vec<f64>, String> {
+    match (inputs, rear_delay) {
+        (0, _) => Err("the model has no inputs".into()),
+        (1, _) => Ok(vec![0.0]),
+        (2, Some(t0)) => Ok(vec![0.0, t0]),
+        (2, None) => Err(
+            "the second input's delay needs the wheelbase: name the two points in the study \
+             options (wheelbase points)"
+                .into(),
+        ),
+        (m, _) => Err(format!(
+            "the lagged input is defined for one or two inputs (front, rear); this model has {m}"
+        )),
+    }
 }
 
 /// A warning's subject in a few words.
