@@ -165,20 +165,11 @@ fn page_and_results_of_the_mud_bike() {
             .all(|c| c["computed"] == false && c["plot"].is_null())
     );
 
-    // Recomputing the mud bike takes under 100 ms of server time (optimized build; the
-    // unoptimized test build gets ten times that).
-    let limit = if cfg!(debug_assertions) {
-        1000.0
-    } else {
-        100.0
-    };
-    let mut best = f64::INFINITY;
-    for _ in 0..5 {
-        let (_, r) = post(addr, r#"{"parameters": {"k_sus": "1.5e5"}}"#);
-        best = best.min(r["server_ms"].as_f64().expect("server_ms"));
-    }
-    println!("mud bike recomputation: {best:.1} ms of server time");
-    assert!(best < limit, "{best} ms of server time, limit {limit} ms");
+    // Every answer says how long it took on the server (the speed itself is measured by
+    // `cargo bench --bench page`).
+    let (_, r) = post(addr, r#"{"parameters": {"k_sus": "1.5e5"}}"#);
+    let ms = r["server_ms"].as_f64().expect("server_ms");
+    assert!(ms.is_finite() && ms > 0.0, "{ms}");
     server.stop();
 }
 
