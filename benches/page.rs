@@ -1,15 +1,17 @@
 //! The explorer page's recomputation of the mud bike, as the page does it: a POST to
 //! `/api/compute` with a changed parameter, answered by the study with the page's step hook
-//! (equilibrium, modes, damped modes, linear step responses, ride comfort, drawings).
+//! (equilibrium, modes, damped modes, linear step responses, ride comfort, drawings), with the
+//! example's study options.
 
 use std::io::{Read, Write};
 use std::net::{SocketAddr, TcpStream};
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use mbody::core::{RoadClass, Weighting};
 use mbody::serve::ServeOptions;
-use mbody::study::{ComfortStudy, StudyOptions, steps};
+use mbody::study::steps;
 
+#[path = "../examples/support/mudbike_study.rs"]
+mod mudbike_study;
 #[path = "../tests/serve_support/mod.rs"]
 mod serve_support;
 
@@ -34,18 +36,8 @@ fn post(addr: SocketAddr, body: &str) -> usize {
 }
 
 fn page(c: &mut Criterion) {
-    let study = StudyOptions {
-        pinned: vec!["th_tF".into()],
-        wheelbase_points: Some(("front_tire".into(), "rear_tire".into())),
-        speeds: vec![1.0, 5.0, 10.0],
-        step_height: 0.1,
-        comfort: Some(ComfortStudy::new(
-            "rider",
-            &[RoadClass::A, RoadClass::B, RoadClass::C, RoadClass::D],
-            Weighting::Wk,
-        )),
-        ..StudyOptions::default()
-    };
+    // The study the example serves.
+    let study = mudbike_study::options();
     let server = serve_support::start(
         &MudBike,
         ServeOptions::new(study),

@@ -6,53 +6,22 @@
 use std::path::{Path, PathBuf};
 
 use mbody::core::{
-    ComfortOptions, CoordinateRange, DistanceLimit, EquilibriumOptions, Linearization,
-    PointJacobian, RoadClass, SampleGrid, WarningLimits, Weighting, comfort, find_equilibrium,
-    horizontal_distance,
+    ComfortOptions, EquilibriumOptions, Linearization, PointJacobian, RoadClass, SampleGrid,
+    Weighting, comfort, find_equilibrium, horizontal_distance,
 };
-use mbody::study::{ComfortStudy, StepOptions, StudyOptions, cli, steps};
+use mbody::study::{cli, steps};
 use serde_json::Value;
 
 mbody::model!("models/mudbike.mbd");
 
-/// The example's study options (examples/mudbike.rs).
-fn options() -> StudyOptions {
-    let ring = |side: &str| DistanceLimit {
-        a: format!("{side}_rim"),
-        b: format!("{side}_tire"),
-        max: 0.1,
-    };
-    StudyOptions {
-        pinned: vec!["th_tF".into()],
-        wheelbase_points: Some(("front_tire".into(), "rear_tire".into())),
-        speeds: vec![1.0, 5.0, 10.0],
-        step_height: 0.1,
-        step: StepOptions {
-            tire_radius: Some("r_tire".into()),
-            limits: WarningLimits {
-                distances: vec![ring("front"), ring("rear")],
-                ranges: vec![CoordinateRange {
-                    coordinate: "th_f".into(),
-                    min: -0.5,
-                    max: 0.5,
-                }],
-                ..WarningLimits::default()
-            },
-            ..StepOptions::default()
-        },
-        comfort: Some(ComfortStudy::new(
-            "rider",
-            &[RoadClass::A, RoadClass::B, RoadClass::C, RoadClass::D],
-            Weighting::Wk,
-        )),
-    }
-}
+#[path = "../examples/support/mudbike_study.rs"]
+mod mudbike_study;
 
 fn defaults(out: &Path) -> cli::Defaults {
     cli::Defaults {
         program: "mudbike".into(),
         out_dir: out.to_path_buf(),
-        options: options(),
+        options: mudbike_study::options(),
     }
 }
 
@@ -390,7 +359,7 @@ fn ideal_step_settles_to_the_exact_settled_state() {
     // decays as exp(−0.012 t)), every coordinate ends at the settled state solved from
     // K δq = B_u Y, the rolling direction included.
     let p = MudBikeParams::default();
-    let mut o = options();
+    let mut o = mudbike_study::options();
     o.speeds = vec![5.0];
     o.step.grid = SampleGrid {
         t_end: 3000.0,

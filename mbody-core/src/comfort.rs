@@ -160,6 +160,29 @@ pub struct Comfort {
     pub weighted_density: Vec<f64>,
 }
 
+/// `∫ g df` by Simpson's rule on a logarithmic grid `f` (odd length, equal steps in `ln f`):
+/// `∫ g df = ∫ g f d(ln f)`. Zero for fewer than three points.
+pub fn log_simpson(f: &[f64], g: &[f64]) -> f64 {
+    let count = f.len().min(g.len());
+    if count < 3 {
+        return 0.0;
+    }
+    let h = (f[count - 1] / f[0]).ln() / (count - 1) as f64;
+    let sum: f64 = (0..count)
+        .map(|i| {
+            let c = if i == 0 || i == count - 1 {
+                1.0
+            } else if i % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
+            c * g[i] * f[i]
+        })
+        .sum();
+    sum * h / 3.0
+}
+
 /// `X(ω)`: the coordinates' complex amplitudes per unit road height.
 pub fn frequency_response(
     lin: &Linearization,
@@ -251,25 +274,9 @@ pub fn comfort(
         weighted.push(wt * wt * a * a * s);
         plain.push(a * a * s);
     }
-    // Simpson's rule in ln f: ∫ g df = ∫ g f d(ln f).
-    let h = ratio / (count - 1) as f64;
-    let integral = |g: &[f64]| {
-        let mut sum = 0.0;
-        for i in 0..count {
-            let c = if i == 0 || i == count - 1 {
-                1.0
-            } else if i % 2 == 1 {
-                4.0
-            } else {
-                2.0
-            };
-            sum += c * g[i] * frequencies[i];
-        }
-        sum * h / 3.0
-    };
     Ok(Comfort {
-        weighted_rms: integral(&weighted).sqrt(),
-        rms: integral(&plain).sqrt(),
+        weighted_rms: log_simpson(&frequencies, &weighted).sqrt(),
+        rms: log_simpson(&frequencies, &plain).sqrt(),
         frequencies,
         acceleration_gain: gain,
         weighted_density: weighted,

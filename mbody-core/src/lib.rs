@@ -38,7 +38,9 @@ pub mod stability;
 mod trbdf2;
 mod warnings;
 
-pub use comfort::{Comfort, ComfortOptions, RoadClass, Weighting, comfort, frequency_response};
+pub use comfort::{
+    Comfort, ComfortOptions, RoadClass, Weighting, comfort, frequency_response, log_simpson,
+};
 pub use damped::{DampedShape, DampedShapes, DampingComparison, damped_mode_shapes};
 pub use direction::CoordinateDirection;
 pub use equilibrium::{Equilibrium, EquilibriumOptions, PinnedCoordinate, find_equilibrium};

@@ -79,8 +79,9 @@ pub fn configuration<M: Model>(
     })
 }
 
-/// World bounding box `(x0, x1, y0, y1)` of configurations drawn with `info`'s hints.
-fn bounds(info: &ModelInfo, configs: &[&Configuration]) -> (f64, f64, f64, f64) {
+/// World bounding box `(x0, x1, y0, y1)` of configurations drawn with `info`'s hints (all
+/// points where the model has no hints; the unit square where nothing is finite).
+pub fn bounds(info: &ModelInfo, configs: &[&Configuration]) -> (f64, f64, f64, f64) {
     let mut b = (
         f64::INFINITY,
         f64::NEG_INFINITY,

@@ -17,7 +17,7 @@ use std::fmt::Write as _;
 use mbody_core::{Drawing, Model, ModelInfo};
 
 use crate::report::ReportError;
-use crate::report::drawing::{Configuration, configuration, mode_amplitude};
+use crate::report::drawing::{Configuration, bounds, configuration, mode_amplitude};
 use crate::report::svg::escape;
 
 /// Frames of one cycle.
@@ -40,46 +40,6 @@ fn n(x: f64) -> String {
     } else {
         s.to_string()
     }
-}
-
-/// World bounding box of the drawn parts of `configs`.
-fn bounds(info: &ModelInfo, configs: &[Configuration]) -> (f64, f64, f64, f64) {
-    let mut b = (
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-    );
-    let mut grow = |(x, y): (f64, f64), r: f64| {
-        b = (
-            b.0.min(x - r),
-            b.1.max(x + r),
-            b.2.min(y - r),
-            b.3.max(y + r),
-        );
-    };
-    for c in configs {
-        for (d, &r) in info.drawings.iter().zip(&c.radii) {
-            match d {
-                Drawing::Line(idx) => idx
-                    .iter()
-                    .filter_map(|&i| c.points.get(i))
-                    .for_each(|&p| grow(p, 0.0)),
-                Drawing::Circle { centre, .. } => {
-                    if let Some(&p) = c.points.get(*centre) {
-                        grow(p, r);
-                    }
-                }
-            }
-        }
-        if info.drawings.is_empty() {
-            c.points.iter().for_each(|&p| grow(p, 0.0));
-        }
-    }
-    if !b.0.is_finite() {
-        return (-1.0, 1.0, -1.0, 1.0);
-    }
-    b
 }
 
 /// One drawn element: its SVG tag and per-frame attribute values (`name`, value text).
@@ -248,8 +208,7 @@ pub fn mode_animation<M: Model>(
             configuration(model, p, &q)
         })
         .collect::<Result<Vec<_>, _>>()?;
-    let mut all = frames.clone();
-    all.push(base.clone());
+    let all: Vec<&Configuration> = frames.iter().chain([&base]).collect();
     let (x0, x1, y0, y1) = bounds(info, &all);
     let (top, bottom, margin) = (34.0, 30.0, 20.0);
     let pw = WIDTH - 2.0 * margin;

@@ -481,7 +481,6 @@ impl<'m, M: Model> Api<'m, M> {
                 "coordinates": coordinates,
                 "iterations": eq.iterations,
                 "residual": eq.residual,
-                "note": study.equilibrium_note,
             },
             "stability": {
                 "stable": study.is_stable(),

@@ -90,7 +90,6 @@
       [false, true, false, true, false, false]));
     box.appendChild(el("p", { class: "hint" },
       "Newton–Raphson: " + eq.iterations + " iterations, residual " + sig(eq.residual, 3) + "."));
-    if (eq.note) box.appendChild(el("p", { class: "note" }, eq.note));
   }
 
   function renderStability(s) {

@@ -21,7 +21,7 @@
 
 use mbody_core::{
     AnalysisError, Comfort, ComfortOptions, Linearization, Model, PointJacobian, RoadClass,
-    Weighting, comfort, frequency_response,
+    Weighting, comfort, frequency_response, log_simpson,
 };
 use nalgebra::{Complex, DMatrix};
 use serde_json::{Map, Value, json};
@@ -159,28 +159,6 @@ pub fn scale_label(a_w: f64) -> String {
             _ => format!("{first} to {last}"),
         },
     }
-}
-
-/// Simpson's rule on the logarithmic grid `f` (odd length, equal steps in `ln f`):
-/// `∫ g df = ∫ g f d(ln f)`.
-fn integrate(f: &[f64], g: &[f64]) -> f64 {
-    let count = f.len();
-    if count < 3 {
-        return 0.0;
-    }
-    let h = (f[count - 1] / f[0]).ln() / (count - 1) as f64;
-    let mut sum = 0.0;
-    for i in 0..count {
-        let c = if i == 0 || i == count - 1 {
-            1.0
-        } else if i % 2 == 1 {
-            4.0
-        } else {
-            2.0
-        };
-        sum += c * g[i] * f[i];
-    }
-    sum * h / 3.0
 }
 
 /// The contact deflections at `(q, u)`.
@@ -350,7 +328,7 @@ pub fn compute<M: Model>(
                             .zip(g)
                             .map(|(f, g)| g * road.time_density(*f, speed))
                             .collect();
-                        integrate(&frequencies, &density).sqrt()
+                        log_simpson(&frequencies, &density).sqrt()
                     })
                     .collect(),
             })

@@ -150,8 +150,6 @@ pub struct Study {
     pub parameters: Vec<f64>,
     /// The equilibrium.
     pub equilibrium: Equilibrium,
-    /// How it was found when Newton–Raphson from the reference start did not converge.
-    pub equilibrium_note: Option<String>,
     /// The linearization about it.
     pub linearization: Linearization,
     /// The verdict from `K`.
@@ -216,49 +214,6 @@ fn damper_contributions<M: Model>(
     out
 }
 
-/// Steps of the parameter continuation in [`solve_equilibrium`].
-const CONTINUATION_STEPS: usize = 8;
-
-/// The equilibrium for `p`: Newton–Raphson from the coordinates' reference values, and when that
-/// fails, continuation from the equilibrium of the default parameters (the model file's values)
-/// to `p` in `CONTINUATION_STEPS` linear steps, each started from the last solution. Returns
-/// the note that says continuation was used.
-pub fn solve_equilibrium<M: Model>(
-    model: &M,
-    p: &M::Params,
-    options: &EquilibriumOptions,
-) -> Result<(Equilibrium, Option<String>), StudyError> {
-    let first = match find_equilibrium(model, p, options) {
-        Ok(eq) => return Ok((eq, None)),
-        Err(e) => e,
-    };
-    let base = M::Params::default();
-    let Ok(mut eq) = find_equilibrium(model, &base, options) else {
-        return Err(first.into());
-    };
-    let (v0, v1) = (base.values(), p.values());
-    for k in 1..=CONTINUATION_STEPS {
-        let lambda = k as f64 / CONTINUATION_STEPS as f64;
-        let mut pk = base.clone();
-        for ((sym, a), b) in model.info().params.iter().zip(&v0).zip(&v1) {
-            if a != b && pk.set(sym.name, a + lambda * (b - a)).is_err() {
-                return Err(first.into());
-            }
-        }
-        match find_equilibrium(model, &pk, &options.clone().start(eq.q.clone())) {
-            Ok(next) => eq = next,
-            Err(_) => return Err(first.into()),
-        }
-    }
-    let note = format!(
-        "Newton–Raphson from the reference coordinates did not converge ({first}); the \
-         equilibrium was found by continuation from the equilibrium of the model file's \
-         parameters in {CONTINUATION_STEPS} steps, each Newton–Raphson solve started from the \
-         previous one (the iterations below are those of the last step)."
-    );
-    Ok((eq, Some(note)))
-}
-
 /// Runs the study of `model` with parameters `p` (see the module docs).
 pub fn run<M: Model>(
     model: &M,
@@ -295,7 +250,7 @@ pub fn run<M: Model>(
     for name in &options.pinned {
         eq_options = eq_options.pin(name);
     }
-    let (equilibrium, equilibrium_note) = solve_equilibrium(model, p, &eq_options)?;
+    let equilibrium = find_equilibrium(model, p, &eq_options)?;
     let lin = Linearization::at_equilibrium(model, p, &equilibrium)?;
     let static_stability = static_stability(&lin)?;
     let dynamic_stability = dynamic_stability(&lin)?;
@@ -383,7 +338,6 @@ pub fn run<M: Model>(
         options: options.clone(),
         parameters: p.values(),
         equilibrium,
-        equilibrium_note,
         linearization: lin,
         static_stability,
         dynamic_stability,

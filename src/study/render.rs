@@ -215,9 +215,6 @@ impl Study {
             eq.iterations,
             eq.residual
         )));
-        if let Some(note) = &self.equilibrium_note {
-            b.push(Block::Note(note.clone()));
-        }
         let mut t = Table::new(
             "Newton–Raphson iterations",
             &["iteration", "|g| (N, N m)", "α"],
