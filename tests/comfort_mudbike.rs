@@ -1,8 +1,8 @@
 //! Ride comfort of the mud bike's rider on ISO 8608 roads, ISO 2631-1 weighted.
 
 use mbody::core::{
-    ComfortOptions, EquilibriumOptions, Linearization, PointJacobian, RoadClass, comfort,
-    find_equilibrium, frequency_response, horizontal_distance,
+    ComfortOptions, Complex, EquilibriumOptions, Linearization, PointJacobian, RoadClass,
+    Weighting, comfort, find_equilibrium, frequency_response, horizontal_distance,
 };
 
 mbody::model!("models/mudbike.mbd");
@@ -61,4 +61,61 @@ fn rider_comfort_on_iso_roads() {
     }
     // Faster over the same road is rougher for the rider.
     assert!(run(RoadClass::B, 10.0).weighted_rms > run(RoadClass::B, 1.0).weighted_rms);
+}
+
+#[test]
+fn a_w_is_integrated_to_its_stated_accuracy() {
+    // The reference: composite Simpson in ln f on 400 000 equal steps over the comfort band
+    // (steps of 1.3e-5 in ln f, 5e-5 Hz at the 4.17 Hz pole whose half-width is 0.035 Hz),
+    // with the wheelbase delay, class B at 5 m/s.
+    let (lin, points, wb) = setup();
+    let speed = 5.0;
+    let options = ComfortOptions {
+        point: "rider".into(),
+        road: RoadClass::B,
+        speed,
+        delays: vec![0.0, wb / speed],
+        ..Default::default()
+    };
+    let r = comfort(&lin, &points, &options).expect("comfort");
+    let k = points
+        .points
+        .iter()
+        .position(|p| *p == "rider")
+        .expect("rider");
+    let row = points.jacobian.row(2 * k + 1);
+    let density = |f: f64| {
+        let x = frequency_response(&lin, &options.delays, f).expect("response");
+        let w = 2.0 * std::f64::consts::PI * f;
+        let y: Complex<f64> = row.iter().zip(x.iter()).map(|(r, xi)| xi * *r).sum();
+        let a = y.norm() * w * w;
+        Weighting::Wk.gain(f).powi(2) * a * a * RoadClass::B.time_density(f, speed)
+    };
+    let (lo, hi) = options.band;
+    let n = 400_000;
+    let h = (hi / lo).ln() / n as f64;
+    let sum: f64 = (0..=n)
+        .map(|i| {
+            let weight = if i == 0 || i == n {
+                1.0
+            } else if i % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
+            let f = lo * (h * i as f64).exp();
+            weight * density(f) * f
+        })
+        .sum();
+    let reference = (sum * h / 3.0).sqrt();
+    let error = (r.weighted_rms - reference).abs() / reference;
+    println!(
+        "a_w {} m/s² in {} evaluations",
+        r.weighted_rms, r.evaluations
+    );
+    assert!(
+        error < 1e-8,
+        "a_w {} vs {reference}: {error:e}",
+        r.weighted_rms
+    );
 }

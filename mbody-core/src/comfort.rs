@@ -28,13 +28,23 @@
 //! Q₅ = 0.91, f₆ = 3.35 Hz, Q₆ = 0.91. `Wd` (horizontal): f₁ = 0.4, f₂ = 100, f₃ = f₄ = 2 Hz,
 //! Q₄ = 0.63, no upward step.
 //!
-//! **Result.** `a_w = √(∫ W(f)² |−ω² J_y X(ω)|² S_u(f) df)`, integrated by Simpson's rule on a
-//! logarithmic grid over the band (0.5 to 80 Hz by default, the standard's comfort band).
+//! **Result.** `a_w = √(∫ W(f)² |−ω² J_y X(ω)|² S_u(f) df)` over the band (0.5 to 80 Hz by
+//! default, the standard's comfort band), integrated to a stated relative accuracy (1e-9 of
+//! `a_w²` by default) by adaptive Gauss–Kronrod quadrature with the band split at the model's
+//! resonances ([`crate::quadrature`]); the wheelbase delay makes the integrand non-rational, so
+//! there is no closed form in general. The spectrum for plots is sampled on a separate
+//! logarithmic grid.
+//!
+//! **Road band.** ISO 8608 defines a road's spectrum over the spatial band
+//! [`RoadClass::SPATIAL_BAND`], 0.011 to 2.83 cycles/m; at speed `v` that is `0.011 v` to
+//! `2.83 v` Hz, the band over which a response that depends on the whole road (a tire's
+//! deflection, say) is integrated ([`RoadClass::time_band`]).
 
 use nalgebra::{Complex, DMatrix, DVector};
 
 use crate::error::AnalysisError;
 use crate::linearize::Linearization;
+use crate::quadrature::{band_integral, check_band, resonance_features};
 use crate::response::PointJacobian;
 
 /// An ISO 2631-1 frequency weighting.
@@ -91,6 +101,14 @@ pub enum RoadClass {
 }
 
 impl RoadClass {
+    /// The spatial band over which ISO 8608 defines a road's spectrum (cycles/m).
+    pub const SPATIAL_BAND: (f64, f64) = (0.011, 2.83);
+
+    /// [`Self::SPATIAL_BAND`] seen at speed `v` (m/s): the road's band in time (Hz).
+    pub fn time_band(v: f64) -> (f64, f64) {
+        (Self::SPATIAL_BAND.0 * v, Self::SPATIAL_BAND.1 * v)
+    }
+
     /// `G_d(n₀)` at `n₀ = 0.1 cycles/m`, m³ (the class's geometric mean).
     pub fn reference_density(self) -> f64 {
         let k = match self {
@@ -127,7 +145,9 @@ pub struct ComfortOptions {
     pub weighting: Weighting,
     /// Frequency band (Hz).
     pub band: (f64, f64),
-    /// Frequencies in the band (odd, for Simpson's rule).
+    /// Relative accuracy of the weighted and the plain mean square.
+    pub tolerance: f64,
+    /// Frequencies of the returned spectrum (for plots), on a logarithmic grid over the band.
     pub samples: usize,
 }
 
@@ -140,6 +160,7 @@ impl Default for ComfortOptions {
             delays: Vec::new(),
             weighting: Weighting::Wk,
             band: (0.5, 80.0),
+            tolerance: 1e-9,
             samples: 801,
         }
     }
@@ -152,35 +173,16 @@ pub struct Comfort {
     pub weighted_rms: f64,
     /// Unweighted RMS acceleration over the band (m/s²).
     pub rms: f64,
-    /// The frequencies (Hz).
+    /// The estimated relative error of `weighted_rms²` (at most the tolerance asked for).
+    pub error_estimate: f64,
+    /// Evaluations of the frequency response spent on the two integrals.
+    pub evaluations: usize,
+    /// The frequencies of the spectrum (Hz).
     pub frequencies: Vec<f64>,
     /// `|a(f)| / |u(f)|`: acceleration per unit road height (1/s²).
     pub acceleration_gain: Vec<f64>,
     /// The weighted acceleration spectrum `W² |a|² S_u` ((m/s²)²/Hz).
     pub weighted_density: Vec<f64>,
-}
-
-/// `∫ g df` by Simpson's rule on a logarithmic grid `f` (odd length, equal steps in `ln f`):
-/// `∫ g df = ∫ g f d(ln f)`. Zero for fewer than three points.
-pub fn log_simpson(f: &[f64], g: &[f64]) -> f64 {
-    let count = f.len().min(g.len());
-    if count < 3 {
-        return 0.0;
-    }
-    let h = (f[count - 1] / f[0]).ln() / (count - 1) as f64;
-    let sum: f64 = (0..count)
-        .map(|i| {
-            let c = if i == 0 || i == count - 1 {
-                1.0
-            } else if i % 2 == 1 {
-                4.0
-            } else {
-                2.0
-            };
-            c * g[i] * f[i]
-        })
-        .sum();
-    sum * h / 3.0
 }
 
 /// `X(ω)`: the coordinates' complex amplitudes per unit road height.
@@ -225,14 +227,8 @@ pub fn comfort(
     points: &PointJacobian,
     options: &ComfortOptions,
 ) -> Result<Comfort, AnalysisError> {
+    check_band(options.band)?;
     let (f_lo, f_hi) = options.band;
-    if !(f_lo > 0.0 && f_hi > f_lo && f_hi.is_finite()) {
-        return Err(AnalysisError::InvalidOption {
-            option: "band",
-            value: format!("{f_lo} to {f_hi} Hz"),
-            expected: "0 < lower < upper, finite",
-        });
-    }
     if !(options.speed > 0.0 && options.speed.is_finite()) {
         return Err(AnalysisError::InvalidOption {
             option: "speed",
@@ -240,11 +236,11 @@ pub fn comfort(
             expected: "a positive speed in m/s",
         });
     }
-    if options.samples < 3 || options.samples.is_multiple_of(2) {
+    if options.samples < 2 {
         return Err(AnalysisError::InvalidOption {
             option: "samples",
             value: options.samples.to_string(),
-            expected: "an odd number of frequencies, at least 3",
+            expected: "at least 2 frequencies for the spectrum",
         });
     }
     let Some(k) = points.points.iter().position(|p| *p == options.point) else {
@@ -255,30 +251,45 @@ pub fn comfort(
     };
     // The vertical row of the point in the Jacobian (rows x, y per point).
     let row = points.jacobian.row(2 * k + 1);
-    let ratio = (f_hi / f_lo).ln();
-    let count = options.samples;
-    let mut frequencies = Vec::with_capacity(count);
-    let mut gain = Vec::with_capacity(count);
-    let mut weighted = Vec::with_capacity(count);
-    let mut plain = Vec::with_capacity(count);
-    for i in 0..count {
-        let f = f_lo * (ratio * i as f64 / (count - 1) as f64).exp();
+    // |a(f)| per unit road height, and the densities W² |a|² S_u and |a|² S_u.
+    let gain = |f: f64| -> Result<f64, AnalysisError> {
         let x = frequency_response(lin, &options.delays, f)?;
         let w = 2.0 * std::f64::consts::PI * f;
         let y: Complex<f64> = row.iter().zip(x.iter()).map(|(r, xi)| xi * *r).sum();
-        let a = y.norm() * w * w;
-        let s = options.road.time_density(f, options.speed);
-        let wt = options.weighting.gain(f);
-        frequencies.push(f);
-        gain.push(a);
-        weighted.push(wt * wt * a * a * s);
-        plain.push(a * a * s);
-    }
+        Ok(y.norm() * w * w)
+    };
+    let plain = |f: f64| Ok(gain(f)?.powi(2) * options.road.time_density(f, options.speed));
+    let weighted = |f: f64| Ok(options.weighting.gain(f).powi(2) * plain(f)?);
+    let features = resonance_features(lin)?;
+    let w2 = band_integral(options.band, &features, options.tolerance, weighted)?;
+    let a2 = band_integral(options.band, &features, options.tolerance, plain)?;
+    let ratio = (f_hi / f_lo).ln();
+    let count = options.samples;
+    let frequencies: Vec<f64> = (0..count)
+        .map(|i| f_lo * (ratio * i as f64 / (count - 1) as f64).exp())
+        .collect();
+    let acceleration_gain = frequencies
+        .iter()
+        .map(|&f| gain(f))
+        .collect::<Result<Vec<f64>, _>>()?;
+    let weighted_density = frequencies
+        .iter()
+        .zip(&acceleration_gain)
+        .map(|(&f, a)| {
+            options.weighting.gain(f).powi(2) * a * a * options.road.time_density(f, options.speed)
+        })
+        .collect();
     Ok(Comfort {
-        weighted_rms: log_simpson(&frequencies, &weighted).sqrt(),
-        rms: log_simpson(&frequencies, &plain).sqrt(),
+        weighted_rms: w2.value.sqrt(),
+        rms: a2.value.sqrt(),
+        error_estimate: if w2.value > 0.0 {
+            w2.error_estimate / w2.value
+        } else {
+            0.0
+        },
+        evaluations: w2.evaluations + a2.evaluations,
         frequencies,
-        acceleration_gain: gain,
-        weighted_density: weighted,
+        acceleration_gain,
+        weighted_density,
     })
 }

@@ -88,6 +88,19 @@ pub enum AnalysisError {
         /// Why: the step underflowed, the Newton iteration diverged, too many steps, ...
         reason: &'static str,
     },
+    /// A band integral did not reach its relative accuracy within the evaluation budget.
+    QuadratureNotConverged {
+        /// The band (Hz).
+        band: (f64, f64),
+        /// The last estimate.
+        value: f64,
+        /// Its estimated absolute error.
+        error_estimate: f64,
+        /// The relative accuracy asked for.
+        tolerance: f64,
+        /// Integrand evaluations spent.
+        evaluations: usize,
+    },
     /// An eigenvalue iteration did not converge (the matrix is finite, so this is rare).
     EigenNoConvergence {
         /// The matrix whose eigenvalues were sought.
@@ -180,6 +193,17 @@ impl fmt::Display for AnalysisError {
                 f,
                 "the time integration stopped at t = {time} s with step {step:e} s: {reason}; \
                  loosen the tolerances, shorten the run, or check the model near that time"
+            ),
+            AnalysisError::QuadratureNotConverged {
+                band,
+                value,
+                error_estimate,
+                tolerance,
+                evaluations,
+            } => write!(
+                f,
+                "the integral over {} to {} Hz reached {value:e} ± {error_estimate:e} after                  {evaluations} evaluations, short of the relative accuracy {tolerance:e}; ask                  for a looser tolerance or a narrower band",
+                band.0, band.1
             ),
             AnalysisError::EigenNoConvergence { matrix, size } => write!(
                 f,

@@ -31,6 +31,7 @@ pub mod history;
 pub mod linearize;
 mod model;
 pub mod modes;
+pub mod quadrature;
 pub mod response;
 pub mod road;
 pub mod simulate;
@@ -38,9 +39,7 @@ pub mod stability;
 mod trbdf2;
 mod warnings;
 
-pub use comfort::{
-    Comfort, ComfortOptions, RoadClass, Weighting, comfort, frequency_response, log_simpson,
-};
+pub use comfort::{Comfort, ComfortOptions, RoadClass, Weighting, comfort, frequency_response};
 pub use damped::{DampedShape, DampedShapes, DampingComparison, damped_mode_shapes};
 pub use direction::CoordinateDirection;
 pub use equilibrium::{Equilibrium, EquilibriumOptions, PinnedCoordinate, find_equilibrium};
@@ -56,6 +55,7 @@ pub use modes::{
     damped_modes_with, undamped_modes, undamped_modes_with,
 };
 pub use nalgebra::Complex;
+pub use quadrature::{BandIntegral, band_integral, resonance_features};
 pub use response::{PointJacobian, ResponseOptions, linear_response};
 pub use road::{Jump, Profile, RoadInput, Side, enveloped_width, horizontal_distance};
 pub use simulate::{

@@ -1,9 +1,10 @@
 //! Ride comfort: the ISO 2631-1 weighting against the standard's table, the frequency response
-//! against the closed form of a base-excited oscillator, and the RMS integral against a closed
-//! form.
+//! against the closed form of a base-excited oscillator, the RMS integral against closed forms,
+//! and the band integral on a sharp resonance against its antiderivative and a brute-force rule.
 
 use mbody_core::{
-    ComfortOptions, Linearization, PointJacobian, RoadClass, Weighting, comfort, frequency_response,
+    AnalysisError, ComfortOptions, Linearization, PointJacobian, RoadClass, Weighting,
+    band_integral, comfort, frequency_response,
 };
 use nalgebra::{Complex, DMatrix, DVector};
 
@@ -143,7 +144,11 @@ fn bad_options_are_errors() {
             ..base.clone()
         },
         ComfortOptions {
-            samples: 100,
+            samples: 1,
+            ..base.clone()
+        },
+        ComfortOptions {
+            tolerance: 0.0,
             ..base.clone()
         },
         ComfortOptions {
@@ -153,4 +158,104 @@ fn bad_options_are_errors() {
     ] {
         assert!(comfort(&lin, &points, &options).is_err(), "{options:?}");
     }
+}
+
+#[test]
+fn band_integral_of_a_sharp_peak_matches_its_antiderivative() {
+    // A Lorentzian of half-width 1e-4 Hz at 4.17 Hz: ∫ dγ/((f − f0)² + γ²) = atan((f − f0)/γ).
+    let (f0, gamma): (f64, f64) = (4.17, 1e-4);
+    let band = (0.5, 80.0);
+    let exact = ((band.1 - f0) / gamma).atan() - ((band.0 - f0) / gamma).atan();
+    let g = |f: f64| Ok(gamma / ((f - f0).powi(2) + gamma * gamma));
+    let features = [
+        f0 - 4.0 * gamma,
+        f0 - gamma,
+        f0,
+        f0 + gamma,
+        f0 + 4.0 * gamma,
+    ];
+    for tolerance in [1e-6, 1e-9, 1e-11] {
+        let r = band_integral(band, &features, tolerance, g).expect("integral");
+        let error = (r.value - exact).abs() / exact;
+        assert!(
+            error < tolerance,
+            "tolerance {tolerance}: relative error {error:e}"
+        );
+        assert!(r.error_estimate <= tolerance * r.value, "{r:?}");
+    }
+    // An accuracy out of reach (a jump not given as a feature, at 1e-15) is an error, not a
+    // number.
+    let jump = band_integral(band, &[], 1e-15, |f: f64| {
+        Ok(if f < 3.3 { 1.0 } else { 2.0 })
+    });
+    assert!(
+        matches!(jump, Err(AnalysisError::QuadratureNotConverged { .. })),
+        "{jump:?}"
+    );
+    // The integrand's own failure comes back as it is.
+    let failing = band_integral(band, &[], 1e-6, |_| {
+        Err(AnalysisError::InvalidOption {
+            option: "probe",
+            value: "x".into(),
+            expected: "y",
+        })
+    });
+    assert!(matches!(
+        failing,
+        Err(AnalysisError::InvalidOption {
+            option: "probe",
+            ..
+        })
+    ));
+    for bad in [(0.0, 1.0), (2.0, 1.0), (1.0, f64::INFINITY)] {
+        assert!(band_integral(bad, &[], 1e-6, g).is_err(), "{bad:?}");
+    }
+    assert!(band_integral(band, &[], 0.0, g).is_err());
+    assert!(band_integral(band, &[], 1e-6, |_| Ok(f64::NAN)).is_err());
+}
+
+#[test]
+fn rms_through_a_sharp_resonance_matches_a_brute_force_rule() {
+    // ζ = 1e-3 at 3.18 Hz: a peak 0.003 Hz wide. The reference is the unweighted mean square
+    // a² S_u of the closed-form transmissibility, by composite Simpson on 4·10⁶ equal steps.
+    let (m, k): (f64, f64) = (2.0, 800.0);
+    let zeta = 1e-3;
+    let c = 2.0 * zeta * (k * m).sqrt();
+    let (lin, points) = oscillator(m, k, c);
+    let options = ComfortOptions {
+        point: "mass".into(),
+        road: RoadClass::B,
+        speed: 5.0,
+        delays: vec![0.0],
+        ..Default::default()
+    };
+    let r = comfort(&lin, &points, &options).expect("comfort");
+    let density = |f: f64| {
+        let w = 2.0 * std::f64::consts::PI * f;
+        let h = Complex::new(k, w * c) / Complex::new(k - m * w * w, w * c);
+        (w * w * h.norm()).powi(2) * RoadClass::B.time_density(f, 5.0)
+    };
+    let (lo, hi) = options.band;
+    let n = 4_000_000;
+    let step = (hi - lo) / n as f64;
+    let sum: f64 = (0..=n)
+        .map(|i| {
+            let weight = if i == 0 || i == n {
+                1.0
+            } else if i % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
+            weight * density(lo + step * i as f64)
+        })
+        .sum();
+    let reference = (sum * step / 3.0).sqrt();
+    let error = (r.rms - reference).abs() / reference;
+    assert!(error < 1e-8, "rms {} vs {reference}: {error:e}", r.rms);
+    assert!(
+        r.error_estimate <= options.tolerance,
+        "{}",
+        r.error_estimate
+    );
 }

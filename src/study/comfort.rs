@@ -14,14 +14,16 @@
 //! **The linear model's caveat.** The response is that of the linearization: a tire never
 //! lifts off. To say where that matters, the contact deflections `d(q, u)` are linearized by
 //! central differences (`D_q`, `D_u`), and their deviation per unit road height,
-//! `D_q X(ω) + Σᵢ D_u eᵢ e^{−jωτᵢ}`, is integrated against the road spectrum like the
-//! acceleration: its RMS `σ` beside the static deflection `d(q0, u0)`. Where `σ` exceeds a
+//! `D_q X(ω) + Σᵢ D_u eᵢ e^{−jωτᵢ}`, is integrated against the road spectrum over the road's own
+//! band (ISO 8608's 0.011 to 2.83 cycles/m, at speed `v` that is `0.011 v` to `2.83 v` Hz: a
+//! deflection depends on all of the road, not only on the comfort band) to the study's relative
+//! accuracy: its RMS `σ` beside the static deflection `d(q0, u0)`. Where `σ` exceeds a
 //! third of the static deflection, a Gaussian deflection leaves the ground more than 0.13 % of
 //! the time (one-sided 3σ) and the linear values are not to be trusted.
 
 use mbody_core::{
     AnalysisError, Comfort, ComfortOptions, Linearization, Model, PointJacobian, RoadClass,
-    Weighting, comfort, frequency_response, log_simpson,
+    Weighting, band_integral, comfort, frequency_response, resonance_features,
 };
 use nalgebra::{Complex, DMatrix};
 use serde_json::{Map, Value, json};
@@ -61,13 +63,15 @@ pub struct ComfortStudy {
     pub weighting: Weighting,
     /// The frequency band (Hz).
     pub band: (f64, f64),
-    /// Frequencies in the band (odd, for Simpson's rule).
+    /// Relative accuracy of the mean squares (of `a_w²`, the plain RMS² and each tire's σ²).
+    pub tolerance: f64,
+    /// Frequencies of the plotted spectrum.
     pub samples: usize,
 }
 
 impl ComfortStudy {
-    /// The comfort of `point` on the road `classes` with `weighting`, over the default band and
-    /// grid of [`ComfortOptions`] (0.5 to 80 Hz, 801 frequencies).
+    /// The comfort of `point` on the road `classes` with `weighting`, over the default band,
+    /// accuracy and plot grid of [`ComfortOptions`] (0.5 to 80 Hz, 1e-9, 801 frequencies).
     pub fn new(point: &str, classes: &[RoadClass], weighting: Weighting) -> Self {
         let d = ComfortOptions::default();
         ComfortStudy {
@@ -75,6 +79,7 @@ impl ComfortStudy {
             classes: classes.to_vec(),
             weighting,
             band: d.band,
+            tolerance: d.tolerance,
             samples: d.samples,
         }
     }
@@ -277,6 +282,7 @@ pub fn compute<M: Model>(
             delays: delays.clone(),
             weighting: options.weighting,
             band: options.band,
+            tolerance: options.tolerance,
             samples: options.samples,
         };
         let base = comfort(lin, &points, &o)?;
@@ -291,48 +297,40 @@ pub fn compute<M: Model>(
                 let c = Comfort {
                     weighted_rms: base.weighted_rms * s,
                     rms: base.rms * s,
-                    frequencies: base.frequencies.clone(),
-                    acceleration_gain: base.acceleration_gain.clone(),
                     weighted_density: base.weighted_density.iter().map(|d| d * ratio).collect(),
+                    ..base.clone()
                 };
                 (road, c)
             })
             .collect();
-        // The deflection deviations per unit road height on the same grid.
-        let frequencies = results[0].1.frequencies.clone();
-        let mut gain2 = vec![Vec::with_capacity(frequencies.len()); contacts.len()];
-        for &f in &frequencies {
-            let x = frequency_response(lin, &delays, f)?;
-            let w = 2.0 * std::f64::consts::PI * f;
-            for (c, g) in gain2.iter_mut().enumerate() {
-                let mut d: Complex<f64> = (0..x.len()).map(|i| x[i] * dq[(c, i)]).sum();
+        // The deflection deviations per unit road height, |d(f)|², integrated against the
+        // first class's spectrum over the road's band; the other classes scale by G_d(n0).
+        let features = resonance_features(lin)?;
+        let band = RoadClass::time_band(speed);
+        let mut tires = Vec::with_capacity(contacts.len());
+        for (c, (name, d)) in contacts.iter().zip(&d0).enumerate() {
+            let density = |f: f64| -> Result<f64, AnalysisError> {
+                let x = frequency_response(lin, &delays, f)?;
+                let w = 2.0 * std::f64::consts::PI * f;
+                let mut dev: Complex<f64> = (0..x.len()).map(|i| x[i] * dq[(c, i)]).sum();
                 for (k, tau) in delays.iter().enumerate() {
-                    d += Complex::from_polar(du[(c, k)], -w * tau);
+                    dev += Complex::from_polar(du[(c, k)], -w * tau);
                 }
-                g.push(d.norm_sqr());
-            }
-        }
-        let tires = contacts
-            .iter()
-            .zip(&gain2)
-            .zip(&d0)
-            .map(|((name, g), d)| TireDeflection {
+                Ok(dev.norm_sqr() * first.time_density(f, speed))
+            };
+            let sigma2 = band_integral(band, &features, options.tolerance, density)?.value;
+            tires.push(TireDeflection {
                 contact: name,
                 static_deflection: *d,
                 rms: options
                     .classes
                     .iter()
                     .map(|road| {
-                        let density: Vec<f64> = frequencies
-                            .iter()
-                            .zip(g)
-                            .map(|(f, g)| g * road.time_density(*f, speed))
-                            .collect();
-                        log_simpson(&frequencies, &density).sqrt()
+                        (sigma2 * road.reference_density() / first.reference_density()).sqrt()
                     })
                     .collect(),
-            })
-            .collect();
+            });
+        }
         cases.push(ComfortCase {
             speed,
             delays,
@@ -651,6 +649,7 @@ impl ComfortAnalysis {
             "weighting": weighting_name(o.weighting),
             "classes": o.classes.iter().map(|c| class_name(*c)).collect::<Vec<_>>(),
             "band_hz": [o.band.0, o.band.1],
+            "tolerance": o.tolerance,
             "samples": o.samples,
             "by_speed": by_speed,
             "delays": delays,
@@ -683,8 +682,8 @@ impl Study {
              delayed as in the step responses ({}). The linearized model answers a road height \
              U e^(jωt) with δq = X(ω) U, (K − ω²M + jωC) X = Σ (B_u + jω B_ud) e_i e^(−jωτ_i), \
              and `{}` accelerates vertically by −ω² J_y X U. Weighted by ISO 2631-1 {} and \
-             integrated over {}–{} Hz ({} frequencies, Simpson's rule in ln f): \
-             a_w = √∫ W² |a|² S_u df.",
+             integrated over {}–{} Hz to a relative accuracy of {:e} (adaptive Gauss–Kronrod \
+             in ln f, the band split at every damped resonance): a_w = √∫ W² |a|² S_u df.",
             if self.linearization.inputs.len() == 2 {
                 "the second input wheelbase / v after the first"
             } else {
@@ -694,7 +693,7 @@ impl Study {
             weighting_name(o.weighting),
             sig(o.band.0, 3),
             sig(o.band.1, 3),
-            o.samples
+            o.tolerance
         )));
         b.push(Block::Table(c.table(true)));
         b.push(Block::Table(c.table(false)));
