@@ -1,0 +1,126 @@
+//! Shared checks of the model-zoo tests: each model's `M`, `K`, `C` and `B_u` are written by
+//! hand in its test from the physics; these helpers compare them entry by entry with mbody's
+//! linearization, solve the generalized eigenproblem `K x = ω² M x` of the hand-written matrices
+//! independently (Cholesky `M = L Lᵀ`, symmetric eigen of `L⁻¹ K L⁻ᵀ`, in nalgebra directly) and
+//! check that mbody's damped poles are roots of the hand-written `det(s² M + s C + K)`.
+#![allow(dead_code)]
+
+use mbody::core::{
+    Complex, Equilibrium, EquilibriumOptions, Linearization, Model, UndampedModes,
+    find_equilibrium, undamped_modes,
+};
+use nalgebra::DMatrix;
+
+/// Relative tolerance of every comparison with an independent number.
+pub const TOL: f64 = 1e-9;
+
+/// mbody's equilibrium from the reference configuration, its linearization and undamped modes.
+pub fn analyse<M: Model>(model: &M, p: &M::Params) -> (Equilibrium, Linearization, UndampedModes) {
+    let eq = find_equilibrium(model, p, &EquilibriumOptions::default()).expect("equilibrium");
+    let lin = Linearization::at_equilibrium(model, p, &eq).expect("linearizes");
+    let modes = undamped_modes(&lin).expect("modes");
+    (eq, lin, modes)
+}
+
+/// `|got − want| <= TOL |want|`.
+pub fn assert_close(what: &str, got: f64, want: f64) {
+    assert!(
+        (got - want).abs() <= TOL * want.abs(),
+        "{what}: mbody {got:.15e}, by hand {want:.15e}, relative error {:.2e}",
+        (got - want).abs() / want.abs()
+    );
+}
+
+/// Entry by entry: a nonzero entry to `TOL` relative to itself, a structural zero to `TOL` times
+/// the largest entry of the hand-written matrix.
+pub fn assert_matrix(what: &str, got: &DMatrix<f64>, want: &DMatrix<f64>) {
+    assert_eq!(got.shape(), want.shape(), "{what}: shape");
+    let scale = want.amax();
+    for i in 0..want.nrows() {
+        for j in 0..want.ncols() {
+            let (g, w) = (got[(i, j)], want[(i, j)]);
+            if w == 0.0 {
+                assert!(
+                    g.abs() <= TOL * scale,
+                    "{what}[{i},{j}]: mbody {g:e}, by hand 0 (largest entry {scale:e})"
+                );
+            } else {
+                assert_close(&format!("{what}[{i},{j}]"), g, w);
+            }
+        }
+    }
+}
+
+/// The eigenvalues `ω²` of `K x = ω² M x`, ascending, and the `M`-normalized shapes (columns),
+/// each signed so that its largest entry is positive.
+pub fn generalized_eigen(m: &DMatrix<f64>, k: &DMatrix<f64>) -> (Vec<f64>, DMatrix<f64>) {
+    let l = m.clone().cholesky().expect("M positive definite").unpack();
+    let y = l.solve_lower_triangular(k).expect("L invertible");
+    let a = l
+        .solve_lower_triangular(&y.transpose())
+        .expect("L invertible");
+    let a = (&a + a.transpose()) * 0.5;
+    let eig = a.symmetric_eigen();
+    let mut order: Vec<usize> = (0..eig.eigenvalues.len()).collect();
+    order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
+    let n = order.len();
+    let mut shapes = DMatrix::zeros(n, n);
+    for (c, &i) in order.iter().enumerate() {
+        let x = l
+            .tr_solve_lower_triangular(&eig.eigenvectors.column(i).into_owned())
+            .expect("L invertible");
+        let big = x
+            .iter()
+            .fold(0.0_f64, |b, &v| if v.abs() > b.abs() { v } else { b });
+        shapes.set_column(c, &(x * big.signum()));
+    }
+    (order.iter().map(|&i| eig.eigenvalues[i]).collect(), shapes)
+}
+
+/// mbody's `ω²` and shapes against the hand-written eigenproblem's, mode by mode.
+pub fn assert_modes(modes: &UndampedModes, omega2: &[f64], shapes: &DMatrix<f64>) {
+    assert_eq!(modes.modes.len(), omega2.len(), "mode count");
+    for (r, (mode, &w2)) in modes.modes.iter().zip(omega2).enumerate() {
+        assert_close(&format!("ω² of mode {r}"), mode.omega_squared, w2);
+        let scale = shapes.column(r).amax();
+        for (i, &x) in mode.shape.iter().enumerate() {
+            let want = shapes[(i, r)];
+            assert!(
+                (x - want).abs() <= 1e-7 * scale,
+                "mode {r}, coordinate {i}: mbody {x:e}, by hand {want:e}"
+            );
+        }
+    }
+}
+
+/// The poles of the hand-written first-order system `A = [[0, I], [−M⁻¹K, −M⁻¹C]]`
+/// (nalgebra's Schur decomposition), each matched with the nearest of mbody's poles to `TOL`
+/// relative to its magnitude; returns the hand-written poles.
+pub fn assert_poles(
+    lin: &Linearization,
+    m: &DMatrix<f64>,
+    c: &DMatrix<f64>,
+    k: &DMatrix<f64>,
+) -> Vec<Complex<f64>> {
+    let n = m.nrows();
+    let chol = m.clone().cholesky().expect("M positive definite");
+    let mut a = DMatrix::zeros(2 * n, 2 * n);
+    a.view_mut((0, n), (n, n))
+        .copy_from(&DMatrix::identity(n, n));
+    a.view_mut((n, 0), (n, n)).copy_from(&-chol.solve(k));
+    a.view_mut((n, n), (n, n)).copy_from(&-chol.solve(c));
+    let hand: Vec<Complex<f64>> = a.complex_eigenvalues().iter().copied().collect();
+    let poles = lin.state_eigenvalues().expect("poles");
+    assert_eq!(poles.len(), hand.len(), "pole count");
+    for h in &hand {
+        let nearest = poles
+            .iter()
+            .map(|s| (s - h).norm())
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            nearest <= TOL * h.norm(),
+            "hand-written pole {h}: nearest of mbody's poles {nearest:e} away ({poles:?})"
+        );
+    }
+    hand
+}
