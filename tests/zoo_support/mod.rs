@@ -31,22 +31,27 @@ pub fn assert_close(what: &str, got: f64, want: f64) {
     );
 }
 
-/// Entry by entry: a nonzero entry to `TOL` relative to itself, a structural zero to `TOL` times
-/// the largest entry of the hand-written matrix.
+/// `|got − want| <= TOL max(|want|, scale)`: for a value that may be zero (an equilibrium
+/// angle), `scale` is the size it is measured against.
+pub fn assert_near(what: &str, got: f64, want: f64, scale: f64) {
+    assert!(
+        (got - want).abs() <= TOL * want.abs().max(scale),
+        "{what}: mbody {got:.15e}, by hand {want:.15e}, against {scale:e}"
+    );
+}
+
+/// Entry by entry, `|got − want| <= TOL |want| + 1e-12 max|want|`: each entry to `TOL`
+/// relative to itself, above a floor of round-off for entries that vanish or nearly cancel.
 pub fn assert_matrix(what: &str, got: &DMatrix<f64>, want: &DMatrix<f64>) {
     assert_eq!(got.shape(), want.shape(), "{what}: shape");
-    let scale = want.amax();
+    let floor = 1e-12 * want.amax();
     for i in 0..want.nrows() {
         for j in 0..want.ncols() {
             let (g, w) = (got[(i, j)], want[(i, j)]);
-            if w == 0.0 {
-                assert!(
-                    g.abs() <= TOL * scale,
-                    "{what}[{i},{j}]: mbody {g:e}, by hand 0 (largest entry {scale:e})"
-                );
-            } else {
-                assert_close(&format!("{what}[{i},{j}]"), g, w);
-            }
+            assert!(
+                (g - w).abs() <= TOL * w.abs() + floor,
+                "{what}[{i},{j}]: mbody {g:.15e}, by hand {w:.15e}"
+            );
         }
     }
 }
