@@ -26,7 +26,9 @@ mod zoo_support;
 
 use mbody::core::{Model, Parameters};
 use nalgebra::{DMatrix, dmatrix};
-use zoo_support::{analyse, assert_close, assert_matrix, assert_modes, assert_near, assert_poles};
+use zoo_support::{
+    analyse, assert_close, assert_matrix, assert_modes, assert_near, assert_point, assert_poles,
+};
 
 mbody::model!("models/half_car.mbd");
 
@@ -93,6 +95,17 @@ fn check(p: &HalfCarParams) {
     let (q0, [m, k, c, b_u, b_ud]) = hand(p);
     assert_close("z0", eq.q[0], q0[0]);
     assert_near("θ0", eq.q[1], q0[1], 1.0);
+    let (sn, cs) = q0[1].sin_cos();
+    let at = |name: &str, want: [f64; 2]| assert_point(&HalfCar, p, &eq.q, name, want, p.a);
+    at("car.front_axle", [-p.a * cs, q0[0] - p.a * sn]);
+    at("car.rear_axle", [p.b * cs, q0[0] + p.b * sn]);
+    at(
+        "car.seat",
+        [
+            -p.x_seat * cs - p.h_seat * sn,
+            q0[0] - p.x_seat * sn + p.h_seat * cs,
+        ],
+    );
     assert_matrix("M", &lin.mass, &m);
     assert_matrix("K", &lin.stiffness, &k);
     assert_matrix("C", &lin.damping, &c);

@@ -129,3 +129,28 @@ pub fn assert_poles(
     }
     hand
 }
+
+/// The world position of the named point (a body centre or `body.point`) at `q`.
+pub fn point<M: Model>(model: &M, p: &M::Params, q: &[f64], name: &str) -> [f64; 2] {
+    let info = model.info();
+    let i = info
+        .point_index(name)
+        .unwrap_or_else(|| panic!("no point {name}"));
+    let mut out = vec![0.0; 2 * info.points.len()];
+    model.points(p, q, &mut out).expect("sizes");
+    [out[2 * i], out[2 * i + 1]]
+}
+
+/// The named point's position at `q` against the hand-computed one, to `TOL` of `scale`.
+pub fn assert_point<M: Model>(
+    model: &M,
+    p: &M::Params,
+    q: &[f64],
+    name: &str,
+    want: [f64; 2],
+    scale: f64,
+) {
+    let got = point(model, p, q, name);
+    assert_near(&format!("{name}.x"), got[0], want[0], scale);
+    assert_near(&format!("{name}.y"), got[1], want[1], scale);
+}
