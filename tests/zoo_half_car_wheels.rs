@@ -91,6 +91,20 @@ fn half_car_with_wheels_against_the_hand_derivation() {
         eq.q[1] > 0.0,
         "nose down: the front carries more per unit of stiffness"
     );
+    let (sn, cs) = q0[1].sin_cos();
+    let q = &eq.q;
+    let at = |name: &str, want: [f64; 2]| assert_point(&HalfCarWheels, &p, q, name, want, p.a);
+    at("car.front_axle", [-p.a * cs, q0[0] - p.a * sn]);
+    at("car.rear_axle", [p.b * cs, q0[0] + p.b * sn]);
+    at(
+        "car.seat",
+        [
+            -p.x_seat * cs - p.h_seat * sn,
+            q0[0] - p.x_seat * sn + p.h_seat * cs,
+        ],
+    );
+    at("front_wheel", [-p.a, q0[2]]);
+    at("rear_wheel", [p.b, q0[3]]);
     assert_matrix("M", &lin.mass, &m);
     assert_matrix("K", &lin.stiffness, &k);
     assert_matrix("C", &lin.damping, &c);
