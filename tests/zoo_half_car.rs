@@ -28,6 +28,7 @@ use mbody::core::{Model, Parameters};
 use nalgebra::{DMatrix, dmatrix};
 use zoo_support::{
     analyse, assert_close, assert_matrix, assert_modes, assert_near, assert_point, assert_poles,
+    closed_form_2x2,
 };
 
 mbody::model!("models/half_car.mbd");
@@ -62,34 +63,6 @@ fn hand(p: &HalfCarParams) -> ([f64; 2], [DMatrix<f64>; 5]) {
     )
 }
 
-/// The roots of the 2 × 2 characteristic polynomial and the `M`-normalized shapes.
-fn closed_form_modes(m: &DMatrix<f64>, k: &DMatrix<f64>) -> ([f64; 2], DMatrix<f64>) {
-    let a = m[(0, 0)] * m[(1, 1)];
-    let b = k[(0, 0)] * m[(1, 1)] + k[(1, 1)] * m[(0, 0)];
-    let c = k[(0, 0)] * k[(1, 1)] - k[(0, 1)] * k[(1, 0)];
-    let big = (b + (b * b - 4.0 * a * c).sqrt()) / (2.0 * a);
-    let small = c / (a * big);
-    let mut shapes = DMatrix::zeros(2, 2);
-    for (col, lambda) in [small, big].into_iter().enumerate() {
-        // (K − λM) x = 0 from its first row, x = (−K_zθ, K_zz − λ m), or from its second,
-        // x = (K_θθ − λ I, −K_θz), whichever is the longer (one vanishes when decoupled).
-        let first = [-k[(0, 1)], k[(0, 0)] - lambda * m[(0, 0)]];
-        let second = [k[(1, 1)] - lambda * m[(1, 1)], -k[(1, 0)]];
-        let length = |v: [f64; 2]| v[0].hypot(v[1]);
-        let x = if length(first) >= length(second) {
-            first
-        } else {
-            second
-        };
-        let norm = (m[(0, 0)] * x[0] * x[0] + m[(1, 1)] * x[1] * x[1]).sqrt();
-        let big_entry = if x[0].abs() >= x[1].abs() { x[0] } else { x[1] };
-        let sign = big_entry.signum();
-        shapes[(0, col)] = sign * x[0] / norm;
-        shapes[(1, col)] = sign * x[1] / norm;
-    }
-    ([small, big], shapes)
-}
-
 fn check(p: &HalfCarParams) {
     let (eq, lin, modes) = analyse(&HalfCar, p);
     let (q0, [m, k, c, b_u, b_ud]) = hand(p);
@@ -111,7 +84,7 @@ fn check(p: &HalfCarParams) {
     assert_matrix("C", &lin.damping, &c);
     assert_matrix("B_u", &lin.b_u, &b_u);
     assert_matrix("B_ud", &lin.b_ud, &b_ud);
-    let (omega2, shapes) = closed_form_modes(&m, &k);
+    let (omega2, shapes) = closed_form_2x2(&m, &k);
     assert_modes(&modes, &omega2, &shapes);
     assert_poles(&lin, &m, &c, &k);
 }

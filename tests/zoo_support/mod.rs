@@ -154,3 +154,35 @@ pub fn assert_point<M: Model>(
     assert_near(&format!("{name}.x"), got[0], want[0], scale);
     assert_near(&format!("{name}.y"), got[1], want[1], scale);
 }
+
+/// The closed-form eigenproblem of a 2 × 2 `K x = λ M x`: the roots of
+/// `det(K − λM) = a λ² − b λ + c`, `a = M₁₁M₂₂ − M₁₂²`, `b = K₁₁M₂₂ + K₂₂M₁₁ − 2 K₁₂M₁₂`,
+/// `c = K₁₁K₂₂ − K₁₂²` (ascending, without cancellation), and the `M`-normalized shapes from
+/// the longer of the two rows' null vectors, each signed so that its largest entry is positive.
+pub fn closed_form_2x2(m: &DMatrix<f64>, k: &DMatrix<f64>) -> ([f64; 2], DMatrix<f64>) {
+    let a = m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)];
+    let b = k[(0, 0)] * m[(1, 1)] + k[(1, 1)] * m[(0, 0)] - 2.0 * k[(0, 1)] * m[(0, 1)];
+    let c = k[(0, 0)] * k[(1, 1)] - k[(0, 1)] * k[(1, 0)];
+    let q = 0.5 * (b + b.signum() * (b * b - 4.0 * a * c).sqrt());
+    let mut roots = [q / a, c / q];
+    roots.sort_by(f64::total_cmp);
+    let mut shapes = DMatrix::zeros(2, 2);
+    for (col, lambda) in roots.into_iter().enumerate() {
+        let off = k[(0, 1)] - lambda * m[(0, 1)];
+        let first = [-off, k[(0, 0)] - lambda * m[(0, 0)]];
+        let second = [k[(1, 1)] - lambda * m[(1, 1)], -off];
+        let length = |v: [f64; 2]| v[0].hypot(v[1]);
+        let x = if length(first) >= length(second) {
+            first
+        } else {
+            second
+        };
+        let norm =
+            (m[(0, 0)] * x[0] * x[0] + 2.0 * m[(0, 1)] * x[0] * x[1] + m[(1, 1)] * x[1] * x[1])
+                .sqrt();
+        let big = if x[0].abs() >= x[1].abs() { x[0] } else { x[1] };
+        shapes[(0, col)] = big.signum() * x[0] / norm;
+        shapes[(1, col)] = big.signum() * x[1] / norm;
+    }
+    (roots, shapes)
+}
