@@ -2,9 +2,9 @@
 //! standing up (`models/cart_pendulum_inverted.mbd`, unstable), against a hand derivation.
 //!
 //! Coordinates `q = (x, θ)`: the cart's position and the bar's angle from the downward
-//! (hanging) or upward (inverted) vertical; `σ = +1` hanging, `−1` inverted. The bar's centre is
-//! at `(x + σ l sin θ, −σ l cos θ)`, its inertia about the centre `m l²/3` (a uniform bar of
-//! length `2 l`), so
+//! (hanging) or upward (inverted) vertical; `σ = +1` hanging, `−1` inverted. The bar's centre
+//! is at `(x + σ l sin θ, y_pivot − σ l cos θ)`, its inertia about the centre `m l²/3` (a
+//! uniform bar of length `2 l`), so
 //!
 //! ```text
 //! T = ½ (m_c + m) ẋ² + σ m l cos θ ẋ θ̇ + ½ (4/3) m l² θ̇²
@@ -96,8 +96,8 @@ fn hanging_cart_pendulum_is_stable() {
     assert_matrix("K(q)", &lin.stiffness, &k);
     let (s, c) = q[1].sin_cos();
     let at = |name: &str, want: [f64; 2]| assert_point(&CartPendulum, &p, &q, name, want, p.l);
-    at("bar", [q[0] + p.l * s, -p.l * c]);
-    at("bar.tip", [q[0] + 2.0 * p.l * s, -2.0 * p.l * c]);
+    at("bar", [q[0] + p.l * s, p.H - p.l * c]);
+    at("bar.tip", [q[0] + 2.0 * p.l * s, p.H - 2.0 * p.l * c]);
 }
 
 #[test]
@@ -166,8 +166,8 @@ fn inverted_cart_pendulum_is_unstable() {
     let (s, c) = q[1].sin_cos();
     let at =
         |name: &str, want: [f64; 2]| assert_point(&CartPendulumInverted, &p, &q, name, want, p.l);
-    at("bar", [q[0] - p.l * s, p.l * c]);
-    at("bar.tip", [q[0] - 2.0 * p.l * s, 2.0 * p.l * c]);
+    at("bar", [q[0] - p.l * s, p.h + p.l * c]);
+    at("bar.tip", [q[0] - 2.0 * p.l * s, p.h + 2.0 * p.l * c]);
     let lin = linearize(&CartPendulumInverted, &p, &q, &[]).expect("linearizes");
     let (m, k) = inverted.matrices(q[1]);
     assert_matrix("M(q)", &lin.mass, &m);

@@ -95,7 +95,8 @@ fn quarter_car_against_the_hand_derivation() {
         shapes[(1, col)] = sign * ratio / norm;
     }
     assert_modes(&modes, &[small, big], &shapes);
-    // The body bounce near √(k_s k_t / (k_s + k_t) / m_s), the wheel hop above √((k_s + k_t) / m_u).
+    // The bounce below the body's ω² on the two springs in series, the wheel hop above the
+    // wheel's between a held body and the road.
     assert!(small < p.k_s * p.k_t / (p.k_s + p.k_t) / p.m_s);
     assert!(big > (p.k_s + p.k_t) / p.m_u);
 
