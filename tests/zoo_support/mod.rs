@@ -82,11 +82,17 @@ pub fn generalized_eigen(m: &DMatrix<f64>, k: &DMatrix<f64>) -> (Vec<f64>, DMatr
     (order.iter().map(|&i| eig.eigenvalues[i]).collect(), shapes)
 }
 
-/// mbody's `ω²` and shapes against the hand-written eigenproblem's, mode by mode.
+/// mbody's `ω²` and shapes against the hand-written eigenproblem's, mode by mode: each `ω²` to
+/// `TOL` relative to itself above a floor of `1e-12 max|ω²|` (a rigid mode's `ω²` is round-off).
 pub fn assert_modes(modes: &UndampedModes, omega2: &[f64], shapes: &DMatrix<f64>) {
     assert_eq!(modes.modes.len(), omega2.len(), "mode count");
+    let floor = 1e-12 * omega2.iter().fold(0.0_f64, |a, w| a.max(w.abs()));
     for (r, (mode, &w2)) in modes.modes.iter().zip(omega2).enumerate() {
-        assert_close(&format!("ω² of mode {r}"), mode.omega_squared, w2);
+        let got = mode.omega_squared;
+        assert!(
+            (got - w2).abs() <= TOL * w2.abs() + floor,
+            "ω² of mode {r}: mbody {got:.15e}, by hand {w2:.15e}"
+        );
         let scale = shapes.column(r).amax();
         for (i, &x) in mode.shape.iter().enumerate() {
             let want = shapes[(i, r)];
@@ -99,8 +105,10 @@ pub fn assert_modes(modes: &UndampedModes, omega2: &[f64], shapes: &DMatrix<f64>
 }
 
 /// The poles of the hand-written first-order system `A = [[0, I], [−M⁻¹K, −M⁻¹C]]`
-/// (nalgebra's Schur decomposition), each matched with the nearest of mbody's poles to `TOL`
-/// relative to its magnitude; returns the hand-written poles.
+/// (nalgebra's Schur decomposition) against mbody's: as many zero poles (`|λ| <= 1e-6 max|λ|`:
+/// a rigid mode's pair, a defective double root that no eigen solver resolves better than
+/// `√ε`), and each other pole matched with the nearest of mbody's to `TOL` relative to its
+/// magnitude. Returns the hand-written poles.
 pub fn assert_poles(
     lin: &Linearization,
     m: &DMatrix<f64>,
@@ -117,7 +125,14 @@ pub fn assert_poles(
     let hand: Vec<Complex<f64>> = a.complex_eigenvalues().iter().copied().collect();
     let poles = lin.state_eigenvalues().expect("poles");
     assert_eq!(poles.len(), hand.len(), "pole count");
-    for h in &hand {
+    let zero = 1e-6 * hand.iter().fold(0.0_f64, |a, h| a.max(h.norm()));
+    let zeros = |v: &[Complex<f64>]| v.iter().filter(|s| s.norm() <= zero).count();
+    assert_eq!(
+        zeros(&poles),
+        zeros(&hand),
+        "zero poles: mbody {poles:?}, by hand {hand:?}"
+    );
+    for h in hand.iter().filter(|h| h.norm() > zero) {
         let nearest = poles
             .iter()
             .map(|s| (s - h).norm())
