@@ -18,139 +18,14 @@
 
 mod zoo_support;
 
-use std::ops::{Add, Mul, Neg, Sub};
-
 use mbody::core::Model;
 use nalgebra::DMatrix;
+use zoo_support::hyperdual::{Body, H, P2, add, distance, mass_matrix, rot, seeded, sub};
 use zoo_support::{analyse, assert_matrix, assert_modes, assert_poles, generalized_eigen};
 
 mbody::model!("models/bicycle_suspension.mbd");
 
 const N: usize = 7;
-
-/// A hyper-dual number `v + a ε₁ + b ε₂ + ab ε₁ε₂`.
-#[derive(Debug, Clone, Copy)]
-struct H {
-    v: f64,
-    a: f64,
-    b: f64,
-    ab: f64,
-}
-
-impl H {
-    fn c(v: f64) -> H {
-        H {
-            v,
-            a: 0.0,
-            b: 0.0,
-            ab: 0.0,
-        }
-    }
-
-    /// `f(self)` from `f`, `f'`, `f''` at the real part.
-    fn chain(self, f: f64, d1: f64, d2: f64) -> H {
-        H {
-            v: f,
-            a: d1 * self.a,
-            b: d1 * self.b,
-            ab: d1 * self.ab + d2 * self.a * self.b,
-        }
-    }
-
-    fn sin(self) -> H {
-        let (s, c) = self.v.sin_cos();
-        self.chain(s, c, -s)
-    }
-
-    fn cos(self) -> H {
-        let (s, c) = self.v.sin_cos();
-        self.chain(c, -s, -c)
-    }
-
-    fn sqrt(self) -> H {
-        let r = self.v.sqrt();
-        self.chain(r, 0.5 / r, -0.25 / (r * self.v))
-    }
-}
-
-impl Add for H {
-    type Output = H;
-    fn add(self, o: H) -> H {
-        H {
-            v: self.v + o.v,
-            a: self.a + o.a,
-            b: self.b + o.b,
-            ab: self.ab + o.ab,
-        }
-    }
-}
-
-impl Sub for H {
-    type Output = H;
-    fn sub(self, o: H) -> H {
-        self + (-o)
-    }
-}
-
-impl Neg for H {
-    type Output = H;
-    fn neg(self) -> H {
-        self * -1.0
-    }
-}
-
-impl Mul for H {
-    type Output = H;
-    fn mul(self, o: H) -> H {
-        H {
-            v: self.v * o.v,
-            a: self.a * o.v + self.v * o.a,
-            b: self.b * o.v + self.v * o.b,
-            ab: self.ab * o.v + self.a * o.b + self.b * o.a + self.v * o.ab,
-        }
-    }
-}
-
-impl Mul<f64> for H {
-    type Output = H;
-    fn mul(self, k: f64) -> H {
-        H {
-            v: self.v * k,
-            a: self.a * k,
-            b: self.b * k,
-            ab: self.ab * k,
-        }
-    }
-}
-
-type P2 = [H; 2];
-
-fn add(p: P2, q: P2) -> P2 {
-    [p[0] + q[0], p[1] + q[1]]
-}
-
-fn sub(p: P2, q: P2) -> P2 {
-    [p[0] - q[0], p[1] - q[1]]
-}
-
-/// `R(θ) r` for a body-axes vector of constants `r`.
-fn rot(th: H, r: [f64; 2]) -> P2 {
-    let (c, s) = (th.cos(), th.sin());
-    [c * r[0] - s * r[1], s * r[0] + c * r[1]]
-}
-
-fn distance(p: P2, q: P2) -> H {
-    let d = sub(p, q);
-    (d[0] * d[0] + d[1] * d[1]).sqrt()
-}
-
-/// A rigid body: mass, inertia, centre and absolute angle.
-struct Body {
-    m: f64,
-    i: f64,
-    c: P2,
-    th: H,
-}
 
 /// The model's bodies and the spring and damper lengths, at `q` (hyper-dual).
 struct Kinematics {
@@ -232,34 +107,21 @@ fn potential(p: &BicycleSuspensionParams, k: &Kinematics) -> H {
     v
 }
 
-/// `q` as hyper-duals with `ε₁` on coordinate `i` and `ε₂` on `j` (`None`: no seed).
-fn seeded(q: &[f64], i: Option<usize>, j: Option<usize>) -> [H; N] {
-    std::array::from_fn(|r| H {
-        v: q[r],
-        a: if Some(r) == i { 1.0 } else { 0.0 },
-        b: if Some(r) == j { 1.0 } else { 0.0 },
-        ab: 0.0,
-    })
-}
-
 /// The hand-derived `∂V/∂q` and `M, K, C, B_u, B_ud` at `q`.
 fn hand(p: &BicycleSuspensionParams, q: &[f64]) -> (Vec<f64>, [DMatrix<f64>; 5]) {
     // First derivatives, one coordinate at a time: column i of every Jacobian.
     let columns: Vec<Kinematics> = (0..N)
-        .map(|i| kinematics(p, &seeded(q, Some(i), None)))
+        .map(|i| kinematics(p, &seeded::<N>(q, Some(i), None)))
         .collect();
     let gradient = columns.iter().map(|k| potential(p, k).a).collect();
-    let mut m = DMatrix::zeros(N, N);
+    let bodies: Vec<&[Body]> = columns.iter().map(|k| k.bodies.as_slice()).collect();
+    let m = mass_matrix(&bodies);
     let mut c = DMatrix::zeros(N, N);
     let mut b_u = DMatrix::zeros(N, 2);
     let mut b_ud = DMatrix::zeros(N, 2);
     for i in 0..N {
         for j in 0..N {
             let (ki, kj) = (&columns[i], &columns[j]);
-            for (bi, bj) in ki.bodies.iter().zip(&kj.bodies) {
-                m[(i, j)] += bi.m * (bi.c[0].a * bj.c[0].a + bi.c[1].a * bj.c[1].a)
-                    + bi.i * bi.th.a * bj.th.a;
-            }
             for (si, sj) in ki.springs.iter().zip(&kj.springs) {
                 c[(i, j)] += si.1 * si.3.a * sj.3.a;
             }
@@ -273,7 +135,7 @@ fn hand(p: &BicycleSuspensionParams, q: &[f64]) -> (Vec<f64>, [DMatrix<f64>; 5])
         }
     }
     let k = DMatrix::from_fn(N, N, |i, j| {
-        potential(p, &kinematics(p, &seeded(q, Some(i), Some(j)))).ab
+        potential(p, &kinematics(p, &seeded::<N>(q, Some(i), Some(j)))).ab
     });
     (gradient, [m, k, c, b_u, b_ud])
 }

@@ -5,6 +5,8 @@
 //! check that mbody's damped poles are roots of the hand-written `det(s² M + s C + K)`.
 #![allow(dead_code)]
 
+pub mod hyperdual;
+
 use mbody::core::{
     Complex, Equilibrium, EquilibriumOptions, Linearization, Model, UndampedModes,
     find_equilibrium, undamped_modes,
