@@ -86,13 +86,8 @@ fn quarter_car_against_the_hand_derivation() {
     for (col, lambda) in [small, big].into_iter().enumerate() {
         let ratio = (p.k_s - lambda * p.m_s) / p.k_s;
         let norm = (p.m_s + p.m_u * ratio * ratio).sqrt();
-        let sign = if ratio.abs() > 1.0 {
-            ratio.signum()
-        } else {
-            1.0
-        };
-        shapes[(0, col)] = sign / norm;
-        shapes[(1, col)] = sign * ratio / norm;
+        shapes[(0, col)] = 1.0 / norm;
+        shapes[(1, col)] = ratio / norm;
     }
     assert_modes(&modes, &[small, big], &shapes);
     // The bounce below the body's ω² on the two springs in series, the wheel hop above the

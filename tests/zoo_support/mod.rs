@@ -58,8 +58,7 @@ pub fn assert_matrix(what: &str, got: &DMatrix<f64>, want: &DMatrix<f64>) {
     }
 }
 
-/// The eigenvalues `ω²` of `K x = ω² M x`, ascending, and the `M`-normalized shapes (columns),
-/// each signed so that its largest entry is positive.
+/// The eigenvalues `ω²` of `K x = ω² M x`, ascending, and the `M`-normalized shapes (columns).
 pub fn generalized_eigen(m: &DMatrix<f64>, k: &DMatrix<f64>) -> (Vec<f64>, DMatrix<f64>) {
     let l = m.clone().cholesky().expect("M positive definite").unpack();
     let y = l.solve_lower_triangular(k).expect("L invertible");
@@ -76,16 +75,14 @@ pub fn generalized_eigen(m: &DMatrix<f64>, k: &DMatrix<f64>) -> (Vec<f64>, DMatr
         let x = l
             .tr_solve_lower_triangular(&eig.eigenvectors.column(i).into_owned())
             .expect("L invertible");
-        let big = x
-            .iter()
-            .fold(0.0_f64, |b, &v| if v.abs() > b.abs() { v } else { b });
-        shapes.set_column(c, &(x * big.signum()));
+        shapes.set_column(c, &x);
     }
     (order.iter().map(|&i| eig.eigenvalues[i]).collect(), shapes)
 }
 
 /// mbody's `ω²` and shapes against the hand-written eigenproblem's, mode by mode: each `ω²` to
-/// `TOL` relative to itself above a floor of `1e-12 max|ω²|` (a rigid mode's `ω²` is round-off).
+/// `TOL` relative to itself above a floor of `1e-12 max|ω²|` (a rigid mode's `ω²` is round-off),
+/// each shape, up to its sign, to `TOL` of its largest entry.
 pub fn assert_modes(modes: &UndampedModes, omega2: &[f64], shapes: &DMatrix<f64>) {
     assert_eq!(modes.modes.len(), omega2.len(), "mode count");
     let floor = 1e-12 * omega2.iter().fold(0.0_f64, |a, w| a.max(w.abs()));
@@ -95,12 +92,16 @@ pub fn assert_modes(modes: &UndampedModes, omega2: &[f64], shapes: &DMatrix<f64>
             (got - w2).abs() <= TOL * w2.abs() + floor,
             "ω² of mode {r}: mbody {got:.15e}, by hand {w2:.15e}"
         );
-        let scale = shapes.column(r).amax();
+        // A shape is defined up to its sign: take the hand-written one's that matches.
+        let want = shapes.column(r);
+        let dot: f64 = mode.shape.iter().zip(want.iter()).map(|(a, b)| a * b).sum();
+        let sign = if dot < 0.0 { -1.0 } else { 1.0 };
+        let scale = want.amax();
         for (i, &x) in mode.shape.iter().enumerate() {
-            let want = shapes[(i, r)];
+            let w = sign * want[i];
             assert!(
-                (x - want).abs() <= 1e-7 * scale,
-                "mode {r}, coordinate {i}: mbody {x:e}, by hand {want:e}"
+                (x - w).abs() <= TOL * scale,
+                "mode {r}, coordinate {i}: mbody {x:e}, by hand {w:e}"
             );
         }
     }
@@ -175,7 +176,7 @@ pub fn assert_point<M: Model>(
 /// The closed-form eigenproblem of a 2 × 2 `K x = λ M x`: the roots of
 /// `det(K − λM) = a λ² − b λ + c`, `a = M₁₁M₂₂ − M₁₂²`, `b = K₁₁M₂₂ + K₂₂M₁₁ − 2 K₁₂M₁₂`,
 /// `c = K₁₁K₂₂ − K₁₂²` (ascending, without cancellation), and the `M`-normalized shapes from
-/// the longer of the two rows' null vectors, each signed so that its largest entry is positive.
+/// the longer of the two rows' null vectors.
 pub fn closed_form_2x2(m: &DMatrix<f64>, k: &DMatrix<f64>) -> ([f64; 2], DMatrix<f64>) {
     let a = m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)];
     let b = k[(0, 0)] * m[(1, 1)] + k[(1, 1)] * m[(0, 0)] - 2.0 * k[(0, 1)] * m[(0, 1)];
@@ -197,9 +198,8 @@ pub fn closed_form_2x2(m: &DMatrix<f64>, k: &DMatrix<f64>) -> ([f64; 2], DMatrix
         let norm =
             (m[(0, 0)] * x[0] * x[0] + 2.0 * m[(0, 1)] * x[0] * x[1] + m[(1, 1)] * x[1] * x[1])
                 .sqrt();
-        let big = if x[0].abs() >= x[1].abs() { x[0] } else { x[1] };
-        shapes[(0, col)] = big.signum() * x[0] / norm;
-        shapes[(1, col)] = big.signum() * x[1] / norm;
+        shapes[(0, col)] = x[0] / norm;
+        shapes[(1, col)] = x[1] / norm;
     }
     (roots, shapes)
 }
