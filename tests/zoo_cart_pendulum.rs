@@ -72,6 +72,7 @@ fn hanging_cart_pendulum_is_stable() {
     let (m, k) = hanging.matrices(0.0);
     assert_matrix("M", &lin.mass, &m);
     assert_matrix("K", &lin.stiffness, &k);
+    assert_matrix("C", &lin.damping, &DMatrix::zeros(2, 2));
     let (omega2, shapes) = closed_form_2x2(&m, &k);
     assert!(omega2[0] > 0.0);
     assert_modes(&modes, &omega2, &shapes);
@@ -118,6 +119,7 @@ fn inverted_cart_pendulum_is_unstable() {
     let (m, k) = inverted.matrices(0.0);
     assert_matrix("M", &lin.mass, &m);
     assert_matrix("K", &lin.stiffness, &k);
+    assert_matrix("C", &lin.damping, &DMatrix::zeros(2, 2));
     let (omega2, shapes) = closed_form_2x2(&m, &k);
     assert!(omega2[0] < 0.0 && omega2[1] > 0.0, "{omega2:?}");
     assert_modes(&modes, &omega2, &shapes);

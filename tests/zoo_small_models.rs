@@ -33,6 +33,7 @@ fn one_dof<Md: Model>(model: &Md, p: &Md::Params, q0: f64, scale: f64, m: f64, k
     );
     assert_matrix("M", &lin.mass, &m);
     assert_matrix("K", &lin.stiffness, &k);
+    assert_matrix("C", &lin.damping, &DMatrix::zeros(1, 1));
     let shape = DMatrix::from_element(1, 1, 1.0 / m[(0, 0)].sqrt());
     assert_modes(&modes, &[k[(0, 0)] / m[(0, 0)]], &shape);
     assert_poles(&lin, &m, &DMatrix::zeros(1, 1), &k);
@@ -62,6 +63,7 @@ fn two_mass_chain() {
     let k = dmatrix![2.0 * p.k, -p.k; -p.k, 2.0 * p.k];
     assert_matrix("M", &lin.mass, &m);
     assert_matrix("K", &lin.stiffness, &k);
+    assert_matrix("C", &lin.damping, &DMatrix::zeros(2, 2));
     let (omega2, shapes) = closed_form_2x2(&m, &k);
     assert_close("in phase", omega2[0], p.k / p.m);
     assert_close("out of phase", omega2[1], 3.0 * p.k / p.m);
