@@ -1,8 +1,10 @@
-//! Shared checks of the model-zoo tests: each model's `M`, `K`, `C` and `B_u` are written by
-//! hand in its test from the physics; these helpers compare them entry by entry with mbody's
-//! linearization, solve the generalized eigenproblem `K x = ω² M x` of the hand-written matrices
-//! independently (Cholesky `M = L Lᵀ`, symmetric eigen of `L⁻¹ K L⁻ᵀ`, in nalgebra directly) and
-//! check that mbody's damped poles are roots of the hand-written `det(s² M + s C + K)`.
+//! Shared checks of the model-zoo tests: each model's `M`, `K`, `C`, `B_u` and `B_ud` are
+//! written by hand in its test from the physics (or, for the larger models, from kinematics
+//! written by hand and differentiated with [`hyperdual`] numbers); these helpers compare them
+//! entry by entry with mbody's linearization, solve the generalized eigenproblem
+//! `K x = ω² M x` of the hand-written matrices independently (in closed form for 2 × 2, else
+//! Cholesky `M = L Lᵀ` and the symmetric eigen of `L⁻¹ K L⁻ᵀ` in nalgebra directly) and compare
+//! mbody's poles with the eigenvalues of the hand-written first-order system.
 #![allow(dead_code)]
 
 pub mod hyperdual;
