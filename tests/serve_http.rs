@@ -488,3 +488,164 @@ fn any_model_gets_a_page() {
     );
     server.stop();
 }
+
+/// A door that a step hook waits at: lets a test hold a computation while it acts.
+struct Gate {
+    state: std::sync::Mutex<(usize, bool)>,
+    changed: std::sync::Condvar,
+}
+
+impl Gate {
+    const fn new() -> Self {
+        Gate {
+            state: std::sync::Mutex::new((0, false)),
+            changed: std::sync::Condvar::new(),
+        }
+    }
+
+    /// Counts one arrival and waits until the gate is open (20 s at most, so a failing test
+    /// cannot hang).
+    fn pass(&self) {
+        let mut s = self.state.lock().expect("gate");
+        s.0 += 1;
+        self.changed.notify_all();
+        let _ = self
+            .changed
+            .wait_timeout_while(s, Duration::from_secs(20), |s| !s.1)
+            .expect("gate");
+    }
+
+    /// Waits until `n` computations have arrived (20 s at most).
+    fn wait_for(&self, n: usize) {
+        let s = self.state.lock().expect("gate");
+        let (s, _) = self
+            .changed
+            .wait_timeout_while(s, Duration::from_secs(20), |s| s.0 < n)
+            .expect("gate");
+        assert!(s.0 >= n, "{} of {n} computations arrived", s.0);
+    }
+
+    fn open(&self) {
+        self.state.lock().expect("gate").1 = true;
+        self.changed.notify_all();
+    }
+}
+
+fn chain_study() -> StudyOptions {
+    StudyOptions {
+        pinned: Vec::new(),
+        wheelbase_points: None,
+        speeds: Vec::new(),
+        step_height: 0.0,
+        ..StudyOptions::default()
+    }
+}
+
+static LATE_BYTES: Gate = Gate::new();
+
+fn held_for_late_bytes(
+    _: &Chain,
+    _: &ChainParams,
+    _: &mut mbody::study::Study,
+) -> Result<(), String> {
+    LATE_BYTES.pass();
+    Ok(())
+}
+
+#[test]
+fn framing_of_host_and_content_length_is_strict() {
+    let server = start(&Chain, ServeOptions::new(chain_study()), None);
+    let addr = server.addr;
+    let host = format!("Host: {addr}\r\n");
+    // A second Host header, whichever comes first (RFC 9112 §3.2: 400).
+    for hosts in [
+        format!("{host}Host: attacker.example\r\n"),
+        format!("Host: attacker.example\r\n{host}"),
+        format!("{host}{host}"),
+    ] {
+        let (status, _, body) = raw(addr, format!("GET / HTTP/1.1\r\n{hosts}\r\n").as_bytes());
+        assert_eq!(status, 400, "{hosts:?}: {body}");
+        assert!(body.contains("more than one Host"), "{body}");
+    }
+    // Content-Length is digits only.
+    for length in ["+2", "-2", "2 2", "0x2", "2,2", "", "\u{ff12}"] {
+        let (status, _, body) = raw(
+            addr,
+            format!("POST /api/compute HTTP/1.1\r\n{host}Content-Length: {length}\r\n\r\n{{}}")
+                .as_bytes(),
+        );
+        assert_eq!(status, 400, "Content-Length: {length:?}: {body}");
+        assert!(
+            body.contains("malformed Content-Length"),
+            "{length:?}: {body}"
+        );
+    }
+    // Too many digits is too large a body, not a wrapped number.
+    let (status, _, body) = raw(
+        addr,
+        format!(
+            "POST /api/compute HTTP/1.1\r\n{host}Content-Length: 99999999999999999999999\r\n\r\n{{}}"
+        )
+        .as_bytes(),
+    );
+    assert_eq!(status, 413, "{body}");
+    // A control character in a header value.
+    let (status, _, body) = raw(
+        addr,
+        format!("GET / HTTP/1.1\r\n{host}X-A: a\u{0}b\r\n\r\n").as_bytes(),
+    );
+    assert_eq!(status, 400, "{body}");
+    assert!(body.contains("control character"), "{body}");
+    // Whitespace around a valid length is allowed (RFC 9110 §5.5).
+    let (status, _, body) = raw(
+        addr,
+        format!("POST /api/compute HTTP/1.1\r\n{host}Content-Length:  2 \r\n\r\n{{}}").as_bytes(),
+    );
+    assert_eq!(status, 200, "{body}");
+    server.stop();
+}
+
+#[test]
+fn body_bytes_past_the_content_length_are_refused() {
+    let server = start(
+        &Chain,
+        ServeOptions::new(chain_study()),
+        Some(held_for_late_bytes),
+    );
+    let addr = server.addr;
+    // The bytes come late: after the request was complete, while it is computed.
+    let mut s = TcpStream::connect(addr).expect("connects");
+    s.set_read_timeout(Some(Duration::from_secs(30)))
+        .expect("timeout");
+    s.write_all(
+        format!("POST /api/compute HTTP/1.1\r\nHost: {addr}\r\nContent-Length: 2\r\n\r\n{{}}")
+            .as_bytes(),
+    )
+    .expect("sent");
+    LATE_BYTES.wait_for(1);
+    s.write_all(b"late").expect("late bytes sent");
+    std::thread::sleep(Duration::from_millis(200));
+    LATE_BYTES.open();
+    let mut answer = String::new();
+    s.read_to_string(&mut answer).expect("an answer");
+    assert!(answer.starts_with("HTTP/1.1 400"), "{answer}");
+    assert!(
+        answer.contains("more bytes than the Content-Length"),
+        "{answer}"
+    );
+    // Bytes that come with the request are refused as before, and a request without extra
+    // bytes is computed.
+    let (status, _, body) = raw(
+        addr,
+        format!("POST /api/compute HTTP/1.1\r\nHost: {addr}\r\nContent-Length: 2\r\n\r\n{{}}xx")
+            .as_bytes(),
+    );
+    assert_eq!(status, 400, "{body}");
+    let (status, _, body) = raw(
+        addr,
+        format!("POST /api/compute HTTP/1.1\r\nHost: {addr}\r\nContent-Length: 2\r\n\r\n{{}}")
+            .as_bytes(),
+    );
+    assert_eq!(status, 200, "{body}");
+    server.stop();
+}

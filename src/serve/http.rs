@@ -1,14 +1,16 @@
-//! A minimal, strict HTTP/1.1 reader and writer over one [`TcpStream`].
+//! A minimal, strict HTTP/1.1 request reader and response encoder.
 //!
 //! One request per connection (every response says `Connection: close`). The request head
 //! (request line and headers) may be at most [`MAX_HEAD`] bytes with at most [`MAX_HEADERS`]
-//! headers; a body is read only with a `Content-Length` no larger than the server's body
-//! limit (a `Transfer-Encoding` is refused with 411, as the page never sends one). Every read
-//! and write has the server's timeout. Anything else that is wrong gives an [`HttpError`] whose
-//! status (400, 408, 411, 413, 431, 505) and message the caller sends back; nothing panics.
+//! headers, exactly one `Host` (RFC 9112 §3.2) and no control characters in header values; a
+//! body is read only with a `Content-Length` of digits alone that is no larger than the server's
+//! body limit (a `Transfer-Encoding` is refused with 411, as the page never sends one). Bytes
+//! past the `Content-Length` that come with the request are refused with 400. Anything else
+//! that is wrong gives an [`HttpError`] whose status (400, 411, 413, 431, 505) and message the
+//! caller sends back; nothing panics. Deadlines are the caller's (the server's transport): the
+//! reader takes as long as the client does.
 
-use std::io::{Read, Write};
-use std::net::TcpStream;
+use tokio::io::{AsyncRead, AsyncReadExt};
 
 /// Largest request head (request line and headers), bytes.
 pub const MAX_HEAD: usize = 16 * 1024;
@@ -120,12 +122,7 @@ fn reason(status: u16) -> &'static str {
 }
 
 fn io_error(e: &std::io::Error) -> HttpError {
-    match e.kind() {
-        std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut => {
-            HttpError::new(408, "the request was not received in time")
-        }
-        _ => HttpError::new(400, format!("the request could not be read: {e}")),
-    }
+    HttpError::new(400, format!("the request could not be read: {e}"))
 }
 
 /// The end of the head (`\r\n\r\n`) in `buf`, if it is there.
@@ -133,8 +130,33 @@ fn head_end(buf: &[u8]) -> Option<usize> {
     buf.windows(4).position(|w| w == b"\r\n\r\n")
 }
 
-/// Reads one request from `stream`, its body at most `max_body` bytes.
-pub fn read_request(stream: &mut TcpStream, max_body: usize) -> Result<Request, HttpError> {
+/// The body length of a `Content-Length` value: digits only (RFC 9110 §8.6), so `+2`, `-0`,
+/// `0x2` and `2, 2` are malformed, and a number too large for memory is too large a body.
+fn content_length(value: &str, max_body: usize) -> Result<usize, HttpError> {
+    if value.is_empty() || !value.bytes().all(|b| b.is_ascii_digit()) {
+        return Err(HttpError::new(
+            400,
+            format!("malformed Content-Length `{value}`; expected the body's length in digits"),
+        ));
+    }
+    let too_large = || {
+        HttpError::new(
+            413,
+            format!("the request body has {value} bytes; at most {max_body} are accepted"),
+        )
+    };
+    match value.parse::<usize>() {
+        Ok(length) if length <= max_body => Ok(length),
+        _ => Err(too_large()),
+    }
+}
+
+/// Reads one request from `stream`, its body at most `max_body` bytes. It takes as long as the
+/// client does: the caller sets the deadline of the whole request.
+pub async fn read_request<R: AsyncRead + Unpin>(
+    stream: &mut R,
+    max_body: usize,
+) -> Result<Request, HttpError> {
     let mut buf = Vec::with_capacity(1024);
     let mut chunk = [0u8; 4096];
     let end = loop {
@@ -147,7 +169,7 @@ pub fn read_request(stream: &mut TcpStream, max_body: usize) -> Result<Request, 
                 format!("the request head is larger than {MAX_HEAD} bytes"),
             ));
         }
-        let n = stream.read(&mut chunk).map_err(|e| io_error(&e))?;
+        let n = stream.read(&mut chunk).await.map_err(|e| io_error(&e))?;
         if n == 0 {
             return Err(HttpError::new(
                 400,
@@ -209,7 +231,19 @@ pub fn read_request(stream: &mut TcpStream, max_body: usize) -> Result<Request, 
                 format!("malformed header name `{name}`"),
             ));
         }
-        headers.push((name.to_ascii_lowercase(), value.trim().to_string()));
+        let value = value.trim_matches([' ', '\t']);
+        if value.chars().any(|c| c.is_ascii_control() && c != '\t') {
+            return Err(HttpError::new(
+                400,
+                format!("the value of header `{name}` has a control character"),
+            ));
+        }
+        headers.push((name.to_ascii_lowercase(), value.to_string()));
+    }
+    // RFC 9112 §3.2: a request with more than one Host is answered with 400, so that no two
+    // parts of a chain of servers can read different hosts from it.
+    if headers.iter().filter(|(n, _)| n == "host").count() > 1 {
+        return Err(HttpError::new(400, "more than one Host header"));
     }
     let mut request = Request {
         method: method.to_string(),
@@ -231,17 +265,9 @@ pub fn read_request(stream: &mut TcpStream, max_body: usize) -> Result<Request, 
         .collect();
     let length = match lengths[..] {
         [] => 0,
-        [v] => v
-            .parse::<usize>()
-            .map_err(|_| HttpError::new(400, format!("malformed Content-Length `{v}`")))?,
+        [v] => content_length(v, max_body)?,
         _ => return Err(HttpError::new(400, "more than one Content-Length")),
     };
-    if length > max_body {
-        return Err(HttpError::new(
-            413,
-            format!("the request body has {length} bytes; at most {max_body} are accepted"),
-        ));
-    }
     let mut body = buf[end + 4..].to_vec();
     if body.len() > length {
         return Err(HttpError::new(
@@ -251,7 +277,10 @@ pub fn read_request(stream: &mut TcpStream, max_body: usize) -> Result<Request, 
     }
     while body.len() < length {
         let want = (length - body.len()).min(chunk.len());
-        let n = stream.read(&mut chunk[..want]).map_err(|e| io_error(&e))?;
+        let n = stream
+            .read(&mut chunk[..want])
+            .await
+            .map_err(|e| io_error(&e))?;
         if n == 0 {
             return Err(HttpError::new(
                 400,
@@ -267,8 +296,8 @@ pub fn read_request(stream: &mut TcpStream, max_body: usize) -> Result<Request, 
     Ok(request)
 }
 
-/// Writes `response` (without its body for `HEAD`) and closes the connection's write side.
-pub fn write_response(stream: &mut TcpStream, response: &Response, head_only: bool) {
+/// The bytes of `response` on the wire (without its body for `HEAD`).
+pub fn encode(response: &Response, head_only: bool) -> Vec<u8> {
     let mut head = format!(
         "HTTP/1.1 {} {}\r\nContent-Type: {}\r\nContent-Length: {}\r\nConnection: close\r\n\
          Cache-Control: no-store\r\nX-Content-Type-Options: nosniff\r\n",
@@ -281,30 +310,9 @@ pub fn write_response(stream: &mut TcpStream, response: &Response, head_only: bo
         head += &format!("{name}: {value}\r\n");
     }
     head += "\r\n";
-    // A client that went away cannot be told anything: write errors end the connection.
-    let _ = stream.write_all(head.as_bytes());
+    let mut bytes = head.into_bytes();
     if !head_only {
-        let _ = stream.write_all(&response.body);
+        bytes.extend_from_slice(&response.body);
     }
-    let _ = stream.flush();
-    let _ = stream.shutdown(std::net::Shutdown::Write);
-    drain(stream);
-}
-
-/// Most bytes read and dropped after a response, so that closing the socket with unread request
-/// bytes (a body too large to accept) does not reset the connection before the client has read
-/// the answer.
-const MAX_DRAIN: usize = 1 << 20;
-
-/// Reads and drops what the client still sends, at most [`MAX_DRAIN`] bytes and half a second.
-fn drain(stream: &mut TcpStream) {
-    let _ = stream.set_read_timeout(Some(std::time::Duration::from_millis(500)));
-    let mut chunk = [0u8; 8192];
-    let mut total = 0;
-    while total < MAX_DRAIN {
-        match stream.read(&mut chunk) {
-            Ok(0) | Err(_) => break,
-            Ok(n) => total += n,
-        }
-    }
+    bytes
 }

@@ -22,11 +22,15 @@
 //! between the study options' wheelbase points.
 //!
 //! **Safety.** Requests never touch files: the page, its script and style sheet are compiled in.
-//! One request per connection, head and body size limits, read and write timeouts and a cap on
-//! simultaneous connections ([`http`] and [`ServeOptions`]); a request whose `Host` is not a
-//! loopback name is refused (against DNS rebinding). Malformed requests get a 4xx status with a
-//! message. The model is evaluated on the thread that calls [`Server::run`] (so a model needs
-//! neither `Send` nor `Sync`); connection threads only parse and write.
+//! The server binds loopback only, and a request whose `Host` is not a loopback name is refused
+//! (against DNS rebinding). One request per connection, with head and body size limits, one
+//! deadline for the whole head and body and one for writing the answer, a cap on simultaneous
+//! connections and one on computations waiting or running ([`http`] and [`ServeOptions`]).
+//! Connections are tasks on one I/O thread, so dozens of slow clients hold up no one
+//! (`transport.rs` says how). Malformed requests get a 4xx status with a message; too many at
+//! once get 503 with a message. The model is evaluated on the thread that calls
+//! [`Server::run`] (so a model needs neither `Send` nor `Sync`), one request after the other;
+//! the I/O thread only parses and writes.
 //!
 //! The example command line `serve [--port N]` is [`main`].
 
@@ -34,24 +38,29 @@ mod animate;
 mod api;
 pub mod http;
 mod page;
+mod transport;
 
 use std::io::Write;
-use std::net::{Ipv4Addr, SocketAddr, TcpListener, TcpStream};
+use std::net::{Ipv4Addr, SocketAddr, TcpListener};
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::mpsc;
 use std::time::Duration;
 
 use mbody_core::Model;
+use tokio::sync::Notify;
 
 use crate::study::{Study, StudyOptions};
 use http::{HttpError, Request, Response};
+use transport::{Answer, Gauge, Job, Limits};
 
 /// The port [`serve`] uses unless told otherwise.
 pub const DEFAULT_PORT: u16 = 8765;
 
-/// Most connections served at once; more are answered with 503 at once.
-pub const MAX_CONNECTIONS: usize = 16;
+/// The default of [`ServeOptions::max_connections`].
+pub const MAX_CONNECTIONS: usize = 256;
+
+/// The default of [`ServeOptions::max_computations`].
+pub const MAX_COMPUTATIONS: usize = 8;
 
 /// How the server runs.
 #[derive(Debug, Clone, PartialEq)]
@@ -63,18 +72,27 @@ pub struct ServeOptions {
     pub study: StudyOptions,
     /// Largest request body accepted, bytes.
     pub max_body: usize,
-    /// Read and write timeout of a connection.
+    /// Deadline for the whole request, head and body together (a client that has not sent it
+    /// all by then is answered 408), and separately for writing the answer.
     pub timeout: Duration,
+    /// Most connections served at once; more are answered 503.
+    pub max_connections: usize,
+    /// Most computations waiting or running at once (they run one after the other); more are
+    /// answered 503.
+    pub max_computations: usize,
 }
 
 impl ServeOptions {
-    /// The defaults ([`DEFAULT_PORT`], 64 KiB bodies, 10 s timeouts) for `study`.
+    /// The defaults ([`DEFAULT_PORT`], 64 KiB bodies, 10 s deadlines, [`MAX_CONNECTIONS`],
+    /// [`MAX_COMPUTATIONS`]) for `study`.
     pub fn new(study: StudyOptions) -> Self {
         ServeOptions {
             port: DEFAULT_PORT,
             study,
             max_body: 64 * 1024,
             timeout: Duration::from_secs(10),
+            max_connections: MAX_CONNECTIONS,
+            max_computations: MAX_COMPUTATIONS,
         }
     }
 }
@@ -121,16 +139,33 @@ pub type StepResponses<M> = fn(&M, &<M as Model>::Params, &mut Study) -> Result<
 /// Stops a running [`Server`] from another thread.
 #[derive(Debug, Clone)]
 pub struct Stopper {
-    flag: Arc<AtomicBool>,
-    address: SocketAddr,
+    signal: Arc<Notify>,
 }
 
 impl Stopper {
-    /// Makes [`Server::run`] return after the requests in progress.
+    /// Makes [`Server::run`] stop accepting and return after the requests in progress (at
+    /// once when it has not started yet).
     pub fn stop(&self) {
-        self.flag.store(true, Ordering::SeqCst);
-        // Wake the accepting thread; if the server is gone already there is nothing to wake.
-        let _ = TcpStream::connect_timeout(&self.address, Duration::from_secs(1));
+        self.signal.notify_one();
+    }
+}
+
+/// The load of a [`Server`], readable from another thread while it runs.
+#[derive(Debug, Clone)]
+pub struct Monitor {
+    connections: Arc<Gauge>,
+    computations: Arc<Gauge>,
+}
+
+impl Monitor {
+    /// Connections being served now (not counting those answered 503 for being too many).
+    pub fn connections(&self) -> usize {
+        self.connections.get()
+    }
+
+    /// Computations waiting or running now.
+    pub fn computations(&self) -> usize {
+        self.computations.get()
     }
 }
 
@@ -140,20 +175,13 @@ pub struct Server<'m, M: Model> {
     options: ServeOptions,
     listener: TcpListener,
     steps: Option<StepResponses<M>>,
-    stop: Arc<AtomicBool>,
+    stop: Arc<Notify>,
+    monitor: Monitor,
 }
 
-/// A compute request handed from a connection thread to the model thread.
-struct Job {
-    body: Vec<u8>,
-    reply: mpsc::Sender<Response>,
-}
-
-/// What the connection threads share: the compiled-in files and the limits.
-struct Shared {
+/// What the routes need: the compiled-in page and the port that `Host` must name.
+struct Site {
     page: String,
-    max_body: usize,
-    timeout: Duration,
     port: u16,
 }
 
@@ -168,7 +196,11 @@ impl<'m, M: Model> Server<'m, M> {
             options,
             listener,
             steps: None,
-            stop: Arc::new(AtomicBool::new(false)),
+            stop: Arc::new(Notify::new()),
+            monitor: Monitor {
+                connections: Arc::default(),
+                computations: Arc::default(),
+            },
         })
     }
 
@@ -184,76 +216,55 @@ impl<'m, M: Model> Server<'m, M> {
     }
 
     /// A handle that stops [`run`](Self::run).
-    pub fn stopper(&self) -> Result<Stopper, ServeError> {
-        Ok(Stopper {
-            flag: self.stop.clone(),
-            address: self.local_addr()?,
-        })
+    pub fn stopper(&self) -> Stopper {
+        Stopper {
+            signal: self.stop.clone(),
+        }
     }
 
-    /// Serves until a [`Stopper`] stops it. Connections are accepted and parsed on other
-    /// threads; every analysis runs on this one.
+    /// A handle that tells the load of the running server.
+    pub fn monitor(&self) -> Monitor {
+        self.monitor.clone()
+    }
+
+    /// Serves until a [`Stopper`] stops it. Connections are accepted, read and written on one
+    /// other thread; every analysis runs on this one.
     pub fn run(self) -> Result<(), ServeError> {
-        let port = self.local_addr()?.port();
-        let shared = Arc::new(Shared {
+        let site = Site {
             page: page::render(self.model.info(), &self.options.study),
-            max_body: self.options.max_body,
-            timeout: self.options.timeout,
-            port,
-        });
+            port: self.local_addr()?.port(),
+        };
         let (jobs, queue) = mpsc::channel::<Job>();
+        let context = transport::Context {
+            limits: Limits {
+                max_body: self.options.max_body,
+                timeout: self.options.timeout,
+                max_connections: self.options.max_connections,
+                max_computations: self.options.max_computations,
+            },
+            route: move |request: &Request| route(request, &site),
+            jobs,
+            stop: self.stop.clone(),
+            connections: self.monitor.connections.clone(),
+            computations: self.monitor.computations.clone(),
+        };
         let listener = self.listener;
-        let stop = self.stop.clone();
-        let acceptor = std::thread::spawn(move || accept_loop(&listener, &stop, &shared, &jobs));
+        let io = std::thread::Builder::new()
+            .name("mbody-serve-io".into())
+            .spawn(move || transport::run(listener, context))
+            .map_err(ServeError::Io)?;
         let api = api::Api::new(self.model, &self.options.study, self.steps);
-        // Ends when the acceptor and every connection thread have dropped their senders.
+        // Ends when the I/O thread has ended, and with it every sender.
         for job in queue {
-            let _ = job.reply.send(api.compute(&job.body));
+            job.answer(|body| api.compute(body));
         }
-        match acceptor.join() {
+        match io.join() {
             Ok(result) => result,
             Err(_) => Err(ServeError::Io(std::io::Error::other(
-                "the accepting thread panicked",
+                "the I/O thread panicked",
             ))),
         }
     }
-}
-
-/// Accepts connections until stopped, one thread per connection, at most [`MAX_CONNECTIONS`].
-fn accept_loop(
-    listener: &TcpListener,
-    stop: &AtomicBool,
-    shared: &Arc<Shared>,
-    jobs: &mpsc::Sender<Job>,
-) -> Result<(), ServeError> {
-    let active = Arc::new(AtomicUsize::new(0));
-    for stream in listener.incoming() {
-        if stop.load(Ordering::SeqCst) {
-            break;
-        }
-        let Ok(mut stream) = stream else {
-            continue;
-        };
-        let _ = stream.set_read_timeout(Some(shared.timeout));
-        let _ = stream.set_write_timeout(Some(shared.timeout));
-        if active.load(Ordering::SeqCst) >= MAX_CONNECTIONS {
-            let e = HttpError::new(503, "too many connections at once; try again");
-            http::write_response(&mut stream, &Response::error(&e), false);
-            continue;
-        }
-        active.fetch_add(1, Ordering::SeqCst);
-        let (shared, jobs, count) = (shared.clone(), jobs.clone(), active.clone());
-        let spawned = std::thread::Builder::new()
-            .name("mbody-serve-connection".into())
-            .spawn(move || {
-                connection(&mut stream, &shared, &jobs);
-                count.fetch_sub(1, Ordering::SeqCst);
-            });
-        if spawned.is_err() {
-            active.fetch_sub(1, Ordering::SeqCst);
-        }
-    }
-    Ok(())
 }
 
 /// `true` when the `Host` header names this machine's loopback interface (and this port, when
@@ -267,26 +278,10 @@ fn loopback_host(host: &str, port: u16) -> bool {
         && matches!(name, "127.0.0.1" | "localhost" | "[::1]")
 }
 
-/// Serves one connection.
-fn connection(stream: &mut TcpStream, shared: &Shared, jobs: &mpsc::Sender<Job>) {
-    let (response, head_only) = match http::read_request(stream, shared.max_body) {
-        Ok(request) => (
-            route(&request, shared, jobs).unwrap_or_else(|e| Response::error(&e)),
-            request.method == "HEAD",
-        ),
-        Err(e) => (Response::error(&e), false),
-    };
-    http::write_response(stream, &response, head_only);
-}
-
 /// The answer to one request.
-fn route(
-    request: &Request,
-    shared: &Shared,
-    jobs: &mpsc::Sender<Job>,
-) -> Result<Response, HttpError> {
+fn route(request: &Request, site: &Site) -> Result<Answer, HttpError> {
     match request.header("host") {
-        Some(host) if loopback_host(host, shared.port) => {}
+        Some(host) if loopback_host(host, site.port) => {}
         Some(host) => {
             return Err(HttpError::new(
                 403,
@@ -302,32 +297,21 @@ fn route(
             format!("{} is not allowed here; use {allow}", request.method),
         ))
     };
+    let now = |response| Ok(Answer::Now(response));
     match request.path.as_str() {
-        "/" if get => Ok(
-            Response::new(200, "text/html; charset=utf-8", shared.page.clone())
+        "/" if get => now(
+            Response::new(200, "text/html; charset=utf-8", site.page.clone())
                 .with_header("Content-Security-Policy", page::CSP),
         ),
-        "/page.js" if get => Ok(Response::new(
+        "/page.js" if get => now(Response::new(
             200,
             "text/javascript; charset=utf-8",
             page::SCRIPT,
         )),
-        "/page.css" if get => Ok(Response::new(200, "text/css; charset=utf-8", page::STYLE)),
-        "/favicon.ico" if get => Ok(Response::new(204, "text/plain", "")),
+        "/page.css" if get => now(Response::new(200, "text/css; charset=utf-8", page::STYLE)),
+        "/favicon.ico" if get => now(Response::new(204, "text/plain", "")),
         "/" | "/page.js" | "/page.css" | "/favicon.ico" => wrong_method("GET"),
-        "/api/compute" if request.method == "POST" => {
-            let (reply, answer) = mpsc::channel();
-            let job = Job {
-                body: request.body.clone(),
-                reply,
-            };
-            if jobs.send(job).is_err() {
-                return Err(HttpError::new(503, "the server is stopping"));
-            }
-            answer
-                .recv_timeout(Duration::from_secs(60))
-                .map_err(|_| HttpError::new(503, "the computation did not finish in time"))
-        }
+        "/api/compute" if request.method == "POST" => Ok(Answer::Compute(request.body.clone())),
         "/api/compute" => wrong_method("POST"),
         other => Err(HttpError::new(
             404,

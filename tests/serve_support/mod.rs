@@ -4,23 +4,27 @@ use std::net::SocketAddr;
 use std::time::Duration;
 
 use mbody::core::Model;
-use mbody::serve::{ServeOptions, Server, StepResponses, Stopper};
+use mbody::serve::{Monitor, ServeOptions, Server, StepResponses, Stopper};
 
-/// A running server: its address, its stopper and its thread.
+/// A running server: its address, its load, its stopper and its thread.
 pub struct Running {
     /// Where it listens.
     pub addr: SocketAddr,
+    /// Its open connections and computations.
+    pub monitor: Monitor,
     stopper: Stopper,
     thread: Option<std::thread::JoinHandle<()>>,
 }
 
 impl Running {
-    /// Stops the server and waits for its thread.
+    /// Stops the server and waits for its thread, which ends after the connections in
+    /// progress.
     pub fn stop(mut self) {
         self.stopper.stop();
         if let Some(t) = self.thread.take() {
             t.join().expect("the server thread ends without a panic");
         }
+        assert_eq!(self.monitor.connections(), 0, "connections open after the stop");
     }
 }
 
@@ -38,16 +42,17 @@ pub fn start<M: Model + Sync + 'static>(
             server = server.with_steps(f);
         }
         let addr = server.local_addr().expect("address");
-        tx.send((addr, server.stopper().expect("stopper")))
+        tx.send((addr, server.monitor(), server.stopper()))
             .expect("the test waits");
         server.run().expect("serves");
     });
-    let (addr, stopper) = rx
+    let (addr, monitor, stopper) = rx
         .recv_timeout(Duration::from_secs(30))
         .expect("the server starts");
     assert!(addr.ip().is_loopback(), "bound to loopback: {addr}");
     Running {
         addr,
+        monitor,
         stopper,
         thread: Some(thread),
     }
