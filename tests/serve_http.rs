@@ -649,3 +649,102 @@ fn body_bytes_past_the_content_length_are_refused() {
     assert_eq!(status, 200, "{body}");
     server.stop();
 }
+
+#[test]
+fn connections_beyond_the_limit_are_refused_without_holding_up_the_accept_loop() {
+    let mut options = ServeOptions::new(chain_study());
+    options.max_connections = 4;
+    options.timeout = Duration::from_secs(1);
+    let server = start(&Chain, options, None);
+    let addr = server.addr;
+    // Clients that connect and send nothing fill the connections.
+    let silent: Vec<TcpStream> = (0..4)
+        .map(|_| TcpStream::connect(addr).expect("connects"))
+        .collect();
+    let until = std::time::Instant::now() + Duration::from_secs(10);
+    while server.monitor.connections() < 4 && std::time::Instant::now() < until {
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    assert_eq!(server.monitor.connections(), 4);
+    // Dozens more that neither send nor read are refused by tasks of their own...
+    let beyond: Vec<TcpStream> = (0..30)
+        .map(|_| TcpStream::connect(addr).expect("connects"))
+        .collect();
+    // ... so the next one is told at once, within a second.
+    let mut s = TcpStream::connect(addr).expect("connects");
+    s.set_read_timeout(Some(Duration::from_secs(1)))
+        .expect("timeout");
+    let mut answer = String::new();
+    s.read_to_string(&mut answer)
+        .expect("a 503 within a second");
+    assert!(answer.starts_with("HTTP/1.1 503"), "{answer}");
+    assert!(
+        answer.contains("too many connections at once (at most 4)"),
+        "{answer}"
+    );
+    // The silent clients are answered 408 at the deadline, and the server serves again.
+    for mut s in silent {
+        s.set_read_timeout(Some(Duration::from_secs(10)))
+            .expect("timeout");
+        let mut answer = String::new();
+        s.read_to_string(&mut answer).expect("a 408");
+        assert!(answer.starts_with("HTTP/1.1 408"), "{answer}");
+    }
+    drop(beyond);
+    let until = std::time::Instant::now() + Duration::from_secs(10);
+    while server.monitor.connections() > 0 && std::time::Instant::now() < until {
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    assert_eq!(get(addr, "/").0, 200);
+    server.stop();
+}
+
+static BUSY: Gate = Gate::new();
+
+fn held_while_busy(_: &Chain, _: &ChainParams, _: &mut mbody::study::Study) -> Result<(), String> {
+    BUSY.pass();
+    Ok(())
+}
+
+#[test]
+fn computations_beyond_the_limit_get_503() {
+    let mut options = ServeOptions::new(chain_study());
+    options.max_computations = 2;
+    let server = start(&Chain, options, Some(held_while_busy));
+    let addr = server.addr;
+    // One computation held at the gate, one waiting behind it.
+    let held: Vec<_> = (0..2)
+        .map(|i| {
+            std::thread::spawn(move || {
+                post(addr, &format!(r#"{{"parameters": {{"k": {}}}}}"#, 600 + i))
+            })
+        })
+        .collect();
+    BUSY.wait_for(1);
+    let until = std::time::Instant::now() + Duration::from_secs(10);
+    while server.monitor.computations() < 2 && std::time::Instant::now() < until {
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    assert_eq!(server.monitor.computations(), 2);
+    // A third is refused with a message; pages are still served.
+    let (status, r) = post(addr, "{}");
+    assert_eq!(status, 503, "{r}");
+    assert!(
+        r["error"]
+            .as_str()
+            .is_some_and(|m| m.contains("2 computations are waiting already")),
+        "{r}"
+    );
+    assert_eq!(get(addr, "/").0, 200);
+    BUSY.open();
+    for (i, h) in held.into_iter().enumerate() {
+        let (status, r) = h.join().expect("answered");
+        assert_eq!(status, 200, "{r}");
+        // √(k/m) for the first mode of the chain, for this request's k.
+        let w = ((600.0 + i as f64) / 2.0).sqrt() / (2.0 * std::f64::consts::PI);
+        let f = r["modes"][0]["frequency_hz"].as_f64().expect("f");
+        assert!((f - w).abs() < 1e-9 * w, "{f} vs {w}");
+    }
+    assert_eq!(server.monitor.computations(), 0);
+    server.stop();
+}

@@ -106,15 +106,31 @@ fn assert_chain(f: &[f64], k: f64) {
 
 /// A client that sends a valid request one byte every [`TRICKLE`], reading between bytes,
 /// until it is answered or has sent it all: the status it got and when, after connecting.
-fn slow_client(addr: SocketAddr) -> (u16, Duration) {
+/// A slow head (`in_body` false) or a head at once and a slow body.
+fn slow_client(addr: SocketAddr, in_body: bool) -> (u16, Duration) {
     let padding = "a".repeat(200);
-    let text = format!("GET / HTTP/1.1\r\nHost: {addr}\r\nX-Padding: {padding}\r\n\r\n");
+    let (at_once, slowly) = if in_body {
+        let body = format!(r#"{{"signal": "{padding}"}}"#);
+        (
+            format!(
+                "POST /api/compute HTTP/1.1\r\nHost: {addr}\r\nContent-Length: {}\r\n\r\n",
+                body.len()
+            ),
+            body,
+        )
+    } else {
+        (
+            String::new(),
+            format!("GET / HTTP/1.1\r\nHost: {addr}\r\nX-Padding: {padding}\r\n\r\n"),
+        )
+    };
     let mut s = TcpStream::connect(addr).expect("a slow client connects");
     let start = Instant::now();
+    s.write_all(at_once.as_bytes()).expect("head sent");
     s.set_read_timeout(Some(TRICKLE)).expect("timeout");
     let mut answer = Vec::new();
     let mut chunk = [0u8; 4096];
-    for byte in text.as_bytes() {
+    for byte in slowly.as_bytes() {
         if s.write_all(&[*byte]).is_err() {
             break;
         }
@@ -163,9 +179,9 @@ fn slow_and_many_clients_do_not_lock_anyone_out() {
     let (_, script) = get(addr, "/page.js", Duration::from_secs(10));
     let idle = threads();
 
-    // Dozens of slow clients: each would need over 20 s to send its head.
+    // Dozens of slow clients: each would need over 20 s to send its head, or its body.
     let slow: Vec<_> = (0..SLOW)
-        .map(|_| std::thread::spawn(move || slow_client(addr)))
+        .map(|i| std::thread::spawn(move || slow_client(addr, i % 2 == 1)))
         .collect();
     std::thread::sleep(Duration::from_millis(300));
     // Normal requests are answered meanwhile, each within a second.

@@ -24,7 +24,11 @@ impl Running {
         if let Some(t) = self.thread.take() {
             t.join().expect("the server thread ends without a panic");
         }
-        assert_eq!(self.monitor.connections(), 0, "connections open after the stop");
+        assert_eq!(
+            self.monitor.connections(),
+            0,
+            "connections open after the stop"
+        );
     }
 }
 
