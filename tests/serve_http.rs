@@ -525,6 +525,11 @@ impl Gate {
         assert!(s.0 >= n, "{} of {n} computations arrived", s.0);
     }
 
+    /// How many computations have arrived.
+    fn arrivals(&self) -> usize {
+        self.state.lock().expect("gate").0
+    }
+
     fn open(&self) {
         self.state.lock().expect("gate").1 = true;
         self.changed.notify_all();
@@ -613,40 +618,72 @@ fn body_bytes_past_the_content_length_are_refused() {
         Some(held_for_late_bytes),
     );
     let addr = server.addr;
-    // The bytes come late: after the request was complete, while it is computed.
-    let mut s = TcpStream::connect(addr).expect("connects");
-    s.set_read_timeout(Some(Duration::from_secs(30)))
-        .expect("timeout");
-    s.write_all(
-        format!("POST /api/compute HTTP/1.1\r\nHost: {addr}\r\nContent-Length: 2\r\n\r\n{{}}")
-            .as_bytes(),
-    )
-    .expect("sent");
+    let request =
+        format!("POST /api/compute HTTP/1.1\r\nHost: {addr}\r\nContent-Length: 2\r\n\r\n{{}}");
+    let send = || {
+        let mut s = TcpStream::connect(addr).expect("connects");
+        s.set_read_timeout(Some(Duration::from_secs(30)))
+            .expect("timeout");
+        s.write_all(request.as_bytes()).expect("sent");
+        s
+    };
+    let refused_at_once = |mut s: TcpStream| {
+        s.write_all(b"late").expect("late bytes sent");
+        let mut answer = String::new();
+        s.read_to_string(&mut answer).expect("an answer");
+        assert!(answer.starts_with("HTTP/1.1 400"), "{answer}");
+        assert!(
+            answer.contains("more bytes than the Content-Length"),
+            "{answer}"
+        );
+    };
+    // The bytes come late: after the request was complete, while it is computed (held at the
+    // gate) or waits for its computation. Both are refused at once, before the gate opens.
+    let computed = send();
     LATE_BYTES.wait_for(1);
-    s.write_all(b"late").expect("late bytes sent");
-    std::thread::sleep(Duration::from_millis(200));
+    let waiting = send();
+    let until = std::time::Instant::now() + Duration::from_secs(10);
+    while server.monitor.computations() < 2 && std::time::Instant::now() < until {
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    assert_eq!(server.monitor.computations(), 2);
+    refused_at_once(computed);
+    refused_at_once(waiting);
     LATE_BYTES.open();
-    let mut answer = String::new();
-    s.read_to_string(&mut answer).expect("an answer");
-    assert!(answer.starts_with("HTTP/1.1 400"), "{answer}");
-    assert!(
-        answer.contains("more bytes than the Content-Length"),
-        "{answer}"
-    );
     // Bytes that come with the request are refused as before, and a request without extra
     // bytes is computed.
-    let (status, _, body) = raw(
-        addr,
-        format!("POST /api/compute HTTP/1.1\r\nHost: {addr}\r\nContent-Length: 2\r\n\r\n{{}}xx")
-            .as_bytes(),
-    );
+    let (status, _, body) = raw(addr, format!("{request}xx").as_bytes());
     assert_eq!(status, 400, "{body}");
-    let (status, _, body) = raw(
-        addr,
-        format!("POST /api/compute HTTP/1.1\r\nHost: {addr}\r\nContent-Length: 2\r\n\r\n{{}}")
-            .as_bytes(),
-    );
+    let (status, _, body) = raw(addr, request.as_bytes());
     assert_eq!(status, 200, "{body}");
+    // The refused request that was still waiting was never computed.
+    assert_eq!(LATE_BYTES.arrivals(), 2);
+    server.stop();
+}
+
+static PANICS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+
+fn panicking(_: &Chain, _: &ChainParams, _: &mut mbody::study::Study) -> Result<(), String> {
+    PANICS.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+    panic!("a step hook that fails");
+}
+
+#[test]
+fn a_computation_that_panics_is_a_500_and_the_server_goes_on() {
+    let server = start(&Chain, ServeOptions::new(chain_study()), Some(panicking));
+    let addr = server.addr;
+    for n in 1..=2 {
+        let (status, r) = post(addr, "{}");
+        assert_eq!(status, 500, "{r}");
+        assert!(
+            r["error"]
+                .as_str()
+                .is_some_and(|m| m.contains("failed unexpectedly")),
+            "{r}"
+        );
+        assert_eq!(PANICS.load(std::sync::atomic::Ordering::SeqCst), n);
+    }
+    assert_eq!(get(addr, "/").0, 200);
     server.stop();
 }
 
