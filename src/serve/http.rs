@@ -2,7 +2,7 @@
 //!
 //! One request per connection (every response says `Connection: close`). The request head
 //! (request line and headers) may be at most [`MAX_HEAD`] bytes with at most [`MAX_HEADERS`]
-//! headers, exactly one `Host` (RFC 9112 §3.2) and no control characters in header values; a
+//! headers, at most one `Host` (RFC 9112 §3.2) and no control characters in header values; a
 //! body is read only with a `Content-Length` of digits alone that is no larger than the server's
 //! body limit (a `Transfer-Encoding` is refused with 411, as the page never sends one). Bytes
 //! past the `Content-Length` that come with the request are refused with 400. Anything else
