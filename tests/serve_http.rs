@@ -488,3 +488,300 @@ fn any_model_gets_a_page() {
     );
     server.stop();
 }
+
+/// A door that a step hook waits at: lets a test hold a computation while it acts.
+struct Gate {
+    state: std::sync::Mutex<(usize, bool)>,
+    changed: std::sync::Condvar,
+}
+
+impl Gate {
+    const fn new() -> Self {
+        Gate {
+            state: std::sync::Mutex::new((0, false)),
+            changed: std::sync::Condvar::new(),
+        }
+    }
+
+    /// Counts one arrival and waits until the gate is open (20 s at most, so a failing test
+    /// cannot hang).
+    fn pass(&self) {
+        let mut s = self.state.lock().expect("gate");
+        s.0 += 1;
+        self.changed.notify_all();
+        let _ = self
+            .changed
+            .wait_timeout_while(s, Duration::from_secs(20), |s| !s.1)
+            .expect("gate");
+    }
+
+    /// Waits until `n` computations have arrived (20 s at most).
+    fn wait_for(&self, n: usize) {
+        let s = self.state.lock().expect("gate");
+        let (s, _) = self
+            .changed
+            .wait_timeout_while(s, Duration::from_secs(20), |s| s.0 < n)
+            .expect("gate");
+        assert!(s.0 >= n, "{} of {n} computations arrived", s.0);
+    }
+
+    /// How many computations have arrived.
+    fn arrivals(&self) -> usize {
+        self.state.lock().expect("gate").0
+    }
+
+    fn open(&self) {
+        self.state.lock().expect("gate").1 = true;
+        self.changed.notify_all();
+    }
+}
+
+fn chain_study() -> StudyOptions {
+    StudyOptions {
+        pinned: Vec::new(),
+        wheelbase_points: None,
+        speeds: Vec::new(),
+        step_height: 0.0,
+        ..StudyOptions::default()
+    }
+}
+
+static LATE_BYTES: Gate = Gate::new();
+
+fn held_for_late_bytes(
+    _: &Chain,
+    _: &ChainParams,
+    _: &mut mbody::study::Study,
+) -> Result<(), String> {
+    LATE_BYTES.pass();
+    Ok(())
+}
+
+#[test]
+fn framing_of_host_and_content_length_is_strict() {
+    let server = start(&Chain, ServeOptions::new(chain_study()), None);
+    let addr = server.addr;
+    let host = format!("Host: {addr}\r\n");
+    // A second Host header, whichever comes first (RFC 9112 §3.2: 400).
+    for hosts in [
+        format!("{host}Host: attacker.example\r\n"),
+        format!("Host: attacker.example\r\n{host}"),
+        format!("{host}{host}"),
+    ] {
+        let (status, _, body) = raw(addr, format!("GET / HTTP/1.1\r\n{hosts}\r\n").as_bytes());
+        assert_eq!(status, 400, "{hosts:?}: {body}");
+        assert!(body.contains("more than one Host"), "{body}");
+    }
+    // Content-Length is digits only.
+    for length in ["+2", "-2", "2 2", "0x2", "2,2", "", "\u{ff12}"] {
+        let (status, _, body) = raw(
+            addr,
+            format!("POST /api/compute HTTP/1.1\r\n{host}Content-Length: {length}\r\n\r\n{{}}")
+                .as_bytes(),
+        );
+        assert_eq!(status, 400, "Content-Length: {length:?}: {body}");
+        assert!(
+            body.contains("malformed Content-Length"),
+            "{length:?}: {body}"
+        );
+    }
+    // Too many digits is too large a body, not a wrapped number.
+    let (status, _, body) = raw(
+        addr,
+        format!(
+            "POST /api/compute HTTP/1.1\r\n{host}Content-Length: 99999999999999999999999\r\n\r\n{{}}"
+        )
+        .as_bytes(),
+    );
+    assert_eq!(status, 413, "{body}");
+    // A control character in a header value.
+    let (status, _, body) = raw(
+        addr,
+        format!("GET / HTTP/1.1\r\n{host}X-A: a\u{0}b\r\n\r\n").as_bytes(),
+    );
+    assert_eq!(status, 400, "{body}");
+    assert!(body.contains("control character"), "{body}");
+    // Whitespace around a valid length is allowed (RFC 9110 §5.5).
+    let (status, _, body) = raw(
+        addr,
+        format!("POST /api/compute HTTP/1.1\r\n{host}Content-Length:  2 \r\n\r\n{{}}").as_bytes(),
+    );
+    assert_eq!(status, 200, "{body}");
+    server.stop();
+}
+
+#[test]
+fn body_bytes_past_the_content_length_are_refused() {
+    let server = start(
+        &Chain,
+        ServeOptions::new(chain_study()),
+        Some(held_for_late_bytes),
+    );
+    let addr = server.addr;
+    let request =
+        format!("POST /api/compute HTTP/1.1\r\nHost: {addr}\r\nContent-Length: 2\r\n\r\n{{}}");
+    let send = || {
+        let mut s = TcpStream::connect(addr).expect("connects");
+        s.set_read_timeout(Some(Duration::from_secs(30)))
+            .expect("timeout");
+        s.write_all(request.as_bytes()).expect("sent");
+        s
+    };
+    let refused_at_once = |mut s: TcpStream| {
+        s.write_all(b"late").expect("late bytes sent");
+        let mut answer = String::new();
+        s.read_to_string(&mut answer).expect("an answer");
+        assert!(answer.starts_with("HTTP/1.1 400"), "{answer}");
+        assert!(
+            answer.contains("more bytes than the Content-Length"),
+            "{answer}"
+        );
+    };
+    // The bytes come late: after the request was complete, while it is computed (held at the
+    // gate) or waits for its computation. Both are refused at once, before the gate opens.
+    let computed = send();
+    LATE_BYTES.wait_for(1);
+    let waiting = send();
+    let until = std::time::Instant::now() + Duration::from_secs(10);
+    while server.monitor.computations() < 2 && std::time::Instant::now() < until {
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    assert_eq!(server.monitor.computations(), 2);
+    refused_at_once(computed);
+    refused_at_once(waiting);
+    LATE_BYTES.open();
+    // Bytes that come with the request are refused as before, and a request without extra
+    // bytes is computed.
+    let (status, _, body) = raw(addr, format!("{request}xx").as_bytes());
+    assert_eq!(status, 400, "{body}");
+    let (status, _, body) = raw(addr, request.as_bytes());
+    assert_eq!(status, 200, "{body}");
+    // The refused request that was still waiting was never computed.
+    assert_eq!(LATE_BYTES.arrivals(), 2);
+    server.stop();
+}
+
+static PANICS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+
+fn panicking(_: &Chain, _: &ChainParams, _: &mut mbody::study::Study) -> Result<(), String> {
+    PANICS.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+    panic!("a step hook that fails");
+}
+
+#[test]
+fn a_computation_that_panics_is_a_500_and_the_server_goes_on() {
+    let server = start(&Chain, ServeOptions::new(chain_study()), Some(panicking));
+    let addr = server.addr;
+    for n in 1..=2 {
+        let (status, r) = post(addr, "{}");
+        assert_eq!(status, 500, "{r}");
+        assert!(
+            r["error"]
+                .as_str()
+                .is_some_and(|m| m.contains("failed unexpectedly")),
+            "{r}"
+        );
+        assert_eq!(PANICS.load(std::sync::atomic::Ordering::SeqCst), n);
+    }
+    assert_eq!(get(addr, "/").0, 200);
+    server.stop();
+}
+
+#[test]
+fn connections_beyond_the_limit_are_refused_without_holding_up_the_accept_loop() {
+    let mut options = ServeOptions::new(chain_study());
+    options.max_connections = 4;
+    options.timeout = Duration::from_secs(1);
+    let server = start(&Chain, options, None);
+    let addr = server.addr;
+    // Clients that connect and send nothing fill the connections.
+    let silent: Vec<TcpStream> = (0..4)
+        .map(|_| TcpStream::connect(addr).expect("connects"))
+        .collect();
+    let until = std::time::Instant::now() + Duration::from_secs(10);
+    while server.monitor.connections() < 4 && std::time::Instant::now() < until {
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    assert_eq!(server.monitor.connections(), 4);
+    // Dozens more that neither send nor read are refused by tasks of their own...
+    let beyond: Vec<TcpStream> = (0..30)
+        .map(|_| TcpStream::connect(addr).expect("connects"))
+        .collect();
+    // ... so the next one is told at once, within a second.
+    let mut s = TcpStream::connect(addr).expect("connects");
+    s.set_read_timeout(Some(Duration::from_secs(1)))
+        .expect("timeout");
+    let mut answer = String::new();
+    s.read_to_string(&mut answer)
+        .expect("a 503 within a second");
+    assert!(answer.starts_with("HTTP/1.1 503"), "{answer}");
+    assert!(
+        answer.contains("too many connections at once (at most 4)"),
+        "{answer}"
+    );
+    // The silent clients are answered 408 at the deadline, and the server serves again.
+    for mut s in silent {
+        s.set_read_timeout(Some(Duration::from_secs(10)))
+            .expect("timeout");
+        let mut answer = String::new();
+        s.read_to_string(&mut answer).expect("a 408");
+        assert!(answer.starts_with("HTTP/1.1 408"), "{answer}");
+    }
+    drop(beyond);
+    let until = std::time::Instant::now() + Duration::from_secs(10);
+    while server.monitor.connections() > 0 && std::time::Instant::now() < until {
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    assert_eq!(get(addr, "/").0, 200);
+    server.stop();
+}
+
+static BUSY: Gate = Gate::new();
+
+fn held_while_busy(_: &Chain, _: &ChainParams, _: &mut mbody::study::Study) -> Result<(), String> {
+    BUSY.pass();
+    Ok(())
+}
+
+#[test]
+fn computations_beyond_the_limit_get_503() {
+    let mut options = ServeOptions::new(chain_study());
+    options.max_computations = 2;
+    let server = start(&Chain, options, Some(held_while_busy));
+    let addr = server.addr;
+    // One computation held at the gate, one waiting behind it.
+    let held: Vec<_> = (0..2)
+        .map(|i| {
+            std::thread::spawn(move || {
+                post(addr, &format!(r#"{{"parameters": {{"k": {}}}}}"#, 600 + i))
+            })
+        })
+        .collect();
+    BUSY.wait_for(1);
+    let until = std::time::Instant::now() + Duration::from_secs(10);
+    while server.monitor.computations() < 2 && std::time::Instant::now() < until {
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    assert_eq!(server.monitor.computations(), 2);
+    // A third is refused with a message; pages are still served.
+    let (status, r) = post(addr, "{}");
+    assert_eq!(status, 503, "{r}");
+    assert!(
+        r["error"]
+            .as_str()
+            .is_some_and(|m| m.contains("2 computations are waiting already")),
+        "{r}"
+    );
+    assert_eq!(get(addr, "/").0, 200);
+    BUSY.open();
+    for (i, h) in held.into_iter().enumerate() {
+        let (status, r) = h.join().expect("answered");
+        assert_eq!(status, 200, "{r}");
+        // √(k/m) for the first mode of the chain, for this request's k.
+        let w = ((600.0 + i as f64) / 2.0).sqrt() / (2.0 * std::f64::consts::PI);
+        let f = r["modes"][0]["frequency_hz"].as_f64().expect("f");
+        assert!((f - w).abs() < 1e-9 * w, "{f} vs {w}");
+    }
+    assert_eq!(server.monitor.computations(), 0);
+    server.stop();
+}
