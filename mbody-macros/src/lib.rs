@@ -1,11 +1,6 @@
-//! The mbody model compiler.
-//!
-//! [`model!`] reads a model file (or inline model text), checks it — syntax, names, dimensions,
-//! structure — derives its equations of motion symbolically and expands to a model type that
-//! implements `mbody::core::Model`. Errors name the model file, line and column and show the line.
-//! The stages live in the `compiler` module, one file each.
-
-mod compiler;
+//! `mbody::model!`: the procedural-macro shim over the model compiler, the `mbody-compiler`
+//! crate, which reads, checks and compiles the model and turns each error into a located
+//! `compile_error!`.
 
 use proc_macro::TokenStream;
 
@@ -14,5 +9,5 @@ use proc_macro::TokenStream;
 /// literal with a line break, or not ending in `.mbd`, is model text).
 #[proc_macro]
 pub fn model(input: TokenStream) -> TokenStream {
-    compiler::expand(input.into()).into()
+    mbody_compiler::expand(input.into()).into()
 }

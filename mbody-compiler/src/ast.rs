@@ -1,6 +1,6 @@
 //! The syntax tree of a model file, every node with its span.
 
-use crate::compiler::diag::Span;
+use crate::diag::Span;
 
 /// A name with its place in the file.
 #[derive(Debug, Clone, PartialEq)]

@@ -1,10 +1,10 @@
 //! The Rust items of a compiled model: the model type, its parameter struct, its metadata and the
 //! implementation of `mbody::core::Model` with one generated function per output.
 
-use crate::compiler::emit::{Emitted, Leaves, emit, float, var};
-use crate::compiler::equations::Equations;
-use crate::compiler::graph::{Id, Node};
-use crate::compiler::lower::{ConstraintKind, Drawing, Model, Symbol, TermKind};
+use crate::emit::{Emitted, Leaves, emit, float, var};
+use crate::equations::Equations;
+use crate::graph::{Id, Node};
+use crate::lower::{ConstraintKind, Drawing, Model, Symbol, TermKind};
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
@@ -21,7 +21,7 @@ fn s(v: &str) -> Literal {
 }
 
 fn si_unit(sym: &Symbol) -> String {
-    if sym.dim == crate::compiler::units::Dim::NONE {
+    if sym.dim == crate::units::Dim::NONE {
         "1".into()
     } else {
         let t = sym.dim.to_string();

@@ -1,9 +1,9 @@
 //! Every compile-time check, as a small model with the error it must produce: message, line and
 //! column. Also: several independent errors in one build, and random text never panics.
 
-use super::compile::compile;
 use super::diag::line_col;
 use super::generate::Source;
+use crate::compile::compile;
 
 const SOURCE: Source = Source {
     name: "test.mbd",

@@ -15,8 +15,8 @@
 //! `−f ∂x/∂q` (times `step(x)` for a unilateral contact) and its energy `E(x)` to `V`. The tangent
 //! stiffness is `∂²V/∂q²` with every contact closed; the Jacobians differentiate `Q` itself.
 
-use crate::compiler::graph::{Fun, Graph, Id, Node};
-use crate::compiler::lower::{Model, TermKind};
+use crate::graph::{Fun, Graph, Id, Node};
+use crate::lower::{Model, TermKind};
 
 /// Every output of the generated code, as graph nodes. Matrices are column-major.
 pub struct Equations {
@@ -169,7 +169,7 @@ pub fn derive(m: &mut Model) -> Equations {
     let kinetic = g.sum(kinetic);
     let dissipation = g.sum(d_terms);
 
-    let jac = |g: &mut Graph, d: &mut crate::compiler::diff::Differentiator, vars: &[Id]| {
+    let jac = |g: &mut Graph, d: &mut crate::diff::Differentiator, vars: &[Id]| {
         let mut out = Vec::with_capacity(n * vars.len());
         for &v in vars {
             for &f in &forces {

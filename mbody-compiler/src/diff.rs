@@ -7,7 +7,7 @@
 //! `d min(a, b) = step(b − a) da + step(a − b) db` (the max likewise); `sign` and `step` are piecewise
 //! constant, their derivative is 0.
 
-use crate::compiler::graph::{Fun, Fun2, Graph, Id, Node};
+use crate::graph::{Fun, Fun2, Graph, Id, Node};
 use std::collections::HashMap;
 
 /// Differentiates graph expressions, remembering every derivative taken.
@@ -161,7 +161,7 @@ impl Differentiator {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::compiler::graph::Env;
+    use crate::graph::Env;
 
     /// Central differences of every function the language has against the symbolic derivative.
     #[test]

@@ -6,10 +6,10 @@
 //!   The factorization is written out here (ten lines) rather than pulling a linear-algebra crate
 //!   into the compiler, which would be built a second time for the host.
 
-use crate::compiler::diag::Diagnostic;
-use crate::compiler::equations::Equations;
-use crate::compiler::graph::{Env, Node};
-use crate::compiler::lower::Model;
+use crate::diag::Diagnostic;
+use crate::equations::Equations;
+use crate::graph::{Env, Node};
+use crate::lower::Model;
 
 pub fn check(m: &Model, eq: &Equations, errors: &mut Vec<Diagnostic>) {
     let n = m.coords.len();

@@ -1,22 +1,48 @@
-//! The compiler pipeline, as ordinary modules over `proc_macro2` so that every stage is
-//! unit-tested and benchmarked without a compiler session:
-//! [`syntax`] (pest grammar) → [`lower`] (names, units, kinematics on one expression [`graph`]) →
-//! [`equations`] (Lagrange, with [`diff`]erentiation) → [`checks`] → [`generate`] and [`emit`].
+//! The mbody model compiler, as a plain library: model text → syntax tree → checked model on one
+//! hash-consed expression graph → equations of motion → Rust tokens.
+//!
+//! The stages are [`parse`] ([`Syntax`]), [`check`] ([`Checked`]: names, units, structure,
+//! Lagrange's equations and their derivatives) and [`Checked::tokens`]; [`compile`] runs them all and
+//! [`expand`] is what `mbody::model!` does with its argument. Every error is a [`Diagnostic`]
+//! located in the model text; [`Diagnostic::render`] writes it the way rustc writes its own.
+//!
+//! ```
+//! let text = "model Osc \"a mass on a spring\"
+//! param k = 800 N/m
+//! coord x = 0 m
+//! body b { mass 2 [kg]  inertia 1 [kg*m^2]  pose free(0 [m], x)  angle 0 }
+//! spring s on x k k
+//! ";
+//! let source = mbody_compiler::Source { name: "osc.mbd", path: None };
+//! let tokens = mbody_compiler::compile(text, &source).expect("a valid model");
+//! assert!(tokens.to_string().contains("struct Osc"));
+//!
+//! let bad = "model M \"m\"\nparam k = 1 furlong\n";
+//! let errors = mbody_compiler::compile(bad, &source).unwrap_err();
+//! let unit = errors.iter().find(|e| e.message.contains("furlong")).expect("a unit error");
+//! assert!(unit.render("m.mbd", bad).starts_with("m.mbd:2:13: unknown unit `furlong`"));
+//! ```
 
-pub mod ast;
-pub mod checks;
-pub mod compile;
-pub mod diag;
-pub mod diff;
-pub mod emit;
-pub mod equations;
-pub mod generate;
-pub mod graph;
-pub mod lower;
-pub mod syntax;
+#![warn(missing_docs)]
+
+mod ast;
+mod checks;
+mod compile;
+mod diag;
+mod diff;
+mod emit;
+mod equations;
+mod generate;
+mod graph;
+mod lower;
+mod syntax;
 #[cfg(test)]
 mod tests;
-pub mod units;
+mod units;
+
+pub use compile::{Checked, Syntax, check, compile, parse};
+pub use diag::{Diagnostic, Result, Span, line_col};
+pub use generate::Source;
 
 use quote::quote;
 
@@ -51,7 +77,7 @@ pub fn expand(input: proc_macro2::TokenStream) -> proc_macro2::TokenStream {
         name: &name,
         path: path.as_deref(),
     };
-    match compile::compile(&text, &source) {
+    match compile(&text, &source) {
         Ok(t) => t,
         Err(errors) => {
             let track = path

@@ -18,11 +18,11 @@
 //! `f(x, ẋ)` acting on a measure `x(q, u, t)` (generalized force `−f ∂x/∂q`, potential `E(x)`),
 //! and generalized forces.
 
-use crate::compiler::ast::{self, BinOp, Draw, ElementKind, Expr, ExprKind, Law, Measure, Pose};
-use crate::compiler::diag::{Diagnostic, Result, Span};
-use crate::compiler::diff::Differentiator;
-use crate::compiler::graph::{Env, Fun, Fun2, Graph, Id, Node};
-use crate::compiler::units::{self, Dim};
+use crate::ast::{self, BinOp, Draw, ElementKind, Expr, ExprKind, Law, Measure, Pose};
+use crate::diag::{Diagnostic, Result, Span};
+use crate::diff::Differentiator;
+use crate::graph::{Env, Fun, Fun2, Graph, Id, Node};
+use crate::units::{self, Dim};
 use std::collections::HashMap;
 
 /// A declared parameter, coordinate or input, values SI.

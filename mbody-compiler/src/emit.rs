@@ -4,7 +4,7 @@
 //! operands). A node used more than once, or that would nest deeper than [`MAX_INLINE_DEPTH`], gets
 //! its own `let`; a node used once is written inline in its user. Nothing allocates.
 
-use crate::compiler::graph::{Fun, Fun2, Graph, Id, Node};
+use crate::graph::{Fun, Fun2, Graph, Id, Node};
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
@@ -241,7 +241,7 @@ pub fn var(prefix: &str, k: u16) -> TokenStream {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::compiler::graph::Fun;
+    use crate::graph::Fun;
 
     fn leaves() -> Leaves<'static> {
         Leaves {

@@ -4,8 +4,8 @@
 //! radian is 1 and a degree π/180. A unit as written (`N*m/rad`, `m/s^2`) has a dimension and a
 //! factor to SI, so `35 deg` is stored as 0.6109 and `20 mm` as 0.02.
 
-use crate::compiler::ast::Unit;
-use crate::compiler::diag::Diagnostic;
+use crate::ast::Unit;
+use crate::diag::Diagnostic;
 use std::fmt;
 
 /// Exponents of kilogram, metre and second.
@@ -147,8 +147,8 @@ pub fn resolve(unit: &Unit) -> Result<(Dim, f64), Diagnostic> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::compiler::ast::Ident;
-    use crate::compiler::diag::Span;
+    use crate::ast::Ident;
+    use crate::diag::Span;
 
     fn unit(parts: &[(&str, i32)]) -> Unit {
         Unit {

@@ -6,11 +6,14 @@ use std::fmt::Write;
 /// A byte range `start..end` of the model text.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub struct Span {
+    /// Byte offset of the first character.
     pub start: usize,
+    /// Byte offset just past the last character.
     pub end: usize,
 }
 
 impl Span {
+    /// The span `start..end`.
     pub fn new(start: usize, end: usize) -> Self {
         Span { start, end }
     }
@@ -19,12 +22,16 @@ impl Span {
 /// One error in a model file.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Diagnostic {
+    /// Where in the model text.
     pub span: Span,
+    /// What is wrong.
     pub message: String,
+    /// What would be right, where the compiler can tell.
     pub hint: Option<String>,
 }
 
 impl Diagnostic {
+    /// An error at `span`.
     pub fn new(span: Span, message: impl Into<String>) -> Self {
         Diagnostic {
             span,
@@ -33,6 +40,7 @@ impl Diagnostic {
         }
     }
 
+    /// The error with a hint.
     pub fn with_hint(mut self, hint: impl Into<String>) -> Self {
         self.hint = Some(hint.into());
         self

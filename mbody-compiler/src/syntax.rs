@@ -1,17 +1,17 @@
-//! Parsing: model text to the syntax tree of [`crate::compiler::ast`], with the grammar of `model.pest`.
+//! Parsing: model text to the syntax tree of [`crate::ast`], with the grammar of `model.pest`.
 //!
 //! Operator precedence, loosest first: `+ -`, `* /`, unary `-`, `^` (right associative), so
 //! `-x^2 = -(x^2)` and `a^b^c = a^(b^c)`.
 
-use crate::compiler::ast::*;
-use crate::compiler::diag::{Diagnostic, Result, Span};
+use crate::ast::*;
+use crate::diag::{Diagnostic, Result, Span};
 use pest::Parser as _;
 use pest::iterators::Pair;
 use pest::pratt_parser::{Assoc, Op, PrattParser};
 use std::sync::OnceLock;
 
 #[derive(pest_derive::Parser)]
-#[grammar = "compiler/model.pest"]
+#[grammar = "model.pest"]
 struct Grammar;
 
 /// Deepest nesting of expressions accepted, so that no later recursive stage can overflow.
@@ -709,7 +709,7 @@ fn unit(p: Pair<Rule>) -> Unit {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::compiler::diag::line_col;
+    use crate::diag::line_col;
 
     fn expr_of(src: &str) -> Expr {
         let f = parse(&format!("let a = {src}")).expect("parses");

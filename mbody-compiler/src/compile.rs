@@ -1,0 +1,85 @@
+//! The compiler pipeline: text → syntax tree → checked model on one graph → equations → checks →
+//! Rust items. Every stage reports all the errors it can find before the pipeline stops.
+
+use crate::diag::{Diagnostic, Result};
+use crate::generate::{Source, generate};
+use crate::{ast, checks, equations, lower, syntax};
+use proc_macro2::TokenStream;
+
+/// Words that cannot name a generated Rust item or field.
+const RUST_KEYWORDS: &[&str] = &[
+    "as", "async", "await", "break", "const", "continue", "crate", "dyn", "else", "enum", "extern",
+    "false", "fn", "for", "gen", "if", "impl", "in", "let", "loop", "match", "mod", "move", "mut",
+    "pub", "ref", "return", "self", "Self", "static", "struct", "super", "trait", "true", "type",
+    "unsafe", "use", "where", "while", "abstract", "become", "box", "do", "final", "macro",
+    "override", "priv", "try", "typeof", "unsized", "virtual", "yield",
+];
+
+/// A parsed model file: the syntax tree, not yet checked.
+pub struct Syntax {
+    file: ast::File,
+}
+
+/// A checked model: names resolved, dimensions and structure checked, equations derived on one
+/// expression graph. All that is left is to write it out.
+pub struct Checked {
+    model: lower::Model,
+    equations: equations::Equations,
+}
+
+/// Parses model text. Syntax errors are reported several at a time, each located.
+pub fn parse(text: &str) -> Result<Syntax> {
+    syntax::parse(text).map(|file| Syntax { file })
+}
+
+/// Resolves names, checks units and structure, and derives the equations of motion of a parsed
+/// model. `text` is the text that `syntax` was parsed from.
+pub fn check(text: &str, syntax: &Syntax) -> Result<Checked> {
+    let file = &syntax.file;
+    let mut errors = Vec::new();
+    let rust_names = file
+        .model
+        .iter()
+        .map(|m| &m.0)
+        .chain(file.params.iter().map(|p| &p.name));
+    for name in rust_names {
+        if RUST_KEYWORDS.contains(&name.name.as_str()) {
+            errors.push(Diagnostic::new(
+                name.span,
+                format!(
+                    "`{}` is a Rust keyword and cannot name a model or parameter",
+                    name.name
+                ),
+            ));
+        }
+    }
+    let mut model = match lower::lower(text, file) {
+        Ok(m) => m,
+        Err(mut e) => {
+            errors.append(&mut e);
+            return Err(errors);
+        }
+    };
+    if !errors.is_empty() {
+        return Err(errors);
+    }
+    let equations = equations::derive(&mut model);
+    checks::check(&model, &equations, &mut errors);
+    if !errors.is_empty() {
+        return Err(errors);
+    }
+    Ok(Checked { model, equations })
+}
+
+impl Checked {
+    /// The Rust items of the model: its type, parameter struct, metadata and `Model` impl.
+    pub fn tokens(&self, source: &Source) -> TokenStream {
+        generate(&self.model, &self.equations, source)
+    }
+}
+
+/// Compiles model text into Rust items: [`parse`], [`check`], [`Checked::tokens`].
+pub fn compile(text: &str, source: &Source) -> Result<TokenStream> {
+    let syntax = parse(text)?;
+    Ok(check(text, &syntax)?.tokens(source))
+}
