@@ -1,4 +1,7 @@
 //! Structural checks on the derived equations, made at compile time:
+//! - every body's mass is positive at the default parameters, and its moment of inertia too if
+//!   it turns (a body whose angle no coordinate moves may have none: it never enters `M`);
+//!   checked per body, because another body can keep `M` positive definite around a wrong one;
 //! - every coordinate appears somewhere, and some kinetic energy depends on it (else the mass
 //!   matrix has a zero row and column);
 //! - the mass matrix is positive definite at the default parameters and the reference
@@ -14,6 +17,45 @@ use crate::lower::Model;
 pub fn check(m: &Model, eq: &Equations, errors: &mut Vec<Diagnostic>) {
     let n = m.coords.len();
     let g = &m.graph;
+    let env = Env {
+        params: m.params.iter().map(|p| p.default).collect(),
+        coords: m.coords.iter().map(|c| c.default).collect(),
+        ..Env::default()
+    };
+    let before = errors.len();
+    for b in &m.bodies {
+        let v = g.eval(&[b.mass, b.inertia], &env);
+        let (mass, inertia) = (v[0], v[1]);
+        if !(mass > 0.0 && mass.is_finite()) {
+            errors.push(
+                Diagnostic::new(
+                    b.mass_span,
+                    format!(
+                        "the mass of `{}` is {mass:e} kg at the default parameters; a mass must be positive",
+                        b.name
+                    ),
+                )
+                .with_hint("a point without mass belongs to another body: make it a `point` there"),
+            );
+        }
+        let turns = g.depends_on(b.angle, |n| matches!(n, Node::Coord(_)));
+        let ok = if turns { inertia > 0.0 } else { inertia >= 0.0 };
+        if !(ok && inertia.is_finite()) {
+            errors.push(
+                Diagnostic::new(
+                    b.inertia_span,
+                    format!(
+                        "the moment of inertia of `{}` is {inertia:e} kg m^2 at the default parameters; it must be {}",
+                        b.name,
+                        if turns { "positive, since the body turns" } else { "zero or positive" }
+                    ),
+                ),
+            );
+        }
+    }
+    if errors.len() > before {
+        return;
+    }
     let mut singular = false;
     for (j, c) in m.coords.iter().enumerate() {
         let var = |node: Node| node == Node::Coord(j as u16) || node == Node::Rate(j as u16);
@@ -49,11 +91,6 @@ pub fn check(m: &Model, eq: &Equations, errors: &mut Vec<Diagnostic>) {
     if singular || n == 0 {
         return;
     }
-    let env = Env {
-        params: m.params.iter().map(|p| p.default).collect(),
-        coords: m.coords.iter().map(|c| c.default).collect(),
-        ..Env::default()
-    };
     let a = g.eval(&eq.mass, &env);
     if let Err(k) = cholesky(n, &a) {
         let name = &m.coords[k].name;

@@ -46,6 +46,9 @@ pub use generate::Source;
 
 use quote::quote;
 
+/// Most errors that one expansion shows; the rest are counted in one more.
+pub const MAX_ERRORS: usize = 50;
+
 /// Expands `model!(...)`: reads the model file or inline text, compiles it, and turns each error
 /// into a `compile_error!` that shows the file, line, column and the offending line.
 pub fn expand(input: proc_macro2::TokenStream) -> proc_macro2::TokenStream {
@@ -83,8 +86,18 @@ pub fn expand(input: proc_macro2::TokenStream) -> proc_macro2::TokenStream {
             let track = path
                 .as_ref()
                 .map(|p| quote! { const _: &str = include_str!(#p); });
-            let errs = errors.iter().map(|d| {
-                let msg = d.render(&name, &text);
+            let mut shown: Vec<String> = errors
+                .iter()
+                .take(MAX_ERRORS)
+                .map(|d| d.render(&name, &text))
+                .collect();
+            if errors.len() > MAX_ERRORS {
+                shown.push(format!(
+                    "{name}: and {} more errors",
+                    errors.len() - MAX_ERRORS
+                ));
+            }
+            let errs = shown.iter().map(|msg| {
                 quote::quote_spanned! { lit.span() => ::core::compile_error!(#msg); }
             });
             quote! { #track #(#errs)* }

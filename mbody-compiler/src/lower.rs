@@ -59,6 +59,9 @@ pub struct Body {
     pub own_coords: Vec<usize>,
     pub mass_text: String,
     pub inertia_text: String,
+    /// Where the mass and the inertia are given.
+    pub mass_span: Span,
+    pub inertia_span: Span,
 }
 
 /// A force law on a measure `x`: generalized force `−f ∂x/∂q` (times `step(x)` when unilateral),
@@ -178,7 +181,15 @@ struct Lowerer<'a> {
     inputs: Vec<Symbol>,
     names: HashMap<String, Name>,
     lets: Vec<State<Val>>,
-    bodies: Vec<State<BodyGeom>>,
+    /// Each body's centre and angle; `None` where its pose failed (and was reported).
+    bodies: Vec<State<Option<BodyGeom>>>,
+    /// Active recursion of [`Lowerer::expr`], through expressions and the definitions they name.
+    depth: usize,
+    /// Whether that recursion was already reported too deep.
+    too_deep: bool,
+    /// Unknown names met so far, and where the first one beyond the reported ones is.
+    unknown: usize,
+    first_unreported: Option<Span>,
     /// `defl`, `defl_rate` inside force laws.
     locals: HashMap<&'static str, Val>,
     /// Declarations whose unit did not resolve: their uses are not checked again.
@@ -198,6 +209,82 @@ enum Name {
 struct BodyGeom {
     centre: [Id; 2],
     angle: Id,
+}
+
+/// Deepest recursion of lowering, through nested expressions and the definitions they name, so
+/// that no model can overflow the stack of the compiler (rustc's, in a proc-macro). Definitions
+/// are resolved in dependency order first, so only a cycle or an expression deeper than this
+/// through several definitions reaches it.
+pub const MAX_LOWER_DEPTH: usize = 2 * crate::syntax::MAX_DEPTH;
+
+/// Unknown names reported one by one; beyond, one error counts the rest, and each costs no
+/// search for a suggestion.
+pub const MAX_UNKNOWN_NAMES: usize = 20;
+
+/// Longest unknown name for which a similar defined name is searched.
+const MAX_SUGGESTED_LEN: usize = 64;
+
+/// Most coordinates of a model: its mass matrix has this squared entries, each derived
+/// symbolically.
+pub const MAX_COORDS: usize = 1000;
+
+/// A let or a body, for ordering their resolution.
+#[derive(Debug, Clone, Copy)]
+enum Def {
+    Let(usize),
+    Body(usize),
+}
+
+/// The names an expression mentions, in source order, walked with an explicit stack.
+fn names_in<'e>(exprs: &[&'e Expr], out: &mut Vec<&'e str>) {
+    let mut stack: Vec<&Expr> = exprs.iter().rev().copied().collect();
+    while let Some(e) = stack.pop() {
+        match &e.kind {
+            ExprKind::Name(n) => out.push(n),
+            ExprKind::Number(_) => {}
+            ExprKind::Neg(a) | ExprKind::WithUnit(a, _) => stack.push(a),
+            ExprKind::Binary(_, a, b) | ExprKind::Vector(a, b) => {
+                stack.push(b);
+                stack.push(a);
+            }
+            ExprKind::Call(_, args) => stack.extend(args.iter().rev()),
+            ExprKind::Member(base, _, args) => {
+                if let Some(args) = args {
+                    stack.extend(args.iter().rev());
+                }
+                stack.push(base);
+            }
+        }
+    }
+}
+
+/// Edit distance between `a` and `b` if it is at most 2, computed in the band `|i − j| ≤ 2`.
+fn distance_within_two(a: &[char], b: &[char]) -> Option<usize> {
+    const K: usize = 2;
+    if a.len().abs_diff(b.len()) > K {
+        return None;
+    }
+    let far = usize::MAX / 2;
+    let mut prev: Vec<usize> = (0..=b.len())
+        .map(|j| if j <= K { j } else { far })
+        .collect();
+    let mut cur = vec![far; b.len() + 1];
+    for i in 1..=a.len() {
+        cur.fill(far);
+        let (lo, hi) = (i.saturating_sub(K), (i + K).min(b.len()));
+        if lo == 0 {
+            cur[0] = i;
+        }
+        for j in lo.max(1)..=hi {
+            let sub = prev[j - 1] + usize::from(a[i - 1] != b[j - 1]);
+            cur[j] = sub.min(prev[j] + 1).min(cur[j - 1] + 1);
+        }
+        if cur[lo..=hi].iter().all(|&d| d > K) {
+            return None;
+        }
+        std::mem::swap(&mut prev, &mut cur);
+    }
+    Some(prev[b.len()]).filter(|&d| d <= K)
 }
 
 const BUILTINS: &[&str] = &[
@@ -245,9 +332,17 @@ pub fn lower(text: &str, file: &ast::File) -> Result<Model> {
         bodies: vec![State::Todo; file.bodies.len()],
         locals: HashMap::new(),
         bad_units: Default::default(),
+        depth: 0,
+        too_deep: false,
+        unknown: 0,
+        first_unreported: None,
     };
     l.declare();
     let model = l.build();
+    if let Some(span) = l.first_unreported {
+        let more = l.unknown - MAX_UNKNOWN_NAMES;
+        l.err(span, format!("and {more} more unknown names"));
+    }
     if l.errors.is_empty() {
         Ok(model)
     } else {
@@ -294,6 +389,20 @@ impl<'a> Lowerer<'a> {
                 (Dim::NONE, 1.0)
             }
         };
+        let default = value * factor;
+        if !default.is_finite() {
+            let at = q.value.map_or(q.name.span, |v| v.1);
+            self.errors.push(
+                Diagnostic::new(
+                    at,
+                    format!(
+                        "the default of `{}` is not finite: {value:e} {} is {default:e} in SI units",
+                        q.name.name, q.unit.text
+                    ),
+                )
+                .with_hint("give a value that a 64-bit float holds in SI units"),
+            );
+        }
         Symbol {
             name: q.name.name.clone(),
             unit: if q.unit.text.is_empty() {
@@ -303,7 +412,7 @@ impl<'a> Lowerer<'a> {
             },
             dim,
             doc: q.doc.clone(),
-            default: value * factor,
+            default,
             span: q.name.span,
         }
     }
@@ -336,8 +445,18 @@ impl<'a> Lowerer<'a> {
         for (kw, sp) in &file.repeated {
             self.err(*sp, format!("`{kw}` is given twice; a model has one"));
         }
-        if self.params.len() > u16::MAX as usize || self.coords.len() > 1000 {
-            self.err(Span::default(), "too many parameters or coordinates");
+        let index = u16::MAX as usize + 1;
+        for (list, what, max) in [
+            (&file.params, "parameters", index),
+            (&file.coords, "coordinates", MAX_COORDS),
+            (&file.inputs, "inputs", index),
+        ] {
+            if let Some(q) = list.get(max) {
+                self.err(
+                    q.name.span,
+                    format!("too many {what}: a model has at most {max}"),
+                );
+            }
         }
     }
 
@@ -357,6 +476,28 @@ impl<'a> Lowerer<'a> {
             let v = self.expr(e);
             self.scalar_of(v, Dim::ACCELERATION, e.span, "gravity")
         });
+        if file.coords.is_empty() {
+            let at = file.model.as_ref().map_or(Span::new(0, 0), |m| m.0.span);
+            self.errors.push(
+                Diagnostic::new(
+                    at,
+                    "the model has no degrees of freedom: it declares no coordinate",
+                )
+                .with_hint(
+                    "declare what moves, such as `coord x = 0 m`, and use it in a body's pose",
+                ),
+            );
+        }
+        for def in self.definition_order() {
+            match def {
+                Def::Let(i) => {
+                    self.let_value(i);
+                }
+                Def::Body(i) => {
+                    self.body_geom(i, file.bodies[i].name.span);
+                }
+            }
+        }
         for i in 0..file.lets.len() {
             self.let_value(i);
         }
@@ -468,6 +609,117 @@ impl<'a> Lowerer<'a> {
         }
     }
 
+    /// The lets and bodies in an order that resolves each after the definitions it names: a
+    /// depth-first post-order over the names in their expressions (a body's angle, pose and
+    /// points), in the order that recursive resolution would visit them, walked with an explicit
+    /// stack. A cycle of lets alone is reported here, at the let where resolution would meet it
+    /// again. Definitions on a cycle through a body, and those that lead to one, are left out:
+    /// recursive resolution reports those (and [`MAX_LOWER_DEPTH`] bounds it).
+    fn definition_order(&mut self) -> Vec<Def> {
+        let file = self.file;
+        let (nl, nb) = (file.lets.len(), file.bodies.len());
+        let node = |names: &HashMap<String, Name>, n: &str| match names.get(n) {
+            Some(Name::Let(j)) => Some(*j),
+            Some(Name::Body(j)) => Some(nl + *j),
+            _ => None,
+        };
+        let mut deps: Vec<Vec<usize>> = Vec::with_capacity(nl + nb);
+        let mut found = Vec::new();
+        for (_, e) in &file.lets {
+            found.clear();
+            names_in(&[e], &mut found);
+            deps.push(found.iter().filter_map(|n| node(&self.names, n)).collect());
+        }
+        for b in &file.bodies {
+            let mut exprs: Vec<&Expr> = b.angle.iter().collect();
+            match &b.pose {
+                Some((Pose::Free(x, y), _)) => exprs.extend([x, y]),
+                Some((Pose::Pin { local, target }, _)) => exprs.extend([local, target]),
+                Some((
+                    Pose::Slider {
+                        origin,
+                        direction,
+                        distance,
+                    },
+                    _,
+                )) => exprs.extend([origin, direction, distance]),
+                Some((Pose::Rolling { radius, height }, _)) => exprs.extend([radius, height]),
+                Some((Pose::At(e), _)) => exprs.push(e),
+                None => {}
+            }
+            exprs.extend(b.points.iter().map(|(_, e)| e));
+            found.clear();
+            names_in(&exprs, &mut found);
+            deps.push(found.iter().filter_map(|n| node(&self.names, n)).collect());
+        }
+        // 0: not seen, 1: on the stack, 2: finished.
+        let mut state = vec![0u8; nl + nb];
+        let mut tainted = vec![false; nl + nb];
+        // Where each node on the stack is, and how many bodies the stack holds up to there.
+        let mut at = vec![0usize; nl + nb];
+        let mut bodies_to: Vec<usize> = Vec::new();
+        let mut order = Vec::new();
+        for root in 0..nl + nb {
+            if state[root] != 0 {
+                continue;
+            }
+            let mut stack = vec![(root, 0usize)];
+            state[root] = 1;
+            at[root] = 0;
+            bodies_to.clear();
+            bodies_to.push(usize::from(root >= nl));
+            while let Some(&(v, k)) = stack.last() {
+                if let Some(&w) = deps[v].get(k) {
+                    if let Some(top) = stack.last_mut() {
+                        top.1 += 1;
+                    }
+                    match state[w] {
+                        0 => {
+                            state[w] = 1;
+                            at[w] = stack.len();
+                            let below = bodies_to.last().copied().unwrap_or(0);
+                            bodies_to.push(below + usize::from(w >= nl));
+                            stack.push((w, 0));
+                        }
+                        1 => {
+                            let before = if at[w] == 0 { 0 } else { bodies_to[at[w] - 1] };
+                            let lets_only = bodies_to[stack.len() - 1] == before;
+                            if lets_only && matches!(self.lets[w], State::Todo) {
+                                let n = &file.lets[w].0;
+                                self.err(
+                                    n.span,
+                                    format!(
+                                        "`{}` is defined in terms of itself (a cycle of definitions)",
+                                        n.name
+                                    ),
+                                );
+                                self.lets[w] = State::Done(Val::Err);
+                            } else if !lets_only {
+                                tainted[v] = true;
+                            }
+                        }
+                        _ => tainted[v] |= tainted[w],
+                    }
+                    continue;
+                }
+                stack.pop();
+                bodies_to.pop();
+                state[v] = 2;
+                if let Some(&(u, _)) = stack.last() {
+                    tainted[u] |= tainted[v];
+                }
+                if !tainted[v] {
+                    order.push(if v < nl {
+                        Def::Let(v)
+                    } else {
+                        Def::Body(v - nl)
+                    });
+                }
+            }
+        }
+        order
+    }
+
     fn let_value(&mut self, i: usize) -> Val {
         match self.lets[i] {
             State::Done(v) => v,
@@ -498,7 +750,7 @@ impl<'a> Lowerer<'a> {
 
     fn body_geom(&mut self, i: usize, at: Span) -> Option<BodyGeom> {
         match self.bodies[i] {
-            State::Done(g) => Some(g),
+            State::Done(g) => g,
             State::InProgress => {
                 let name = self.file.bodies[i].name.name.clone();
                 self.err(
@@ -510,10 +762,7 @@ impl<'a> Lowerer<'a> {
             State::Todo => {
                 self.bodies[i] = State::InProgress;
                 let g = self.pose(i);
-                self.bodies[i] = match g {
-                    Some(g) => State::Done(g),
-                    None => State::Todo,
-                };
+                self.bodies[i] = State::Done(g);
                 g
             }
         }
@@ -740,6 +989,8 @@ impl<'a> Lowerer<'a> {
                 .inertia
                 .as_ref()
                 .map_or(String::new(), |e| self.src(e.span)),
+            mass_span: b.mass.as_ref().map_or(b.name.span, |e| e.span),
+            inertia_span: b.inertia.as_ref().map_or(b.name.span, |e| e.span),
         })
     }
 
@@ -1141,6 +1392,27 @@ impl<'a> Lowerer<'a> {
     // ---- expressions ------------------------------------------------------------------------
 
     fn expr(&mut self, e: &Expr) -> Val {
+        if self.depth >= MAX_LOWER_DEPTH {
+            if !std::mem::replace(&mut self.too_deep, true) {
+                self.errors.push(
+                    Diagnostic::new(
+                        e.span,
+                        format!(
+                            "expression nested deeper than {MAX_LOWER_DEPTH} levels through the definitions it names"
+                        ),
+                    )
+                    .with_hint("a definition that names itself through others, or a chain of deep expressions: split or reorder them"),
+                );
+            }
+            return Val::Err;
+        }
+        self.depth += 1;
+        let v = self.expr_at_depth(e);
+        self.depth -= 1;
+        v
+    }
+
+    fn expr_at_depth(&mut self, e: &Expr) -> Val {
         match &e.kind {
             ExprKind::Number(v) => {
                 let id = self.g.num(*v);
@@ -1241,6 +1513,11 @@ impl<'a> Lowerer<'a> {
             Some(Name::Let(i)) => self.let_value(i),
             Some(Name::Body(i)) => Val::Body(i),
             None => {
+                self.unknown += 1;
+                if self.unknown > MAX_UNKNOWN_NAMES {
+                    self.first_unreported.get_or_insert(span);
+                    return Val::Err;
+                }
                 let mut d = Diagnostic::new(span, format!("unknown name `{n}`"));
                 if n == "defl" || n == "defl_rate" {
                     d = d.with_hint(
@@ -1255,31 +1532,60 @@ impl<'a> Lowerer<'a> {
         }
     }
 
-    /// The defined name nearest to `n` by edit distance, if it is close.
+    /// The defined name nearest to `n` by edit distance, if it is close: at most 2 edits, and
+    /// fewer than the name is long. Costs at most a few hundred steps per defined name.
     fn closest(&self, n: &str) -> Option<String> {
-        let dist = |a: &str, b: &str| {
-            let b: Vec<char> = b.chars().collect();
-            let mut prev: Vec<usize> = (0..=b.len()).collect();
-            for (i, ca) in a.chars().enumerate() {
-                let mut cur = vec![i + 1];
-                for (j, cb) in b.iter().enumerate() {
-                    let sub = prev[j] + usize::from(ca != *cb);
-                    cur.push(sub.min(prev[j + 1] + 1).min(cur[j] + 1));
-                }
-                prev = cur;
-            }
-            prev[b.len()]
-        };
+        let a: Vec<char> = n.chars().collect();
+        if a.len() > MAX_SUGGESTED_LEN {
+            return None;
+        }
         self.names
             .keys()
-            .map(|k| (dist(n, k), k))
-            .filter(|(d, k)| *d <= 2 && *d < k.len())
+            .filter(|k| k.len() <= 4 * (MAX_SUGGESTED_LEN + 2))
+            .filter_map(|k| {
+                let b: Vec<char> = k.chars().collect();
+                distance_within_two(&a, &b)
+                    .filter(|&d| d < b.len())
+                    .map(|d| (d, k))
+            })
             .min()
             .map(|(_, k)| k.clone())
     }
 
+    /// Reports a product or quotient whose unit exponents leave ±[`units::MAX_EXPONENT`].
+    fn exponent_overflow(&mut self, div: bool, va: Val, vb: Val, span: Span) -> bool {
+        let dim = |v: Val| match v {
+            Val::S(_, d) | Val::V(_, d) => d,
+            _ => None,
+        };
+        let (Some(x), Some(y)) = (dim(va), dim(vb)) else {
+            return false;
+        };
+        let r = if div {
+            x.checked_div(y)
+        } else {
+            x.checked_mul(y)
+        };
+        if r.is_none() {
+            self.err(
+                span,
+                format!(
+                    "unit exponent out of range: {x} {} {y} has a power beyond {}",
+                    if div { "/" } else { "times" },
+                    units::MAX_EXPONENT
+                ),
+            );
+        }
+        r.is_none()
+    }
+
     fn binary(&mut self, op: BinOp, va: Val, vb: Val, a: &Expr, b: &Expr, span: Span) -> Val {
         use Val::*;
+        if matches!(op, BinOp::Mul | BinOp::Div)
+            && self.exponent_overflow(op == BinOp::Div, va, vb, span)
+        {
+            return Err;
+        }
         let g = &mut self.g;
         match (op, va, vb) {
             (_, Err, _) | (_, _, Err) => Err,
@@ -1354,7 +1660,21 @@ impl<'a> Lowerer<'a> {
                     None => S(r, None),
                     Some(d) if d == Dim::NONE => S(r, Some(d)),
                     Some(d) => match g.constant(y) {
-                        Some(n) if n == n.trunc() && n.abs() <= 64.0 => S(r, Some(d.pow(n as i32))),
+                        Some(n) if n == n.trunc() && n.abs() <= 64.0 => {
+                            match d.checked_pow(n as i32) {
+                                Some(p) => S(r, Some(p)),
+                                None => {
+                                    self.err(
+                                        span,
+                                        format!(
+                                            "unit exponent out of range: ({d})^{n} has a power beyond {}",
+                                            units::MAX_EXPONENT
+                                        ),
+                                    );
+                                    Err
+                                }
+                            }
+                        }
                         Some(n) if n == 0.5 && d.sqrt().is_some() => S(r, d.sqrt()),
                         _ => {
                             self.err(
@@ -1511,6 +1831,9 @@ impl<'a> Lowerer<'a> {
                     let q = self.g.mul(a[1], b[0]);
                     (p, self.g.neg(q))
                 };
+                if self.exponent_overflow(false, vals[0], vals[1], span) {
+                    return Val::Err;
+                }
                 Val::S(self.g.add(p, q), mul_dim(*da, *db))
             }
             ("rot", [Val::S(th, dt), Val::V(v, dv)]) => {

@@ -1,31 +1,86 @@
 //! Parsing: model text to the syntax tree of [`crate::ast`], with the grammar of `model.pest`.
 //!
 //! Operator precedence, loosest first: `+ -`, `* /`, unary `-`, `^` (right associative), so
-//! `-x^2 = -(x^2)` and `a^b^c = a^(b^c)`.
+//! `-x^2 = -(x^2)` and `a^b^c = a^(b^c)`. The grammar has operator chains as repetitions, and the
+//! tree is built from them by operator precedence with explicit stacks, so that a chain of any
+//! length costs no stack. Nesting is bounded twice: brackets by a scan before the grammar runs
+//! (the grammar recurses on brackets) to [`MAX_BRACKETS`], and the depth of every tree by
+//! [`MAX_DEPTH`] while it is built, so that no later stage, nor dropping the tree, recurses
+//! deeper.
 
 use crate::ast::*;
 use crate::diag::{Diagnostic, Result, Span};
 use pest::Parser as _;
 use pest::iterators::Pair;
-use pest::pratt_parser::{Assoc, Op, PrattParser};
-use std::sync::OnceLock;
 
 #[derive(pest_derive::Parser)]
 #[grammar = "model.pest"]
 struct Grammar;
 
-/// Deepest nesting of expressions accepted, so that no later recursive stage can overflow.
-const MAX_DEPTH: usize = 200;
+/// Deepest expression accepted, counting brackets and every operator of a chain: `a + b + c` is
+/// two deep, `-(-x)` two, `v.x` one more than `v`.
+pub const MAX_DEPTH: usize = 200;
 
-fn pratt() -> &'static PrattParser<Rule> {
-    static P: OnceLock<PrattParser<Rule>> = OnceLock::new();
-    P.get_or_init(|| {
-        PrattParser::new()
-            .op(Op::infix(Rule::add, Assoc::Left) | Op::infix(Rule::sub, Assoc::Left))
-            .op(Op::infix(Rule::mul, Assoc::Left) | Op::infix(Rule::div, Assoc::Left))
-            .op(Op::prefix(Rule::neg))
-            .op(Op::infix(Rule::pow, Assoc::Right))
-    })
+fn too_deep(span: Span) -> Diagnostic {
+    Diagnostic::new(
+        span,
+        format!("expression nested deeper than {MAX_DEPTH} levels"),
+    )
+    .with_hint(
+        "each bracket and each operator of a chain is one level; split the expression into `let`s",
+    )
+}
+
+/// Deepest nesting of brackets accepted. The grammar recurses on brackets, and so does the
+/// building of the tree, with frames much larger than those of later stages.
+pub const MAX_BRACKETS: usize = 64;
+
+/// The first bracket nested deeper than [`MAX_BRACKETS`], outside comments and strings.
+fn deep_brackets(text: &str) -> Option<Diagnostic> {
+    let (mut depth, mut comment, mut string) = (0usize, false, false);
+    for (i, c) in text.char_indices() {
+        match c {
+            '\n' => (comment, string) = (false, false),
+            _ if comment => {}
+            '"' => string = !string,
+            _ if string => {}
+            '#' => comment = true,
+            '(' | '[' => {
+                depth += 1;
+                if depth > MAX_BRACKETS {
+                    return Some(
+                        Diagnostic::new(
+                            Span::new(i, i + 1),
+                            format!("brackets nested deeper than {MAX_BRACKETS} levels"),
+                        )
+                        .with_hint("split the expression into `let`s"),
+                    );
+                }
+            }
+            ')' | ']' => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+    }
+    None
+}
+
+/// How tightly an operator binds its left operand (pest's Pratt numbering).
+fn precedence(r: Rule) -> usize {
+    match r {
+        Rule::add | Rule::sub => 10,
+        Rule::mul | Rule::div => 20,
+        Rule::neg => 30,
+        _ => 40,
+    }
+}
+
+/// How tightly a pending operator holds its right operand: an operator binding less tightly
+/// than this reduces it first. `^` is right associative.
+fn right_power(r: Rule) -> usize {
+    match r {
+        Rule::neg | Rule::pow => precedence(r) - 1,
+        _ => precedence(r),
+    }
 }
 
 fn span(p: &Pair<Rule>) -> Span {
@@ -149,13 +204,16 @@ fn syntax_error(e: pest::error::Error<Rule>, text: &str) -> Diagnostic {
 /// (its characters become spaces, so positions stay) and the rest is parsed again, up to
 /// [`MAX_SYNTAX_ERRORS`] errors.
 pub fn parse(text: &str) -> Result<File> {
+    if let Some(d) = deep_brackets(text) {
+        return Err(vec![d]);
+    }
     let mut pairs = match Grammar::parse(Rule::file, text) {
         Ok(p) => p,
         Err(e) => return Err(recover(text, syntax_error(e, text))),
     };
     let mut b = Builder {
         errors: Vec::new(),
-        depth: 0,
+        deep: false,
     };
     let mut file = File::default();
     if let Some(top) = pairs.next() {
@@ -252,7 +310,18 @@ fn recover(text: &str, first: Diagnostic) -> Vec<Diagnostic> {
 
 struct Builder {
     errors: Vec<Diagnostic>,
-    depth: usize,
+    /// Whether the current statement's expression was already reported too deep.
+    deep: bool,
+}
+
+/// An expression and its depth.
+type Sized = (Expr, usize);
+
+fn placeholder(span: Span) -> Expr {
+    Expr {
+        kind: ExprKind::Number(0.0),
+        span,
+    }
 }
 
 fn ident(p: Pair<Rule>) -> Ident {
@@ -371,7 +440,7 @@ impl Builder {
             match p.as_rule() {
                 Rule::ident => q.name = ident(p),
                 Rule::signed_number => q.value = Some((self.number(&p), span(&p))),
-                Rule::unit => q.unit = unit(p),
+                Rule::unit => q.unit = self.unit(p),
                 Rule::string => q.doc = string(p),
                 _ => {}
             }
@@ -557,86 +626,127 @@ impl Builder {
         })
     }
 
+    /// The expression of a statement.
     fn expr(&mut self, p: Pair<Rule>) -> Expr {
+        self.deep = false;
+        self.expr_sized(p).0
+    }
+
+    /// A node of depth `depth`, or a placeholder and an error (once per statement) if that is
+    /// deeper than [`MAX_DEPTH`].
+    fn node(&mut self, kind: ExprKind, span: Span, depth: usize) -> Sized {
+        if depth <= MAX_DEPTH {
+            return (Expr { kind, span }, depth);
+        }
+        if !std::mem::replace(&mut self.deep, true) {
+            self.errors.push(too_deep(span));
+        }
+        (placeholder(span), 1)
+    }
+
+    /// Operator precedence over the flat chain `prefix* operand (infix prefix* operand)*`, with
+    /// a stack of operands and a stack of pending operators.
+    fn expr_sized(&mut self, p: Pair<Rule>) -> Sized {
         let sp = span(&p);
-        self.depth += 1;
-        let e = if self.depth > MAX_DEPTH {
-            self.errors.push(Diagnostic::new(
-                sp,
-                format!("expression nested deeper than {MAX_DEPTH} levels"),
-            ));
-            Expr {
-                kind: ExprKind::Number(0.0),
-                span: sp,
-            }
-        } else {
-            self.pratt_expr(p)
-        };
-        self.depth -= 1;
-        e
-    }
-
-    fn pratt_expr(&mut self, p: Pair<Rule>) -> Expr {
-        let cell = std::cell::RefCell::new(self);
-        pratt()
-            .map_primary(|prim| cell.borrow_mut().postfixed(prim))
-            .map_prefix(|op, rhs| Expr {
-                span: Span::new(span(&op).start, rhs.span.end),
-                kind: ExprKind::Neg(Box::new(rhs)),
-            })
-            .map_infix(|lhs, op, rhs| {
-                let op = match op.as_rule() {
-                    Rule::add => BinOp::Add,
-                    Rule::sub => BinOp::Sub,
-                    Rule::mul => BinOp::Mul,
-                    Rule::div => BinOp::Div,
-                    _ => BinOp::Pow,
-                };
-                Expr {
-                    span: Span::new(lhs.span.start, rhs.span.end),
-                    kind: ExprKind::Binary(op, Box::new(lhs), Box::new(rhs)),
+        let mut operands: Vec<Sized> = Vec::new();
+        let mut pending: Vec<(Rule, usize)> = Vec::new();
+        for c in p.into_inner() {
+            match c.as_rule() {
+                Rule::neg => pending.push((Rule::neg, span(&c).start)),
+                Rule::postfixed => {
+                    let e = self.postfixed(c);
+                    operands.push(e);
                 }
-            })
-            .parse(p.into_inner())
+                op => {
+                    while pending
+                        .last()
+                        .is_some_and(|&(top, _)| right_power(top) >= precedence(op))
+                    {
+                        self.reduce(&mut operands, &mut pending);
+                    }
+                    pending.push((op, span(&c).start));
+                }
+            }
+        }
+        while !pending.is_empty() {
+            self.reduce(&mut operands, &mut pending);
+        }
+        operands.pop().unwrap_or((placeholder(sp), 1))
     }
 
-    fn postfixed(&mut self, p: Pair<Rule>) -> Expr {
+    /// Applies the last pending operator to the last operands.
+    fn reduce(&mut self, operands: &mut Vec<Sized>, pending: &mut Vec<(Rule, usize)>) {
+        let Some((op, start)) = pending.pop() else {
+            return;
+        };
+        let Some((rhs, dr)) = operands.pop() else {
+            return;
+        };
+        let e = if op == Rule::neg {
+            let sp = Span::new(start, rhs.span.end);
+            self.node(ExprKind::Neg(Box::new(rhs)), sp, dr + 1)
+        } else {
+            let Some((lhs, dl)) = operands.pop() else {
+                return;
+            };
+            let op = match op {
+                Rule::add => BinOp::Add,
+                Rule::sub => BinOp::Sub,
+                Rule::mul => BinOp::Mul,
+                Rule::div => BinOp::Div,
+                _ => BinOp::Pow,
+            };
+            let sp = Span::new(lhs.span.start, rhs.span.end);
+            self.node(
+                ExprKind::Binary(op, Box::new(lhs), Box::new(rhs)),
+                sp,
+                dl.max(dr) + 1,
+            )
+        };
+        operands.push(e);
+    }
+
+    fn postfixed(&mut self, p: Pair<Rule>) -> Sized {
         let mut inner = p.into_inner();
         let Some(first) = inner.next() else {
-            return Expr {
-                kind: ExprKind::Number(0.0),
-                span: Span::default(),
-            };
+            return (placeholder(Span::default()), 1);
         };
-        let mut e = self.primary(first);
+        let (mut e, mut depth) = self.primary(first);
         for m in inner {
             let end = span(&m).end;
             if m.as_rule() == Rule::unit_annot {
                 let Some(u) = m.into_inner().next() else {
                     continue;
                 };
-                e = Expr {
-                    span: Span::new(e.span.start, end),
-                    kind: ExprKind::WithUnit(Box::new(e), unit(u)),
-                };
+                let sp = Span::new(e.span.start, end);
+                let u = self.unit(u);
+                (e, depth) = self.node(ExprKind::WithUnit(Box::new(e), u), sp, depth + 1);
                 continue;
             }
             let mut c = m.into_inner();
             let Some(name) = c.next() else { continue };
             let args = c.next().map(|a| self.args(a));
-            e = Expr {
-                span: Span::new(e.span.start, end),
-                kind: ExprKind::Member(Box::new(e), ident(name), args),
-            };
+            let inner_depth = args.as_ref().map_or(depth, |(_, d)| depth.max(*d));
+            let sp = Span::new(e.span.start, end);
+            let kind = ExprKind::Member(Box::new(e), ident(name), args.map(|a| a.0));
+            (e, depth) = self.node(kind, sp, inner_depth + 1);
         }
-        e
+        (e, depth)
     }
 
-    fn args(&mut self, p: Pair<Rule>) -> Vec<Expr> {
-        p.into_inner().map(|e| self.expr(e)).collect()
+    /// The arguments and the depth of the deepest.
+    fn args(&mut self, p: Pair<Rule>) -> (Vec<Expr>, usize) {
+        let mut depth = 0;
+        let mut args = Vec::new();
+        for e in p.into_inner() {
+            let (e, d) = self.expr_sized(e);
+            depth = depth.max(d);
+            args.push(e);
+        }
+        (args, depth)
     }
 
-    fn primary(&mut self, p: Pair<Rule>) -> Expr {
+    fn primary(&mut self, p: Pair<Rule>) -> Sized {
         let sp = span(&p);
         let kind = match p.as_rule() {
             Rule::number => ExprKind::Number(self.number(&p)),
@@ -647,62 +757,68 @@ impl Builder {
             }
             Rule::ident => ExprKind::Name(p.as_str().to_string()),
             Rule::vector => {
-                let mut es: Vec<Expr> = p.into_inner().map(|e| self.expr(e)).collect();
+                let (mut es, depth) = self.args(p);
                 if es.len() != 2 {
-                    ExprKind::Number(0.0)
-                } else {
-                    let y = es.remove(1);
-                    ExprKind::Vector(Box::new(es.remove(0)), Box::new(y))
+                    return (placeholder(sp), 1);
                 }
+                let y = es.remove(1);
+                return self.node(
+                    ExprKind::Vector(Box::new(es.remove(0)), Box::new(y)),
+                    sp,
+                    depth + 1,
+                );
             }
             Rule::call => {
                 let mut c = p.into_inner();
                 let (Some(name), Some(args)) = (c.next(), c.next()) else {
-                    return Expr {
-                        kind: ExprKind::Number(0.0),
-                        span: sp,
-                    };
+                    return (placeholder(sp), 1);
                 };
-                ExprKind::Call(ident(name), self.args(args))
+                let (args, depth) = self.args(args);
+                return self.node(ExprKind::Call(ident(name), args), sp, depth + 1);
             }
-            _ => return self.expr(p),
+            _ => return self.expr_sized(p),
         };
-        Expr { kind, span: sp }
+        (Expr { kind, span: sp }, 1)
     }
-}
 
-fn unit(p: Pair<Rule>) -> Unit {
-    let sp = span(&p);
-    let text = p.as_str().trim().to_string();
-    let mut factors = Vec::new();
-    let mut sign = 1;
-    for c in p.into_inner() {
-        match c.as_rule() {
-            Rule::unit_op => sign = if c.as_str() == "/" { -1 } else { 1 },
-            Rule::unit_atom => {
-                let atom_span = span(&c);
-                let mut inner = c.into_inner();
-                let name = inner.next();
-                let (name, power) = match (name, inner.next()) {
-                    (Some(n), Some(pw)) if n.as_rule() == Rule::ident => {
-                        (Some(ident(n)), pw.as_str().parse::<i32>().unwrap_or(1))
-                    }
-                    (Some(n), None) if n.as_rule() == Rule::ident => (Some(ident(n)), 1),
-                    _ => (None, 1),
-                };
-                if let Some(n) = name {
-                    factors.push((n, sign * power));
-                } else {
-                    let _ = atom_span;
+    /// A unit as written; an exponent that does not fit is an error, never a default.
+    fn unit(&mut self, p: Pair<Rule>) -> Unit {
+        let sp = span(&p);
+        let text = p.as_str().trim().to_string();
+        let mut factors = Vec::new();
+        let mut sign = 1;
+        for c in p.into_inner() {
+            match c.as_rule() {
+                Rule::unit_op => sign = if c.as_str() == "/" { -1 } else { 1 },
+                Rule::unit_atom => {
+                    let mut inner = c.into_inner();
+                    let Some(n) = inner.next().filter(|n| n.as_rule() == Rule::ident) else {
+                        continue;
+                    };
+                    let power = match inner.next() {
+                        None => Some(1),
+                        Some(pw) => pw.as_str().parse::<i32>().ok(),
+                    };
+                    let Some(power) = power.and_then(|v| v.checked_mul(sign)) else {
+                        self.errors.push(Diagnostic::new(
+                            span(&n),
+                            format!(
+                                "the exponent of `{}` in `{text}` is out of range",
+                                n.as_str()
+                            ),
+                        ));
+                        continue;
+                    };
+                    factors.push((ident(n), power));
                 }
+                _ => {}
             }
-            _ => {}
         }
-    }
-    Unit {
-        factors,
-        span: sp,
-        text,
+        Unit {
+            factors,
+            span: sp,
+            text,
+        }
     }
 }
 
@@ -860,5 +976,9 @@ mod tests {
         let src = format!("let a = {}1{}", "(".repeat(300), ")".repeat(300));
         let e = parse(&src).unwrap_err();
         assert!(e[0].message.contains("nested deeper"));
+        assert_eq!(e[0].span.start, 8 + MAX_BRACKETS);
+        // Comments and strings do not count.
+        let src = format!("# {}\nmodel M \"{}\"", "(".repeat(300), "[".repeat(300));
+        assert!(parse(&src).is_ok());
     }
 }

@@ -320,9 +320,19 @@ fn structure() {
         7,
     );
     fails(
-        &with("param m = 2 kg", "param m = -2 kg"),
+        &with("  mass m", "  mass -m"),
+        "the mass of `block` is -2e0 kg at the default parameters",
+        10,
+        8,
+    );
+    fails(
+        &with(
+            "coord x = 0.1 m \"height\"",
+            "coord x = 0.1 m \"height\"\ncoord z m",
+        )
+        .replace("pose free(0 * x, x)", "pose free(0 * x, x + z)"),
         "the mass matrix is not positive definite",
-        7,
+        8,
         7,
     );
     fails(
@@ -425,6 +435,21 @@ fn the_macro_entry_reports_bad_arguments_as_compile_errors() {
     let out = super::expand(quote! { #BASE }).to_string();
     assert!(
         out.contains("impl :: mbody :: core :: Model for Osc"),
+        "{out}"
+    );
+    // Thousands of errors: the first MAX_ERRORS shown, the rest counted.
+    let mut text = base();
+    for _ in 0..3000 {
+        text.push_str("let k = 1\n");
+    }
+    let out = super::expand(quote! { #text }).to_string();
+    assert_eq!(
+        out.matches("compile_error").count(),
+        super::MAX_ERRORS + 1,
+        "{out}"
+    );
+    assert!(
+        out.contains(&format!("and {} more errors", 3000 - super::MAX_ERRORS)),
         "{out}"
     );
 }

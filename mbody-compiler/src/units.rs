@@ -3,10 +3,18 @@
 //! A dimension is `kg^a m^b s^c`, kept as the exponents `(a, b, c)`. Angles are dimensionless: a
 //! radian is 1 and a degree π/180. A unit as written (`N*m/rad`, `m/s^2`) has a dimension and a
 //! factor to SI, so `35 deg` is stored as 0.6109 and `20 mm` as 0.02.
+//!
+//! Exponents are kept within ±[`MAX_EXPONENT`] by the checked operations that build dimensions
+//! from what the model writes (units, products, quotients, powers), so that the few fixed
+//! derivations on top of them (a stiffness is an energy per measure squared) cannot overflow.
 
 use crate::ast::Unit;
 use crate::diag::Diagnostic;
 use std::fmt;
+
+/// Largest exponent of a base unit in any dimension: far beyond any physical quantity, far
+/// below where `i32` arithmetic on a few of them could overflow.
+pub const MAX_EXPONENT: i32 = 1 << 20;
 
 /// Exponents of kilogram, metre and second.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
@@ -22,14 +30,44 @@ impl Dim {
     pub const ACCELERATION: Dim = Dim([0, 1, -2]);
     pub const INERTIA: Dim = Dim([1, 2, 0]);
 
+    /// `self · o`, `None` if an exponent leaves ±[`MAX_EXPONENT`].
+    pub fn checked_mul(self, o: Dim) -> Option<Dim> {
+        Dim::checked(|i| i64::from(self.0[i]) + i64::from(o.0[i]))
+    }
+
+    /// `self / o`, `None` if an exponent leaves ±[`MAX_EXPONENT`].
+    pub fn checked_div(self, o: Dim) -> Option<Dim> {
+        Dim::checked(|i| i64::from(self.0[i]) - i64::from(o.0[i]))
+    }
+
+    /// `selfⁿ`, `None` if an exponent leaves ±[`MAX_EXPONENT`].
+    pub fn checked_pow(self, n: i32) -> Option<Dim> {
+        Dim::checked(|i| i64::from(self.0[i]) * i64::from(n))
+    }
+
+    fn checked(e: impl Fn(usize) -> i64) -> Option<Dim> {
+        let mut d = [0; 3];
+        for (i, x) in d.iter_mut().enumerate() {
+            let v = e(i);
+            if v.abs() > i64::from(MAX_EXPONENT) {
+                return None;
+            }
+            *x = v as i32;
+        }
+        Some(Dim(d))
+    }
+
+    /// `self · o` of dimensions within ±[`MAX_EXPONENT`] (a fixed derivation).
     pub fn mul(self, o: Dim) -> Dim {
         Dim([self.0[0] + o.0[0], self.0[1] + o.0[1], self.0[2] + o.0[2]])
     }
 
+    /// `self / o` of dimensions within ±[`MAX_EXPONENT`] (a fixed derivation).
     pub fn div(self, o: Dim) -> Dim {
         Dim([self.0[0] - o.0[0], self.0[1] - o.0[1], self.0[2] - o.0[2]])
     }
 
+    /// `selfⁿ` for a small fixed `n` of a dimension within ±[`MAX_EXPONENT`].
     pub fn pow(self, n: i32) -> Dim {
         Dim([self.0[0] * n, self.0[1] * n, self.0[2] * n])
     }
@@ -138,8 +176,27 @@ pub fn resolve(unit: &Unit) -> Result<(Dim, f64), Diagnostic> {
                 ),
             );
         };
-        dim = dim.mul(d.pow(*power));
+        let Some(next) = d.checked_pow(*power).and_then(|p| dim.checked_mul(p)) else {
+            return Err(Diagnostic::new(
+                name.span,
+                format!(
+                    "the exponent of `{}` in `{}` is out of range (at most {MAX_EXPONENT} in size)",
+                    name.name, unit.text
+                ),
+            ));
+        };
+        dim = next;
         factor *= f.powi(*power);
+    }
+    if !factor.is_finite() || factor == 0.0 {
+        return Err(Diagnostic::new(
+            unit.span,
+            format!(
+                "the unit `{}` is out of range: its factor to SI is {factor:e}",
+                unit.text
+            ),
+        )
+        .with_hint("use a unit whose powers are those of a physical quantity"));
     }
     Ok((dim, factor))
 }
