@@ -191,10 +191,14 @@ pub fn generate(m: &Model, eq: &Equations, source: &Source) -> TokenStream {
         let (pn, bn) = (s(pn), s(&m.bodies[*b].name));
         quote! { ::mbody::core::PointInfo { name: #pn, body: #bn } }
     });
+    let mut point_index = std::collections::HashMap::new();
+    for (i, p) in all_points.iter().enumerate() {
+        point_index.entry(p.0.as_str()).or_insert(i);
+    }
     let body_items = m.bodies.iter().map(|b| {
         let bn = s(&b.name);
         let centre = Literal::usize_unsuffixed(
-            all_points.iter().position(|p| p.0 == b.name).unwrap_or_default(),
+            point_index.get(b.name.as_str()).copied().unwrap_or_default(),
         );
         let own = b.own_coords.iter().map(|&j| s(&m.coords[j].name));
         let angle = match m.graph.node(b.angle) {

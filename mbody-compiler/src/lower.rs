@@ -183,6 +183,8 @@ struct Lowerer<'a> {
     lets: Vec<State<Val>>,
     /// Each body's centre and angle; `None` where its pose failed (and was reported).
     bodies: Vec<State<Option<BodyGeom>>>,
+    /// Each body's points by name: the first of each name.
+    point_index: Vec<HashMap<&'a str, usize>>,
     /// Active recursion of [`Lowerer::expr`], through expressions and the definitions they name.
     depth: usize,
     /// Whether that recursion was already reported too deep.
@@ -332,6 +334,17 @@ pub fn lower(text: &str, file: &ast::File) -> Result<Model> {
         bodies: vec![State::Todo; file.bodies.len()],
         locals: HashMap::new(),
         bad_units: Default::default(),
+        point_index: file
+            .bodies
+            .iter()
+            .map(|b| {
+                let mut m = HashMap::new();
+                for (k, (n, _)) in b.points.iter().enumerate() {
+                    m.entry(n.name.as_str()).or_insert(k);
+                }
+                m
+            })
+            .collect(),
         depth: 0,
         too_deep: false,
         unknown: 0,
@@ -884,7 +897,7 @@ impl<'a> Lowerer<'a> {
         };
         let geom = geom?;
         let mut points = Vec::new();
-        let mut names: Vec<&str> = Vec::new();
+        let mut names: std::collections::HashSet<&str> = std::collections::HashSet::new();
         for (n, e) in &b.points {
             if names.contains(&n.name.as_str())
                 || ["centre", "angle", "dir", "at"].contains(&n.name.as_str())
@@ -895,7 +908,7 @@ impl<'a> Lowerer<'a> {
                 );
                 continue;
             }
-            names.push(&n.name);
+            names.insert(&n.name);
             let v = self.expr(e);
             if let Some(r) = self.vector_of(v, Dim::LENGTH, e.span, "a body point") {
                 let p = self.world_point(geom, r);
@@ -1340,6 +1353,16 @@ impl<'a> Lowerer<'a> {
                 points.push(format!("{}.{n}", b.name));
             }
         }
+        let mut index: HashMap<&str, usize> = HashMap::new();
+        for (i, p) in points.iter().enumerate() {
+            index.entry(p.as_str()).or_insert(i);
+        }
+        let body_index: HashMap<&str, usize> = bodies
+            .iter()
+            .enumerate()
+            .rev()
+            .map(|(i, b)| (b.name.as_str(), i))
+            .collect();
         let mut out = Vec::new();
         for (d, _) in &self.file.draws {
             match d {
@@ -1347,7 +1370,7 @@ impl<'a> Lowerer<'a> {
                     let mut idx = Vec::new();
                     for e in es {
                         let name = self.src(e.span);
-                        match points.iter().position(|p| *p == name) {
+                        match index.get(name.as_str()).copied() {
                             Some(i) => idx.push(i),
                             None => self.err(
                                 e.span,
@@ -1358,14 +1381,11 @@ impl<'a> Lowerer<'a> {
                     out.push(Drawing::Line(idx));
                 }
                 Draw::Circle { body, radius } => {
-                    let b = bodies.iter().position(|b| b.name == body.name);
+                    let b = body_index.get(body.name.as_str()).copied();
                     let r = self.params.iter().position(|p| p.name == radius.name);
                     match (b, r) {
                         (Some(b), Some(r)) => {
-                            let centre = points
-                                .iter()
-                                .position(|p| *p == body.name)
-                                .unwrap_or_default();
+                            let centre = index.get(body.name.as_str()).copied().unwrap_or_default();
                             if self.params[r].dim != Dim::LENGTH {
                                 self.err(
                                     radius.span,
@@ -1885,9 +1905,16 @@ impl<'a> Lowerer<'a> {
                         }
                     }
                     (p, None) => {
-                        let Some((_, local)) = body.points.iter().find(|(n, _)| n.name == p) else {
-                            let names: Vec<&str> =
-                                body.points.iter().map(|(n, _)| n.name.as_str()).collect();
+                        let Some(&k) = self.point_index[i].get(p) else {
+                            let mut names: Vec<&str> = body
+                                .points
+                                .iter()
+                                .take(20)
+                                .map(|(n, _)| n.name.as_str())
+                                .collect();
+                            if body.points.len() > 20 {
+                                names.push("…");
+                            }
                             self.errors.push(
                                 Diagnostic::new(
                                     m.span,
@@ -1901,6 +1928,7 @@ impl<'a> Lowerer<'a> {
                             );
                             return Val::Err;
                         };
+                        let local = &body.points[k].1;
                         let v = self.expr(local);
                         match self.vector_of(v, Dim::LENGTH, local.span, "a body point") {
                             Some(r) => Val::V(self.world_point(geom, r), Some(Dim::LENGTH)),

@@ -355,6 +355,9 @@ const UNITS: &[&str] = &[
 
 /// One random mutation of `text`.
 fn mutate(text: &str, rng: &mut Rng) -> String {
+    if text.is_empty() {
+        return rng.pick(NUMBERS).to_string();
+    }
     let mut t = tokens(text);
     let lines: Vec<&str> = text.split_inclusive('\n').collect();
     let n = t.len();
