@@ -485,10 +485,6 @@ impl<'a> Lowerer<'a> {
                 (String::new(), String::new())
             }
         };
-        let gravity = file.gravity.as_ref().and_then(|e| {
-            let v = self.expr(e);
-            self.scalar_of(v, Dim::ACCELERATION, e.span, "gravity")
-        });
         if file.coords.is_empty() {
             let at = file.model.as_ref().map_or(Span::new(0, 0), |m| m.0.span);
             self.errors.push(
@@ -514,6 +510,10 @@ impl<'a> Lowerer<'a> {
         for i in 0..file.lets.len() {
             self.let_value(i);
         }
+        let gravity = file.gravity.as_ref().and_then(|e| {
+            let v = self.expr(e);
+            self.scalar_of(v, Dim::ACCELERATION, e.span, "gravity")
+        });
         let mut bodies = Vec::new();
         let mut seen_coords = vec![false; self.coords.len()];
         for i in 0..file.bodies.len() {

@@ -123,7 +123,10 @@ fn long_chains_of_definitions_compile() {
     for i in 0..n {
         lets.push_str(&format!("let a{i} = a{} + 1 [m]\n", i + 1));
     }
-    lets.push_str(&format!("let a{n} = x\nspring t on a0 k k\n"));
+    // Gravity is resolved after the definitions it names.
+    lets.push_str(&format!(
+        "let a{n} = x\nspring t on a0 k k\ngravity a0 / 1 [s^2]\n"
+    ));
     // A thousand bodies, each posed on the next.
     let n = 1000;
     let mut bodies = String::new();
