@@ -17,8 +17,9 @@ use pest::iterators::Pair;
 #[grammar = "model.pest"]
 struct Grammar;
 
-/// Deepest expression accepted, counting brackets and every operator of a chain: `a + b + c` is
-/// two deep, `-(-x)` two, `v.x` one more than `v`.
+/// Deepest expression tree accepted: every operator of a chain, call, vector, member and unit is
+/// a level, parentheses alone are not: `a + b + c` is three deep, `-(-x)` three, `v.x` one more
+/// than `v`.
 pub const MAX_DEPTH: usize = 200;
 
 fn too_deep(span: Span) -> Diagnostic {
@@ -27,7 +28,7 @@ fn too_deep(span: Span) -> Diagnostic {
         format!("expression nested deeper than {MAX_DEPTH} levels"),
     )
     .with_hint(
-        "each bracket and each operator of a chain is one level; split the expression into `let`s",
+        "each operator of a chain, call, vector and member is one level; split the expression into `let`s",
     )
 }
 
@@ -315,7 +316,7 @@ struct Builder {
 }
 
 /// An expression and its depth.
-type Sized = (Expr, usize);
+type WithDepth = (Expr, usize);
 
 fn placeholder(span: Span) -> Expr {
     Expr {
@@ -634,7 +635,7 @@ impl Builder {
 
     /// A node of depth `depth`, or a placeholder and an error (once per statement) if that is
     /// deeper than [`MAX_DEPTH`].
-    fn node(&mut self, kind: ExprKind, span: Span, depth: usize) -> Sized {
+    fn node(&mut self, kind: ExprKind, span: Span, depth: usize) -> WithDepth {
         if depth <= MAX_DEPTH {
             return (Expr { kind, span }, depth);
         }
@@ -646,9 +647,9 @@ impl Builder {
 
     /// Operator precedence over the flat chain `prefix* operand (infix prefix* operand)*`, with
     /// a stack of operands and a stack of pending operators.
-    fn expr_sized(&mut self, p: Pair<Rule>) -> Sized {
+    fn expr_sized(&mut self, p: Pair<Rule>) -> WithDepth {
         let sp = span(&p);
-        let mut operands: Vec<Sized> = Vec::new();
+        let mut operands: Vec<WithDepth> = Vec::new();
         let mut pending: Vec<(Rule, usize)> = Vec::new();
         for c in p.into_inner() {
             match c.as_rule() {
@@ -675,7 +676,7 @@ impl Builder {
     }
 
     /// Applies the last pending operator to the last operands.
-    fn reduce(&mut self, operands: &mut Vec<Sized>, pending: &mut Vec<(Rule, usize)>) {
+    fn reduce(&mut self, operands: &mut Vec<WithDepth>, pending: &mut Vec<(Rule, usize)>) {
         let Some((op, start)) = pending.pop() else {
             return;
         };
@@ -706,7 +707,7 @@ impl Builder {
         operands.push(e);
     }
 
-    fn postfixed(&mut self, p: Pair<Rule>) -> Sized {
+    fn postfixed(&mut self, p: Pair<Rule>) -> WithDepth {
         let mut inner = p.into_inner();
         let Some(first) = inner.next() else {
             return (placeholder(Span::default()), 1);
@@ -746,7 +747,7 @@ impl Builder {
         (args, depth)
     }
 
-    fn primary(&mut self, p: Pair<Rule>) -> Sized {
+    fn primary(&mut self, p: Pair<Rule>) -> WithDepth {
         let sp = span(&p);
         let kind = match p.as_rule() {
             Rule::number => ExprKind::Number(self.number(&p)),
@@ -865,6 +866,14 @@ mod tests {
         assert_eq!(show(&expr_of("a - b - c")), "((a Sub b) Sub c)");
         assert_eq!(show(&expr_of("a / b * c")), "((a Div b) Mul c)");
         assert_eq!(show(&expr_of("x^-1")), "(x Pow (-1))");
+        assert_eq!(show(&expr_of("a^-b*c")), "((a Pow (-b)) Mul c)");
+        assert_eq!(show(&expr_of("2*-x^2+1")), "((2 Mul (-(x Pow 2))) Add 1)");
+        assert_eq!(show(&expr_of("-a+b")), "((-a) Add b)");
+        assert_eq!(show(&expr_of("--a")), "(-(-a))");
+        assert_eq!(
+            show(&expr_of("a-b*c^d^e/f")),
+            "(a Sub ((b Mul (c Pow (d Pow e))) Div f))"
+        );
     }
 
     #[test]
