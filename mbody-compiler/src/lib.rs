@@ -6,6 +6,12 @@
 //! [`expand`] is what `mbody::model!` does with its argument. Every error is a [`Diagnostic`]
 //! located in the model text; [`Diagnostic::render`] writes it the way rustc writes its own.
 //!
+//! On any text the compiler returns tokens or located errors in bounded time and stack: it runs
+//! inside rustc, on rustc's stack. Operator chains are parsed with explicit stacks; brackets
+//! (64), expression trees (200 levels) and resolution through definitions (400) are bounded;
+//! the graph algorithms never recurse on the depth of an expression. `tests/hostile.rs` holds
+//! it to that on a 1 MiB stack with a deadline per input.
+//!
 //! ```
 //! let text = "model Osc \"a mass on a spring\"
 //! param k = 800 N/m
