@@ -1,10 +1,10 @@
 //! The Rust items of a compiled model: the model type, its parameter struct, its metadata and the
 //! implementation of `mbody::core::Model` with one generated function per output.
 
-use crate::compiler::emit::{Emitted, Leaves, emit, float, var};
-use crate::compiler::equations::Equations;
-use crate::compiler::graph::{Id, Node};
-use crate::compiler::lower::{ConstraintKind, Drawing, Model, Symbol, TermKind};
+use crate::emit::{Emitted, Leaves, emit, float, var};
+use crate::equations::Equations;
+use crate::graph::{Id, Node};
+use crate::lower::{ConstraintKind, Drawing, Model, Symbol, TermKind};
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
@@ -21,7 +21,7 @@ fn s(v: &str) -> Literal {
 }
 
 fn si_unit(sym: &Symbol) -> String {
-    if sym.dim == crate::compiler::units::Dim::NONE {
+    if sym.dim == crate::units::Dim::NONE {
         "1".into()
     } else {
         let t = sym.dim.to_string();
@@ -191,10 +191,14 @@ pub fn generate(m: &Model, eq: &Equations, source: &Source) -> TokenStream {
         let (pn, bn) = (s(pn), s(&m.bodies[*b].name));
         quote! { ::mbody::core::PointInfo { name: #pn, body: #bn } }
     });
+    let mut point_index = std::collections::HashMap::new();
+    for (i, p) in all_points.iter().enumerate() {
+        point_index.entry(p.0.as_str()).or_insert(i);
+    }
     let body_items = m.bodies.iter().map(|b| {
         let bn = s(&b.name);
         let centre = Literal::usize_unsuffixed(
-            all_points.iter().position(|p| p.0 == b.name).unwrap_or_default(),
+            point_index.get(b.name.as_str()).copied().unwrap_or_default(),
         );
         let own = b.own_coords.iter().map(|&j| s(&m.coords[j].name));
         let angle = match m.graph.node(b.angle) {

@@ -1,0 +1,112 @@
+//! The mbody model compiler, as a plain library: model text → syntax tree → checked model on one
+//! hash-consed expression graph → equations of motion → Rust tokens.
+//!
+//! The stages are [`parse`] ([`Syntax`]), [`check`] ([`Checked`]: names, units, structure,
+//! Lagrange's equations and their derivatives) and [`Checked::tokens`]; [`compile`] runs them all and
+//! [`expand`] is what `mbody::model!` does with its argument. Every error is a [`Diagnostic`]
+//! located in the model text; [`Diagnostic::render`] writes it the way rustc writes its own.
+//!
+//! On any text the compiler returns tokens or located errors in bounded time and stack: it runs
+//! inside rustc, on rustc's stack. Operator chains are parsed with explicit stacks; brackets
+//! (64), expression trees (200 levels) and resolution through definitions (400) are bounded;
+//! the graph algorithms never recurse on the depth of an expression. `tests/hostile.rs` holds
+//! it to that on a 1 MiB stack with a deadline per input.
+//!
+//! ```
+//! let text = "model Osc \"a mass on a spring\"
+//! param k = 800 N/m
+//! coord x = 0 m
+//! body b { mass 2 [kg]  inertia 1 [kg*m^2]  pose free(0 [m], x)  angle 0 }
+//! spring s on x k k
+//! ";
+//! let source = mbody_compiler::Source { name: "osc.mbd", path: None };
+//! let tokens = mbody_compiler::compile(text, &source).expect("a valid model");
+//! assert!(tokens.to_string().contains("struct Osc"));
+//!
+//! let bad = "model M \"m\"\nparam k = 1 furlong\n";
+//! let errors = mbody_compiler::compile(bad, &source).unwrap_err();
+//! let unit = errors.iter().find(|e| e.message.contains("furlong")).expect("a unit error");
+//! assert!(unit.render("m.mbd", bad).starts_with("m.mbd:2:13: unknown unit `furlong`"));
+//! ```
+
+#![warn(missing_docs)]
+
+mod ast;
+mod checks;
+mod compile;
+mod diag;
+mod diff;
+mod emit;
+mod equations;
+mod generate;
+mod graph;
+mod lower;
+mod syntax;
+#[cfg(test)]
+mod tests;
+mod units;
+
+pub use compile::{Checked, Syntax, check, compile, parse};
+pub use diag::{Diagnostic, Result, Span, line_col};
+pub use generate::Source;
+
+use quote::quote;
+
+/// Most errors that one expansion shows; the rest are counted in one more.
+pub const MAX_ERRORS: usize = 50;
+
+/// Expands `model!(...)`: reads the model file or inline text, compiles it, and turns each error
+/// into a `compile_error!` that shows the file, line, column and the offending line.
+pub fn expand(input: proc_macro2::TokenStream) -> proc_macro2::TokenStream {
+    let lit: syn::LitStr = match syn::parse2(input) {
+        Ok(l) => l,
+        Err(e) => {
+            let msg = format!(
+                "{e}: `model!` takes one string literal, a model file path such as \"models/car.mbd\" or the model text"
+            );
+            return quote! { ::core::compile_error!(#msg); };
+        }
+    };
+    let value = lit.value();
+    let is_path = !value.contains('\n') && value.trim_end().ends_with(".mbd");
+    let (text, name, path) = if is_path {
+        let dir = std::env::var("CARGO_MANIFEST_DIR").unwrap_or_else(|_| ".".into());
+        let full = std::path::Path::new(&dir).join(value.trim());
+        match std::fs::read_to_string(&full) {
+            Ok(t) => (t, value.clone(), Some(full.display().to_string())),
+            Err(e) => {
+                let msg = format!("cannot read model file `{}`: {e}", full.display());
+                return quote::quote_spanned! { lit.span() => ::core::compile_error!(#msg); };
+            }
+        }
+    } else {
+        (value.clone(), "<inline>".to_string(), None)
+    };
+    let source = generate::Source {
+        name: &name,
+        path: path.as_deref(),
+    };
+    match compile(&text, &source) {
+        Ok(t) => t,
+        Err(errors) => {
+            let track = path
+                .as_ref()
+                .map(|p| quote! { const _: &str = include_str!(#p); });
+            let mut shown: Vec<String> = errors
+                .iter()
+                .take(MAX_ERRORS)
+                .map(|d| d.render(&name, &text))
+                .collect();
+            if errors.len() > MAX_ERRORS {
+                shown.push(format!(
+                    "{name}: and {} more errors",
+                    errors.len() - MAX_ERRORS
+                ));
+            }
+            let errs = shown.iter().map(|msg| {
+                quote::quote_spanned! { lit.span() => ::core::compile_error!(#msg); }
+            });
+            quote! { #track #(#errs)* }
+        }
+    }
+}
