@@ -26,12 +26,16 @@
 //! too), and the zero-stiffness directions: the eigenvectors of `K` with
 //! `|λ| <= tol_null · max|λ|`, each with the coordinates it moves. When `K_FF` itself is singular
 //! the equilibrium is not unique; [`Equilibrium::uniqueness_note`] says why and what to pin.
+//! The unilateral contacts at the solution ([`crate::ground`]): a contact that has lifted off
+//! means the solution balances only with the ground pulling, which
+//! [`Equilibrium::ground_note`] says.
 
 use nalgebra::{DMatrix, DVector};
 
 use crate::direction::{CoordinateDirection, null_space};
 use crate::error::AnalysisError;
 use crate::evaluate::{self, check_parameters, check_vector, coordinate_names, input_names};
+use crate::ground::{ContactAtRest, contacts_at_rest};
 use crate::model::Model;
 
 /// Options of [`find_equilibrium`].
@@ -129,6 +133,9 @@ pub struct Equilibrium {
     /// The zero-stiffness directions of `K` restricted to the free coordinates (pinned
     /// components zero): nonempty means the equilibrium found is one of a family.
     pub free_zero_stiffness: Vec<CoordinateDirection>,
+    /// The unilateral contacts at the solution ([`crate::ground`]): a lifted one means the
+    /// solution is no rest state on the ground.
+    pub contacts: Vec<ContactAtRest>,
 }
 
 impl Equilibrium {
@@ -142,6 +149,35 @@ impl Equilibrium {
     /// the pinned solution is an equilibrium of the unpinned system too.
     pub fn is_free_equilibrium(&self, tol: f64) -> bool {
         self.full_residual <= tol
+    }
+
+    /// The contacts that have lifted off at the solution (deflection below zero): the solution
+    /// holds only with those contacts pulling, so it is no equilibrium on the ground.
+    pub fn off_ground(&self) -> Vec<&ContactAtRest> {
+        self.contacts.iter().filter(|c| c.lifted()).collect()
+    }
+
+    /// `true` when no unilateral contact has lifted off: the solution is a rest state of the
+    /// model as it is, contacts that only push included.
+    pub fn on_ground(&self) -> bool {
+        self.off_ground().is_empty()
+    }
+
+    /// Why the solution is not an equilibrium on the ground, naming the contacts and their
+    /// forces, or `None` when it is one.
+    pub fn ground_note(&self) -> Option<String> {
+        let off = self.off_ground();
+        if off.is_empty() {
+            return None;
+        }
+        let list: Vec<String> = off.iter().map(|c| c.to_string()).collect();
+        Some(format!(
+            "this is not an equilibrium on the ground: it balances only with {} contact(s) \
+             lifted off and their force laws pulling ({}), and a contact can only push; the \
+             model as it is would leave the ground",
+            off.len(),
+            list.join("; ")
+        ))
     }
 
     /// Why the equilibrium is not unique, or `None` when it is.
@@ -394,6 +430,7 @@ pub fn find_equilibrium<M: Model>(
         .map(|c| c.residual.powi(2))
         .sum::<f64>()
         .sqrt();
+    let contacts = contacts_at_rest(model, p, q.as_slice(), &u)?;
     Ok(Equilibrium {
         coordinates: names,
         q: q.iter().copied().collect(),
@@ -408,5 +445,6 @@ pub fn find_equilibrium<M: Model>(
         stiffness_eigenvalues,
         zero_stiffness,
         free_zero_stiffness,
+        contacts,
     })
 }

@@ -25,6 +25,18 @@ pub enum AnalysisError {
         /// The value found.
         value: f64,
     },
+    /// A parameter has a finite value that no physical model can have (a mass or a moment of
+    /// inertia that is not positive).
+    NonPhysicalParameter {
+        /// The parameter.
+        name: &'static str,
+        /// The value given (SI).
+        value: f64,
+        /// Its SI unit.
+        unit: &'static str,
+        /// What it is and what it must be: `a mass must be positive`.
+        requirement: &'static str,
+    },
     /// The mass matrix is not symmetric positive definite, so `M q̈ = Q` has no unique `q̈`.
     MassMatrixNotPositiveDefinite {
         /// The smallest eigenvalue of the (symmetrized) mass matrix, `<= 0` or tiny.
@@ -117,6 +129,16 @@ impl fmt::Display for AnalysisError {
             } => write!(
                 f,
                 "{what} `{name}` (index {index}) is {value}; it must be a finite number"
+            ),
+            AnalysisError::NonPhysicalParameter {
+                name,
+                value,
+                unit,
+                requirement,
+            } => write!(
+                f,
+                "parameter `{name}` is {value} {unit}; {requirement} (a value greater than 0 \
+                 {unit})"
             ),
             AnalysisError::MassMatrixNotPositiveDefinite {
                 smallest_eigenvalue,

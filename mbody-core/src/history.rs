@@ -134,6 +134,26 @@ impl TimeHistory {
         }
     }
 
+    /// Keeps the first `k` samples.
+    pub(crate) fn truncate(&mut self, k: usize) {
+        let k = k.min(self.len());
+        self.t.truncate(k);
+        for m in [
+            &mut self.q,
+            &mut self.qd,
+            &mut self.qdd,
+            &mut self.u,
+            &mut self.ud,
+            &mut self.positions,
+        ] {
+            *m = m.columns(0, k).into_owned();
+        }
+        if let Some(e) = &mut self.energy {
+            e.kinetic.truncate(k);
+            e.potential.truncate(k);
+        }
+    }
+
     /// Number of samples.
     pub fn len(&self) -> usize {
         self.t.len()

@@ -15,7 +15,11 @@
 //!   as state jumps);
 //! * [`simulate`](mod@simulate): nonlinear simulation with an L-stable implicit integrator, contact lift-off
 //!   and touchdown located as events, and warnings;
-//! * [`history`]: the sampled time histories both give.
+//! * [`history`]: the sampled time histories both give;
+//! * [`settled`]: the settled deviation after a constant input step, `K δq = B_u δu`;
+//! * [`ground`]: whether an equilibrium rests on its unilateral contacts;
+//! * [`validate`]: whether a parameter set is physical (finite, positive masses and inertias,
+//!   a positive definite mass matrix).
 //!
 //! Errors are typed ([`AnalysisError`]); no analysis panics on bad input.
 #![warn(missing_docs)]
@@ -23,19 +27,23 @@
 pub mod comfort;
 pub mod damped;
 pub mod direction;
+mod divergence;
 mod eigen;
 pub mod equilibrium;
 pub mod error;
 pub mod evaluate;
+pub mod ground;
 pub mod history;
 pub mod linearize;
 mod model;
 pub mod modes;
 pub mod response;
 pub mod road;
+pub mod settled;
 pub mod simulate;
 pub mod stability;
 mod trbdf2;
+pub mod validate;
 mod warnings;
 
 pub use comfort::{
@@ -45,6 +53,7 @@ pub use damped::{DampedShape, DampedShapes, DampingComparison, damped_mode_shape
 pub use direction::CoordinateDirection;
 pub use equilibrium::{Equilibrium, EquilibriumOptions, PinnedCoordinate, find_equilibrium};
 pub use error::AnalysisError;
+pub use ground::{ContactAtRest, contacts_at_rest};
 pub use history::{Energies, SampleGrid, TimeHistory};
 pub use linearize::{Linearization, StateSpace, linearize};
 pub use model::{
@@ -58,11 +67,13 @@ pub use modes::{
 pub use nalgebra::Complex;
 pub use response::{PointJacobian, ResponseOptions, linear_response};
 pub use road::{Jump, Profile, RoadInput, Side, enveloped_width, horizontal_distance};
+pub use settled::{SettledState, settled_state};
 pub use simulate::{
-    ContactHistory, CoordinateRange, DistanceLimit, Simulation, SimulationOptions, SolverStats,
-    Warning, WarningKind, WarningLimits, simulate,
+    ContactHistory, CoordinateRange, DistanceLimit, Divergence, DivergenceLimits, Outcome,
+    Simulation, SimulationOptions, SolverStats, Warning, WarningKind, WarningLimits, simulate,
 };
 pub use stability::{
     DynamicStability, DynamicVerdict, Stability, StabilityOptions, StaticStability, StaticVerdict,
     dynamic_stability, dynamic_stability_with, stability, static_stability, static_stability_with,
 };
+pub use validate::validate_parameters;

@@ -40,11 +40,18 @@
 //! the contact deflections and lift-off intervals; [`Warning`]s of
 //! [`WarningLimits`] (lift-off, penetration, point distances, coordinate ranges); and solver
 //! counters.
+//!
+//! **Divergence.** An unstable model walks away without bound; [`DivergenceLimits`] (coordinate
+//! bounds, a largest kinetic energy) and the step budget stop such a run early, after an
+//! accepted step, and [`Simulation::outcome`] says when and why (crate-private module
+//! `divergence`).
 
 use nalgebra::{DMatrix, DVector};
 
 use crate::eigen::SmallCholesky;
 
+use crate::divergence::Watch as DivergenceWatch;
+pub use crate::divergence::{Divergence, DivergenceLimits, Outcome};
 use crate::error::AnalysisError;
 use crate::evaluate::{check_parameters, check_vector, coordinate_names, input_names};
 use crate::history::{Energies, SampleGrid, TimeHistory};
@@ -70,10 +77,13 @@ pub struct SimulationOptions {
     /// Largest step size (s, default `1e-2`): a contact that lifts off and touches down within
     /// one step would go unnoticed.
     pub max_step: f64,
-    /// Largest number of attempted steps (default `10⁷`).
+    /// Largest number of attempted steps (default `10⁷`); using them up stops the run with
+    /// [`Divergence::StepLimit`].
     pub max_steps: usize,
     /// What to warn about.
     pub limits: WarningLimits,
+    /// What stops the run as diverged (default: nothing but the step budget).
+    pub divergence: DivergenceLimits,
 }
 
 impl Default for SimulationOptions {
@@ -86,6 +96,7 @@ impl Default for SimulationOptions {
             max_step: 1e-2,
             max_steps: 10_000_000,
             limits: WarningLimits::default(),
+            divergence: DivergenceLimits::default(),
         }
     }
 }
@@ -134,6 +145,8 @@ pub struct Simulation {
     pub warnings: Vec<Warning>,
     /// Solver counters.
     pub stats: SolverStats,
+    /// Whether the run reached the end of the grid or was stopped as diverged.
+    pub outcome: Outcome,
 }
 
 struct System<'a, M: Model> {
@@ -470,6 +483,7 @@ pub fn simulate<M: Model>(
     check_positive("initial_step", options.initial_step)?;
     check_positive("max_step", options.max_step)?;
     let times = options.grid.times()?;
+    let divergence = DivergenceWatch::new(&options.divergence, &names)?;
     let t_end = times.last().copied().unwrap_or(0.0);
     let info = model.info();
     let (n, m, nc) = (names.len(), inputs.len(), info.contacts.len());
@@ -563,10 +577,17 @@ pub fn simulate<M: Model>(
     let mut attempts = 0;
     let mut err_prev = 1.0;
     let mut rejected_last = false;
+    let mut outcome = Outcome::Completed;
     while t < t_end - eps {
         attempts += 1;
         if attempts > options.max_steps {
-            return Err(fail(t, h, "the maximum number of steps was reached"));
+            outcome = Outcome::Stopped {
+                time: t,
+                reason: Divergence::StepLimit {
+                    steps: options.max_steps,
+                },
+            };
+            break;
         }
         while stops[next_stop] <= t + eps {
             next_stop += 1;
@@ -674,12 +695,31 @@ pub fn simulate<M: Model>(
         h *= Stepper::factor_accepted(err, err_prev, rejected_last);
         err_prev = err;
         rejected_last = false;
+        let (q, v) = x.as_slice().split_at(n);
+        let kinetic = if divergence.needs_energy() {
+            model.kinetic_energy(p, q, v)?
+        } else {
+            0.0
+        };
+        if let Some(reason) = divergence.check(q, kinetic) {
+            outcome = Outcome::Stopped { time: t, reason };
+            break;
+        }
     }
-    // Samples not yet written (t_end reached within eps of the last sample).
-    while next_sample < run.hist.len() {
-        let ts = run.hist.t[next_sample];
-        run.record(&mut sys, next_sample, ts, &x, &mut f)?;
-        next_sample += 1;
+    if outcome == Outcome::Completed {
+        // Samples not yet written (t_end reached within eps of the last sample).
+        while next_sample < run.hist.len() {
+            let ts = run.hist.t[next_sample];
+            run.record(&mut sys, next_sample, ts, &x, &mut f)?;
+            next_sample += 1;
+        }
+    } else {
+        run.hist.truncate(next_sample);
+        run.kinetic.truncate(next_sample);
+        run.potential.truncate(next_sample);
+        for c in &mut run.contacts {
+            c.deflection.truncate(next_sample);
+        }
     }
     let c = stepper.counters;
     stats.rhs_evaluations = c.rhs;
@@ -698,6 +738,7 @@ pub fn simulate<M: Model>(
         contacts: run.contacts,
         warnings,
         stats,
+        outcome,
     })
 }
 

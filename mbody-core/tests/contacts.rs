@@ -409,12 +409,28 @@ fn bad_simulation_input_is_a_typed_error() {
         run(&[0.0], &no_road(), &bad),
         Err(AnalysisError::UnknownPoint { .. })
     ));
-    let bad = SimulationOptions {
+    // The step budget is no error: the run stops with its reason.
+    let short = SimulationOptions {
         max_steps: 3,
         ..options.clone()
     };
     assert!(matches!(
+        run(&[0.0], &no_road(), &short),
+        Ok(mbody_core::Simulation {
+            outcome: mbody_core::Outcome::Stopped {
+                reason: mbody_core::Divergence::StepLimit { steps: 3 },
+                ..
+            },
+            ..
+        })
+    ));
+    let mut bad = options.clone();
+    bad.divergence.max_kinetic_energy = Some(-1.0);
+    assert!(matches!(
         run(&[0.0], &no_road(), &bad),
-        Err(AnalysisError::IntegrationFailed { .. })
+        Err(AnalysisError::InvalidOption {
+            option: "max_kinetic_energy",
+            ..
+        })
     ));
 }

@@ -1,0 +1,122 @@
+//! Whether a static equilibrium rests on its unilateral contacts.
+//!
+//! The equilibrium search solves `∂V/∂q = 0` with every contact closed: its smooth force law
+//! `F(δ)` acts also where the deflection `δ` is negative
+//! ([`Model::static_forces`]). A unilateral contact only pushes: the real forces
+//! ([`Model::forces`]) carry a contact's force only while `δ > 0`. A root with `δ < 0` at some
+//! contact is therefore no rest state of the model: that contact would have lifted off, and
+//! its smooth law pulls the body onto the ground with the force the ground cannot give.
+//!
+//! **The force of a lifted contact.** A contact contributes `−F(δ) ∂δ/∂q` to the static
+//! forces. With `L` the contacts that have lifted off (`δ < 0`), the static forces with every
+//! contact closed and the real forces at rest differ by exactly their contributions,
+//!
+//! ```text
+//! Q_static(q) − Q(q, q̇ = 0) = −Σ_{c ∈ L} F_c ∂δ_c/∂qᵀ,
+//! ```
+//!
+//! so with `A = [∂δ_c/∂qᵀ]_{c ∈ L}` (the deflection gradients, by central differences of
+//! [`Model::contact_deflections`], exact for a deflection affine in `q`) the forces are the
+//! least-squares solution `F = −(AᵀA)⁻¹ Aᵀ (Q_static − Q)`. A closed contact (`δ > 0`) carries
+//! its force in both, which the [`Model`] interface does not separate from the model's other
+//! forces; for it the deflection is reported, its force is `None`.
+
+use std::fmt;
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::error::AnalysisError;
+use crate::evaluate;
+use crate::model::Model;
+
+/// A unilateral contact at an equilibrium.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContactAtRest {
+    /// Its name ([`ModelInfo::contacts`](crate::ModelInfo::contacts)).
+    pub name: &'static str,
+    /// Its deflection (m, positive in contact).
+    pub deflection: f64,
+    /// The force of its smooth law (N, positive pushing) where it has lifted off (`δ < 0`);
+    /// `None` for a closed contact (see the module docs).
+    pub force: Option<f64>,
+}
+
+impl ContactAtRest {
+    /// `true` when the contact has lifted off at the equilibrium, so that the equilibrium with
+    /// every contact closed is not a rest state on the ground.
+    pub fn lifted(&self) -> bool {
+        self.deflection < 0.0
+    }
+}
+
+impl fmt::Display for ContactAtRest {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "`{}`: deflection {:.4e} m", self.name, self.deflection)?;
+        match self.force {
+            Some(force) if force < 0.0 => {
+                write!(f, ", the ground would pull with {:.4e} N", -force)
+            }
+            Some(force) => write!(f, ", its law pushes with {force:.4e} N though it is off"),
+            None => write!(f, ", in contact"),
+        }
+    }
+}
+
+/// The contacts of `model` at the coordinates `q` with inputs `u` (see the module docs).
+pub fn contacts_at_rest<M: Model>(
+    model: &M,
+    p: &M::Params,
+    q: &[f64],
+    u: &[f64],
+) -> Result<Vec<ContactAtRest>, AnalysisError> {
+    let names = model.info().contacts;
+    let nc = names.len();
+    if nc == 0 {
+        return Ok(Vec::new());
+    }
+    let deflections = |q: &[f64]| -> Result<Vec<f64>, AnalysisError> {
+        let mut d = vec![0.0; nc];
+        model.contact_deflections(p, 0.0, q, u, &mut d)?;
+        evaluate::check_vector("contact_deflections", "contact deflection", names, &d)?;
+        Ok(d)
+    };
+    let d = deflections(q)?;
+    let lifted: Vec<usize> = (0..nc).filter(|&c| d[c] < 0.0).collect();
+    let mut force = vec![None; nc];
+    if !lifted.is_empty() {
+        let n = q.len();
+        let closed = evaluate::static_forces(model, p, 0.0, q, u)?;
+        let at_rest = evaluate::forces(model, p, 0.0, q, &vec![0.0; n], u, &vec![0.0; u.len()])?;
+        let difference = closed - at_rest;
+        let mut a = DMatrix::zeros(n, lifted.len());
+        let mut qh = q.to_vec();
+        for i in 0..n {
+            let h = 1e-6 * q[i].abs().max(1.0);
+            qh[i] = q[i] + h;
+            let plus = deflections(&qh)?;
+            qh[i] = q[i] - h;
+            let minus = deflections(&qh)?;
+            qh[i] = q[i];
+            for (k, &c) in lifted.iter().enumerate() {
+                a[(i, k)] = (plus[c] - minus[c]) / (2.0 * h);
+            }
+        }
+        let normal = a.transpose() * &a;
+        if let Some(f) = normal.lu().solve(&-(a.transpose() * difference)) {
+            let f: DVector<f64> = f;
+            for (k, &c) in lifted.iter().enumerate() {
+                force[c] = Some(f[k]).filter(|v| v.is_finite());
+            }
+        }
+    }
+    Ok(names
+        .iter()
+        .zip(d)
+        .zip(force)
+        .map(|((&name, deflection), force)| ContactAtRest {
+            name,
+            deflection,
+            force,
+        })
+        .collect())
+}

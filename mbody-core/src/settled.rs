@@ -1,0 +1,122 @@
+//! The settled deviation of a linearized model after a constant step of its inputs.
+//!
+//! After the last step the inputs are constant, so the linear response of
+//! `M δq̈ + C δq̇ + K δq = B_u δu + B_ud δu̇` tends to the solution of
+//!
+//! ```text
+//! K δq = B_u δu.
+//! ```
+//!
+//! With `K = V Λ Vᵀ` (symmetric eigen) and the zero-stiffness directions `Z` (the eigenvectors
+//! with `|λ| <= tol · max|λ|`):
+//! * `Z` empty (`K` regular): `δq = K⁻¹ B_u δu`, solved directly (`Σ vᵢ vᵢᵀ b / λᵢ`);
+//! * otherwise the step must leave every `z ∈ Z` alone: `C z = 0`, `zᵀB_u = 0`, `zᵀB_ud = 0`
+//!   (relative to the size of each matrix, `1e-9`). Then the momentum `zᵀM δq̇` starts at 0
+//!   and stays 0 (`zᵀ` of the equations of motion is `d/dt (zᵀM δq̇) = 0`), so `zᵀM δq = 0` for
+//!   all time: `δq` is the solution on the complement of `Z`, `Σ_{λᵢ ≠ 0} vᵢ vᵢᵀ b / λᵢ`, plus
+//!   `Z a` with `(ZᵀMZ) a = −ZᵀM δq`. A direction the step drives is returned instead: along
+//!   it the model drifts and has no settled state.
+//!
+//! The result is independent of any time response and serves as its reference. It is the
+//! static answer: whether the response gets there (a stable equilibrium) is for
+//! [`stability`](crate::stability) to say.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::direction::CoordinateDirection;
+use crate::error::AnalysisError;
+use crate::linearize::Linearization;
+
+/// The settled state of a linearized model (see the module docs).
+#[derive(Debug, Clone, PartialEq)]
+pub enum SettledState {
+    /// The settled deviation of a unit step of each input alone, one vector per input.
+    Settled {
+        /// `δq` per unit step of input `j`, one entry per coordinate.
+        per_input: Vec<DVector<f64>>,
+        /// `|K Σδq − Σ B_u e_j|∞ / |Σ B_u e_j|∞`: how well the sum solves the equations.
+        residual: f64,
+    },
+    /// An input step drives this zero-stiffness direction: the model drifts along it.
+    Drifts {
+        /// The direction, with the coordinates it moves.
+        direction: CoordinateDirection,
+    },
+}
+
+/// The settled state of `lin` with zero-stiffness threshold `tol` (relative to the largest
+/// `|λ|` of `K`, as [`EquilibriumOptions::tol_null`](crate::EquilibriumOptions)).
+pub fn settled_state(lin: &Linearization, tol: f64) -> Result<SettledState, AnalysisError> {
+    if !(tol.is_finite() && (0.0..1.0).contains(&tol)) {
+        return Err(AnalysisError::InvalidOption {
+            option: "tol",
+            value: tol.to_string(),
+            expected: "a relative threshold in [0, 1)",
+        });
+    }
+    lin.validate()?;
+    let n = lin.dof();
+    let (lambda, v) = crate::eigen::symmetric(&lin.stiffness, "stiffness matrix")?;
+    let lmax = lambda.iter().fold(0.0_f64, |a, &l| a.max(l.abs()));
+    let is_zero = |l: f64| l.abs() <= tol * lmax;
+    let zs: Vec<DVector<f64>> = (0..n)
+        .filter(|&i| is_zero(lambda[i]))
+        .map(|i| v.column(i).into_owned())
+        .collect();
+    let scale = |m: &DMatrix<f64>| m.amax().max(f64::MIN_POSITIVE);
+    for z in &zs {
+        let drives = (&lin.damping * z).amax() > 1e-9 * scale(&lin.damping)
+            || (lin.b_u.transpose() * z).amax() > 1e-9 * scale(&lin.b_u)
+            || (lin.b_ud.transpose() * z).amax() > 1e-9 * scale(&lin.b_ud);
+        if drives {
+            let direction = CoordinateDirection::new(0.0, z.as_slice(), &lin.coordinates);
+            return Ok(SettledState::Drifts { direction });
+        }
+    }
+    let correction = if zs.is_empty() {
+        None
+    } else {
+        crate::eigen::mass_cholesky(&lin.mass, &lin.coordinates)?;
+        let z = DMatrix::from_columns(&zs);
+        let mz = &lin.mass * &z;
+        let g = z.transpose() * &mz;
+        Some((z, mz, g.lu()))
+    };
+    let mut per_input = Vec::with_capacity(lin.inputs.len());
+    let mut total = DVector::zeros(n);
+    let mut force_total = DVector::zeros(n);
+    for j in 0..lin.inputs.len() {
+        let b = lin.b_u.column(j).into_owned();
+        let mut dq = DVector::zeros(n);
+        for i in (0..n).filter(|&i| !is_zero(lambda[i])) {
+            let vi = v.column(i);
+            dq += vi * (vi.dot(&b) / lambda[i]);
+        }
+        if let Some((z, mz, g)) = &correction {
+            // ZᵀMZ is positive definite with M (orthonormal Z), so the solve succeeds.
+            if let Some(a) = g.solve(&-(mz.transpose() * &dq)) {
+                dq += z * a;
+            }
+        }
+        total += &dq;
+        force_total += b;
+        per_input.push(dq);
+    }
+    if let Some((i, &x)) = total.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+        return Err(AnalysisError::NotFinite {
+            what: "settled deviation",
+            name: lin.coordinates[i].to_string(),
+            index: i,
+            value: x,
+        });
+    }
+    let residual = if lin.inputs.is_empty() {
+        0.0
+    } else {
+        (&lin.stiffness * &total - &force_total).amax() / force_total.amax().max(f64::MIN_POSITIVE)
+    };
+    Ok(SettledState::Settled {
+        per_input,
+        residual,
+    })
+}
