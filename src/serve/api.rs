@@ -11,15 +11,18 @@
 //! A body that is not such an object (not JSON, a key or parameter name that does not exist, a
 //! value that is neither text nor a number) is malformed: `400` with a message. Values that
 //! are wrong for the model (not a number, not finite, a mass or moment of inertia that is not
-//! positive, a speed that is not positive) and analyses that fail (an equilibrium that does not
+//! positive or a mass matrix that is not positive definite, by
+//! [`validate_parameters`] as on the command line; a speed that is not positive) and analyses that fail (an equilibrium that does not
 //! converge) give `422` with `field_errors` (by field) and `result_errors` (by result:
 //! `equilibrium`, `modes`, `steps`, `general`). Success is `200` with the results (see
 //! [`Api::compute`]). Both carry `server_ms`, the time the request took on the server.
 
 use std::time::Instant;
 
+use mbody_core::validate::check_value;
 use mbody_core::{
     AnalysisError, Complex, DynamicVerdict, ModeKind, Model, Parameters, StaticVerdict, Symbol,
+    validate_parameters,
 };
 use serde_json::{Map, Value, json};
 
@@ -60,17 +63,6 @@ pub fn display_unit(s: &Symbol) -> &'static str {
         ("N m s", _) if per_angle => "N m s/rad",
         ("1", _) => "-",
         (si, _) => si,
-    }
-}
-
-/// What must hold for a parameter of this unit beyond being finite, as an error message.
-fn physical_error(s: &Symbol, v: f64) -> Option<String> {
-    match s.si_unit.trim() {
-        "kg" if v <= 0.0 => Some(format!("a mass must be positive, got {v} kg")),
-        "kg m^2" if v <= 0.0 => Some(format!(
-            "a moment of inertia must be positive, got {v} kg m^2"
-        )),
-        _ => None,
     }
 }
 
@@ -195,6 +187,12 @@ fn verdicts(study: &Study) -> (String, String) {
             pole.im
         ),
     };
+    let s = match study.equilibrium.ground_note() {
+        Some(note) => format!(
+            "NOT RESTING ON THE GROUND: {note}. Of that static root with every contact closed: {s}"
+        ),
+        None => s,
+    };
     (s, d)
 }
 
@@ -298,9 +296,10 @@ impl<'m, M: Model> Api<'m, M> {
                                 valid.join(", ")
                             )));
                         };
-                        let checked = number(v)?.and_then(|x| match physical_error(sym, x) {
-                            Some(e) => Err(e),
-                            None => Ok(x),
+                        let checked = number(v)?.and_then(|x| {
+                            check_value(sym.name, sym.si_unit, x)
+                                .map(|()| x)
+                                .map_err(|e| e.to_string())
                         });
                         match checked
                             .and_then(|x| input.params.set(sym.name, x).map_err(|e| e.to_string()))
@@ -367,6 +366,22 @@ impl<'m, M: Model> Api<'m, M> {
         };
         if !input.field_errors.is_empty() {
             return failure(input.field_errors, Map::new());
+        }
+        if let Err(e) = validate_parameters(self.model, &input.params) {
+            // The same check as the command line's: by field where it names a parameter.
+            let (mut fields, mut results) = (Map::new(), Map::new());
+            match &e {
+                AnalysisError::NonPhysicalParameter { name, .. } => {
+                    fields.insert(name.to_string(), Value::String(e.to_string()));
+                }
+                AnalysisError::NotFinite { name, .. } => {
+                    fields.insert(name.clone(), Value::String(e.to_string()));
+                }
+                _ => {
+                    results.insert("modes".into(), Value::String(e.to_string()));
+                }
+            }
+            return failure(fields, results);
         }
         let mut study = match run(self.model, &input.params, &input.options) {
             Ok(s) => s,
@@ -484,6 +499,9 @@ impl<'m, M: Model> Api<'m, M> {
             },
             "stability": {
                 "stable": study.is_stable(),
+                "on_ground": eq.on_ground(),
+                "ground": eq.ground_note(),
+                "unstable": study.unstable_reason(),
                 "static": static_text,
                 "dynamic": dynamic_text,
                 "non_proportionality": study.modes.non_proportionality,

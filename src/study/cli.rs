@@ -6,13 +6,14 @@
 //! ([`steps::compute`]), writes the report files and prints the summary
 //! (or, with `--json`, one JSON object) to `out`. Errors go to `err`; the exit
 //! code is 0 on success, 2 for a bad command line (an unknown option or parameter, a value that
-//! is not a number: the message lists what is valid) and 1 when the analysis or writing fails.
+//! is not a number, parameters that describe no physical model, such as a zero mass, checked by
+//! [`validate_parameters`] as the page does: the message says what is valid) and 1 when the analysis or writing fails.
 //! Nothing panics on bad input.
 
 use std::io::Write;
 use std::path::PathBuf;
 
-use mbody_core::{Model, ParamError, Parameters};
+use mbody_core::{Model, ParamError, Parameters, validate_parameters};
 
 use super::{StudyOptions, run, steps};
 
@@ -186,6 +187,10 @@ pub fn main<M: Model>(
     let mut p = M::Params::default();
     if let Err(e) = apply_sets(&mut p, &parsed.set) {
         let _ = writeln!(err, "error: {e}");
+        return 2;
+    }
+    if let Err(e) = validate_parameters(model, &p) {
+        let _ = writeln!(err, "error: --set: {e}");
         return 2;
     }
     let mut options = defaults.options.clone();

@@ -1,7 +1,9 @@
 //! A ride-dynamics study of any model, end to end: structure, equilibrium, stiffness and
 //! stability, undamped and damped vibration, and the place where step responses plug in.
 //!
-//! [`run`] does the analyses of `mbody-core` in the order of a vibration course (Part 1: bodies,
+//! [`run`] first checks that the parameters describe a physical model
+//! ([`validate_parameters`]: finite, positive masses and inertias, a positive definite mass
+//! matrix; the page runs the same check), then does the analyses of `mbody-core` in the order of a vibration course (Part 1: bodies,
 //! constraints, coordinates, energies; Part 2: Newton–Raphson equilibrium with pinned
 //! coordinates, `K`, stability; Part 3: `M`, undamped modes, modal decoupling, `C`, modal damping
 //! beside the exact damped poles) and keeps every result in a [`Study`]. A study renders itself
@@ -23,6 +25,15 @@
 //! the step cases' speeds ([`comfort::compute`]): the ISO 2631-1 weighted RMS acceleration on
 //! ISO 8608 road classes, shown after the step responses.
 //!
+//! **What does not apply is said, not faked.** An equilibrium that holds only with a contact
+//! pulling ([`Equilibrium::ground_note`]) is no rest state on the ground: the stability
+//! sentence says so first, `stable` is false, and there are no step responses or comfort. An
+//! unstable equilibrium is said up front (one stability sentence, with the divergent
+//! direction); it has no settled state and no linear step responses, and its nonlinear run
+//! stops as diverged ([`steps::divergence_limits`]) with the reason. A model without inputs has
+//! no step responses; one without a zero-stiffness direction has its settled state solved
+//! directly.
+//!
 //! The command-line front end of the examples is [`cli`].
 
 pub mod cli;
@@ -35,7 +46,7 @@ use mbody_core::{
     AnalysisError, DampedModes, DynamicStability, DynamicVerdict, Equilibrium, EquilibriumOptions,
     Linearization, ModeKind, Model, ModelInfo, Parameters, StaticStability, StaticVerdict,
     UndampedModes, damped_modes, dynamic_stability, find_equilibrium, linearize, static_stability,
-    undamped_modes,
+    undamped_modes, validate_parameters,
 };
 use nalgebra::DMatrix;
 
@@ -175,6 +186,12 @@ pub struct Study {
     pub figures: Vec<(String, String, Svg)>,
 }
 
+/// `true` when `K` or the poles show an instability.
+fn unstable(s: &StaticStability, d: &DynamicStability) -> bool {
+    matches!(s.verdict, StaticVerdict::Unstable { .. })
+        || matches!(d.verdict, DynamicVerdict::Unstable { .. })
+}
+
 /// Relative difference of two matrices, `max|a − b| / max(max|a|, tiny)`.
 fn rel_diff(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
     (a - b).amax() / a.amax().max(f64::MIN_POSITIVE)
@@ -245,6 +262,7 @@ pub fn run<M: Model>(
             options.step_height
         )));
     }
+    validate_parameters(model, p)?;
     let info = model.info();
     let mut eq_options = EquilibriumOptions::default();
     for name in &options.pinned {
@@ -303,6 +321,18 @@ pub fn run<M: Model>(
         })
         .collect();
     let comfort = match &options.comfort {
+        Some(c) if !equilibrium.on_ground() || unstable(&static_stability, &dynamic_stability) => {
+            Some(ComfortAnalysis {
+                options: c.clone(),
+                cases: Vec::new(),
+                not_computed: Some(match equilibrium.ground_note() {
+                    Some(note) => note,
+                    None => "the equilibrium is unstable, so the model has no steady random \
+                             vibration about it"
+                        .into(),
+                }),
+            })
+        }
         Some(c) => Some(comfort::compute(
             model,
             p,
@@ -353,16 +383,29 @@ pub fn run<M: Model>(
 }
 
 impl Study {
-    /// `true` when neither `K` nor the poles show an instability (zero-stiffness rigid or
-    /// rolling directions and their zero poles are allowed).
+    /// Why the equilibrium is unstable (the divergent direction of `K` or the growing pole),
+    /// or `None` when it is not.
+    pub fn unstable_reason(&self) -> Option<String> {
+        if let StaticVerdict::Unstable { direction, .. } = &self.static_stability.verdict {
+            return Some(format!(
+                "the equilibrium is unstable (the potential energy decreases along [{}])",
+                render::dominant(&direction.components, 4)
+            ));
+        }
+        if let DynamicVerdict::Unstable { pole } = &self.dynamic_stability.verdict {
+            return Some(format!(
+                "the equilibrium is unstable (the pole {:.4}{:+.4}i grows)",
+                pole.re, pole.im
+            ));
+        }
+        None
+    }
+
+    /// `true` when the equilibrium rests on the ground (no unilateral contact has lifted off,
+    /// see [`Equilibrium::ground_note`]) and neither `K` nor the poles show an instability
+    /// (zero-stiffness rigid or rolling directions and their zero poles are allowed).
     pub fn is_stable(&self) -> bool {
-        !matches!(
-            self.static_stability.verdict,
-            StaticVerdict::Unstable { .. }
-        ) && !matches!(
-            self.dynamic_stability.verdict,
-            DynamicVerdict::Unstable { .. }
-        )
+        self.equilibrium.on_ground() && !unstable(&self.static_stability, &self.dynamic_stability)
     }
 
     /// The index of the elastic mode whose strain energy is most in coordinate `name`.

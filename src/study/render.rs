@@ -359,7 +359,13 @@ impl Study {
                 )
             }
         };
-        s + &d
+        match self.equilibrium.ground_note() {
+            Some(note) => format!(
+                "NOT RESTING ON THE GROUND: {note}. Of that static root with every contact \
+                 closed: {s}{d}"
+            ),
+            None => s + &d,
+        }
     }
 
     fn part3(&self) -> Vec<Block> {
@@ -735,6 +741,9 @@ impl Study {
                 caption: caption.clone(),
             });
         }
+        if !self.is_stable() {
+            b.push(Block::Note(self.stability_sentence()));
+        }
         b.extend(self.part1());
         b.extend(self.part2());
         b.extend(self.part3());
@@ -830,6 +839,11 @@ impl Study {
             "stiffness_eigenvalues": self.static_stability.eigenvalues,
             "stable": self.is_stable(),
             "stability": self.stability_sentence(),
+            "on_ground": self.equilibrium.on_ground(),
+            "contacts": self.equilibrium.contacts.iter().map(|c| json!({
+                "name": c.name, "deflection": c.deflection, "force": c.force,
+                "lifted": c.lifted(),
+            })).collect::<Vec<_>>(),
             "frequencies_hz": self.modes.frequencies_hz(),
             "mode_shapes": shapes,
             "modal_energy_shares": self.energy_shares,

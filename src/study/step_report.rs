@@ -161,6 +161,10 @@ impl Study {
             b.push(Block::Note(format!("{v} m/s: not computed: {why}.")));
         }
         if a.ideal.is_empty() {
+            if let Some(nl) = &a.nonlinear {
+                b.push(Block::Note(self.validity_sentence(c, nl)));
+                b.push(Block::Gallery(gallery(c)));
+            }
             return b;
         }
         let mut jumps = Vec::new();
@@ -217,14 +221,7 @@ impl Study {
                 b.push(Block::Pre(text));
             }
         }
-        let gallery: Vec<(String, String)> = step_plots(c)
-            .iter()
-            .filter_map(|p| {
-                let svg = p.to_svg(PLOT_SIZE.0, PLOT_SIZE.1).ok()?;
-                Some((svg.finish(), p.title.clone()))
-            })
-            .collect();
-        b.push(Block::Gallery(gallery));
+        b.push(Block::Gallery(gallery(c)));
         let mut header = vec![
             "coordinate",
             "ideal max",
@@ -275,6 +272,13 @@ impl Study {
     /// Whether the nonlinear run stayed within its limits, as a sentence.
     pub fn validity_sentence(&self, c: &StepCase, nl: &super::steps::NonlinearRun) -> String {
         let v = sig(c.speed, 4);
+        if let Some((t, reason)) = &nl.stopped {
+            return format!(
+                "{v} m/s: the nonlinear simulation DIVERGED and was stopped at t = {} s: {reason}; \
+                 its curves end there.",
+                sig(*t, 4)
+            );
+        }
         match nl.first_warning {
             None => format!(
                 "{v} m/s: the nonlinear simulation stays within every limit (no lift-off, no \
@@ -362,7 +366,9 @@ impl Study {
                 lasting.map_or("-".into(), |r| self.mode_label(r)),
                 periods,
                 a.nonlinear.as_ref().map_or("not computed".into(), |n| {
-                    if n.first_warning.is_some() {
+                    if let Some((t, _)) = &n.stopped {
+                        format!("DIVERGED (stopped at {} s)", sig(*t, 3))
+                    } else if n.first_warning.is_some() {
                         format!("OUT OF RANGE ({} lift-offs)", n.lift_off.len())
                     } else {
                         "within limits".into()
@@ -663,7 +669,9 @@ impl Study {
                     "lift_off": n.lift_off.iter().map(|(c, s, e)| json!({
                         "contact": c, "start": s, "end": e})).collect::<Vec<_>>(),
                     "warnings": n.warnings,
-                    "within_limits": n.first_warning.is_none(),
+                    "within_limits": n.first_warning.is_none() && n.stopped.is_none(),
+                    "diverged": n.stopped.as_ref().map(|(t, why)| json!({
+                        "time": t, "reason": why.to_string()})),
                     "out_of_range_from": n.first_warning,
                     "validity": self.validity_sentence(c, n),
                     "steps": n.steps,
@@ -673,6 +681,17 @@ impl Study {
         }
         (!obj.is_empty()).then_some(Value::Object(obj))
     }
+}
+
+/// The step plots of a case as a gallery: (SVG, title).
+fn gallery(c: &StepCase) -> Vec<(String, String)> {
+    step_plots(c)
+        .iter()
+        .filter_map(|p| {
+            let svg = p.to_svg(PLOT_SIZE.0, PLOT_SIZE.1).ok()?;
+            Some((svg.finish(), p.title.clone()))
+        })
+        .collect()
 }
 
 /// A settled value of exactly zero when it is rounding next to the step height.

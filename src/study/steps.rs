@@ -38,8 +38,10 @@
 //! the one still ringing, which decides the settling.
 
 use mbody_core::{
-    AnalysisError, Linearization, Model, Parameters, Profile, ResponseOptions, RoadInput,
-    SampleGrid, SimulationOptions, WarningKind, WarningLimits, linear_response, simulate,
+    AnalysisError, CoordinateRange, Divergence, DivergenceLimits, EquilibriumOptions,
+    Linearization, Model, Outcome, Parameters, Profile, ResponseOptions, RoadInput, SampleGrid,
+    SettledState, SimulationOptions, WarningKind, WarningLimits, linear_response, settled_state,
+    simulate,
 };
 use nalgebra::{DMatrix, DVector};
 
@@ -153,6 +155,9 @@ pub struct NonlinearRun {
     pub first_warning: Option<f64>,
     /// Accepted steps of the integrator.
     pub steps: usize,
+    /// When and why the run was stopped as diverged ([`divergence_limits`]); `None` when it
+    /// reached the end of the grid.
+    pub stopped: Option<(f64, Divergence)>,
 }
 
 /// Everything computed for one step case besides its histories.
@@ -199,6 +204,9 @@ pub const IDEAL: &str = "linear, ideal step";
 pub const ENVELOPED: &str = "linear, enveloped step";
 /// Label of the nonlinear history.
 pub const NONLINEAR: &str = "nonlinear, enveloped step";
+
+/// Why a model without inputs has no step responses.
+pub const NO_INPUTS: &str = "no inputs: no step responses (the model has no inputs to step)";
 
 /// The residual at the end is taken over the last `1 / TAIL` of the grid.
 pub const TAIL: usize = 5;
@@ -293,7 +301,7 @@ fn compute_with<M: Model>(
             Ok(d) => d,
             Err(why) => {
                 let why = if inputs == 0 {
-                    "the model has no inputs, so it has no step responses".to_string()
+                    NO_INPUTS.to_string()
                 } else {
                     why
                 };
@@ -301,19 +309,39 @@ fn compute_with<M: Model>(
                 continue;
             }
         };
-        let (per_unit_input, settled_residual) = settled_states(study, &lin)?;
+        if let Some(note) = study.equilibrium.ground_note() {
+            study.steps[c].analysis = Some(empty(format!("the step responses: {note}")));
+            continue;
+        }
+        if let Some(why) = study.unstable_reason() {
+            let analysis = unstable_case(
+                model,
+                p,
+                &lin,
+                &options,
+                radius,
+                (speed, y),
+                &delays,
+                without_nonlinear,
+                why,
+            )?;
+            let histories = analysis.1.into_iter().collect();
+            study.set_step_histories(speed, histories)?;
+            study.steps[c].analysis = Some(analysis.0);
+            continue;
+        }
+        let (per_unit_input, settled_residual) = match settled_states(&lin) {
+            Ok((s, r)) => (Some(s), r),
+            Err(why) => {
+                not_computed.push(why);
+                (None, f64::NAN)
+            }
+        };
         let settled = per_unit_input.as_ref().map(|s| {
             (0..n)
                 .map(|i| y * s.iter().map(|v| v[i]).sum::<f64>())
                 .collect::<Vec<f64>>()
         });
-        if settled.is_none() {
-            not_computed.push(
-                "the settled state: the step drives a zero-stiffness direction (the model \
-                 drifts)"
-                    .into(),
-            );
-        }
         // 1. The ideal step, exact, followed to the settling horizon.
         let ideal_road = RoadInput::lagged(
             &Profile::Step {
@@ -333,16 +361,7 @@ fn compute_with<M: Model>(
         )?;
         let deviation = |h: &mbody_core::TimeHistory, i: usize, k: usize| h.q[(i, k)] - lin.q0[i];
         let count = samples.min(response.len());
-        let signals = |h: &mbody_core::TimeHistory| -> Vec<(String, Vec<f64>)> {
-            (0..n)
-                .map(|i| {
-                    let v = (0..count.min(h.len()))
-                        .map(|k| deviation(h, i, k))
-                        .collect();
-                    (lin.coordinates[i].to_string(), v)
-                })
-                .collect()
-        };
+        let signals = |h: &mbody_core::TimeHistory| deviations(h, &lin, count);
         let ideal_history = TimeHistory {
             label: IDEAL.into(),
             time: time[..count].to_vec(),
@@ -479,53 +498,14 @@ fn compute_with<M: Model>(
                 if let Some(why) = without_nonlinear.filter(|_| options.nonlinear) {
                     not_computed.push(why.to_string());
                 } else if options.nonlinear {
-                    let sim_options = SimulationOptions {
-                        grid,
-                        limits: options.limits.clone(),
-                        ..Default::default()
-                    };
-                    let at_rest = vec![0.0; n];
-                    match simulate(model, p, &lin.q0, &at_rest, &road, &sim_options) {
-                        Ok(s) => {
-                            let t_end = s.history.t.last().copied().unwrap_or(0.0);
-                            let lift_off: Vec<(&'static str, f64, Option<f64>)> = s
-                                .contacts
-                                .iter()
-                                .flat_map(|c| c.lift_off.iter().map(|(a, b)| (c.name, *a, *b)))
-                                .collect();
-                            let warnings: Vec<String> =
-                                s.warnings.iter().map(|w| w.to_string()).collect();
-                            let mut kinds: Vec<String> = Vec::new();
-                            for w in &s.warnings {
-                                let k = kind_text(&w.kind);
-                                if !kinds.contains(&k) {
-                                    kinds.push(k);
-                                }
-                            }
-                            let first_warning = s.warnings.iter().map(|w| w.start).reduce(f64::min);
-                            let h = TimeHistory {
-                                label: NONLINEAR.into(),
-                                time: s.history.t.clone(),
-                                signals: signals(&s.history),
-                                intervals: lift_off
-                                    .iter()
-                                    .map(|(c, a, b)| (format!("{c} off"), *a, b.unwrap_or(t_end)))
-                                    .collect(),
-                                warnings: warnings.clone(),
-                            };
-                            nonlinear = Some(NonlinearRun {
-                                extremes: extremes(&h),
-                                lift_off,
-                                warnings,
-                                kinds,
-                                first_warning,
-                                steps: s.stats.steps,
-                            });
+                    let divergence = divergence_limits(model, p, &lin, y)?;
+                    let run = nonlinear_run(model, p, &lin, &road, &options, divergence, count);
+                    match run {
+                        Ok((run, h)) => {
+                            nonlinear = Some(run);
                             histories.push(h);
                         }
-                        Err(e) => not_computed.push(format!(
-                            "the nonlinear simulation of the enveloped step: {e}"
-                        )),
+                        Err(why) => not_computed.push(why),
                     }
                 } else {
                     not_computed
@@ -552,6 +532,136 @@ fn compute_with<M: Model>(
         });
     }
     Ok(())
+}
+
+/// The deviations from the equilibrium `q0` of the first `count` samples of `h`, per coordinate.
+fn deviations(
+    h: &mbody_core::TimeHistory,
+    lin: &Linearization,
+    count: usize,
+) -> Vec<(String, Vec<f64>)> {
+    (0..lin.dof())
+        .map(|i| {
+            let v = (0..count.min(h.len()))
+                .map(|k| h.q[(i, k)] - lin.q0[i])
+                .collect();
+            (lin.coordinates[i].to_string(), v)
+        })
+        .collect()
+}
+
+/// The nonlinear simulation of `road` from rest at the equilibrium with the study's warning
+/// limits and `divergence`, and its history (the first `count` samples); `Err` says why it
+/// failed.
+fn nonlinear_run<M: Model>(
+    model: &M,
+    p: &M::Params,
+    lin: &Linearization,
+    road: &RoadInput,
+    options: &StepOptions,
+    divergence: DivergenceLimits,
+    count: usize,
+) -> Result<(NonlinearRun, TimeHistory), String> {
+    let sim_options = SimulationOptions {
+        grid: options.grid,
+        limits: options.limits.clone(),
+        divergence,
+        ..Default::default()
+    };
+    let at_rest = vec![0.0; lin.dof()];
+    let s = simulate(model, p, lin.q0.as_slice(), &at_rest, road, &sim_options)
+        .map_err(|e| format!("the nonlinear simulation of the enveloped step: {e}"))?;
+    let t_end = s.history.t.last().copied().unwrap_or(0.0);
+    let lift_off: Vec<(&'static str, f64, Option<f64>)> = s
+        .contacts
+        .iter()
+        .flat_map(|c| c.lift_off.iter().map(|(a, b)| (c.name, *a, *b)))
+        .collect();
+    let warnings: Vec<String> = s.warnings.iter().map(|w| w.to_string()).collect();
+    let mut kinds: Vec<String> = Vec::new();
+    for w in &s.warnings {
+        let k = kind_text(&w.kind);
+        if !kinds.contains(&k) {
+            kinds.push(k);
+        }
+    }
+    let first_warning = s.warnings.iter().map(|w| w.start).reduce(f64::min);
+    let stopped = match s.outcome {
+        Outcome::Completed => None,
+        Outcome::Stopped { time, reason } => Some((time, reason)),
+    };
+    let h = TimeHistory {
+        label: NONLINEAR.into(),
+        time: s.history.t.clone(),
+        signals: deviations(&s.history, lin, count),
+        intervals: lift_off
+            .iter()
+            .map(|(c, a, b)| (format!("{c} off"), *a, b.unwrap_or(t_end)))
+            .collect(),
+        warnings: warnings.clone(),
+    };
+    let run = NonlinearRun {
+        extremes: extremes(&h),
+        lift_off,
+        warnings,
+        kinds,
+        first_warning,
+        steps: s.stats.steps,
+        stopped,
+    };
+    Ok((run, h))
+}
+
+/// The step case of an unstable equilibrium: no linear responses, no settled state (`why`
+/// says so), and the nonlinear run of the enveloped step, which the divergence limits stop
+/// once it has left.
+#[allow(clippy::too_many_arguments)]
+fn unstable_case<M: Model>(
+    model: &M,
+    p: &M::Params,
+    lin: &Linearization,
+    options: &StepOptions,
+    radius: Option<f64>,
+    (speed, y): (f64, f64),
+    delays: &[f64],
+    without_nonlinear: Option<&str>,
+    why: String,
+) -> Result<(StepAnalysis, Option<TimeHistory>), StudyError> {
+    let mut analysis = empty(format!(
+        "the linear step responses, the settled state and the settling: {why}, so there is no \
+         steady state and the linear responses grow without bound"
+    ));
+    analysis.input_times = delays.to_vec();
+    let mut history = None;
+    match radius {
+        Some(r) if y > 0.0 && y <= r && options.nonlinear && without_nonlinear.is_none() => {
+            let profile = Profile::EnvelopedStep {
+                height: y,
+                radius: r,
+                speed,
+                start: 0.0,
+            };
+            let road = RoadInput::lagged(&profile, delays)?;
+            let divergence = divergence_limits(model, p, lin, y)?;
+            let count = options.grid.intervals()? + 1;
+            match nonlinear_run(model, p, lin, &road, options, divergence, count) {
+                Ok((run, h)) => {
+                    analysis.nonlinear = Some(run);
+                    history = Some(h);
+                }
+                Err(e) => analysis.not_computed.push(e),
+            }
+        }
+        _ => analysis.not_computed.push(
+            without_nonlinear
+                .unwrap_or(
+                    "the nonlinear simulation: it needs the enveloped step (a tire radius r with \
+                     0 < Y <= r) and the nonlinear option",
+                )
+                .to_string(),
+        ),
+    }
+    Ok((analysis, history))
 }
 
 /// The delay of each input behind the first, for the inputs in declaration order (see the
@@ -663,76 +773,65 @@ fn extremes(h: &TimeHistory) -> Vec<Extremes> {
         .collect()
 }
 
-/// The settled deviation of a unit step of each input alone, one vector per input.
-type UnitSettled = Vec<DVector<f64>>;
+/// The settled deviation for a unit step of each input alone, one vector per input, and the
+/// relative residual of their sum ([`settled_state`]); `Err` says why there is none.
+fn settled_states(lin: &Linearization) -> Result<(Vec<DVector<f64>>, f64), String> {
+    match settled_state(lin, EquilibriumOptions::default().tol_null) {
+        Ok(SettledState::Settled {
+            per_input,
+            residual,
+        }) => Ok((per_input, residual)),
+        Ok(SettledState::Drifts { direction }) => Err(format!(
+            "the settled state: the step drives the zero-stiffness direction [{}], along which \
+             the model drifts",
+            super::render::dominant(&direction.components, 4)
+        )),
+        Err(e) => Err(format!("the settled state: {e}")),
+    }
+}
 
-/// The settled deviation for a unit step of each input alone (see the module docs), and the
-/// relative residual of their sum; `None` when an input drives a zero-stiffness direction.
-fn settled_states(
-    study: &Study,
+/// What stops the nonlinear run of a step of height `y` as diverged (see the module docs):
+/// every length coordinate within `q0 ± 10 L`, `L` the larger of the model's extent at
+/// equilibrium (its points) and `|y|`; the kinetic energy below `10³ Y² max|B_u|` with
+/// `Y = max(|y|, L / 100)`, a thousand times the work the stiffest input coupling does over the step.
+pub fn divergence_limits<M: Model>(
+    model: &M,
+    p: &M::Params,
     lin: &Linearization,
-) -> Result<(Option<UnitSettled>, f64), StudyError> {
-    let n = lin.dof();
-    let pinned: Vec<usize> = study.equilibrium.pinned.iter().map(|p| p.index).collect();
-    let free: Vec<usize> = (0..n).filter(|i| !pinned.contains(i)).collect();
-    let k = &lin.stiffness;
-    let kff = DMatrix::from_fn(free.len(), free.len(), |a, b| k[(free[a], free[b])]);
-    let Some(lu) = Some(kff.lu()).filter(|lu| lu.is_invertible()) else {
-        return Ok((None, f64::NAN));
+    y: f64,
+) -> Result<DivergenceLimits, StudyError> {
+    let info = model.info();
+    let mut xy = vec![0.0; 2 * info.points.len()];
+    model
+        .points(p, lin.q0.as_slice(), &mut xy)
+        .map_err(AnalysisError::from)?;
+    let extent = |k: usize| {
+        let v = xy.iter().skip(k).step_by(2);
+        let lo = v.clone().copied().fold(f64::INFINITY, f64::min);
+        let hi = v.copied().fold(f64::NEG_INFINITY, f64::max);
+        if hi >= lo { hi - lo } else { 0.0 }
     };
-    let zs: Vec<DVector<f64>> = study
-        .equilibrium
-        .zero_stiffness
-        .iter()
-        .map(|d| DVector::from_column_slice(&d.vector))
+    let length = |i: usize| info.coordinates[i].si_unit.trim() == "m";
+    let q_size = (0..lin.dof())
+        .filter(|&i| length(i))
+        .fold(0.0_f64, |a, i| a.max(lin.q0[i].abs()));
+    let size = extent(0).max(extent(1)).max(q_size).max(y.abs());
+    let size = if size > 0.0 { size } else { 1.0 };
+    let ranges = (0..lin.dof())
+        .filter(|&i| length(i))
+        .map(|i| CoordinateRange {
+            coordinate: info.coordinates[i].name.to_string(),
+            min: lin.q0[i] - 10.0 * size,
+            max: lin.q0[i] + 10.0 * size,
+        })
         .collect();
-    let scale = |m: &DMatrix<f64>| m.amax().max(f64::MIN_POSITIVE);
-    for z in &zs {
-        let drives = (&lin.damping * z).amax() > 1e-9 * scale(&lin.damping)
-            || (lin.b_u.transpose() * z).amax() > 1e-9 * scale(&lin.b_u)
-            || (lin.b_ud.transpose() * z).amax() > 1e-9 * scale(&lin.b_ud);
-        if drives {
-            return Ok((None, f64::NAN));
-        }
-    }
-    let zmat = DMatrix::from_columns(&zs);
-    let mut out = Vec::new();
-    let mut total = DVector::zeros(n);
-    let mut force_total = DVector::zeros(n);
-    for j in 0..lin.inputs.len() {
-        let force = lin.b_u.column(j).into_owned();
-        let rhs = DVector::from_iterator(free.len(), free.iter().map(|&i| force[i]));
-        let Some(sol) = lu.solve(&rhs) else {
-            return Ok((None, f64::NAN));
-        };
-        let mut dq = DVector::zeros(n);
-        for (a, &i) in free.iter().enumerate() {
-            dq[i] = sol[a];
-        }
-        if !zs.is_empty() {
-            // zᵀ M δq = 0 along every zero-stiffness direction.
-            let mz = &lin.mass * &zmat;
-            let g = zmat.transpose() * &mz;
-            let Some(a) = g.lu().solve(&(-(mz.transpose() * &dq))) else {
-                return Ok((None, f64::NAN));
-            };
-            dq += &zmat * a;
-        }
-        total += &dq;
-        force_total += force;
-        out.push(dq);
-    }
-    let residual = (k * &total - &force_total).amax() / force_total.amax().max(f64::MIN_POSITIVE);
-    if !total.iter().all(|v| v.is_finite()) {
-        return Err(AnalysisError::NotFinite {
-            what: "settled state",
-            name: "δq".into(),
-            index: 0,
-            value: f64::NAN,
-        }
-        .into());
-    }
-    Ok((Some(out), residual))
+    let height = y.abs().max(size / 100.0);
+    let coupling = lin.b_u.amax();
+    let max_kinetic_energy = Some(1e3 * height * height * coupling).filter(|e| *e > 0.0);
+    Ok(DivergenceLimits {
+        ranges,
+        max_kinetic_energy,
+    })
 }
 
 /// The modal energies about the static deflection of the current input (`per_input`: the
