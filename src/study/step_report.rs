@@ -609,7 +609,11 @@ impl Study {
     pub(super) fn step_json(&self) -> Option<Value> {
         let names = &self.linearization.coordinates;
         let mut obj = Map::new();
-        for (c, a) in self.analysed() {
+        let all = self
+            .steps
+            .iter()
+            .filter_map(|c| c.analysis.as_ref().map(|a| (c, a)));
+        for (c, a) in all {
             let stats = |ex: &[Extremes], settled: Option<&Vec<f64>>| -> Value {
                 let mut m = Map::new();
                 for (i, e) in ex.iter().enumerate() {

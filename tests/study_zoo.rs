@@ -1,0 +1,565 @@
+//! Every model of `models/` through the whole study: `study::run` with step cases at several
+//! speeds, ride comfort where a point is named and the nonlinear run, the report files, the
+//! JSON, the terminal summary and the page's compute endpoint. No panic, no empty figure, and
+//! an honest answer: what does not apply is skipped with the reason said in the report, the
+//! JSON and on the page. The settled states are checked against the statics of each vehicle
+//! (a road step of height Y lifts every height by Y), the verdicts against the physics (the
+//! inverted cart pendulum is unstable along its angle), and the bad parameters of the mud bike
+//! (a negative suspension stiffness, gravity upwards, a frame without mass) give a typed
+//! answer in bounded work.
+
+mod serve_support;
+
+use std::io::{Read, Write};
+use std::net::{SocketAddr, TcpStream};
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use mbody::core::{AnalysisError, Divergence, Model, Parameters, RoadClass, SampleGrid, Weighting};
+use mbody::serve::ServeOptions;
+use mbody::study::steps::{NO_INPUTS, page_hook};
+use mbody::study::{ComfortStudy, StepOptions, Study, StudyError, StudyOptions, cli, run, steps};
+use serde_json::Value;
+
+#[path = "../examples/support/mudbike_study.rs"]
+mod mudbike_study;
+
+mbody::model!("models/mudbike.mbd");
+mbody::model!("models/pendulum.mbd");
+mbody::model!("models/rolling_disk.mbd");
+mbody::model!("models/two_mass_chain.mbd");
+mbody::model!("models/bicycle_suspension.mbd");
+mbody::model!("models/quarter_car.mbd");
+mbody::model!("models/half_car.mbd");
+mbody::model!("models/half_car_wheels.mbd");
+mbody::model!("models/double_pendulum.mbd");
+mbody::model!("models/cart_pendulum.mbd");
+mbody::model!("models/cart_pendulum_inverted.mbd");
+
+/// The speeds of every study here.
+const SPEEDS: [f64; 3] = [1.0, 5.0, 10.0];
+/// The step height.
+const Y: f64 = 0.05;
+
+/// Study options for a model: steps at [`SPEEDS`] (the enveloped step and the nonlinear run
+/// when a tire radius is named), comfort at `point` on roads A and C.
+fn options(
+    wheelbase: Option<(&str, &str)>,
+    tire_radius: Option<&str>,
+    point: &str,
+    pinned: &[&str],
+) -> StudyOptions {
+    StudyOptions {
+        pinned: pinned.iter().map(|s| s.to_string()).collect(),
+        wheelbase_points: wheelbase.map(|(a, b)| (a.into(), b.into())),
+        speeds: SPEEDS.to_vec(),
+        step_height: Y,
+        step: StepOptions {
+            grid: SampleGrid {
+                t_end: 1.5,
+                dt: 1e-3,
+            },
+            tire_radius: tire_radius.map(str::to_string),
+            ..StepOptions::default()
+        },
+        comfort: Some(ComfortStudy::new(
+            point,
+            &[RoadClass::A, RoadClass::C],
+            Weighting::Wk,
+        )),
+    }
+}
+
+fn out_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("mbody-study-zoo-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+/// The whole study of `model` with the command line's steps: run, step responses, files,
+/// JSON and summary, with the checks that hold for every model.
+fn whole_study<M: Model>(model: &M, p: &M::Params, options: &StudyOptions) -> (Study, Value) {
+    let name = model.info().name;
+    let mut study = run(model, p, options).unwrap_or_else(|e| panic!("{name}: {e}"));
+    steps::compute(model, p, &mut study).unwrap_or_else(|e| panic!("{name}: steps: {e}"));
+    let dir = out_dir(name);
+    let files = study
+        .write_files(&dir)
+        .unwrap_or_else(|e| panic!("{name}: files: {e}"));
+    assert!(
+        files.contains(&dir.join("report.html")),
+        "{name}: {files:?}"
+    );
+    for f in &files {
+        let bytes = std::fs::read(f).unwrap_or_else(|e| panic!("{}: {e}", f.display()));
+        assert!(!bytes.is_empty(), "{name}: empty file {}", f.display());
+        if f.extension().is_some_and(|e| e == "svg") {
+            let text = String::from_utf8(bytes).expect("SVG is text");
+            assert!(
+                text.contains("<svg") && text.contains("</svg>"),
+                "{}",
+                f.display()
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    // Every step case is computed or says why not.
+    for c in &study.steps {
+        let a = c.analysis.as_ref().expect("every case analysed");
+        assert!(
+            !c.histories.is_empty() || !a.not_computed.is_empty(),
+            "{name} at {} m/s: nothing computed and no reason",
+            c.speed
+        );
+        for h in &c.histories {
+            assert!(!h.time.is_empty(), "{name}: an empty history `{}`", h.label);
+        }
+        if model.info().inputs.is_empty() {
+            assert_eq!(a.not_computed, vec![NO_INPUTS.to_string()], "{name}");
+        }
+    }
+    let json = study.to_json();
+    let text = json.to_string();
+    let back: Value = serde_json::from_str(&text).expect("the JSON parses");
+    assert_eq!(back["stable"], Value::Bool(study.is_stable()), "{name}");
+    assert_eq!(back["stability"], Value::String(study.stability_sentence()));
+    assert_eq!(
+        back["on_ground"],
+        Value::Bool(study.equilibrium.on_ground())
+    );
+    let summary = study.summary();
+    assert!(
+        summary.contains(&study.stability_sentence()[..40]),
+        "{name}: the summary states the verdict"
+    );
+    if model.info().inputs.is_empty() {
+        assert!(summary.contains("no inputs"), "{name}");
+        assert!(json.get("step_response").is_none_or(|s| {
+            s.as_object()
+                .is_some_and(|o| o.values().all(|c| c["not_computed"][0] == NO_INPUTS))
+        }));
+    }
+    (study, json)
+}
+
+/// The settled deviation of coordinate `name` at speed `v`.
+fn settled(study: &Study, v: f64, name: &str) -> f64 {
+    let i = study.info.coordinate_index(name).expect("coordinate");
+    let c = study.steps.iter().find(|c| c.speed == v).expect("case");
+    c.analysis
+        .as_ref()
+        .and_then(|a| a.settled.as_ref())
+        .expect("settled")[i]
+}
+
+/// A road step of height Y lifts every listed height by Y and turns no listed angle.
+fn lifted_by_the_step(study: &Study, heights: &[&str], angles: &[&str]) {
+    for &v in &SPEEDS {
+        for h in heights {
+            let d = settled(study, v, h);
+            assert!((d - Y).abs() <= 1e-9 * Y, "{h} settles at {d}, not {Y}");
+        }
+        for a in angles {
+            let d = settled(study, v, a);
+            assert!(d.abs() <= 1e-9, "{a} settles at {d}, not 0");
+        }
+    }
+}
+
+fn nonlinear_completed(study: &Study) {
+    for c in &study.steps {
+        let n = c.analysis.as_ref().and_then(|a| a.nonlinear.as_ref());
+        let n = n.unwrap_or_else(|| panic!("a nonlinear run at {} m/s", c.speed));
+        assert_eq!(n.stopped, None, "at {} m/s", c.speed);
+        assert!(c.histories.iter().any(|h| h.label == steps::NONLINEAR));
+    }
+}
+
+#[test]
+fn vehicles_with_inputs_settle_a_step_higher() {
+    let p = QuarterCarParams::default();
+    let (s, _) = whole_study(&QuarterCar, &p, &options(None, Some("r"), "chassis", &[]));
+    assert!(s.is_stable() && s.equilibrium.zero_stiffness.is_empty());
+    lifted_by_the_step(&s, &["z_s", "z_u"], &[]);
+    nonlinear_completed(&s);
+    assert!(s.comfort.as_ref().is_some_and(|c| c.cases.len() == 3));
+
+    let p = HalfCarParams::default();
+    let o = options(
+        Some(("car.front_axle", "car.rear_axle")),
+        None,
+        "car.seat",
+        &[],
+    );
+    let (s, _) = whole_study(&HalfCar, &p, &o);
+    assert!(s.is_stable());
+    lifted_by_the_step(&s, &["z"], &["th"]);
+    for c in &s.steps {
+        let a = c.analysis.as_ref().expect("analysed");
+        assert!(a.not_computed.iter().any(|w| w.contains("no tire radius")));
+    }
+
+    let p = HalfCarWheelsParams::default();
+    let o = options(
+        Some(("front_wheel", "rear_wheel")),
+        Some("r"),
+        "car.seat",
+        &[],
+    );
+    let (s, _) = whole_study(&HalfCarWheels, &p, &o);
+    lifted_by_the_step(&s, &["z", "z_f", "z_r"], &["th"]);
+    nonlinear_completed(&s);
+
+    let p = BicycleSuspensionParams::default();
+    let o = options(
+        Some(("front_wheel", "rear_wheel")),
+        Some("r_w"),
+        "rider",
+        &[],
+    );
+    let (s, _) = whole_study(&BicycleSuspension, &p, &o);
+    assert!(s.is_stable());
+    lifted_by_the_step(&s, &["y_cf"], &["th_cf", "phi_fs", "phi_rs", "beta_r"]);
+
+    let p = MudBikeParams::default();
+    let mut o = mudbike_study::options();
+    o.speeds = vec![1.0, 5.0];
+    o.step.grid.t_end = 1.0;
+    let (s, json) = whole_study(&MudBike, &p, &o);
+    assert!(s.is_stable());
+    assert_eq!(json["stable"], true);
+    for v in [1.0, 5.0] {
+        for h in ["y_f", "y_tF", "y_tB"] {
+            let d = settled(&s, v, h);
+            assert!((d - 0.1).abs() <= 1e-9 * 0.1, "{h} settles at {d}");
+        }
+    }
+}
+
+/// A stable model without inputs: its comfort is not computed, and says why.
+fn stable_without_inputs(s: &Study) {
+    assert!(s.is_stable(), "{}", s.stability_sentence());
+    let c = s.comfort.as_ref().expect("comfort asked for");
+    assert!(
+        c.not_computed
+            .as_deref()
+            .is_some_and(|w| w.contains("no inputs")),
+        "{:?}",
+        c.not_computed
+    );
+}
+
+#[test]
+fn models_without_inputs_say_they_have_no_responses() {
+    let o = |point| options(None, None, point, &[]);
+    stable_without_inputs(&whole_study(&Pendulum, &PendulumParams::default(), &o("bar")).0);
+    stable_without_inputs(&whole_study(&Disk, &DiskParams::default(), &o("disk")).0);
+    stable_without_inputs(&whole_study(&Chain, &ChainParams::default(), &o("a")).0);
+    let p = DoublePendulumParams::default();
+    stable_without_inputs(&whole_study(&DoublePendulum, &p, &o("lower.tip")).0);
+    let (s, json) = whole_study(&CartPendulum, &CartPendulumParams::default(), &o("bar.tip"));
+    stable_without_inputs(&s);
+    assert_eq!(json["stable"], true);
+}
+
+#[test]
+fn the_inverted_cart_pendulum_is_unstable_along_its_angle() {
+    let (s, json) = whole_study(
+        &CartPendulumInverted,
+        &CartPendulumInvertedParams::default(),
+        &options(None, None, "bar.tip", &[]),
+    );
+    assert!(!s.is_stable());
+    assert_eq!(json["stable"], false);
+    let sentence = s.stability_sentence();
+    assert!(sentence.contains("UNSTABLE"), "{sentence}");
+    let why = s.unstable_reason().expect("a reason");
+    assert!(
+        why.contains("th"),
+        "the divergent direction moves the angle: {why}"
+    );
+    // Said up front: the report's first note is the verdict.
+    let summary = s.summary();
+    let first_note = summary.find("NOTE:").expect("a note");
+    assert!(
+        summary[first_note..].starts_with("NOTE: K has"),
+        "{summary}"
+    );
+    assert!(first_note < summary.find("Part 1").expect("part 1"));
+}
+
+/// Sends one compute request and reads the answer: (status, JSON body).
+fn post(addr: SocketAddr, body: &str) -> (u16, Value) {
+    let mut s = TcpStream::connect(addr).expect("connects");
+    s.set_read_timeout(Some(Duration::from_secs(120)))
+        .expect("timeout");
+    let request = format!(
+        "POST /api/compute HTTP/1.1\r\nHost: {addr}\r\nContent-Type: application/json\r\n\
+         Content-Length: {}\r\n\r\n{body}",
+        body.len()
+    );
+    s.write_all(request.as_bytes()).expect("request sent");
+    let mut answer = Vec::new();
+    s.read_to_end(&mut answer).expect("answer read");
+    let text = String::from_utf8(answer).expect("UTF-8 answer");
+    let (head, body) = text.split_once("\r\n\r\n").expect("a head and a body");
+    let status = head
+        .split(' ')
+        .nth(1)
+        .and_then(|c| c.parse().ok())
+        .expect("a status");
+    let v = serde_json::from_str(body).unwrap_or_else(|e| panic!("not JSON ({e}): {body}"));
+    (status, v)
+}
+
+/// The page of `model` answers a recomputation with its defaults and with `extra`
+/// parameters: 200, the same verdict as the study, every step case computed or with notes.
+fn page<M: Model + Sync + 'static>(
+    model: &'static M,
+    options: StudyOptions,
+    requests: &[&str],
+) -> Vec<(u16, Value)> {
+    let server = serve_support::start(model, ServeOptions::new(options.clone()), Some(page_hook));
+    let mut answers = Vec::new();
+    for body in ["{}"].iter().chain(requests) {
+        let (status, v) = post(server.addr, body);
+        if status == 200 {
+            let cases = v["steps"]["cases"].as_array().expect("cases");
+            assert_eq!(cases.len(), options.speeds.len(), "{body}");
+            for c in cases {
+                let notes = c["notes"].as_array().expect("notes");
+                assert!(c["computed"] == true || !notes.is_empty(), "{c}");
+                if c["computed"] == true {
+                    assert!(c["plot"].as_str().is_some_and(|p| p.contains("<svg")));
+                }
+            }
+            assert_eq!(
+                v["steps"]["applies"],
+                Value::Bool(!model.info().inputs.is_empty())
+            );
+        }
+        answers.push((status, v));
+    }
+    server.stop();
+    answers
+}
+
+#[test]
+fn every_model_on_the_page() {
+    let first = |a: Vec<(u16, Value)>| {
+        assert_eq!(a[0].0, 200, "{}", a[0].1);
+        a[0].1.clone()
+    };
+    let v = first(page(
+        &QuarterCar,
+        options(None, Some("r"), "chassis", &[]),
+        &[],
+    ));
+    assert_eq!(v["stability"]["stable"], true);
+    let v = first(page(
+        &HalfCar,
+        options(
+            Some(("car.front_axle", "car.rear_axle")),
+            None,
+            "car.seat",
+            &[],
+        ),
+        &[],
+    ));
+    assert_eq!(v["stability"]["stable"], true);
+    let o = options(
+        Some(("front_wheel", "rear_wheel")),
+        Some("r"),
+        "car.seat",
+        &[],
+    );
+    first(page(&HalfCarWheels, o, &[]));
+    let o = options(
+        Some(("front_wheel", "rear_wheel")),
+        Some("r_w"),
+        "rider",
+        &[],
+    );
+    first(page(&BicycleSuspension, o, &[]));
+    for v in [
+        first(page(&Pendulum, options(None, None, "bar", &[]), &[])),
+        first(page(&Disk, options(None, None, "disk", &[]), &[])),
+        first(page(&Chain, options(None, None, "a", &[]), &[])),
+        first(page(
+            &DoublePendulum,
+            options(None, None, "lower.tip", &[]),
+            &[],
+        )),
+        first(page(
+            &CartPendulum,
+            options(None, None, "bar.tip", &[]),
+            &[],
+        )),
+    ] {
+        assert_eq!(v["stability"]["stable"], true);
+        for c in v["steps"]["cases"].as_array().expect("cases") {
+            assert!(
+                c["notes"][0]
+                    .as_str()
+                    .is_some_and(|n| n.contains("no inputs"))
+            );
+        }
+    }
+    let v = first(page(
+        &CartPendulumInverted,
+        options(None, None, "bar.tip", &[]),
+        &[],
+    ));
+    assert_eq!(v["stability"]["stable"], false);
+    assert!(
+        v["stability"]["static"]
+            .as_str()
+            .is_some_and(|s| s.contains("UNSTABLE"))
+    );
+    assert!(
+        v["stability"]["unstable"]
+            .as_str()
+            .is_some_and(|s| s.contains("th"))
+    );
+}
+
+fn mudbike(set: &[(&str, f64)]) -> MudBikeParams {
+    let mut p = MudBikeParams::default();
+    for (name, v) in set {
+        p.set(name, *v).expect("a parameter");
+    }
+    p
+}
+
+#[test]
+fn a_negative_suspension_stiffness_is_unstable_and_its_run_stops_diverged() {
+    let p = mudbike(&[("k_sus", -1e5)]);
+    let mut o = mudbike_study::options();
+    o.speeds = vec![5.0];
+    let mut s = run(&MudBike, &p, &o).expect("a study of an unstable equilibrium");
+    assert!(!s.is_stable());
+    let why = s.unstable_reason().expect("unstable");
+    assert!(s.stability_sentence().contains("UNSTABLE"), "{why}");
+    steps::compute(&MudBike, &p, &mut s).expect("steps");
+    let a = s.steps[0].analysis.as_ref().expect("analysed");
+    assert!(a.settled.is_none() && a.ideal.is_empty());
+    assert!(
+        a.not_computed[0].contains("no steady state"),
+        "{:?}",
+        a.not_computed
+    );
+    let n = a.nonlinear.as_ref().expect("the nonlinear run");
+    let (t, reason) = n.stopped.as_ref().expect("stopped as diverged");
+    assert!(*t < o.step.grid.t_end, "stopped at {t}");
+    assert!(
+        matches!(
+            reason,
+            Divergence::OutOfRange { .. } | Divergence::KineticEnergy { .. }
+        ),
+        "{reason}"
+    );
+    // Bounded by construction: far fewer steps than the 10⁷ budget it used to walk to.
+    eprintln!("k_sus run: {} steps, stopped at {t}: {reason}", n.steps);
+    assert!(n.steps < 100_000, "{} steps", n.steps);
+    let json = s.to_json();
+    assert_eq!(json["stable"], false);
+    assert!(json["step_response"]["5"]["nonlinear"]["diverged"]["reason"].is_string());
+    assert!(s.summary().contains("DIVERGED"));
+}
+
+#[test]
+fn gravity_upwards_is_no_equilibrium_on_the_ground() {
+    let p = mudbike(&[("g", -9.81)]);
+    let o = mudbike_study::options();
+    let mut s = run(&MudBike, &p, &o).expect("a study");
+    steps::compute(&MudBike, &p, &mut s).expect("steps");
+    assert!(!s.is_stable() && !s.equilibrium.on_ground());
+    let off = s.equilibrium.off_ground();
+    let names: Vec<&str> = off.iter().map(|c| c.name).collect();
+    assert_eq!(names, ["front_ground", "rear_ground"]);
+    // The two tires would have to hold the whole weight down: ΣF = m_total g (g < 0).
+    let total = p.m_f + p.m_b + 2.0 * p.m_wheel + 2.0 * p.m_tire;
+    let pull: f64 = off.iter().map(|c| c.force.expect("a force")).sum();
+    assert!(
+        (pull - total * p.g).abs() <= 1e-6 * total * p.g.abs(),
+        "{pull}"
+    );
+    assert!(off.iter().all(|c| c.force.is_some_and(|f| f < 0.0)));
+    let sentence = s.stability_sentence();
+    assert!(
+        sentence.starts_with("NOT RESTING ON THE GROUND"),
+        "{sentence}"
+    );
+    assert!(sentence.contains("`front_ground`") && sentence.contains("pull"));
+    for c in &s.steps {
+        assert!(c.histories.is_empty());
+        let why = &c.analysis.as_ref().expect("analysed").not_computed[0];
+        assert!(why.contains("not an equilibrium on the ground"), "{why}");
+    }
+    let json = s.to_json();
+    assert_eq!(json["stable"], false);
+    assert_eq!(json["on_ground"], false);
+    assert!(
+        json["contacts"][0]["force"]
+            .as_f64()
+            .is_some_and(|f| f < 0.0)
+    );
+    assert!(
+        s.comfort
+            .as_ref()
+            .and_then(|c| c.not_computed.as_deref())
+            .is_some_and(|w| w.contains("not an equilibrium on the ground"))
+    );
+    assert!(s.summary().contains("NOT RESTING ON THE GROUND"));
+}
+
+#[test]
+fn a_frame_without_mass_is_refused_by_the_study_the_command_line_and_the_page() {
+    let p = mudbike(&[("m_f", 0.0)]);
+    match run(&MudBike, &p, &mudbike_study::options()) {
+        Err(StudyError::Analysis(AnalysisError::NonPhysicalParameter { name, .. })) => {
+            assert_eq!(name, "m_f")
+        }
+        other => panic!("expected a refused mass, got {:?}", other.map(|_| ())),
+    }
+    let defaults = cli::Defaults {
+        program: "mudbike".into(),
+        out_dir: out_dir("cli"),
+        options: mudbike_study::options(),
+    };
+    let (mut out, mut err) = (Vec::new(), Vec::new());
+    let args: Vec<String> = ["--set", "m_f=0"].iter().map(|s| s.to_string()).collect();
+    let code = cli::main(&MudBike, &defaults, &args, &mut out, &mut err);
+    let err = String::from_utf8(err).expect("text");
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("`m_f`") && err.contains("a mass must be positive"),
+        "{err}"
+    );
+    assert!(!Path::new(&defaults.out_dir).exists(), "nothing written");
+
+    let mut o = mudbike_study::options();
+    o.speeds = vec![5.0];
+    let answers = page(
+        &MudBike,
+        o,
+        &[
+            r#"{"parameters": {"m_f": "0"}}"#,
+            r#"{"parameters": {"g": "-9.81"}}"#,
+        ],
+    );
+    assert_eq!(answers[1].0, 422, "{}", answers[1].1);
+    let field = answers[1].1["field_errors"]["m_f"].as_str().expect("m_f");
+    assert!(field.contains("a mass must be positive"), "{field}");
+    let (status, v) = &answers[2];
+    assert_eq!(*status, 200, "{v}");
+    assert_eq!(v["stability"]["stable"], false);
+    assert_eq!(v["stability"]["on_ground"], false);
+    let ground = v["stability"]["ground"].as_str().expect("a ground note");
+    assert!(ground.contains("`front_ground`") && ground.contains("`rear_ground`"));
+    assert!(
+        v["stability"]["static"]
+            .as_str()
+            .is_some_and(|s| s.starts_with("NOT RESTING ON THE GROUND"))
+    );
+}
