@@ -450,17 +450,20 @@ fn a_negative_suspension_stiffness_is_unstable_and_its_run_stops_diverged() {
     );
     let n = a.nonlinear.as_ref().expect("the nonlinear run");
     let (t, reason) = n.stopped.as_ref().expect("stopped as diverged");
-    assert!(*t < o.step.grid.t_end, "stopped at {t}");
+    // As the README says: the suspension length leaves its bounds within 0.4 s, after fewer
+    // than a thousand steps (bounded by construction, where it used to walk to the 10⁷ budget).
+    assert!(*t < 0.4, "stopped at {t}");
     assert!(
         matches!(
             reason,
-            Divergence::OutOfRange { .. } | Divergence::KineticEnergy { .. }
+            Divergence::OutOfRange {
+                coordinate: "s",
+                ..
+            }
         ),
         "{reason}"
     );
-    // Bounded by construction: far fewer steps than the 10⁷ budget it used to walk to.
-    eprintln!("k_sus run: {} steps, stopped at {t}: {reason}", n.steps);
-    assert!(n.steps < 100_000, "{} steps", n.steps);
+    assert!(n.steps < 1000, "{} steps", n.steps);
     let json = s.to_json();
     assert_eq!(json["stable"], false);
     assert!(json["step_response"]["5"]["nonlinear"]["diverged"]["reason"].is_string());

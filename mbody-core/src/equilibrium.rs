@@ -172,9 +172,9 @@ impl Equilibrium {
         }
         let list: Vec<String> = off.iter().map(|c| c.to_string()).collect();
         Some(format!(
-            "this is not an equilibrium on the ground: it balances only with {} contact(s) \
-             lifted off and their force laws pulling ({}), and a contact can only push; the \
-             model as it is would leave the ground",
+            "the static root is not an equilibrium on the ground: it balances only with {} \
+             contact(s) lifted off and their force laws pulling ({}), and a contact can only \
+             push; the model as it is would leave the ground",
             off.len(),
             list.join("; ")
         ))

@@ -189,7 +189,8 @@ fn verdicts(study: &Study) -> (String, String) {
     };
     let s = match study.equilibrium.ground_note() {
         Some(note) => format!(
-            "NOT RESTING ON THE GROUND: {note}. Of that static root with every contact closed: {s}"
+            "NOT RESTING ON THE GROUND: {note}. Of that static root with every contact closed, \
+             as a linear model: {s}"
         ),
         None => s,
     };

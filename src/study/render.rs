@@ -362,7 +362,7 @@ impl Study {
         match self.equilibrium.ground_note() {
             Some(note) => format!(
                 "NOT RESTING ON THE GROUND: {note}. Of that static root with every contact \
-                 closed: {s}{d}"
+                 closed, as a linear model: {s}{d}"
             ),
             None => s + &d,
         }

@@ -95,8 +95,7 @@ impl Study {
              matrix exponential with a first-order hold, which is exact for a step), {}. The \
              dashed vertical line is t0. Through a damper on the input the ideal step is an \
              impulse: the rates jump by Δq̇ = M⁻¹ B_ud e_j Y at each step. The settled state \
-             is solved from K δq = B_u Y directly (momentum fixes the rolling direction), \
-             independently of the time response.",
+             is solved from K δq = B_u Y {}, independently of the time response.",
             sig(grid.t_end, 4),
             sig(grid.dt, 3),
             match radius {
@@ -107,6 +106,12 @@ impl Study {
                      shaded"
                 ),
                 None => "no enveloped step or nonlinear simulation (no tire radius named)".into(),
+            },
+            if self.equilibrium.zero_stiffness.is_empty() {
+                "directly (K is regular)"
+            } else {
+                "on the complement of the zero-stiffness directions (momentum fixes the rolling \
+                 direction)"
             }
         )));
         let mut t = Table::new(

@@ -18,11 +18,20 @@
 //!    equilibrium; the exact settled state; the settling time; the modal energies.
 //!
 //! **Settled state.** After the last step the inputs are constant, so the linear response
-//! tends to the solution of `K δq = B_u δu`. It is solved on the coordinates not pinned in the
-//! equilibrium search; along each zero-stiffness direction `z` (rolling) `K` says nothing, but
-//! when `C z = 0` and `zᵀB_u = zᵀB_ud = 0` the momentum `zᵀM δq̇` stays 0 from rest, so
-//! `zᵀM δq = 0` for all time, which fixes that component. The result is independent of the
-//! time response and is its reference.
+//! tends to the solution of `K δq = B_u δu` ([`settled_state`]): solved directly when `K` is
+//! regular; along each zero-stiffness direction `z` (rolling) `K` says nothing, but when
+//! `C z = 0` and `zᵀB_u = zᵀB_ud = 0` the momentum `zᵀM δq̇` stays 0 from rest, so `zᵀM δq = 0`
+//! for all time, which fixes that component. The result is independent of the time response
+//! and is its reference. A step that drives a zero-stiffness direction has none (the model
+//! drifts), and the case says so.
+//!
+//! **What does not apply.** A model without inputs has no step responses ([`NO_INPUTS`]). An
+//! equilibrium off the ground (a contact pulling) has none either: it is no rest state to step
+//! from. An unstable equilibrium has no settled state and no linear responses (they grow
+//! without bound); its nonlinear run is made and stopped once it diverges, by
+//! [`divergence_limits`]: the length coordinates within ten model sizes of the equilibrium and
+//! the kinetic energy below a thousand times the work the road does over the step. Each
+//! case lists what was not computed and why.
 //!
 //! **Settling time** of a length coordinate that the step moves in the settled state (the
 //! heights, for a vehicle): the time after which its deviation stays within
