@@ -9,13 +9,18 @@
 //!
 //! With `K = V Λ Vᵀ` (symmetric eigen) and the zero-stiffness directions `Z` (the eigenvectors
 //! with `|λ| <= tol · max|λ|`):
-//! * `Z` empty (`K` regular): `δq = K⁻¹ B_u δu`, solved directly (`Σ vᵢ vᵢᵀ b / λᵢ`);
+//! * `Z` empty (`K` regular): `δq = K⁻¹ B_u δu`, solved directly (LU);
 //! * otherwise the step must leave every `z ∈ Z` alone: `C z = 0`, `zᵀB_u = 0`, `zᵀB_ud = 0`
 //!   (relative to the size of each matrix, `1e-9`). Then the momentum `zᵀM δq̇` starts at 0
 //!   and stays 0 (`zᵀ` of the equations of motion is `d/dt (zᵀM δq̇) = 0`), so `zᵀM δq = 0` for
-//!   all time: `δq` is the solution on the complement of `Z`, `Σ_{λᵢ ≠ 0} vᵢ vᵢᵀ b / λᵢ`, plus
-//!   `Z a` with `(ZᵀMZ) a = −ZᵀM δq`. A direction the step drives is returned instead: along
-//!   it the model drifts and has no settled state.
+//!   all time: `δq` is a solution on the complement of `Z` plus `Z a` with
+//!   `(ZᵀMZ) a = −ZᵀM δq`. A direction the step drives is returned instead: along it the model
+//!   drifts and has no settled state.
+//!
+//! The solution on the complement: with coordinates `H` held at zero (those pinned in the
+//! equilibrium search, say) such that `K_FF` of the others is regular, `K_FF δq_F = b_F` by LU
+//! (any particular solution serves, since `b ⟂ Z` and the correction fixes the `Z` part);
+//! otherwise the least-norm one, `Σ_{λᵢ ≠ 0} vᵢ vᵢᵀ b / λᵢ`.
 //!
 //! The result is independent of any time response and serves as its reference. It is the
 //! static answer: whether the response gets there (a stable equilibrium) is for
@@ -45,8 +50,14 @@ pub enum SettledState {
 }
 
 /// The settled state of `lin` with zero-stiffness threshold `tol` (relative to the largest
-/// `|λ|` of `K`, as [`EquilibriumOptions::tol_null`](crate::EquilibriumOptions)).
-pub fn settled_state(lin: &Linearization, tol: f64) -> Result<SettledState, AnalysisError> {
+/// `|λ|` of `K`, as [`EquilibriumOptions::tol_null`](crate::EquilibriumOptions)), the
+/// coordinates `held` (indices) at zero in the solution on the complement where their
+/// complement's stiffness is regular (see the module docs).
+pub fn settled_state(
+    lin: &Linearization,
+    tol: f64,
+    held: &[usize],
+) -> Result<SettledState, AnalysisError> {
     if !(tol.is_finite() && (0.0..1.0).contains(&tol)) {
         return Err(AnalysisError::InvalidOption {
             option: "tol",
@@ -82,15 +93,29 @@ pub fn settled_state(lin: &Linearization, tol: f64) -> Result<SettledState, Anal
         let g = z.transpose() * &mz;
         Some((z, mz, g.lu()))
     };
+    let free: Vec<usize> = (0..n).filter(|i| !held.contains(i)).collect();
+    let k = &lin.stiffness;
+    let kff = DMatrix::from_fn(free.len(), free.len(), |a, b| k[(free[a], free[b])]).lu();
+    let direct = (kff.is_invertible() && (zs.is_empty() || !held.is_empty())).then_some(kff);
     let mut per_input = Vec::with_capacity(lin.inputs.len());
     let mut total = DVector::zeros(n);
     let mut force_total = DVector::zeros(n);
     for j in 0..lin.inputs.len() {
         let b = lin.b_u.column(j).into_owned();
         let mut dq = DVector::zeros(n);
-        for i in (0..n).filter(|&i| !is_zero(lambda[i])) {
-            let vi = v.column(i);
-            dq += vi * (vi.dot(&b) / lambda[i]);
+        let rhs = DVector::from_iterator(free.len(), free.iter().map(|&i| b[i]));
+        match direct.as_ref().and_then(|lu| lu.solve(&rhs)) {
+            Some(x) => {
+                for (a, &i) in free.iter().enumerate() {
+                    dq[i] = x[a];
+                }
+            }
+            None => {
+                for i in (0..n).filter(|&i| !is_zero(lambda[i])) {
+                    let vi = v.column(i);
+                    dq += vi * (vi.dot(&b) / lambda[i]);
+                }
+            }
         }
         if let Some((z, mz, g)) = &correction {
             // ZᵀMZ is positive definite with M (orthonormal Z), so the solve succeeds.

@@ -360,7 +360,7 @@ fn settled_state_of_a_regular_stiffness() {
         ..Default::default()
     };
     let lin = linearize(&SPRING_MASS, &p, &[0.0], &[0.0]).expect("linearize");
-    match settled_state(&lin, 1e-8).expect("settled") {
+    match settled_state(&lin, 1e-8, &[]).expect("settled") {
         SettledState::Settled {
             per_input,
             residual,
@@ -374,7 +374,7 @@ fn settled_state_of_a_regular_stiffness() {
     // Without the spring the step drives the free motion (the damper drags the mass along).
     let p0 = SpringMassParams { k: 0.0, ..p };
     let lin = linearize(&SPRING_MASS, &p0, &[0.0], &[0.0]).expect("linearize");
-    match settled_state(&lin, 1e-8).expect("an answer") {
+    match settled_state(&lin, 1e-8, &[]).expect("an answer") {
         SettledState::Drifts { direction } => assert_eq!(direction.components[0].0, "y"),
         s => panic!("{s:?}"),
     }
@@ -440,25 +440,22 @@ impl Simple for StrutSpec {
 fn settled_state_on_the_complement_of_a_free_translation() {
     let p = StrutParams::default();
     let lin = linearize(&Adapt(StrutSpec), &p, &[0.0, 0.0], &[0.0]).expect("linearize");
-    match settled_state(&lin, 1e-8).expect("settled") {
-        SettledState::Settled {
-            per_input,
-            residual,
-        } => {
-            let total = p.m1 + p.m2;
-            assert!(
-                (per_input[0][0] + p.m2 / total).abs() < 1e-12,
-                "{}",
-                per_input[0]
-            );
-            assert!(
-                (per_input[0][1] - p.m1 / total).abs() < 1e-12,
-                "{}",
-                per_input[0]
-            );
-            assert!(residual < 1e-12);
+    // Least-norm on the complement, or with either mass held while the other is solved: the
+    // momentum fixes the same answer.
+    for held in [&[][..], &[0], &[1]] {
+        match settled_state(&lin, 1e-8, held).expect("settled") {
+            SettledState::Settled {
+                per_input,
+                residual,
+            } => {
+                let total = p.m1 + p.m2;
+                let d = &per_input[0];
+                assert!((d[0] + p.m2 / total).abs() < 1e-12, "{d}");
+                assert!((d[1] - p.m1 / total).abs() < 1e-12, "{d}");
+                assert!(residual < 1e-12);
+            }
+            s => panic!("{s:?}"),
         }
-        s => panic!("{s:?}"),
     }
 }
 

@@ -339,7 +339,7 @@ fn compute_with<M: Model>(
             study.steps[c].analysis = Some(analysis.0);
             continue;
         }
-        let (per_unit_input, settled_residual) = match settled_states(&lin) {
+        let (per_unit_input, settled_residual) = match settled_states(study, &lin) {
             Ok((s, r)) => (Some(s), r),
             Err(why) => {
                 not_computed.push(why);
@@ -783,9 +783,11 @@ fn extremes(h: &TimeHistory) -> Vec<Extremes> {
 }
 
 /// The settled deviation for a unit step of each input alone, one vector per input, and the
-/// relative residual of their sum ([`settled_state`]); `Err` says why there is none.
-fn settled_states(lin: &Linearization) -> Result<(Vec<DVector<f64>>, f64), String> {
-    match settled_state(lin, EquilibriumOptions::default().tol_null) {
+/// relative residual of their sum ([`settled_state`], the coordinates pinned in the
+/// equilibrium search held); `Err` says why there is none.
+fn settled_states(study: &Study, lin: &Linearization) -> Result<(Vec<DVector<f64>>, f64), String> {
+    let pinned: Vec<usize> = study.equilibrium.pinned.iter().map(|p| p.index).collect();
+    match settled_state(lin, EquilibriumOptions::default().tol_null, &pinned) {
         Ok(SettledState::Settled {
             per_input,
             residual,
