@@ -24,7 +24,7 @@
 //!
 //! The result is independent of any time response and serves as its reference. It is the
 //! static answer: whether the response gets there (a stable equilibrium) is for
-//! [`stability`](crate::stability) to say.
+//! [`stability`](mod@crate::stability) to say.
 
 use nalgebra::{DMatrix, DVector};
 

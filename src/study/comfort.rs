@@ -2,7 +2,7 @@
 //! roads at the step cases' speeds, with the table, the spectrum plot, the interpretation and
 //! the JSON.
 //!
-//! [`compute`] calls [`mbody_core::comfort`] once per speed, for the first road class, with
+//! [`compute`] calls [`mbody_core::comfort()`] once per speed, for the first road class, with
 //! the inputs delayed as the step responses delay them ([`input_delays`]: the first input at 0,
 //! the second `wheelbase / v` later). The other classes follow exactly: the ISO 8608 spectrum
 //! is `G_d(n₀)` times one shape, so a class scales every density by its `G_d(n₀)` ratio and
@@ -218,7 +218,7 @@ fn deflection_jacobians<M: Model>(
 }
 
 /// The ride comfort at `speeds` (see the module docs). An option that cannot work (no class, a
-/// class twice, an unknown point, a band or grid [`mbody_core::comfort`] refuses) is an error;
+/// class twice, an unknown point, a band or grid [`mbody_core::comfort()`] refuses) is an error;
 /// a model whose inputs have no delays (none, or two without a wheelbase) gives an analysis that
 /// says why it is empty.
 pub fn compute<M: Model>(
