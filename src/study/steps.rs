@@ -30,8 +30,9 @@
 //! from. An unstable equilibrium has no settled state and no linear responses (they grow
 //! without bound); its nonlinear run is made and stopped once it diverges, by
 //! [`divergence_limits`]: the length coordinates within ten model sizes of the equilibrium and
-//! the kinetic energy below a thousand times the work the road does over the step. Each
-//! case lists what was not computed and why.
+//! the kinetic energy below a thousand times the work the road does over the step, and at
+//! most [`STEPS_PER_SAMPLE`] integrator steps per sample. Each case lists what was not computed
+//! and why.
 //!
 //! **Settling time** of a length coordinate that the step moves in the settled state (the
 //! heights, for a vehicle): the time after which its deviation stays within
@@ -216,6 +217,10 @@ pub const NONLINEAR: &str = "nonlinear, enveloped step";
 
 /// Why a model without inputs has no step responses.
 pub const NO_INPUTS: &str = "no inputs: no step responses (the model has no inputs to step)";
+
+/// The step budget of the nonlinear run, per sample of the grid (the mud bike takes about 2):
+/// a run that needs more is stopped with its reason rather than left to walk on.
+pub const STEPS_PER_SAMPLE: usize = 100;
 
 /// The residual at the end is taken over the last `1 / TAIL` of the grid.
 pub const TAIL: usize = 5;
@@ -575,6 +580,7 @@ fn nonlinear_run<M: Model>(
         grid: options.grid,
         limits: options.limits.clone(),
         divergence,
+        max_steps: STEPS_PER_SAMPLE * count.max(100),
         ..Default::default()
     };
     let at_rest = vec![0.0; lin.dof()];
