@@ -11,9 +11,9 @@
 //! A body that is not such an object (not JSON, a key or parameter name that does not exist, a
 //! value that is neither text nor a number) is malformed: `400` with a message. Values that
 //! are wrong for the model (not a number, not finite, a mass or moment of inertia that is not
-//! positive or a mass matrix that is not positive definite, by
-//! [`validate_parameters`] as on the command line; a speed that is not positive) and analyses that fail (an equilibrium that does not
-//! converge) give `422` with `field_errors` (by field) and `result_errors` (by result:
+//! positive or a mass matrix that is not positive definite, by [`validate_parameters`] as on
+//! the command line; a speed that is not positive) and analyses that fail (an equilibrium that
+//! does not converge) give `422` with `field_errors` (by field) and `result_errors` (by result:
 //! `equilibrium`, `modes`, `steps`, `general`). Success is `200` with the results (see
 //! [`Api::compute`]). Both carry `server_ms`, the time the request took on the server.
 

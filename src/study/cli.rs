@@ -7,8 +7,8 @@
 //! (or, with `--json`, one JSON object) to `out`. Errors go to `err`; the exit
 //! code is 0 on success, 2 for a bad command line (an unknown option or parameter, a value that
 //! is not a number, parameters that describe no physical model, such as a zero mass, checked by
-//! [`validate_parameters`] as the page does: the message says what is valid) and 1 when the analysis or writing fails.
-//! Nothing panics on bad input.
+//! [`validate_parameters`] as the page does: the message says what is valid) and 1 when the
+//! analysis or writing fails. Nothing panics on bad input.
 
 use std::io::Write;
 use std::path::PathBuf;

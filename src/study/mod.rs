@@ -3,10 +3,10 @@
 //!
 //! [`run`] first checks that the parameters describe a physical model
 //! ([`validate_parameters`]: finite, positive masses and inertias, a positive definite mass
-//! matrix; the page runs the same check), then does the analyses of `mbody-core` in the order of a vibration course (Part 1: bodies,
-//! constraints, coordinates, energies; Part 2: Newton–Raphson equilibrium with pinned
-//! coordinates, `K`, stability; Part 3: `M`, undamped modes, modal decoupling, `C`, modal damping
-//! beside the exact damped poles) and keeps every result in a [`Study`]. A study renders itself
+//! matrix; the page runs the same check), then does the analyses of `mbody-core` in the order
+//! of a vibration course (Part 1: bodies, constraints, coordinates, energies; Part 2:
+//! Newton–Raphson equilibrium with pinned coordinates, `K`, stability; Part 3: `M`, undamped
+//! modes, modal decoupling, `C`, modal damping beside the exact damped poles) and keeps every result in a [`Study`]. A study renders itself
 //! as terminal text ([`Study::summary`]), JSON ([`Study::to_json`]), and an HTML report with its
 //! figures as SVG and PNG files ([`Study::write_files`]).
 //!

@@ -328,7 +328,7 @@ fn compute_with<M: Model>(
             continue;
         }
         if let Some(why) = study.unstable_reason() {
-            let analysis = unstable_case(
+            let (analysis, history) = unstable_case(
                 model,
                 p,
                 &lin,
@@ -339,9 +339,8 @@ fn compute_with<M: Model>(
                 without_nonlinear,
                 why,
             )?;
-            let histories = analysis.1.into_iter().collect();
-            study.set_step_histories(speed, histories)?;
-            study.steps[c].analysis = Some(analysis.0);
+            study.set_step_histories(speed, history.into_iter().collect())?;
+            study.steps[c].analysis = Some(analysis);
             continue;
         }
         let (per_unit_input, settled_residual) = match settled_states(study, &lin) {
