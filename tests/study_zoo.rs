@@ -183,6 +183,18 @@ fn vehicles_with_inputs_settle_a_step_higher() {
     lifted_by_the_step(&s, &["z_s", "z_u"], &[]);
     nonlinear_completed(&s);
     assert!(s.comfort.as_ref().is_some_and(|c| c.cases.len() == 3));
+    // The README's quarter car with steps, on the command line: a report and exit 0.
+    let dir = out_dir("quarter-car-cli");
+    let defaults = cli::Defaults {
+        program: "quarter_car".into(),
+        out_dir: dir.clone(),
+        options: options(None, Some("r"), "chassis", &[]),
+    };
+    let (mut out, mut err) = (Vec::new(), Vec::new());
+    let code = cli::main(&QuarterCar, &defaults, &[], &mut out, &mut err);
+    assert_eq!(code, 0, "{}", String::from_utf8_lossy(&err));
+    assert!(dir.join("report.html").is_file());
+    let _ = std::fs::remove_dir_all(&dir);
 
     let p = HalfCarParams::default();
     let o = options(
