@@ -86,16 +86,12 @@ fn quarter_car_against_the_hand_derivation() {
     for (col, lambda) in [small, big].into_iter().enumerate() {
         let ratio = (p.k_s - lambda * p.m_s) / p.k_s;
         let norm = (p.m_s + p.m_u * ratio * ratio).sqrt();
-        let sign = if ratio.abs() > 1.0 {
-            ratio.signum()
-        } else {
-            1.0
-        };
-        shapes[(0, col)] = sign / norm;
-        shapes[(1, col)] = sign * ratio / norm;
+        shapes[(0, col)] = 1.0 / norm;
+        shapes[(1, col)] = ratio / norm;
     }
     assert_modes(&modes, &[small, big], &shapes);
-    // The body bounce near √(k_s k_t / (k_s + k_t) / m_s), the wheel hop above √((k_s + k_t) / m_u).
+    // The bounce below the body's ω² on the two springs in series, the wheel hop above the
+    // wheel's between a held body and the road.
     assert!(small < p.k_s * p.k_t / (p.k_s + p.k_t) / p.m_s);
     assert!(big > (p.k_s + p.k_t) / p.m_u);
 

@@ -1,9 +1,13 @@
-//! Shared checks of the model-zoo tests: each model's `M`, `K`, `C` and `B_u` are written by
-//! hand in its test from the physics; these helpers compare them entry by entry with mbody's
-//! linearization, solve the generalized eigenproblem `K x = ω² M x` of the hand-written matrices
-//! independently (Cholesky `M = L Lᵀ`, symmetric eigen of `L⁻¹ K L⁻ᵀ`, in nalgebra directly) and
-//! check that mbody's damped poles are roots of the hand-written `det(s² M + s C + K)`.
+//! Shared checks of the model-zoo tests: each model's `M`, `K`, `C`, `B_u` and `B_ud` are
+//! written by hand in its test from the physics (or, for the larger models, from kinematics
+//! written by hand and differentiated with [`hyperdual`] numbers); these helpers compare them
+//! entry by entry with mbody's linearization, solve the generalized eigenproblem
+//! `K x = ω² M x` of the hand-written matrices independently (in closed form for 2 × 2, else
+//! Cholesky `M = L Lᵀ` and the symmetric eigen of `L⁻¹ K L⁻ᵀ` in nalgebra directly) and compare
+//! mbody's poles with the eigenvalues of the hand-written first-order system.
 #![allow(dead_code)]
+
+pub mod hyperdual;
 
 use mbody::core::{
     Complex, Equilibrium, EquilibriumOptions, Linearization, Model, UndampedModes,
@@ -56,8 +60,7 @@ pub fn assert_matrix(what: &str, got: &DMatrix<f64>, want: &DMatrix<f64>) {
     }
 }
 
-/// The eigenvalues `ω²` of `K x = ω² M x`, ascending, and the `M`-normalized shapes (columns),
-/// each signed so that its largest entry is positive.
+/// The eigenvalues `ω²` of `K x = ω² M x`, ascending, and the `M`-normalized shapes (columns).
 pub fn generalized_eigen(m: &DMatrix<f64>, k: &DMatrix<f64>) -> (Vec<f64>, DMatrix<f64>) {
     let l = m.clone().cholesky().expect("M positive definite").unpack();
     let y = l.solve_lower_triangular(k).expect("L invertible");
@@ -74,33 +77,43 @@ pub fn generalized_eigen(m: &DMatrix<f64>, k: &DMatrix<f64>) -> (Vec<f64>, DMatr
         let x = l
             .tr_solve_lower_triangular(&eig.eigenvectors.column(i).into_owned())
             .expect("L invertible");
-        let big = x
-            .iter()
-            .fold(0.0_f64, |b, &v| if v.abs() > b.abs() { v } else { b });
-        shapes.set_column(c, &(x * big.signum()));
+        shapes.set_column(c, &x);
     }
     (order.iter().map(|&i| eig.eigenvalues[i]).collect(), shapes)
 }
 
-/// mbody's `ω²` and shapes against the hand-written eigenproblem's, mode by mode.
+/// mbody's `ω²` and shapes against the hand-written eigenproblem's, mode by mode: each `ω²` to
+/// `TOL` relative to itself above a floor of `1e-12 max|ω²|` (a rigid mode's `ω²` is round-off),
+/// each shape, up to its sign, to `TOL` of its largest entry.
 pub fn assert_modes(modes: &UndampedModes, omega2: &[f64], shapes: &DMatrix<f64>) {
     assert_eq!(modes.modes.len(), omega2.len(), "mode count");
+    let floor = 1e-12 * omega2.iter().fold(0.0_f64, |a, w| a.max(w.abs()));
     for (r, (mode, &w2)) in modes.modes.iter().zip(omega2).enumerate() {
-        assert_close(&format!("ω² of mode {r}"), mode.omega_squared, w2);
-        let scale = shapes.column(r).amax();
+        let got = mode.omega_squared;
+        assert!(
+            (got - w2).abs() <= TOL * w2.abs() + floor,
+            "ω² of mode {r}: mbody {got:.15e}, by hand {w2:.15e}"
+        );
+        // A shape is defined up to its sign: take the hand-written one's that matches.
+        let want = shapes.column(r);
+        let dot: f64 = mode.shape.iter().zip(want.iter()).map(|(a, b)| a * b).sum();
+        let sign = if dot < 0.0 { -1.0 } else { 1.0 };
+        let scale = want.amax();
         for (i, &x) in mode.shape.iter().enumerate() {
-            let want = shapes[(i, r)];
+            let w = sign * want[i];
             assert!(
-                (x - want).abs() <= 1e-7 * scale,
-                "mode {r}, coordinate {i}: mbody {x:e}, by hand {want:e}"
+                (x - w).abs() <= TOL * scale,
+                "mode {r}, coordinate {i}: mbody {x:e}, by hand {w:e}"
             );
         }
     }
 }
 
 /// The poles of the hand-written first-order system `A = [[0, I], [−M⁻¹K, −M⁻¹C]]`
-/// (nalgebra's Schur decomposition), each matched with the nearest of mbody's poles to `TOL`
-/// relative to its magnitude; returns the hand-written poles.
+/// (nalgebra's Schur decomposition) against mbody's: as many zero poles (`|λ| <= 1e-6 max|λ|`:
+/// a rigid mode's pair, a defective double root that no eigen solver resolves better than
+/// `√ε`), and each other pole matched with the nearest of mbody's to `TOL` relative to its
+/// magnitude. Returns the hand-written poles.
 pub fn assert_poles(
     lin: &Linearization,
     m: &DMatrix<f64>,
@@ -117,7 +130,14 @@ pub fn assert_poles(
     let hand: Vec<Complex<f64>> = a.complex_eigenvalues().iter().copied().collect();
     let poles = lin.state_eigenvalues().expect("poles");
     assert_eq!(poles.len(), hand.len(), "pole count");
-    for h in &hand {
+    let zero = 1e-6 * hand.iter().fold(0.0_f64, |a, h| a.max(h.norm()));
+    let zeros = |v: &[Complex<f64>]| v.iter().filter(|s| s.norm() <= zero).count();
+    assert_eq!(
+        zeros(&poles),
+        zeros(&hand),
+        "zero poles: mbody {poles:?}, by hand {hand:?}"
+    );
+    for h in hand.iter().filter(|h| h.norm() > zero) {
         let nearest = poles
             .iter()
             .map(|s| (s - h).norm())
@@ -158,7 +178,7 @@ pub fn assert_point<M: Model>(
 /// The closed-form eigenproblem of a 2 × 2 `K x = λ M x`: the roots of
 /// `det(K − λM) = a λ² − b λ + c`, `a = M₁₁M₂₂ − M₁₂²`, `b = K₁₁M₂₂ + K₂₂M₁₁ − 2 K₁₂M₁₂`,
 /// `c = K₁₁K₂₂ − K₁₂²` (ascending, without cancellation), and the `M`-normalized shapes from
-/// the longer of the two rows' null vectors, each signed so that its largest entry is positive.
+/// the longer of the two rows' null vectors.
 pub fn closed_form_2x2(m: &DMatrix<f64>, k: &DMatrix<f64>) -> ([f64; 2], DMatrix<f64>) {
     let a = m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)];
     let b = k[(0, 0)] * m[(1, 1)] + k[(1, 1)] * m[(0, 0)] - 2.0 * k[(0, 1)] * m[(0, 1)];
@@ -180,9 +200,8 @@ pub fn closed_form_2x2(m: &DMatrix<f64>, k: &DMatrix<f64>) -> ([f64; 2], DMatrix
         let norm =
             (m[(0, 0)] * x[0] * x[0] + 2.0 * m[(0, 1)] * x[0] * x[1] + m[(1, 1)] * x[1] * x[1])
                 .sqrt();
-        let big = if x[0].abs() >= x[1].abs() { x[0] } else { x[1] };
-        shapes[(0, col)] = big.signum() * x[0] / norm;
-        shapes[(1, col)] = big.signum() * x[1] / norm;
+        shapes[(0, col)] = x[0] / norm;
+        shapes[(1, col)] = x[1] / norm;
     }
     (roots, shapes)
 }
