@@ -95,8 +95,7 @@ impl Study {
              matrix exponential with a first-order hold, which is exact for a step), {}. The \
              dashed vertical line is t0. Through a damper on the input the ideal step is an \
              impulse: the rates jump by Δq̇ = M⁻¹ B_ud e_j Y at each step. The settled state \
-             is solved from K δq = B_u Y directly (momentum fixes the rolling direction), \
-             independently of the time response.",
+             is solved from K δq = B_u Y {}, independently of the time response.",
             sig(grid.t_end, 4),
             sig(grid.dt, 3),
             match radius {
@@ -107,6 +106,12 @@ impl Study {
                      shaded"
                 ),
                 None => "no enveloped step or nonlinear simulation (no tire radius named)".into(),
+            },
+            if self.equilibrium.zero_stiffness.is_empty() {
+                "directly (K is regular)"
+            } else {
+                "on the complement of the zero-stiffness directions (momentum fixes the rolling \
+                 direction)"
             }
         )));
         let mut t = Table::new(
@@ -161,6 +166,10 @@ impl Study {
             b.push(Block::Note(format!("{v} m/s: not computed: {why}.")));
         }
         if a.ideal.is_empty() {
+            if let Some(nl) = &a.nonlinear {
+                b.push(Block::Note(self.validity_sentence(c, nl)));
+                b.push(Block::Gallery(gallery(c)));
+            }
             return b;
         }
         let mut jumps = Vec::new();
@@ -217,14 +226,7 @@ impl Study {
                 b.push(Block::Pre(text));
             }
         }
-        let gallery: Vec<(String, String)> = step_plots(c)
-            .iter()
-            .filter_map(|p| {
-                let svg = p.to_svg(PLOT_SIZE.0, PLOT_SIZE.1).ok()?;
-                Some((svg.finish(), p.title.clone()))
-            })
-            .collect();
-        b.push(Block::Gallery(gallery));
+        b.push(Block::Gallery(gallery(c)));
         let mut header = vec![
             "coordinate",
             "ideal max",
@@ -275,6 +277,13 @@ impl Study {
     /// Whether the nonlinear run stayed within its limits, as a sentence.
     pub fn validity_sentence(&self, c: &StepCase, nl: &super::steps::NonlinearRun) -> String {
         let v = sig(c.speed, 4);
+        if let Some((t, reason)) = &nl.stopped {
+            return format!(
+                "{v} m/s: the nonlinear simulation DIVERGED and was stopped at t = {} s: {reason}; \
+                 its curves end there.",
+                sig(*t, 4)
+            );
+        }
         match nl.first_warning {
             None => format!(
                 "{v} m/s: the nonlinear simulation stays within every limit (no lift-off, no \
@@ -362,7 +371,9 @@ impl Study {
                 lasting.map_or("-".into(), |r| self.mode_label(r)),
                 periods,
                 a.nonlinear.as_ref().map_or("not computed".into(), |n| {
-                    if n.first_warning.is_some() {
+                    if let Some((t, _)) = &n.stopped {
+                        format!("DIVERGED (stopped at {} s)", sig(*t, 3))
+                    } else if n.first_warning.is_some() {
                         format!("OUT OF RANGE ({} lift-offs)", n.lift_off.len())
                     } else {
                         "within limits".into()
@@ -603,7 +614,11 @@ impl Study {
     pub(super) fn step_json(&self) -> Option<Value> {
         let names = &self.linearization.coordinates;
         let mut obj = Map::new();
-        for (c, a) in self.analysed() {
+        let all = self
+            .steps
+            .iter()
+            .filter_map(|c| c.analysis.as_ref().map(|a| (c, a)));
+        for (c, a) in all {
             let stats = |ex: &[Extremes], settled: Option<&Vec<f64>>| -> Value {
                 let mut m = Map::new();
                 for (i, e) in ex.iter().enumerate() {
@@ -663,7 +678,9 @@ impl Study {
                     "lift_off": n.lift_off.iter().map(|(c, s, e)| json!({
                         "contact": c, "start": s, "end": e})).collect::<Vec<_>>(),
                     "warnings": n.warnings,
-                    "within_limits": n.first_warning.is_none(),
+                    "within_limits": n.first_warning.is_none() && n.stopped.is_none(),
+                    "diverged": n.stopped.as_ref().map(|(t, why)| json!({
+                        "time": t, "reason": why.to_string()})),
                     "out_of_range_from": n.first_warning,
                     "validity": self.validity_sentence(c, n),
                     "steps": n.steps,
@@ -673,6 +690,17 @@ impl Study {
         }
         (!obj.is_empty()).then_some(Value::Object(obj))
     }
+}
+
+/// The step plots of a case as a gallery: (SVG, title).
+fn gallery(c: &StepCase) -> Vec<(String, String)> {
+    step_plots(c)
+        .iter()
+        .filter_map(|p| {
+            let svg = p.to_svg(PLOT_SIZE.0, PLOT_SIZE.1).ok()?;
+            Some((svg.finish(), p.title.clone()))
+        })
+        .collect()
 }
 
 /// A settled value of exactly zero when it is rounding next to the step height.
