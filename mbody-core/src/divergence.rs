@@ -114,20 +114,7 @@ impl Watch {
         use crate::AnalysisError;
         let mut ranges = Vec::new();
         for r in &limits.ranges {
-            let i = names
-                .iter()
-                .position(|c| *c == r.coordinate)
-                .ok_or_else(|| AnalysisError::UnknownCoordinate {
-                    name: r.coordinate.clone(),
-                    valid: names.to_vec(),
-                })?;
-            if !(r.min.is_finite() && r.max.is_finite() && r.min < r.max) {
-                return Err(AnalysisError::InvalidOption {
-                    option: "divergence range",
-                    value: format!("[{}, {}]", r.min, r.max),
-                    expected: "finite bounds with min < max",
-                });
-            }
+            let i = r.resolve(names, "divergence range")?;
             ranges.push((i, names[i], r.min, r.max));
         }
         if let Some(e) = limits.max_kinetic_energy

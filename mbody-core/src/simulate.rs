@@ -292,20 +292,7 @@ impl Watches {
         }
         let mut ranges = Vec::new();
         for r in &limits.ranges {
-            let i = names
-                .iter()
-                .position(|c| *c == r.coordinate)
-                .ok_or_else(|| AnalysisError::UnknownCoordinate {
-                    name: r.coordinate.clone(),
-                    valid: names.clone(),
-                })?;
-            if !(r.min.is_finite() && r.max.is_finite() && r.min < r.max) {
-                return Err(AnalysisError::InvalidOption {
-                    option: "coordinate range",
-                    value: format!("[{}, {}]", r.min, r.max),
-                    expected: "finite bounds with min < max",
-                });
-            }
+            let i = r.resolve(&names, "coordinate range")?;
             let kind = WarningKind::OutOfRange {
                 coordinate: names[i],
                 min: r.min,

@@ -31,6 +31,33 @@ pub struct CoordinateRange {
     pub max: f64,
 }
 
+impl CoordinateRange {
+    /// The index of the coordinate among `names`, once the range is checked (finite bounds,
+    /// `min < max`); `option` names the setting in the error.
+    pub(crate) fn resolve(
+        &self,
+        names: &[&'static str],
+        option: &'static str,
+    ) -> Result<usize, crate::AnalysisError> {
+        let i = names
+            .iter()
+            .position(|c| *c == self.coordinate)
+            .ok_or_else(|| crate::AnalysisError::UnknownCoordinate {
+                name: self.coordinate.clone(),
+                valid: names.to_vec(),
+            })?;
+        if self.min.is_finite() && self.max.is_finite() && self.min < self.max {
+            Ok(i)
+        } else {
+            Err(crate::AnalysisError::InvalidOption {
+                option,
+                value: format!("[{}, {}]", self.min, self.max),
+                expected: "finite bounds with min < max",
+            })
+        }
+    }
+}
+
 /// What the simulation watches.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WarningLimits {
