@@ -1,0 +1,189 @@
+//! The paper's Radical city bicycle (`models/radical.mbd`) against a separate derivation
+//! (`tests/paper_support`): its equilibrium, `M`, `K` and modes; its static wheel loads, spring,
+//! hand-arm and saddle deflections by free-body diagrams; its motion ratios; the wheel rate its
+//! stiffness matrix holds (the physical `k i²`); and the paper's Tables 3 and 4 and section 3.4.1
+//! estimates beside mbody's, printed for docs/paper_bicycles.md
+//! (`cargo test --test paper_radical -- --nocapture`).
+
+mod paper_support;
+mod zoo_support;
+
+use mbody::core::Model;
+use paper_support::checks::{
+    against_the_hand_derivation, estimates, hops_follow_the_physical_rate, motion_ratio,
+    print_tables, statics, wheel_rate_from_stiffness,
+};
+use paper_support::{Arm, Bike, PaperWheel, Support};
+
+mbody::model!("models/radical.mbd");
+
+/// The bicycle as the hand derivation reads it from the parameters.
+fn bike(p: &RadicalParams) -> Bike {
+    Bike {
+        g: p.g,
+        m_r: p.m_r,
+        i_r: p.I_r,
+        rider_cg: [p.x_rg, p.z_rg],
+        shoulder: [p.x_rsh, p.z_rsh],
+        m_cf: p.m_cf,
+        i_cf: p.I_cf,
+        seat: [p.x_cs, p.z_cs],
+        k_seat: p.k_seat,
+        support: Support::Arms {
+            k: p.k_arm,
+            free_length: p.L_arm,
+            handlebar: [p.x_ch, p.z_ch],
+        },
+        front: Arm {
+            m: p.m_fs,
+            i: p.I_fs,
+            cg: [p.x_fg_s, p.z_fg_s],
+            hub: [p.x_fh, p.z_fh],
+            mount: [p.x_fm, p.z_fm],
+            pivot_on_frame: [p.x_cfp, p.z_cfp],
+            mount_on_frame: [p.x_cfm, p.z_cfm],
+            k_spring: p.k_fsp,
+            r_w: p.r_fw,
+            i_w: p.I_fw,
+            k_t: p.k_ft,
+        },
+        rear: Arm {
+            m: p.m_rs,
+            i: p.I_rs,
+            cg: [p.x_rg_s, p.z_rg_s],
+            hub: [p.x_rh, p.z_rh],
+            mount: [p.x_rm, p.z_rm],
+            pivot_on_frame: [p.x_crp, p.z_crp],
+            mount_on_frame: [p.x_crm, p.z_crm],
+            k_spring: p.k_rsp,
+            r_w: p.r_rw,
+            i_w: p.I_rw,
+            k_t: p.k_rt,
+        },
+    }
+}
+
+/// Table 3 and the section 3.4.1 estimates as the paper prints them (front, rear).
+const PAPER: [PaperWheel; 2] = [
+    PaperWheel {
+        spring_deflection_mm: 6.96,
+        spring_stiffness: 111e3,
+        motion_ratio: 0.457,
+        wheel_stiffness: 50.6,
+        load: 424.0,
+        pivot_hub: 0.148,
+        body_hz: 4.6,
+        hop_hz: 56.0,
+    },
+    PaperWheel {
+        spring_deflection_mm: 13.2,
+        spring_stiffness: 70.4e3,
+        motion_ratio: 0.437,
+        wheel_stiffness: 30.8,
+        load: 667.0,
+        pivot_hub: 0.382,
+        body_hz: 3.1,
+        hop_hz: 34.0,
+    },
+];
+
+/// Table 4: frequency (Hz) and mode vector (z_r, β_r, x_cf, z_cf, θ_cf, φ_fs, φ_rs).
+const PAPER_MODES: [(f64, [f64; 7]); 7] = [
+    (0.19, [-0.00, 0.00, 1.00, -0.00, 0.01, -0.04, -0.02]),
+    (1.91, [0.04, 0.16, 0.25, 0.06, 0.33, 1.00, 0.44]),
+    (1.91, [0.04, 0.16, 0.25, 0.06, 0.33, 1.00, 0.44]),
+    (16.06, [-0.18, 0.00, 0.01, 0.16, 0.01, -1.00, 0.35]),
+    (38.59, [0.00, -0.07, 0.04, 0.03, 0.08, -0.37, 1.00]),
+    (45.72, [-0.02, 0.07, -0.04, -0.01, -0.07, 1.00, -0.33]),
+    (3374.0, [0.06, -0.26, 0.14, 0.05, 0.27, -1.00, 0.35]),
+];
+
+#[test]
+fn structure() {
+    let info = Radical.info();
+    assert_eq!(info.dof(), 7);
+    assert_eq!(info.contacts, ["front_tire", "rear_tire"]);
+    let inputs: Vec<&str> = info.inputs.iter().map(|i| i.name).collect();
+    assert_eq!(inputs, ["u_F", "u_B"], "the front road input first");
+    for name in ["frame.seat", "frame.handlebar"] {
+        assert!(info.point_index(name).is_some(), "{name}");
+    }
+}
+
+#[test]
+fn equilibrium_matrices_and_modes_against_the_hand_derivation() {
+    let p = RadicalParams::default();
+    against_the_hand_derivation(&Radical, &p, &bike(&p));
+}
+
+#[test]
+fn static_loads_and_deflections_by_free_body_diagrams() {
+    let p = RadicalParams::default();
+    let b = bike(&p);
+    let (eq, _, _) = against_the_hand_derivation(&Radical, &p, &b);
+    let st = statics(&Radical, &p, &b, &eq.q);
+    // The hands push on the handlebars (the arm spring is compressed), the saddle is compressed.
+    assert!(st.support_deflection < 0.0 && st.z_r < 0.0);
+}
+
+#[test]
+fn motion_ratios_and_the_physical_wheel_rate() {
+    let p = RadicalParams::default();
+    let b = bike(&p);
+    let (eq, lin, _) = against_the_hand_derivation(&Radical, &p, &b);
+    for front in [true, false] {
+        let (i, _) = motion_ratio(&Radical, &p, &b, &eq.q, front);
+        let k = b.arm(front).k_spring;
+        let rate = wheel_rate_from_stiffness(&lin, &b, &eq.q, front);
+        assert!(
+            (rate - k * i * i).abs() < 1e-7 * k * i * i,
+            "mbody's wheel rate {rate} against k i² {}",
+            k * i * i
+        );
+    }
+}
+
+#[test]
+fn the_papers_estimates_follow_from_its_table_3_with_k_i() {
+    let b = bike(&RadicalParams::default());
+    for (w, pw) in PAPER.iter().enumerate() {
+        let front = w == 0;
+        // Table 3's "effective stiffness at the wheel" is its spring stiffness times its motion
+        // ratio, to the rounding of three printed digits each (< 1 %), not k i² (a factor i off).
+        let kw = pw.wheel_stiffness * 1e3;
+        let (k, i) = (pw.spring_stiffness, pw.motion_ratio);
+        assert!((k * i - kw).abs() < 0.01 * kw, "k i = {}", k * i);
+        assert!((k * i * i - kw).abs() > 0.4 * kw, "k i² = {}", k * i * i);
+        let [ki, ki2] = estimates(
+            &b,
+            front,
+            pw.spring_stiffness,
+            pw.motion_ratio,
+            pw.load,
+            pw.pivot_hub,
+        );
+        // The body estimates reproduce to the printed 0.1 Hz only with k i.
+        assert!((ki.0 - pw.body_hz).abs() <= 0.05, "k i: {} Hz", ki.0);
+        assert!((ki2.0 - pw.body_hz).abs() > 0.5, "k i²: {} Hz", ki2.0);
+    }
+}
+
+#[test]
+fn the_swingarm_hops_follow_k_i_squared() {
+    let p = RadicalParams::default();
+    let b = bike(&p);
+    let (eq, _, modes) = against_the_hand_derivation(&Radical, &p, &b);
+    let st = statics(&Radical, &p, &b, &eq.q);
+    let ratios = [true, false].map(|front| motion_ratio(&Radical, &p, &b, &eq.q, front));
+    hops_follow_the_physical_rate(&modes, &b, &st, ratios);
+}
+
+#[test]
+fn tables() {
+    let p = RadicalParams::default();
+    let b = bike(&p);
+    let (eq, _, modes) = against_the_hand_derivation(&Radical, &p, &b);
+    let st = statics(&Radical, &p, &b, &eq.q);
+    let ratios = [true, false].map(|front| motion_ratio(&Radical, &p, &b, &eq.q, front));
+    print_tables("Radical", &b, &st, ratios, &modes, &PAPER, &PAPER_MODES);
+}
