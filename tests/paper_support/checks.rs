@@ -267,6 +267,15 @@ pub fn print_tables(
         ratios[1].0,
         4,
     );
+    let tables = [true, false].map(|front| motion_ratio_by_hand(&at(bike, &[0.0; N]), front));
+    row(
+        "i in the tables' geometry (closed form)",
+        f.motion_ratio,
+        tables[0].0,
+        r.motion_ratio,
+        tables[1].0,
+        4,
+    );
     row(
         "stiffness at the wheel k i (kN/m)",
         f.wheel_stiffness,
