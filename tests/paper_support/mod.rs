@@ -16,6 +16,7 @@
 //!   turning about its pivot between tire and suspension, `f = √((k_w + k_t) l² / (I + m d²)) / 2π`
 //!   (`l` the horizontal pivot–hub distance, `d` the pivot–centre-of-gravity distance), each with
 //!   the paper's `k_w = k i` and with the physical `k_w = k i²`.
+// Each bicycle's test builds one `Support` variant; the other is the other bicycle's.
 #![allow(dead_code)]
 
 pub mod checks;
@@ -117,7 +118,6 @@ pub struct ArmPoints {
 /// Everything the hand derivation needs at `q`.
 pub struct Kinematics {
     pub bodies: Vec<Body>,
-    pub frame_th: H,
     pub up: P2,
     /// The rider's pivot (the seat point moved by `z_r`), centre of gravity and the point the
     /// support acts on (shoulder or back).
@@ -215,7 +215,6 @@ pub fn kinematics(b: &Bike, q: &[H; N]) -> Kinematics {
     ];
     Kinematics {
         bodies,
-        frame_th: th_cf,
         up,
         rider_pivot,
         rider_cg,
