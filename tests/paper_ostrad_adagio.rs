@@ -1,9 +1,9 @@
 //! The paper's Ostrad Adagio recumbent (`models/ostrad_adagio.mbd`) against a separate derivation
-//! (`tests/paper_support`): its equilibrium, `M`, `K` and modes; its static wheel loads, spring,
-//! backrest and seat deflections by free-body diagrams; its motion ratios; the wheel rate its
-//! stiffness matrix holds (the physical `k i²`); and the paper's Tables 3 and 4 and section 3.4.1
-//! estimates beside mbody's, printed for docs/paper_bicycles.md
-//! (`cargo test --test paper_ostrad_adagio -- --nocapture`).
+//! (`tests/paper_support`): its equilibrium, `M`, `K`, `C`, `B_u`, `B_ud` and modes; its static
+//! wheel loads, spring, backrest and seat deflections by free-body diagrams; its motion ratios; the
+//! wheel rate its stiffness matrix holds (the physical `k i²`); and the paper's Tables 3 and 4 and
+//! section 3.4.1 estimates beside mbody's, printed for docs/paper_bicycles.md (`cargo test --test
+//! paper_ostrad_adagio -- --nocapture`).
 
 mod paper_support;
 mod zoo_support;
@@ -29,8 +29,10 @@ fn bike(p: &OstradAdagioParams) -> Bike {
         i_cf: p.I_cf,
         seat: [p.x_cs, p.z_cs],
         k_seat: p.k_seat,
+        c_seat: p.c_seat,
         support: Support::Backrest {
             k: p.k_back,
+            c: p.c_back,
             angle: p.a_back,
             length: p.L_back,
         },
@@ -43,9 +45,11 @@ fn bike(p: &OstradAdagioParams) -> Bike {
             pivot_on_frame: [p.x_cfp, p.z_cfp],
             mount_on_frame: [p.x_cfm, p.z_cfm],
             k_spring: p.k_fsp,
+            c_damper: 0.0,
             r_w: p.r_fw,
             i_w: p.I_fw,
             k_t: p.k_ft,
+            c_t: p.c_ft,
         },
         rear: Arm {
             m: p.m_rs,
@@ -56,9 +60,11 @@ fn bike(p: &OstradAdagioParams) -> Bike {
             pivot_on_frame: [p.x_crp, p.z_crp],
             mount_on_frame: [p.x_crm, p.z_crm],
             k_spring: p.k_rsp,
+            c_damper: 0.0,
             r_w: p.r_rw,
             i_w: p.I_rw,
             k_t: p.k_rt,
+            c_t: p.c_rt,
         },
     }
 }

@@ -1,4 +1,5 @@
-//! The checks both bicycles' tests run: mbody's equilibrium, matrices and modes against the hand
+//! The checks both bicycles' tests run: mbody's equilibrium, `M`, `K`, `C`, `B_u`, `B_ud` and modes
+//! against the hand
 //! derivation of [`super`], its static loads and deflections against free-body diagrams, its
 //! motion ratios (central differences of its own kinematics) against the closed form, and the
 //! tables of docs/paper_bicycles.md, printed beside the paper's numbers.
@@ -31,7 +32,8 @@ pub fn length<M: Model>(model: &M, p: &M::Params, q: &[f64], a: &str, b: &str) -
 }
 
 /// mbody's equilibrium, linearization and modes, checked against the hand derivation: the
-/// hand-written `∂V/∂q` vanishes there, `M` and `K` agree entry by entry, and so do the
+/// hand-written `∂V/∂q` vanishes there, `M`, `K`, `C`, `B_u`, `B_ud` agree entry by entry, and so
+/// do the
 /// frequencies and shapes (the hand eigenproblem solved separately); one rigid mode, `x_cf`.
 pub fn against_the_hand_derivation<M: Model>(
     model: &M,
@@ -40,7 +42,7 @@ pub fn against_the_hand_derivation<M: Model>(
 ) -> (Equilibrium, Linearization, UndampedModes) {
     let (eq, lin, modes) = analyse(model, p);
     assert!(eq.residual < 1e-9, "equilibrium residual {:e}", eq.residual);
-    let (gradient, m, k) = hand_matrices(bike, &eq.q);
+    let (gradient, [m, k, c, b_u, b_ud]) = hand_matrices(bike, &eq.q);
     for (i, g) in gradient.iter().enumerate() {
         assert!(
             g.abs() <= TOL * bike.weight(),
@@ -49,6 +51,9 @@ pub fn against_the_hand_derivation<M: Model>(
     }
     assert_matrix("M", &lin.mass, &m);
     assert_matrix("K", &lin.stiffness, &k);
+    assert_matrix("C", &lin.damping, &c);
+    assert_matrix("B_u", &lin.b_u, &b_u);
+    assert_matrix("B_ud", &lin.b_ud, &b_ud);
     let (omega2, shapes) = generalized_eigen(&m, &k);
     assert_modes(&modes, &omega2, &shapes);
     assert_eq!(modes.rigid_count(), 1, "rolling along the road");

@@ -3,13 +3,14 @@
 //!
 //! - Kinematics: each body's centre and angle written out from the poses (rotation about the
 //!   pivots, the rider's pivot on the seat moved by `z_r` along the frame's up), in hyper-dual
-//!   numbers, so that `∂V/∂q`, `K = ∂²V/∂q²` and `M = Σ m J_cᵀ J_c + I j_θᵀ j_θ` come exactly.
+//!   numbers, so that `∂V/∂q`, `K = ∂²V/∂q²`, `M = Σ m J_cᵀ J_c + I j_θᵀ j_θ`, `C`, `B_u` and
+//!   `B_ud` come exactly.
 //! - Statics at mbody's equilibrium, body by body (free-body diagrams): the tires carry the
 //!   weight and its moment; each swingarm's moment about its pivot gives its spring's force, the
 //!   rider's moment about the seat point the hand-arm or backrest force, the rider's balance along
 //!   the frame's up the seat spring's.
-//! - Motion ratio `i = −dℓ/dy_hub` with the frame held: `ℓ' = ((A − P) × u)`, `y_hub' = x_hub − x_P`
-//!   for a swingarm turning about `P`, `A` its mounting hole, `u` the unit vector from `A` to the
+//! - Motion ratio with the frame held, `i = −dℓ/dy_hub = ((A − P) × u) / (x_hub − x_P)` for a
+//!   swingarm turning about `P`, `A` its mounting hole, `u` the unit vector from `A` to the
 //!   frame's mounting hole.
 //! - The paper's section 3.4.1 estimates: a point mass `W / g` on the wheel's suspension
 //!   stiffness in series with the tire, `f = √(k_w k_t / (k_w + k_t) · g / W) / 2π`; the swingarm
@@ -42,9 +43,12 @@ pub struct Arm {
     pub pivot_on_frame: [f64; 2],
     pub mount_on_frame: [f64; 2],
     pub k_spring: f64,
+    /// The suspension damper on the spring's line (0: none).
+    pub c_damper: f64,
     pub r_w: f64,
     pub i_w: f64,
     pub k_t: f64,
+    pub c_t: f64,
 }
 
 impl Arm {
@@ -64,12 +68,18 @@ pub enum Support {
     /// The hand-arm spring from the shoulder to the handlebars.
     Arms {
         k: f64,
+        c: f64,
         free_length: f64,
         handlebar: [f64; 2],
     },
     /// The backrest plane through the seat point at `angle` to the road, pressed at the trunk's
     /// point `length` up from the seat.
-    Backrest { k: f64, angle: f64, length: f64 },
+    Backrest {
+        k: f64,
+        c: f64,
+        angle: f64,
+        length: f64,
+    },
 }
 
 /// A bicycle as the paper's tables give it.
@@ -86,6 +96,7 @@ pub struct Bike {
     /// Frame's centre of gravity to the seat point.
     pub seat: [f64; 2],
     pub k_seat: f64,
+    pub c_seat: f64,
     pub support: Support,
     pub front: Arm,
     pub rear: Arm,
@@ -255,8 +266,10 @@ pub fn at(b: &Bike, q: &[f64]) -> Kinematics {
     kinematics(b, &seeded::<N>(q, None, None))
 }
 
-/// The hand-derived `∂V/∂q`, `M` and `K` at `q`.
-pub fn hand_matrices(b: &Bike, q: &[f64]) -> (Vec<f64>, DMatrix<f64>, DMatrix<f64>) {
+/// The hand-derived `∂V/∂q` and `M`, `K`, `C`, `B_u`, `B_ud` at `q`: `C = Σ c ∇x ∇xᵀ` over the
+/// seat (`x = z_r`), the hand-arm or backrest, the suspension dampers and the tires; the road
+/// enters the tire deflections `r + u − y_hub`, so `B_u = −k_t ∇d`, `B_ud = −c_t ∇d`.
+pub fn hand_matrices(b: &Bike, q: &[f64]) -> (Vec<f64>, [DMatrix<f64>; 5]) {
     let columns: Vec<Kinematics> = (0..N)
         .map(|i| kinematics(b, &seeded::<N>(q, Some(i), None)))
         .collect();
@@ -266,7 +279,31 @@ pub fn hand_matrices(b: &Bike, q: &[f64]) -> (Vec<f64>, DMatrix<f64>, DMatrix<f6
     let k = DMatrix::from_fn(N, N, |i, j| {
         potential(b, &kinematics(b, &seeded::<N>(q, Some(i), Some(j)))).ab
     });
-    (gradient, m, k)
+    let c_support = match b.support {
+        Support::Arms { c, .. } | Support::Backrest { c, .. } => c,
+    };
+    // Each damped measure's gradient, with its coefficient.
+    let damped = |k: &Kinematics| {
+        [
+            (b.c_seat, k.z_r.a),
+            (c_support, k.support_measure.a),
+            (b.front.c_damper, k.springs[0].a),
+            (b.rear.c_damper, k.springs[1].a),
+            (b.front.c_t, k.tires[0].a),
+            (b.rear.c_t, k.tires[1].a),
+        ]
+    };
+    let c = DMatrix::from_fn(N, N, |i, j| {
+        damped(&columns[i])
+            .iter()
+            .zip(damped(&columns[j]))
+            .map(|(&(coef, gi), (_, gj))| coef * gi * gj)
+            .sum()
+    });
+    let arms = [&b.front, &b.rear];
+    let b_u = DMatrix::from_fn(N, 2, |i, t| -arms[t].k_t * columns[i].tires[t].a);
+    let b_ud = DMatrix::from_fn(N, 2, |i, t| -arms[t].c_t * columns[i].tires[t].a);
+    (gradient, [m, k, c, b_u, b_ud])
 }
 
 /// `a × b` (the z component).
