@@ -71,6 +71,8 @@ pub struct Statics {
     pub spring_deflections: [f64; 2],
     pub support_deflection: f64,
     pub z_r: f64,
+    /// The equilibrium coordinates.
+    pub q: Vec<f64>,
 }
 
 pub fn statics<M: Model>(model: &M, p: &M::Params, bike: &Bike, q: &[f64]) -> Statics {
@@ -116,6 +118,7 @@ pub fn statics<M: Model>(model: &M, p: &M::Params, bike: &Bike, q: &[f64]) -> St
         spring_deflections,
         support_deflection,
         z_r: q[0],
+        q: q.to_vec(),
     }
 }
 
@@ -327,6 +330,16 @@ pub fn print_tables(
         bike.weight(),
         1e3 * st.z_r,
         1e3 * st.support_deflection
+    );
+    println!(
+        "equilibrium: β_r {:.4} rad, y_cf {:.4} m, θ_cf {:.4} rad, φ_fs {:.4} rad ({:.2}°), φ_rs {:.4} rad ({:.2}°)",
+        st.q[1],
+        st.q[3],
+        st.q[4],
+        st.q[PHI_FS],
+        st.q[PHI_FS].to_degrees(),
+        st.q[PHI_RS],
+        st.q[PHI_RS].to_degrees()
     );
 
     println!("\n### {name}: section 3.4.1 estimates (Hz)\n");
