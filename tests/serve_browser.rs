@@ -1,30 +1,70 @@
 //! The explorer page in a real browser: headless Chromium (Debian's `chromium`, started here)
-//! loads the mud bike's page, recomputes after a change of the suspension stiffness, plays a
-//! mode animation, shows the real step responses with the nonlinear run's warnings and the ride
-//! comfort table, shows errors next to bad values while the page keeps
-//! working, and saves a screenshot; then the same server code serves a second model (the
-//! compound pendulum of the closed-form tests).
+//! loads a model's page, and the numbers it shows are read back from the DOM and compared with
+//! the JSON of `study::run` for the same parameters and with references derived without mbody's
+//! analyses (the mud bike's spec tables, closed forms of the quarter car, the pendulum and the
+//! inverted cart pendulum, eigenvalues of the first-order matrix built in the test).
+//!
+//! The page shows (src/serve/page.js) equilibrium values to 6 significant digits, the
+//! coordinates' reference values to 4, frequencies, ω and damped frequencies to 5, modal and
+//! exact damping ratios to 3; the comfort tables (formatted by the study) show RMS values to 3
+//! digits and speeds to 4. Every cell is parsed as a number, must show at least that many
+//! significant digits and must agree with each reference to within the rounding of its shown
+//! digits (plus the reference's own rounding, for the spec's printed tables).
+//!
+//! The mud bike's session also recomputes after a change of the suspension stiffness, plays a
+//! mode animation, shows the real step responses with the nonlinear run's warnings, shows
+//! errors next to bad values while the page keeps working, and saves a screenshot. The page's
+//! number formatting is checked on a table of inputs, and the unstable inverted cart pendulum
+//! is shown as unstable, with its divergent direction and without steady results. Every page
+//! session ends with no uncaught exception and no console error (the `422` answers to the bad
+//! values that the test types are the only failed loads, and are counted).
 //!
 //! Chromium missing is a failure with a message that says how to install it, never a skip.
 
 mod browser;
 mod serve_support;
+mod zoo_support;
 
+use std::f64::consts::PI;
 use std::path::PathBuf;
 use std::time::Duration;
 
 use browser::Browser;
-use mbody::core::{Model, RoadClass, SampleGrid, Weighting};
+use browser::shown::{assert_shows, parse};
+use mbody::core::{Complex, Linearization, Model, Parameters, RoadClass, SampleGrid, Weighting};
 use mbody::serve::ServeOptions;
-use mbody::study::{ComfortStudy, StepOptions, StudyOptions, steps};
+use mbody::study::{ComfortStudy, StepOptions, StudyOptions, run, steps};
+use nalgebra::{DMatrix, dmatrix};
 use serde_json::Value;
 use serve_support::start;
+use zoo_support::{closed_form_2x2, generalized_eigen};
 
 mbody::model!("models/mudbike.mbd");
 
 mbody::model!("models/pendulum.mbd");
 
+mbody::model!("models/quarter_car.mbd");
+
+mbody::model!("models/cart_pendulum_inverted.mbd");
+
 const WAIT: Duration = Duration::from_secs(30);
+
+/// Significant digits the page shows (see the module docs).
+const EQUILIBRIUM_DIGITS: usize = 6;
+const REFERENCE_DIGITS: usize = 4;
+const FREQUENCY_DIGITS: usize = 5;
+const ZETA_DIGITS: usize = 3;
+const COMFORT_DIGITS: usize = 3;
+const SPEED_DIGITS: usize = 4;
+
+/// The absolute accuracy of an equilibrium coordinate that is zero by symmetry: the
+/// Newton–Raphson residual is below 1e-10 and every stiffness along such a coordinate in these
+/// models is above 1 (N/m, N m/rad), so the solution is within 1e-10 of zero.
+const ZERO_BY_SYMMETRY: f64 = 1e-10;
+
+/// The round-off of a damping ratio computed from eigenvalues (`−Re λ/|λ|` of poles that the
+/// solvers give to about 1e-14 of `|λ|`): the floor of a comparison with a ratio that is zero.
+const ZETA_ROUND_OFF: f64 = 1e-12;
 
 /// Sets the form field `name` to `value` as a user would (input, then change).
 fn set_field(b: &mut Browser, name: &str, value: &str) {
@@ -69,6 +109,16 @@ fn wait_failed(b: &mut Browser, before: u64) {
     );
 }
 
+/// The text of every body cell of the tables under `selector`, row by row.
+fn rows(b: &mut Browser, selector: &str) -> Vec<Vec<String>> {
+    let v = b.eval(&format!(
+        "[...document.querySelectorAll({s})].map(tr => [...tr.children].map(td => \
+         td.textContent))",
+        s = Value::from(format!("{selector} tbody tr"))
+    ));
+    serde_json::from_value(v).expect("rows of cells")
+}
+
 /// The f (Hz) cell of the mode whose strain energy is mostly in `coordinate`.
 fn frequency_of_mode_in(b: &mut Browser, coordinate: &str) -> f64 {
     let text = b.eval(&format!(
@@ -98,15 +148,304 @@ fn animation_moves(b: &mut Browser) -> (bool, u64) {
     (v[0] == true, v[1].as_u64().unwrap_or(0))
 }
 
+/// Asserts that the page reported no uncaught exception and no console error since the last
+/// check, and that its only failed loads are `rejected` answers `422` of `/api/compute` (the
+/// bad values the test typed).
+fn assert_console_clean(b: &mut Browser, rejected: usize) {
+    let (refused, other): (Vec<_>, Vec<_>) = b.take_console_errors().into_iter().partition(|e| {
+        e.source == "network" && e.url.ends_with("/api/compute") && e.text.contains("422")
+    });
+    assert!(other.is_empty(), "the page reported errors: {other:#?}");
+    assert_eq!(
+        refused.len(),
+        rejected,
+        "refused computations: {refused:#?}"
+    );
+}
+
 fn out_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("serve_browser")
 }
 
-#[test]
-fn page_in_chromium() {
-    // The real step responses (the study's page hook), on a short grid for the unoptimized
-    // test build.
-    let mudbike = StudyOptions {
+/// Numbers of a model's page derived without mbody's analyses.
+struct References {
+    /// Per coordinate: the equilibrium value and the half unit of its accuracy.
+    equilibrium: Vec<(&'static str, f64, f64)>,
+    /// Per mode in the page's order: `ω²` (rad²/s², signed) and the half unit of the accuracy
+    /// of `f = √ω² / 2π` (Hz).
+    modes: Vec<(f64, f64)>,
+    /// Per mode: the modal damping ratio `φᵀCφ / (2ω φᵀMφ)` of an elastic mode.
+    modal_zeta: Vec<Option<f64>>,
+    /// The poles of the first-order system.
+    poles: Vec<Complex<f64>>,
+}
+
+/// A number of the spec's printed tables with the half unit of its last printed digit.
+fn printed(text: &str) -> (f64, f64) {
+    let s = parse(text).expect("a printed number");
+    (s.value, s.half_unit)
+}
+
+/// The modal damping ratios of the `M`-normalized shapes of `K x = ω² M x` (solved here, from
+/// `M`, `K` and `C` only), `None` for `ω² <= 0`.
+fn modal_zetas(m: &DMatrix<f64>, k: &DMatrix<f64>, c: &DMatrix<f64>) -> Vec<(f64, Option<f64>)> {
+    let (omega2, shapes) = generalized_eigen(m, k);
+    let floor = 1e-9 * omega2.iter().fold(0.0_f64, |a, w| a.max(w.abs()));
+    omega2
+        .iter()
+        .enumerate()
+        .map(|(r, &w2)| {
+            let x = shapes.column(r);
+            let zeta = (w2 > floor).then(|| (x.transpose() * c * x)[0] / (2.0 * w2.sqrt()));
+            (w2, zeta)
+        })
+        .collect()
+}
+
+/// The eigenvalues of `A = [[0, I], [−M⁻¹K, −M⁻¹C]]` (nalgebra's Schur decomposition).
+fn first_order_poles(m: &DMatrix<f64>, k: &DMatrix<f64>, c: &DMatrix<f64>) -> Vec<Complex<f64>> {
+    let n = m.nrows();
+    let chol = m.clone().cholesky().expect("M positive definite");
+    let mut a = DMatrix::zeros(2 * n, 2 * n);
+    a.view_mut((0, n), (n, n))
+        .copy_from(&DMatrix::identity(n, n));
+    a.view_mut((n, 0), (n, n)).copy_from(&-chol.solve(k));
+    a.view_mut((n, n), (n, n)).copy_from(&-chol.solve(c));
+    a.complex_eigenvalues().iter().copied().collect()
+}
+
+/// Whether `text` stands for `value` to within its rounding plus `extra`.
+fn stands_for(text: &str, value: f64, extra: f64) -> bool {
+    parse(text).is_ok_and(|s| (s.value - value).abs() <= s.half_unit + extra + 1e-12 * value.abs())
+}
+
+/// Checks every cell of the equilibrium table against the study's JSON and the references.
+fn check_equilibrium(b: &mut Browser, json: &Value, info: &mbody::core::ModelInfo, r: &References) {
+    let rows = rows(b, "#equilibrium");
+    assert_eq!(rows.len(), info.coordinates.len(), "one row per coordinate");
+    assert_eq!(
+        r.equilibrium.len(),
+        info.coordinates.len(),
+        "a reference each"
+    );
+    let pinned: Vec<&str> = json["pinned"]
+        .as_array()
+        .expect("pinned")
+        .iter()
+        .filter_map(Value::as_str)
+        .collect();
+    for ((row, c), &(name, value, half)) in rows.iter().zip(info.coordinates).zip(&r.equilibrium) {
+        assert_eq!(
+            (row[0].as_str(), name),
+            (c.name, c.name),
+            "coordinate order"
+        );
+        let study = json["equilibrium"][c.name].as_f64().expect("in the JSON");
+        let what = format!("equilibrium {}", c.name);
+        assert_shows(
+            &format!("{what}, against the study's JSON"),
+            &row[1],
+            study,
+            0.0,
+            EQUILIBRIUM_DIGITS,
+        );
+        assert_shows(
+            &format!("{what}, against the reference"),
+            &row[1],
+            value,
+            half,
+            EQUILIBRIUM_DIGITS,
+        );
+        assert_shows(
+            &format!("reference value of {}", c.name),
+            &row[3],
+            c.default,
+            0.0,
+            REFERENCE_DIGITS,
+        );
+        let is_pinned = if pinned.contains(&c.name) {
+            "pinned"
+        } else {
+            ""
+        };
+        assert_eq!(row[4], is_pinned, "{what}: pinned or not");
+    }
+    let hint = b.eval("document.querySelector('#equilibrium .hint').textContent");
+    let iterations = json["equilibrium_iterations"].as_u64().expect("iterations");
+    assert!(
+        hint.as_str()
+            .is_some_and(|t| t.contains(&format!(": {iterations} iterations"))),
+        "{hint} vs {iterations} iterations"
+    );
+}
+
+/// Checks every cell of the modes table (f, ω, kind, modal ζ, exact ζ, damped f) against the
+/// study's JSON and the references.
+fn check_modes(b: &mut Browser, json: &Value, r: &References) {
+    let rows = rows(b, "#modes");
+    let f = json["frequencies_hz"].as_array().expect("frequencies");
+    let modal = json["modal_damping_ratios"].as_array().expect("modal ζ");
+    let damped = json["damped_modes"].as_array().expect("damped modes");
+    assert_eq!(rows.len(), f.len(), "one row per mode");
+    assert_eq!(r.modes.len(), f.len(), "a reference each");
+    let mut used = vec![false; damped.len()];
+    let largest = r.modes.iter().fold(0.0_f64, |a, m| a.max(m.0.abs()));
+    for (i, row) in rows.iter().enumerate() {
+        let what = format!("mode {}", i + 1);
+        assert_eq!(row[0], (i + 1).to_string(), "{what}: its number");
+        let (w2, f_half) = r.modes[i];
+        let f_study = f[i].as_f64().expect("a frequency");
+        let kind = if w2.abs() <= 1e-9 * largest {
+            "rigid"
+        } else if w2 > 0.0 {
+            "elastic"
+        } else {
+            "unstable"
+        };
+        assert_eq!(row[3], kind, "{what}: kind (ω² = {w2:e} by the reference)");
+        if kind != "elastic" {
+            let f_cell = if kind == "rigid" { "0" } else { "unstable" };
+            assert_eq!(row[1..3].to_vec(), [f_cell, "-"], "{what}: no frequency");
+            assert_eq!(row[4..7].to_vec(), ["-", "-", "-"], "{what}: no ζ");
+            assert!(modal[i].is_null(), "{what}: no modal ζ in the JSON");
+            continue;
+        }
+        let f_ref = w2.sqrt() / (2.0 * PI);
+        for (cell, scale, name) in [(&row[1], 1.0, "f"), (&row[2], 2.0 * PI, "ω")] {
+            assert_shows(
+                &format!("{what} {name}, against the study's JSON"),
+                cell,
+                scale * f_study,
+                0.0,
+                FREQUENCY_DIGITS,
+            );
+            assert_shows(
+                &format!("{what} {name}, against the reference"),
+                cell,
+                scale * f_ref,
+                scale * f_half,
+                FREQUENCY_DIGITS,
+            );
+        }
+        let zeta = modal[i].as_f64().expect("an elastic mode's modal ζ");
+        let zeta_ref = r.modal_zeta[i].expect("an elastic mode's reference ζ");
+        assert_shows(
+            &format!("{what} modal ζ, against the study's JSON"),
+            &row[4],
+            zeta,
+            0.0,
+            ZETA_DIGITS,
+        );
+        assert_shows(
+            &format!("{what} modal ζ, against the reference"),
+            &row[4],
+            zeta_ref,
+            ZETA_ROUND_OFF + 1e-9 * zeta_ref.abs(),
+            ZETA_DIGITS,
+        );
+        // The exact ζ and damped f are those of one pole: an unused one of the study's damped
+        // modes, and one of the reference poles.
+        let (z_cell, fd_cell) = (&row[5], &row[6]);
+        for (cell, digits) in [(z_cell, ZETA_DIGITS), (fd_cell, FREQUENCY_DIGITS)] {
+            let s = parse(cell).unwrap_or_else(|e| panic!("{what} exact pole: {e}"));
+            assert!(
+                s.digits >= digits || s.value == 0.0,
+                "{what}: `{cell}` shows fewer than {digits} digits"
+            );
+        }
+        let k = damped
+            .iter()
+            .enumerate()
+            .position(|(k, d)| {
+                !used[k]
+                    && stands_for(z_cell, d["damping_ratio"].as_f64().unwrap_or(f64::NAN), 0.0)
+                    && stands_for(
+                        fd_cell,
+                        d["damped_frequency_hz"].as_f64().unwrap_or(f64::NAN),
+                        0.0,
+                    )
+            })
+            .unwrap_or_else(|| {
+                panic!("{what}: ζ {z_cell}, damped f {fd_cell} is no unused pole of {damped:?}")
+            });
+        used[k] = true;
+        assert!(
+            r.poles.iter().any(|l| {
+                stands_for(z_cell, -l.re / l.norm(), ZETA_ROUND_OFF)
+                    && stands_for(fd_cell, l.im.abs() / (2.0 * PI), 1e-12 * l.norm())
+            }),
+            "{what}: ζ {z_cell}, damped f {fd_cell} is none of the reference poles {:?}",
+            r.poles
+        );
+    }
+}
+
+/// Checks every cell of the two comfort tables (a_w, then the unweighted RMS; one row per
+/// speed, one column per road class) against the study's JSON and, when given, a reference
+/// `(a_w, rms)` per speed and class.
+fn check_comfort(
+    b: &mut Browser,
+    json: &Value,
+    options: &StudyOptions,
+    reference: Option<&dyn Fn(f64, RoadClass) -> (f64, f64)>,
+) {
+    let comfort = options.comfort.as_ref().expect("a comfort study");
+    let tables = b.eval(
+        "[...document.querySelectorAll('#comfort table')].map(t => [...t.querySelectorAll('tr')]\
+         .map(tr => [...tr.children].map(c => c.textContent)))",
+    );
+    let tables: Vec<Vec<Vec<String>>> = serde_json::from_value(tables).expect("tables");
+    assert_eq!(tables.len(), 2, "weighted and unweighted");
+    let names: Vec<String> = ["A", "B", "C", "D", "E", "F", "G", "H"]
+        .iter()
+        .map(|c| format!("class {c}"))
+        .collect();
+    for (t, (table, key)) in tables.iter().zip(["weighted_rms", "rms"]).enumerate() {
+        let header = &table[0];
+        assert_eq!(header.len(), 1 + comfort.classes.len(), "{key}: columns");
+        assert_eq!(
+            table.len(),
+            1 + options.speeds.len(),
+            "{key}: a row per speed"
+        );
+        for (row, &v) in table[1..].iter().zip(&options.speeds) {
+            assert_shows(&format!("{key}: speed"), &row[0], v, 0.0, SPEED_DIGITS);
+            for (j, &class) in comfort.classes.iter().enumerate() {
+                let name = &header[1 + j];
+                let letter = name.strip_prefix("class ").expect("a class column");
+                assert!(names.contains(name), "{name}");
+                let study = json["comfort"]["by_speed"][v.to_string()][letter][key]
+                    .as_f64()
+                    .unwrap_or_else(|| panic!("{key} at {v} m/s, {name} in the JSON"));
+                let what = format!("{key} at {v} m/s on {name}");
+                let cell = &row[1 + j];
+                assert_shows(
+                    &format!("{what}, against the study's JSON"),
+                    cell,
+                    study,
+                    0.0,
+                    COMFORT_DIGITS,
+                );
+                if let Some(f) = reference {
+                    let want = f(v, class);
+                    let want = if t == 0 { want.0 } else { want.1 };
+                    assert_shows(
+                        &format!("{what}, against the reference"),
+                        cell,
+                        want,
+                        1e-6 * want,
+                        COMFORT_DIGITS,
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// The study options of the mud bike's page: the real step responses (the study's page hook)
+/// on a short grid for the unoptimized test build, and the comfort of the rider.
+fn mudbike_options() -> StudyOptions {
+    StudyOptions {
         pinned: vec!["th_tF".into()],
         wheelbase_points: Some(("front_tire".into(), "rear_tire".into())),
         speeds: vec![1.0, 5.0, 10.0],
@@ -125,14 +464,98 @@ fn page_in_chromium() {
             &[RoadClass::A, RoadClass::B, RoadClass::C, RoadClass::D],
             Weighting::Wk,
         )),
+    }
+}
+
+/// The mud bike's references: the equilibrium and undamped frequencies of
+/// /work/shared/specs/mudbike.md as printed there (th_F, th_tF: zero, the rims do not turn and
+/// th_tF is pinned), and the modal damping ratios and poles solved here from the linearization
+/// at the study's equilibrium (its `M`, `K`, `C` are checked against finite differences and the
+/// spec's stiffness eigenvalues in tests/mudbike.rs). For the comfort: that linearization with
+/// the rider's height row by central differences of the model's point positions and the
+/// wheelbase from the tire centres' positions.
+fn mudbike_references(p: &MudBikeParams, options: &StudyOptions) -> (References, LinearModel) {
+    let eq = run(
+        &MudBike,
+        p,
+        &StudyOptions {
+            comfort: None,
+            ..options.clone()
+        },
+    )
+    .expect("the mud bike's study")
+    .equilibrium;
+    let lin = Linearization::at_equilibrium(&MudBike, p, &eq).expect("linearizes");
+    let spec = |t: &str| printed(t);
+    let th_b = spec("-3.399378");
+    let equilibrium = vec![
+        ("x_f", spec("0.434572")),
+        ("y_f", spec("0.457254")),
+        ("th_f", spec("0.0644581")),
+        ("s", spec("0.495762")),
+        ("beta", spec("0.538483")),
+        ("th_F", (0.0, ZERO_BY_SYMMETRY)),
+        ("th_B", th_b),
+        ("th_tF", (0.0, 0.0)),
+        ("th_tB", th_b),
+        ("y_tF", spec("0.244049")),
+        ("y_tB", spec("0.244574")),
+    ]
+    .into_iter()
+    .map(|(n, (v, h))| (n, v, h))
+    .collect();
+    let f_spec = [
+        "0", "2.99839", "4.14311", "14.2357", "15.7985", "19.8411", "32.2352", "32.5619",
+        "41.2063", "72.0986", "77.9561",
+    ];
+    let modes = f_spec
+        .iter()
+        .map(|t| {
+            let (f, h) = spec(t);
+            ((2.0 * PI * f).powi(2), h)
+        })
+        .collect();
+    let zetas = modal_zetas(&lin.mass, &lin.stiffness, &lin.damping);
+    let j_y = (0..eq.q.len())
+        .map(|i| {
+            let h = 1e-6;
+            let at = |d: f64| {
+                let mut q = eq.q.clone();
+                q[i] += d;
+                zoo_support::point(&MudBike, p, &q, "rider")[1]
+            };
+            (at(h) - at(-h)) / (2.0 * h)
+        })
+        .collect();
+    let x = |name| zoo_support::point(&MudBike, p, &eq.q, name)[0];
+    let comfort = LinearModel {
+        m: lin.mass.clone(),
+        k: lin.stiffness.clone(),
+        c: lin.damping.clone(),
+        b_u: lin.b_u.clone(),
+        b_ud: lin.b_ud.clone(),
+        j_y,
+        behind: vec![0.0, (x("rear_tire") - x("front_tire")).abs()],
     };
+    let references = References {
+        equilibrium,
+        modes,
+        modal_zeta: zetas.iter().map(|z| z.1).collect(),
+        poles: first_order_poles(&lin.mass, &lin.stiffness, &lin.damping),
+    };
+    (references, comfort)
+}
+
+#[test]
+fn mudbike_page_in_chromium() {
+    let options = mudbike_options();
     let server = start(
         &MudBike,
-        ServeOptions::new(mudbike),
+        ServeOptions::new(options.clone()),
         Some(steps::full_page_hook::<MudBike>),
     );
     let addr = server.addr;
-    let dir = out_dir();
+    let dir = out_dir().join("mudbike");
     let mut b = Browser::start(&dir, 1400, 2000);
     b.open(&format!("http://{addr}/"));
     wait_computed(&mut b, 0);
@@ -168,9 +591,21 @@ fn page_in_chromium() {
         "Stable"
     );
 
-    // The ride comfort: a_w and the unweighted RMS, one row per speed, read on the ISO scale.
-    let rows = b.eval("document.querySelectorAll('#comfort table tbody tr').length");
-    assert_eq!(rows.as_u64(), Some(6), "two comfort tables of three speeds");
+    // Every number of the equilibrium, modes and comfort tables, against the study's JSON for
+    // the same parameters and the independent references.
+    let p = MudBikeParams::default();
+    let json = run(&MudBike, &p, &options)
+        .expect("the mud bike's study")
+        .to_json();
+    let (references, comfort) = mudbike_references(&p, &options);
+    check_equilibrium(&mut b, &json, MudBike.info(), &references);
+    check_modes(&mut b, &json, &references);
+    check_comfort(
+        &mut b,
+        &json,
+        &options,
+        Some(&comfort_references(&comfort, &options.speeds)),
+    );
     let comfort = b.eval("document.getElementById('comfort').textContent");
     assert!(
         comfort
@@ -194,7 +629,8 @@ fn page_in_chromium() {
     );
 
     // Stiffer suspension: the suspension mode's frequency rises, about as √2 for twice the
-    // stiffness (its strain energy is almost all in the suspension).
+    // stiffness (its strain energy is almost all in the suspension), and every cell of the
+    // equilibrium and modes tables is the study's for the new value.
     let f0 = frequency_of_mode_in(&mut b, "s");
     let n = computed(&mut b);
     set_field(&mut b, "k_sus", "2e5");
@@ -205,6 +641,36 @@ fn page_in_chromium() {
         ratio > 1.25 && ratio < 1.45,
         "suspension mode {f0} Hz -> {f1} Hz for twice k_sus (ratio {ratio})"
     );
+    let mut stiff = p.clone();
+    stiff.set("k_sus", 2e5).expect("a parameter");
+    let plain = StudyOptions {
+        comfort: None,
+        ..options.clone()
+    };
+    // The equilibrium is the study's (the spec has none for this value); the modal ζ and poles
+    // are solved here from its linearization.
+    let study = run(&MudBike, &stiff, &plain).expect("the stiffer study");
+    let lin = &study.linearization;
+    let zetas = modal_zetas(&lin.mass, &lin.stiffness, &lin.damping);
+    let stiff_references = References {
+        equilibrium: MudBike
+            .info()
+            .coordinates
+            .iter()
+            .zip(&study.equilibrium.q)
+            .map(|(c, &q)| (c.name, q, 0.0))
+            .collect(),
+        modes: zetas
+            .iter()
+            .map(|z| (z.0, 1e-9 * z.0.abs().sqrt() / (2.0 * PI)))
+            .collect(),
+        modal_zeta: zetas.iter().map(|z| z.1).collect(),
+        poles: first_order_poles(&lin.mass, &lin.stiffness, &lin.damping),
+    };
+    let stiff_json = study.to_json();
+    check_equilibrium(&mut b, &stiff_json, MudBike.info(), &stiff_references);
+    check_modes(&mut b, &stiff_json, &stiff_references);
+
     // Picking that mode animates it.
     let number = b.eval(
         "(() => { const r = [...document.querySelectorAll('#modes tbody tr')]\
@@ -219,6 +685,7 @@ fn page_in_chromium() {
         "the animation shows the picked mode {number}: {title}"
     );
     assert!(animation_moves(&mut b).0, "the picked mode plays");
+    assert_console_clean(&mut b, 0);
 
     // Bad values: the error is next to the field, the last good results stay.
     let before = failures(&mut b);
@@ -248,6 +715,7 @@ fn page_in_chromium() {
         "{e}"
     );
     b.screenshot(&dir.join("mudbike_errors.png"));
+    assert_console_clean(&mut b, 2);
 
     // The page keeps working: fix the values, and it recomputes with no error left.
     let n = computed(&mut b);
@@ -258,26 +726,222 @@ fn page_in_chromium() {
         b.eval("[...document.querySelectorAll('.error')].map(e => e.textContent).join('')");
     assert_eq!(errors, "", "no error left");
     assert!((frequency_of_mode_in(&mut b, "s") - f1).abs() < 1e-9);
-    // Reset brings the defaults back.
+    // Reset brings the defaults back, and with them the default study's numbers.
     let n = computed(&mut b);
     b.eval("document.getElementById('reset').click()");
     wait_computed(&mut b, n);
     assert_eq!(b.eval("document.getElementById('f-k_sus').value"), "100000");
     assert!((frequency_of_mode_in(&mut b, "s") - f0).abs() < 1e-9);
+    check_modes(&mut b, &json, &references);
     b.screenshot(&dir.join("mudbike.png"));
+    assert_console_clean(&mut b, 0);
     server.stop();
+}
 
-    // A second model, served by the same code with one line: its own form and results.
-    let none = StudyOptions {
-        pinned: Vec::new(),
-        wheelbase_points: None,
-        speeds: Vec::new(),
-        step_height: 0.0,
+/// The quarter car's `M`, `K`, `C` by hand (tests/zoo_quarter_car.rs derives them).
+fn quarter_car_matrices(p: &QuarterCarParams) -> [DMatrix<f64>; 3] {
+    [
+        dmatrix![p.m_s, 0.0; 0.0, p.m_u],
+        dmatrix![p.k_s, -p.k_s; -p.k_s, p.k_s + p.k_t],
+        dmatrix![p.c_s, -p.c_s; -p.c_s, p.c_s + p.c_t],
+    ]
+}
+
+/// `|W_k(j 2π f)|` of ISO 2631-1 Annex A, written here from the standard's filters (band
+/// limits f₁ = 0.4, f₂ = 100 Hz; a–v transition f₃ = f₄ = 12.5 Hz, Q₄ = 0.63; upward step
+/// f₅ = 2.37 Hz, Q₅ = 0.91, f₆ = 3.35 Hz, Q₆ = 0.91).
+fn wk(f: f64) -> f64 {
+    let s = Complex::new(0.0, 2.0 * PI * f);
+    let w = |f: f64| 2.0 * PI * f;
+    let one = Complex::new(1.0, 0.0);
+    let (w1, w2, w3, w4, w5, w6) = (w(0.4), w(100.0), w(12.5), w(12.5), w(2.37), w(3.35));
+    let high = s * s / (s * s + s * (2f64.sqrt() * w1) + w1 * w1);
+    let low = Complex::new(w2 * w2, 0.0) / (s * s + s * (2f64.sqrt() * w2) + w2 * w2);
+    let transition = (one + s / w3) / (one + s / (0.63 * w4) + s * s / (w4 * w4));
+    let step = (one + s / (0.91 * w5) + s * s / (w5 * w5))
+        / (one + s / (0.91 * w6) + s * s / (w6 * w6))
+        * (w5 * w5 / (w6 * w6));
+    (high * low * transition * step).norm()
+}
+
+/// How much rougher than class A a road class is in RMS terms: `G_d(n₀)` grows by 4 a class,
+/// so every RMS by 2.
+fn class_factor(class: RoadClass) -> f64 {
+    let k = [RoadClass::A, RoadClass::B, RoadClass::C, RoadClass::D]
+        .iter()
+        .position(|c| *c == class)
+        .unwrap_or_else(|| panic!("{class:?} is not used here"));
+    2f64.powi(k as i32)
+}
+
+/// The references of the comfort tables at `speeds`, from [`comfort_by_hand`].
+fn comfort_references(lm: &LinearModel, speeds: &[f64]) -> impl Fn(f64, RoadClass) -> (f64, f64) {
+    let class_a: Vec<(f64, (f64, f64))> = speeds
+        .iter()
+        .map(|&v| (v, comfort_by_hand(lm, v)))
+        .collect();
+    move |v, class| {
+        let (_, (aw, rms)) = class_a
+            .iter()
+            .find(|(s, _)| *s == v)
+            .expect("a studied speed");
+        (aw * class_factor(class), rms * class_factor(class))
+    }
+}
+
+/// A linear model as the comfort reference needs it: `M`, `K`, `C`, `B_u`, `B_ud`, the row
+/// `J_y` of the comfort point's height (`δy = J_y δq`) and the delay factor of each input at a
+/// speed (`τᵢ = dᵢ / v`, `dᵢ` the input's distance behind the first).
+struct LinearModel {
+    m: DMatrix<f64>,
+    k: DMatrix<f64>,
+    c: DMatrix<f64>,
+    b_u: DMatrix<f64>,
+    b_ud: DMatrix<f64>,
+    j_y: Vec<f64>,
+    behind: Vec<f64>,
+}
+
+/// The comfort point's vertical acceleration on an ISO 8608 road of class A at speed `v`:
+/// `(a_w, rms)` over the comfort band 0.5–80 Hz, from
+/// `(K − ω²M + jωC) X = Σᵢ (B_u + jω B_ud) eᵢ e^{−jωτᵢ}` (solved by LU), the road's one-sided
+/// spectrum `S_u(f) = G_d(n₀) n₀² v / f²` (`n₀ = 0.1 /m`, `G_d(n₀) = 16e-6 · 4^k m³` for class
+/// A, B, … (k = 0, 1, …)), and composite Simpson's rule in `ln f` on 20 000 intervals (the
+/// steps are below 1/40 of every resonance's width and of the delay's period in f here, so the
+/// rule's error is far below the 3 shown digits).
+fn comfort_by_hand(lm: &LinearModel, v: f64) -> (f64, f64) {
+    let g0 = 16e-6;
+    let n = lm.m.nrows();
+    let spectrum = |f: f64| {
+        let w = 2.0 * PI * f;
+        let a = DMatrix::from_fn(n, n, |i, j| {
+            Complex::new(lm.k[(i, j)] - w * w * lm.m[(i, j)], w * lm.c[(i, j)])
+        });
+        let rhs = nalgebra::DVector::from_fn(n, |i, _| {
+            lm.behind
+                .iter()
+                .enumerate()
+                .map(|(col, d)| {
+                    Complex::new(lm.b_u[(i, col)], w * lm.b_ud[(i, col)])
+                        * Complex::from_polar(1.0, -w * d / v)
+                })
+                .sum::<Complex<f64>>()
+        });
+        let x = a.lu().solve(&rhs).expect("K − ω²M + jωC is regular");
+        let y: Complex<f64> = x.iter().zip(&lm.j_y).map(|(x, j)| x * *j).sum();
+        (w * w * y).norm_sqr() * g0 * 0.01 * v / (f * f)
+    };
+    let (lo, hi) = (0.5f64.ln(), 80f64.ln());
+    let n = 20_000;
+    let h = (hi - lo) / n as f64;
+    let (mut weighted, mut plain) = (0.0, 0.0);
+    for i in 0..=n {
+        let f = (lo + i as f64 * h).exp();
+        let simpson = if i == 0 || i == n {
+            1.0
+        } else if i % 2 == 1 {
+            4.0
+        } else {
+            2.0
+        };
+        let g = spectrum(f) * f * simpson * h / 3.0;
+        plain += g;
+        weighted += g * wk(f).powi(2);
+    }
+    (weighted.sqrt(), plain.sqrt())
+}
+
+#[test]
+fn wk_weighting_written_here_matches_the_standards_table() {
+    // ISO 2631-1 Table 3 (Wk, × 1000) at band centre frequencies: the filter above reproduces
+    // the tabulated values to their printed rounding (the table uses the nominal frequencies).
+    for (f, table) in [
+        (1.0, 482.0),
+        (2.0, 531.0),
+        (4.0, 967.0),
+        (6.3, 1054.0),
+        (8.0, 1036.0),
+        (16.0, 768.0),
+    ] {
+        let got = 1000.0 * wk(f);
+        assert!(
+            (got - table).abs() <= 0.02 * table,
+            "Wk({f} Hz) = {got:.1}, table {table}"
+        );
+    }
+}
+
+#[test]
+fn quarter_car_page_in_chromium() {
+    let options = StudyOptions {
+        speeds: vec![5.0, 20.0],
+        step_height: 0.05,
+        comfort: Some(ComfortStudy::new(
+            "chassis",
+            &[RoadClass::A, RoadClass::B],
+            Weighting::Wk,
+        )),
         ..StudyOptions::default()
     };
-    let server = start(&Pendulum, ServeOptions::new(none), None);
-    let addr = server.addr;
-    b.open(&format!("http://{addr}/"));
+    let server = start(&QuarterCar, ServeOptions::new(options.clone()), None);
+    let mut b = Browser::start(&out_dir().join("quarter_car"), 1400, 2000);
+    b.open(&format!("http://{}/", server.addr));
+    wait_computed(&mut b, 0);
+    assert_eq!(
+        b.eval("document.getElementById('verdict').textContent"),
+        "Stable"
+    );
+
+    let p = QuarterCarParams::default();
+    let json = run(&QuarterCar, &p, &options)
+        .expect("the quarter car's study")
+        .to_json();
+    let [m, k, c] = quarter_car_matrices(&p);
+    let z_u = p.r - (p.m_s + p.m_u) * p.g / p.k_t;
+    let z_s = z_u + p.L_s - p.m_s * p.g / p.k_s;
+    let (omega2, shapes) = closed_form_2x2(&m, &k);
+    let modal_zeta = (0..2)
+        .map(|r| {
+            let x = shapes.column(r);
+            Some((x.transpose() * &c * x)[0] / (2.0 * omega2[r].sqrt()))
+        })
+        .collect();
+    let references = References {
+        equilibrium: vec![("z_s", z_s, 0.0), ("z_u", z_u, 0.0)],
+        modes: omega2.iter().map(|&w2| (w2, 0.0)).collect(),
+        modal_zeta,
+        poles: first_order_poles(&m, &k, &c),
+    };
+    // The body's height is z_s itself; the road acts through the tire's spring and damper.
+    let by_hand = LinearModel {
+        m: m.clone(),
+        k: k.clone(),
+        c: c.clone(),
+        b_u: dmatrix![0.0; p.k_t],
+        b_ud: dmatrix![0.0; p.c_t],
+        j_y: vec![1.0, 0.0],
+        behind: vec![0.0],
+    };
+    check_equilibrium(&mut b, &json, QuarterCar.info(), &references);
+    check_modes(&mut b, &json, &references);
+    check_comfort(
+        &mut b,
+        &json,
+        &options,
+        Some(&comfort_references(&by_hand, &options.speeds)),
+    );
+    b.screenshot(&out_dir().join("quarter_car.png"));
+    assert_console_clean(&mut b, 0);
+    server.stop();
+}
+
+#[test]
+fn pendulum_page_in_chromium() {
+    // A second model, served by the same code with one line: its own form and results.
+    let none = StudyOptions::default();
+    let server = start(&Pendulum, ServeOptions::new(none.clone()), None);
+    let mut b = Browser::start(&out_dir().join("pendulum"), 1400, 2000);
+    b.open(&format!("http://{}/", server.addr));
     wait_computed(&mut b, 0);
     assert_eq!(
         b.eval("document.querySelector('h1').textContent"),
@@ -285,16 +949,180 @@ fn page_in_chromium() {
     );
     let fields = b.eval("[...document.querySelectorAll('#parameters input')].map(i => i.name)");
     assert_eq!(fields, serde_json::json!(["m", "r_g", "l", "g"]));
-    // f = √(g l / (r_g² + l²)) / 2π.
-    let expected = (9.81_f64 * 0.5 / (0.04 + 0.25)).sqrt() / (2.0 * std::f64::consts::PI);
-    let f = frequency_of_mode_in(&mut b, "th");
-    assert!((f - expected).abs() < 1e-4, "{f} vs {expected}");
+    // The compound pendulum about its pivot: ω² = g l / (r_g² + l²), no damping, so the poles
+    // are ±iω and both damping ratios zero.
+    let p = PendulumParams::default();
+    let w2 = p.g * p.l / (p.r_g * p.r_g + p.l * p.l);
+    let references = References {
+        equilibrium: vec![("th", 0.0, ZERO_BY_SYMMETRY)],
+        modes: vec![(w2, 0.0)],
+        modal_zeta: vec![Some(0.0)],
+        poles: vec![Complex::new(0.0, w2.sqrt()), Complex::new(0.0, -w2.sqrt())],
+    };
+    let json = run(&Pendulum, &p, &none)
+        .expect("the pendulum's study")
+        .to_json();
+    check_equilibrium(&mut b, &json, Pendulum.info(), &references);
+    check_modes(&mut b, &json, &references);
     assert!(animation_moves(&mut b).0, "the pendulum swings");
     let steps = b.eval("document.getElementById('steps').textContent");
     assert!(
         steps.as_str().is_some_and(|t| t.contains("no inputs")),
         "{steps}"
     );
-    b.screenshot(&dir.join("pendulum.png"));
+    b.screenshot(&out_dir().join("pendulum.png"));
+    assert_console_clean(&mut b, 0);
+    server.stop();
+}
+
+#[test]
+fn unstable_model_page_in_chromium() {
+    // The inverted cart pendulum (tests/zoo_cart_pendulum.rs derives it): M = [[m_c + m,
+    // −m l], [−m l, 4 m l²/3]], K = diag(k, −m g l) at x = L, θ = 0, no damping. det K < 0:
+    // one ω² is negative, the potential falls along θ (K is diagonal and its negative
+    // eigenvalue −m g l belongs to θ), and the poles are ±iω and the real pair ±√(−ω²).
+    let none = StudyOptions::default();
+    let server = start(&CartPendulumInverted, ServeOptions::new(none.clone()), None);
+    let mut b = Browser::start(&out_dir().join("cart_pendulum_inverted"), 1400, 2000);
+    b.open(&format!("http://{}/", server.addr));
+    wait_computed(&mut b, 0);
+
+    let p = CartPendulumInvertedParams::default();
+    let m = dmatrix![p.m_c + p.m, -p.m * p.l; -p.m * p.l, 4.0 * p.m * p.l * p.l / 3.0];
+    let k = dmatrix![p.k, 0.0; 0.0, -p.m * p.g * p.l];
+    let c = DMatrix::zeros(2, 2);
+    let (omega2, _) = closed_form_2x2(&m, &k);
+    assert!(omega2[0] < 0.0 && omega2[1] > 0.0, "{omega2:?}");
+    let json = run(&CartPendulumInverted, &p, &none)
+        .expect("the study of an unstable model")
+        .to_json();
+    assert_eq!(json["stable"], false, "the JSON says unstable");
+    let references = References {
+        equilibrium: vec![("x", p.L, 0.0), ("th", 0.0, ZERO_BY_SYMMETRY)],
+        modes: omega2.iter().map(|&w2| (w2, 0.0)).collect(),
+        modal_zeta: vec![None, Some(0.0)],
+        poles: first_order_poles(&m, &k, &c),
+    };
+    check_equilibrium(&mut b, &json, CartPendulumInverted.info(), &references);
+    check_modes(&mut b, &json, &references);
+
+    // The verdict: unstable, along θ, with the growing pole.
+    assert_eq!(
+        b.eval("document.getElementById('verdict').textContent"),
+        "UNSTABLE"
+    );
+    let sentences = b.eval(
+        "[...document.querySelectorAll('#stability p:not(.verdict)')].map(p => p.textContent)",
+    );
+    let [stat, dynamic] = [0, 1].map(|i| sentences[i].as_str().unwrap_or_default().to_string());
+    assert!(
+        stat.contains("negative eigenvalue")
+            && stat.contains("UNSTABLE")
+            && (stat.contains("along [th +1.00") || stat.contains("along [th -1.00")),
+        "the static verdict names the divergent direction θ: {stat}"
+    );
+    let pole = dynamic
+        .strip_prefix("The pole ")
+        .and_then(|t| t.split_whitespace().next())
+        .unwrap_or_else(|| panic!("the dynamic verdict names the growing pole: {dynamic}"));
+    assert_shows(
+        "the growing pole",
+        pole,
+        (-omega2[0]).sqrt(),
+        0.0,
+        REFERENCE_DIGITS,
+    );
+    assert!(dynamic.contains("UNSTABLE"), "{dynamic}");
+
+    // No steady results: no step responses or comfort (no inputs), nothing that decays or
+    // settles.
+    let text = b.eval("document.getElementById('results').textContent");
+    let text = text.as_str().unwrap_or_default();
+    assert!(text.contains("no inputs"), "{text}");
+    for claim in ["Stable", "decay", "settle", "steady"] {
+        assert!(!text.contains(claim), "the page claims `{claim}`: {text}");
+    }
+    assert_eq!(
+        b.eval("document.getElementById('comfort') === null"),
+        true,
+        "no comfort section"
+    );
+    b.screenshot(&out_dir().join("cart_pendulum_inverted.png"));
+    assert_console_clean(&mut b, 0);
+    server.stop();
+}
+
+#[test]
+fn number_formatting_in_chromium() {
+    // The page's `significant(x, digits)`, called in the page: (JavaScript input, digits, text).
+    // The expected texts follow from the exact decimal value of each double (0.0995 is
+    // 0.09950000000000000511…, 9.9995 is 9.99949999999999938…, 0.95 is 0.94999999999999995…);
+    // exact ties (0.125, 2.5, 999999.5) round away from zero.
+    let cases: &[(&str, usize, &str)] = &[
+        ("0", 3, "0"),
+        ("-0", 3, "0"),
+        ("null", 3, "-"),
+        ("undefined", 3, "-"),
+        ("NaN", 3, "NaN"),
+        ("Infinity", 3, "inf"),
+        ("-Infinity", 3, "-inf"),
+        ("1e-12", 3, "1.00e-12"),
+        ("-1.2345e-7", 2, "-1.2e-7"),
+        ("1e6", 3, "1.00e6"),
+        ("-1e6", 3, "-1.00e6"),
+        ("1e21", 3, "1.00e21"),
+        ("999999", 6, "999999"),
+        ("999999.5", 6, "1.00000e6"),
+        ("123456.7", 3, "123457"),
+        ("42", 3, "42.0"),
+        ("100", 3, "100"),
+        ("-0.5", 3, "-0.500"),
+        ("-1234.5678", 5, "-1234.6"),
+        ("0.0995", 3, "0.0995"),
+        ("0.0995", 2, "0.10"),
+        ("0.0996", 2, "0.10"),
+        ("9.9995", 4, "9.999"),
+        ("9.9995", 3, "10.0"),
+        ("-9.9995", 3, "-10.0"),
+        ("0.96", 1, "1"),
+        ("0.95", 1, "0.9"),
+        ("0.001", 3, "0.00100"),
+        ("0.000999", 3, "9.99e-4"),
+        ("0.00099996", 3, "0.00100"),
+        ("0.125", 2, "0.13"),
+        ("2.5", 1, "3"),
+        ("-2.5", 1, "-3"),
+        ("5e-324", 3, "4.94e-324"),
+        ("1.7976931348623157e308", 4, "1.798e308"),
+    ];
+    let server = start(&Pendulum, ServeOptions::new(StudyOptions::default()), None);
+    let mut b = Browser::start(&out_dir().join("format"), 800, 600);
+    b.open(&format!("http://{}/", server.addr));
+    wait_computed(&mut b, 0);
+    let calls: Vec<String> = cases
+        .iter()
+        .map(|(x, d, _)| format!("significant({x}, {d})"))
+        .collect();
+    let got = b.eval(&format!("[{}]", calls.join(", ")));
+    let wrong: Vec<String> = cases
+        .iter()
+        .zip(got.as_array().expect("texts"))
+        .filter(|((_, _, want), got)| got != want)
+        .map(|((x, d, want), got)| format!("significant({x}, {d}) = {got}, not \"{want}\""))
+        .collect();
+    assert!(wrong.is_empty(), "{}", wrong.join("\n"));
+    // Every finite non-zero text reads back as its input to within its rounding, with the
+    // digits asked for (but `1.798e308`, which is above the largest double).
+    for ((x, d, want), got) in cases.iter().zip(got.as_array().expect("texts")) {
+        let Ok(value) = x.parse::<f64>() else {
+            continue;
+        };
+        let readable = parse(want).is_ok_and(|s| s.value.is_finite());
+        if value.is_finite() && value != 0.0 && readable {
+            assert_shows(&format!("significant({x}, {d})"), want, value, 0.0, *d);
+            assert_eq!(got, want);
+        }
+    }
+    assert_console_clean(&mut b, 0);
     server.stop();
 }

@@ -3,6 +3,26 @@
 // results stay on the page. Written for this project; no library.
 "use strict";
 
+// A number as text with `digits` significant digits, in the notation of the report's `sig`
+// (src/report/mod.rs): fixed notation when the rounded value v has 1e-3 <= |v| < 1e6
+// (every digit before the point is shown, so a large value may show more digits than asked),
+// else "d.ddde-N" (no "+" in the exponent). The rounding is that of the binary value's exact
+// decimal expansion, ties away from zero (toExponential and toFixed); the exponent is the
+// rounded value's, so 9.9995 to 3 digits is "10.0", not "10.00". Exact zero (either sign) is
+// "0"; a missing value (null, undefined) is "-"; NaN is "NaN" and infinities "inf", "-inf".
+// It is global (a function of the script's top level) so that tests can call it in the page.
+function significant(x, digits) {
+  if (x === null || x === undefined) return "-";
+  if (Number.isNaN(x)) return "NaN";
+  if (!Number.isFinite(x)) return x > 0 ? "inf" : "-inf";
+  if (x === 0) return "0";
+  const d = Math.min(100, Math.max(1, Math.round(digits)));
+  const [mantissa, exponent] = x.toExponential(d - 1).split("e");
+  const e = Number(exponent);
+  if (e >= -3 && e < 6) return x.toFixed(Math.max(0, d - 1 - e));
+  return mantissa + "e" + e;
+}
+
 (function () {
   const form = document.getElementById("parameters");
   const status = document.getElementById("status");
@@ -17,15 +37,6 @@
     for (const [k, v] of Object.entries(attrs || {})) e.setAttribute(k, v);
     if (text !== undefined && text !== null) e.textContent = String(text);
     return e;
-  }
-
-  function sig(x, digits) {
-    if (x === null || x === undefined) return "-";
-    if (!isFinite(x)) return String(x);
-    if (x === 0) return "0";
-    const e = Math.floor(Math.log10(Math.abs(x)));
-    if (e >= -3 && e < 6) return x.toFixed(Math.max(0, digits - 1 - e));
-    return x.toExponential(digits - 1);
   }
 
   function table(header, rows, numeric) {
@@ -84,12 +95,12 @@
     const box = document.getElementById("equilibrium");
     box.replaceChildren();
     const rows = eq.coordinates.map((c) => [
-      c.name, sig(c.value, 6), c.unit, sig(c.reference, 4), c.pinned ? "pinned" : "", c.doc,
+      c.name, significant(c.value, 6), c.unit, significant(c.reference, 4), c.pinned ? "pinned" : "", c.doc,
     ]);
     box.appendChild(table(["coordinate", "value", "unit", "reference", "", "meaning"], rows,
       [false, true, false, true, false, false]));
     box.appendChild(el("p", { class: "hint" },
-      "Newton–Raphson: " + eq.iterations + " iterations, residual " + sig(eq.residual, 3) + "."));
+      "Newton–Raphson: " + eq.iterations + " iterations, residual " + significant(eq.residual, 3) + "."));
   }
 
   function renderStability(s) {
@@ -171,12 +182,12 @@
     box.replaceChildren();
     const rows = r.modes.map((m) => [
       m.number,
-      m.kind === "elastic" ? sig(m.frequency_hz, 5) : (m.kind === "rigid" ? "0" : "unstable"),
-      m.kind === "elastic" ? sig(m.omega, 5) : "-",
+      m.kind === "elastic" ? significant(m.frequency_hz, 5) : (m.kind === "rigid" ? "0" : "unstable"),
+      m.kind === "elastic" ? significant(m.omega, 5) : "-",
       m.kind,
-      m.modal_zeta === null ? "-" : sig(m.modal_zeta, 3),
-      m.exact ? sig(m.exact.zeta, 3) : "-",
-      m.exact ? sig(m.exact.damped_frequency_hz, 5) : "-",
+      m.modal_zeta === null ? "-" : significant(m.modal_zeta, 3),
+      m.exact ? significant(m.exact.zeta, 3) : "-",
+      m.exact ? significant(m.exact.damped_frequency_hz, 5) : "-",
       m.energy.length
         ? m.energy.map((e) => e.coordinate + " " + Math.round(100 * e.share) + "%").join(", ")
         : "moves " + m.moves.map((c) => c.coordinate).join(", "),
@@ -193,10 +204,10 @@
     box.appendChild(el("p", { class: "hint" },
       "Modal ζ = φᵀCφ/(2ωm) treats C as proportional; exact ζ = −Re λ/|λ| of the damped pole " +
       "nearest the modal prediction. Non-proportionality of C: " +
-      sig(r.stability.non_proportionality, 3) + "."));
+      significant(r.stability.non_proportionality, 3) + "."));
     modeSelect.replaceChildren();
     r.modes.forEach((m, i) => {
-      const label = "mode " + m.number + (m.kind === "elastic" ? ": " + sig(m.frequency_hz, 4) +
+      const label = "mode " + m.number + (m.kind === "elastic" ? ": " + significant(m.frequency_hz, 4) +
         " Hz" : ": " + m.kind);
       modeSelect.appendChild(el("option", { value: String(i) }, label));
     });
@@ -224,8 +235,8 @@
     if (s.cases.length === 0) box.appendChild(el("p", { class: "note" }, "No speeds given."));
     s.cases.forEach((c) => {
       const fig = el("figure", { class: "step-case" });
-      const head = "step " + sig(c.height, 3) + " m at " + sig(c.speed, 3) + " m/s" +
-        (c.delay === null ? "" : ", second input delayed " + sig(c.delay, 4) + " s");
+      const head = "step " + significant(c.height, 3) + " m at " + significant(c.speed, 3) + " m/s" +
+        (c.delay === null ? "" : ", second input delayed " + significant(c.delay, 4) + " s");
       fig.appendChild(el("figcaption", {}, head));
       if (c.plot) {
         const plot = el("div", { class: "step-plot" });
@@ -295,8 +306,8 @@
     clearErrors();
     if (reply.ok) {
       render(body);
-      status.textContent = "Recomputed in " + sig(body.server_ms, 3) + " ms of server time (" +
-        sig(body.analyses_ms, 3) + " ms analyses).";
+      status.textContent = "Recomputed in " + significant(body.server_ms, 3) + " ms of server time (" +
+        significant(body.analyses_ms, 3) + " ms analyses).";
       status.dataset.serverMs = String(body.server_ms);
       document.body.dataset.computed = String(mine);
       return;

@@ -7,6 +7,11 @@
 //! out, text and continuation frames in) and the base64 decoder of screenshots are the few
 //! lines below, so the tests need no crate. Every wait is bounded; the browser process is killed
 //! when the [`Browser`] is dropped.
+//!
+//! The page's errors are collected from the protocol's events while the test drives it
+//! (`Runtime.exceptionThrown`: an uncaught exception or rejected promise; `Runtime.consoleAPICalled`
+//! of type `error` or `assert`; `Log.entryAdded` of level `error`: a failed resource load, a
+//! content-security-policy violation, ...); [`Browser::take_console_errors`] hands them over.
 
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::TcpStream;
@@ -15,6 +20,8 @@ use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 use serde_json::{Value, json};
+
+pub mod shown;
 
 /// How long Chromium may take to start, and a protocol reply to come.
 const TIMEOUT: Duration = Duration::from_secs(60);
@@ -33,7 +40,63 @@ impl Drop for Process {
 pub struct Browser {
     socket: TcpStream,
     next_id: u64,
+    errors: Vec<ConsoleError>,
     _process: Process,
+}
+
+/// One error the page reported on its console.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConsoleError {
+    /// `exception` (uncaught), `console` (`console.error` or a failed `console.assert`) or the
+    /// log entry's source (`network`, `security`, `javascript`, ...).
+    pub source: String,
+    /// The message, with the exception's description when there is one.
+    pub text: String,
+    /// The resource or script it concerns, when the browser names one.
+    pub url: String,
+}
+
+/// The error an event reports, if it reports one.
+fn console_error(event: &Value) -> Option<ConsoleError> {
+    let p = &event["params"];
+    let text = |v: &Value| v.as_str().unwrap_or_default().to_string();
+    match event["method"].as_str()? {
+        "Runtime.exceptionThrown" => {
+            let d = &p["exceptionDetails"];
+            Some(ConsoleError {
+                source: "exception".into(),
+                text: format!(
+                    "{} {}",
+                    text(&d["text"]),
+                    text(&d["exception"]["description"])
+                ),
+                url: text(&d["url"]),
+            })
+        }
+        "Runtime.consoleAPICalled" if matches!(p["type"].as_str(), Some("error" | "assert")) => {
+            let args: Vec<String> = p["args"]
+                .as_array()
+                .into_iter()
+                .flatten()
+                .map(|a| match &a["value"] {
+                    Value::Null => text(&a["description"]),
+                    Value::String(s) => s.clone(),
+                    v => v.to_string(),
+                })
+                .collect();
+            Some(ConsoleError {
+                source: "console".into(),
+                text: args.join(" "),
+                url: String::new(),
+            })
+        }
+        "Log.entryAdded" if p["entry"]["level"] == "error" => Some(ConsoleError {
+            source: text(&p["entry"]["source"]),
+            text: text(&p["entry"]["text"]),
+            url: text(&p["entry"]["url"]),
+        }),
+        _ => None,
+    }
 }
 
 /// One HTTP GET to the DevTools endpoint, its body.
@@ -138,11 +201,22 @@ impl Browser {
             assert!(start.elapsed() < TIMEOUT, "Chromium shows no page target");
             std::thread::sleep(Duration::from_millis(50));
         };
-        Browser {
+        let mut browser = Browser {
             socket: websocket(&ws),
             next_id: 0,
+            errors: Vec::new(),
             _process: process,
-        }
+        };
+        browser.call("Runtime.enable", json!({}));
+        browser.call("Log.enable", json!({}));
+        browser
+    }
+
+    /// The errors the page reported since the last call (every event sent before this call's
+    /// round trip is in).
+    pub fn take_console_errors(&mut self) -> Vec<ConsoleError> {
+        self.call("Runtime.evaluate", json!({ "expression": "0" }));
+        std::mem::take(&mut self.errors)
     }
 
     /// Sends one protocol command and returns its `result` (panics on a protocol error).
@@ -165,6 +239,7 @@ impl Browser {
                 }
                 return v["result"].clone();
             }
+            self.errors.extend(console_error(&v));
         }
     }
 
