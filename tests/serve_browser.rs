@@ -1047,6 +1047,23 @@ fn unstable_model_page_in_chromium() {
         true,
         "no comfort section"
     );
+    // Its divergent mode can be shown: titled unstable, drawn as a sweep of its shape that
+    // claims no frequency.
+    b.eval("document.querySelector('#modes tbody tr').click()");
+    let texts =
+        b.eval("[...document.querySelectorAll('#animation svg text')].map(t => t.textContent)");
+    let texts: Vec<String> = serde_json::from_value(texts).expect("texts");
+    assert_eq!(
+        texts.first().map(String::as_str),
+        Some("mode 1: unstable"),
+        "{texts:?}"
+    );
+    assert!(
+        texts
+            .last()
+            .is_some_and(|t| t.contains("display sweep") && !t.contains("ω")),
+        "{texts:?}"
+    );
     b.screenshot(&out_dir().join("cart_pendulum_inverted.png"));
     assert_console_clean(&mut b, 0);
     server.stop();

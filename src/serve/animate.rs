@@ -7,9 +7,10 @@
 //! underneath. The picture shows frame 0; every moving element carries its [`FRAMES`]` + 1`
 //! positions (the last equals the first) in `data-` attributes, and the page's script
 //! (`page.js`) plays them, interpolating between frames, one cycle in the `data-period` of the
-//! `<svg>` ([`PERIOD_S`] seconds whatever the mode's frequency). (SMIL `<animate>` would need
-//! no script, but headless Chromium does not sample it reliably, so the page could not be
-//! tested.) The amplitude `a` is [`mode_amplitude`]'s.
+//! `<svg>` ([`PERIOD_S`] seconds whatever the mode's frequency, and also for a rigid or
+//! unstable mode, which does not oscillate: the caption calls it a display sweep). (SMIL
+//! `<animate>` would need no script, but headless Chromium does not sample it reliably, so the
+//! page could not be tested.) The amplitude `a` is [`mode_amplitude`]'s.
 
 use std::f64::consts::PI;
 use std::fmt::Write as _;
@@ -254,8 +255,8 @@ pub fn mode_animation<M: Model>(
     let _ = writeln!(
         svg,
         "<text x=\"{}\" y=\"{}\" font-family=\"sans-serif\" font-size=\"11\" \
-         text-anchor=\"middle\" fill=\"#333\">grey: equilibrium; blue: equilibrium + {} sin(ωt) \
-         × mode shape, one cycle in {PERIOD_S} s</text>\n</svg>",
+         text-anchor=\"middle\" fill=\"#333\">grey: equilibrium; blue: equilibrium ± {} × mode \
+         shape (a display sweep of {PERIOD_S} s)</text>\n</svg>",
         n(WIDTH / 2.0),
         n(HEIGHT - 10.0),
         escape(&crate::report::sig(a, 3))
