@@ -1,15 +1,10 @@
 //! The explorer page in a real browser: headless Chromium (Debian's `chromium`, started here)
-//! loads a model's page, and the numbers it shows are read back from the DOM and compared with
-//! the JSON of `study::run` for the same parameters and with references derived without mbody's
-//! analyses (the mud bike's spec tables, closed forms of the quarter car, the pendulum and the
-//! inverted cart pendulum, eigenvalues of the first-order matrix built in the test).
-//!
-//! The page shows (src/serve/page.js) equilibrium values to 6 significant digits, the
-//! coordinates' reference values to 4, frequencies, ω and damped frequencies to 5, modal and
-//! exact damping ratios to 3; the comfort tables (formatted by the study) show RMS values to 3
-//! digits and speeds to 4. Every cell is parsed as a number, must show at least that many
-//! significant digits and must agree with each reference to within the rounding of its shown
-//! digits (plus the reference's own rounding, for the spec's printed tables).
+//! loads a model's page, and every number of its equilibrium, modes and comfort tables is read
+//! back from the DOM and compared with the JSON of `study::run` for the same parameters and
+//! with references derived without mbody's analyses (browser/tables.rs says how many digits
+//! the page shows and how a cell is compared): the mud bike's spec tables (specs/mudbike.md),
+//! closed forms of the quarter car, the pendulum and the inverted cart pendulum, and the
+//! eigenvalues, modal damping ratios and ride comfort computed in browser/references.rs.
 //!
 //! The mud bike's session also recomputes after a change of the suspension stiffness, plays a
 //! mode animation, shows the real step responses with the nonlinear run's warnings, shows
@@ -30,14 +25,20 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 use browser::Browser;
+use browser::references::{
+    LinearModel, comfort_references, first_order_poles, modal_zetas, printed,
+};
 use browser::shown::{assert_shows, parse};
+use browser::tables::{
+    REFERENCE_DIGITS, References, check_comfort, check_equilibrium, check_modes,
+};
 use mbody::core::{Complex, Linearization, Model, Parameters, RoadClass, SampleGrid, Weighting};
 use mbody::serve::ServeOptions;
 use mbody::study::{ComfortStudy, StepOptions, StudyOptions, run, steps};
 use nalgebra::{DMatrix, dmatrix};
 use serde_json::Value;
 use serve_support::start;
-use zoo_support::{closed_form_2x2, generalized_eigen};
+use zoo_support::closed_form_2x2;
 
 mbody::model!("models/mudbike.mbd");
 
@@ -49,22 +50,10 @@ mbody::model!("models/cart_pendulum_inverted.mbd");
 
 const WAIT: Duration = Duration::from_secs(30);
 
-/// Significant digits the page shows (see the module docs).
-const EQUILIBRIUM_DIGITS: usize = 6;
-const REFERENCE_DIGITS: usize = 4;
-const FREQUENCY_DIGITS: usize = 5;
-const ZETA_DIGITS: usize = 3;
-const COMFORT_DIGITS: usize = 3;
-const SPEED_DIGITS: usize = 4;
-
 /// The absolute accuracy of an equilibrium coordinate that is zero by symmetry: the
 /// Newton–Raphson residual is below 1e-10 and every stiffness along such a coordinate in these
-/// models is above 1 (N/m, N m/rad), so the solution is within 1e-10 of zero.
+/// models is above 1 in magnitude (N/m, N m/rad), so the solution is within 1e-10 of zero.
 const ZERO_BY_SYMMETRY: f64 = 1e-10;
-
-/// The round-off of a damping ratio computed from eigenvalues (`−Re λ/|λ|` of poles that the
-/// solvers give to about 1e-14 of `|λ|`): the floor of a comparison with a ratio that is zero.
-const ZETA_ROUND_OFF: f64 = 1e-12;
 
 /// Sets the form field `name` to `value` as a user would (input, then change).
 fn set_field(b: &mut Browser, name: &str, value: &str) {
@@ -107,16 +96,6 @@ fn wait_failed(b: &mut Browser, before: u64) {
         "a rejected recomputation",
         WAIT,
     );
-}
-
-/// The text of every body cell of the tables under `selector`, row by row.
-fn rows(b: &mut Browser, selector: &str) -> Vec<Vec<String>> {
-    let v = b.eval(&format!(
-        "[...document.querySelectorAll({s})].map(tr => [...tr.children].map(td => \
-         td.textContent))",
-        s = Value::from(format!("{selector} tbody tr"))
-    ));
-    serde_json::from_value(v).expect("rows of cells")
 }
 
 /// The f (Hz) cell of the mode whose strain energy is mostly in `coordinate`.
@@ -167,281 +146,6 @@ fn out_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("serve_browser")
 }
 
-/// Numbers of a model's page derived without mbody's analyses.
-struct References {
-    /// Per coordinate: the equilibrium value and the half unit of its accuracy.
-    equilibrium: Vec<(&'static str, f64, f64)>,
-    /// Per mode in the page's order: `ω²` (rad²/s², signed) and the half unit of the accuracy
-    /// of `f = √ω² / 2π` (Hz).
-    modes: Vec<(f64, f64)>,
-    /// Per mode: the modal damping ratio `φᵀCφ / (2ω φᵀMφ)` of an elastic mode.
-    modal_zeta: Vec<Option<f64>>,
-    /// The poles of the first-order system.
-    poles: Vec<Complex<f64>>,
-}
-
-/// A number of the spec's printed tables with the half unit of its last printed digit.
-fn printed(text: &str) -> (f64, f64) {
-    let s = parse(text).expect("a printed number");
-    (s.value, s.half_unit)
-}
-
-/// The modal damping ratios of the `M`-normalized shapes of `K x = ω² M x` (solved here, from
-/// `M`, `K` and `C` only), `None` for `ω² <= 0`.
-fn modal_zetas(m: &DMatrix<f64>, k: &DMatrix<f64>, c: &DMatrix<f64>) -> Vec<(f64, Option<f64>)> {
-    let (omega2, shapes) = generalized_eigen(m, k);
-    let floor = 1e-9 * omega2.iter().fold(0.0_f64, |a, w| a.max(w.abs()));
-    omega2
-        .iter()
-        .enumerate()
-        .map(|(r, &w2)| {
-            let x = shapes.column(r);
-            let zeta = (w2 > floor).then(|| (x.transpose() * c * x)[0] / (2.0 * w2.sqrt()));
-            (w2, zeta)
-        })
-        .collect()
-}
-
-/// The eigenvalues of `A = [[0, I], [−M⁻¹K, −M⁻¹C]]` (nalgebra's Schur decomposition).
-fn first_order_poles(m: &DMatrix<f64>, k: &DMatrix<f64>, c: &DMatrix<f64>) -> Vec<Complex<f64>> {
-    let n = m.nrows();
-    let chol = m.clone().cholesky().expect("M positive definite");
-    let mut a = DMatrix::zeros(2 * n, 2 * n);
-    a.view_mut((0, n), (n, n))
-        .copy_from(&DMatrix::identity(n, n));
-    a.view_mut((n, 0), (n, n)).copy_from(&-chol.solve(k));
-    a.view_mut((n, n), (n, n)).copy_from(&-chol.solve(c));
-    a.complex_eigenvalues().iter().copied().collect()
-}
-
-/// Whether `text` stands for `value` to within its rounding plus `extra`.
-fn stands_for(text: &str, value: f64, extra: f64) -> bool {
-    parse(text).is_ok_and(|s| (s.value - value).abs() <= s.half_unit + extra + 1e-12 * value.abs())
-}
-
-/// Checks every cell of the equilibrium table against the study's JSON and the references.
-fn check_equilibrium(b: &mut Browser, json: &Value, info: &mbody::core::ModelInfo, r: &References) {
-    let rows = rows(b, "#equilibrium");
-    assert_eq!(rows.len(), info.coordinates.len(), "one row per coordinate");
-    assert_eq!(
-        r.equilibrium.len(),
-        info.coordinates.len(),
-        "a reference each"
-    );
-    let pinned: Vec<&str> = json["pinned"]
-        .as_array()
-        .expect("pinned")
-        .iter()
-        .filter_map(Value::as_str)
-        .collect();
-    for ((row, c), &(name, value, half)) in rows.iter().zip(info.coordinates).zip(&r.equilibrium) {
-        assert_eq!(
-            (row[0].as_str(), name),
-            (c.name, c.name),
-            "coordinate order"
-        );
-        let study = json["equilibrium"][c.name].as_f64().expect("in the JSON");
-        let what = format!("equilibrium {}", c.name);
-        assert_shows(
-            &format!("{what}, against the study's JSON"),
-            &row[1],
-            study,
-            0.0,
-            EQUILIBRIUM_DIGITS,
-        );
-        assert_shows(
-            &format!("{what}, against the reference"),
-            &row[1],
-            value,
-            half,
-            EQUILIBRIUM_DIGITS,
-        );
-        assert_shows(
-            &format!("reference value of {}", c.name),
-            &row[3],
-            c.default,
-            0.0,
-            REFERENCE_DIGITS,
-        );
-        let is_pinned = if pinned.contains(&c.name) {
-            "pinned"
-        } else {
-            ""
-        };
-        assert_eq!(row[4], is_pinned, "{what}: pinned or not");
-    }
-    let hint = b.eval("document.querySelector('#equilibrium .hint').textContent");
-    let iterations = json["equilibrium_iterations"].as_u64().expect("iterations");
-    assert!(
-        hint.as_str()
-            .is_some_and(|t| t.contains(&format!(": {iterations} iterations"))),
-        "{hint} vs {iterations} iterations"
-    );
-}
-
-/// Checks every cell of the modes table (f, ω, kind, modal ζ, exact ζ, damped f) against the
-/// study's JSON and the references.
-fn check_modes(b: &mut Browser, json: &Value, r: &References) {
-    let rows = rows(b, "#modes");
-    let f = json["frequencies_hz"].as_array().expect("frequencies");
-    let modal = json["modal_damping_ratios"].as_array().expect("modal ζ");
-    let damped = json["damped_modes"].as_array().expect("damped modes");
-    assert_eq!(rows.len(), f.len(), "one row per mode");
-    assert_eq!(r.modes.len(), f.len(), "a reference each");
-    let mut used = vec![false; damped.len()];
-    let largest = r.modes.iter().fold(0.0_f64, |a, m| a.max(m.0.abs()));
-    for (i, row) in rows.iter().enumerate() {
-        let what = format!("mode {}", i + 1);
-        assert_eq!(row[0], (i + 1).to_string(), "{what}: its number");
-        let (w2, f_half) = r.modes[i];
-        let f_study = f[i].as_f64().expect("a frequency");
-        let kind = if w2.abs() <= 1e-9 * largest {
-            "rigid"
-        } else if w2 > 0.0 {
-            "elastic"
-        } else {
-            "unstable"
-        };
-        assert_eq!(row[3], kind, "{what}: kind (ω² = {w2:e} by the reference)");
-        if kind != "elastic" {
-            let f_cell = if kind == "rigid" { "0" } else { "unstable" };
-            assert_eq!(row[1..3].to_vec(), [f_cell, "-"], "{what}: no frequency");
-            assert_eq!(row[4..7].to_vec(), ["-", "-", "-"], "{what}: no ζ");
-            assert!(modal[i].is_null(), "{what}: no modal ζ in the JSON");
-            continue;
-        }
-        let f_ref = w2.sqrt() / (2.0 * PI);
-        for (cell, scale, name) in [(&row[1], 1.0, "f"), (&row[2], 2.0 * PI, "ω")] {
-            assert_shows(
-                &format!("{what} {name}, against the study's JSON"),
-                cell,
-                scale * f_study,
-                0.0,
-                FREQUENCY_DIGITS,
-            );
-            assert_shows(
-                &format!("{what} {name}, against the reference"),
-                cell,
-                scale * f_ref,
-                scale * f_half,
-                FREQUENCY_DIGITS,
-            );
-        }
-        let zeta = modal[i].as_f64().expect("an elastic mode's modal ζ");
-        let zeta_ref = r.modal_zeta[i].expect("an elastic mode's reference ζ");
-        assert_shows(
-            &format!("{what} modal ζ, against the study's JSON"),
-            &row[4],
-            zeta,
-            0.0,
-            ZETA_DIGITS,
-        );
-        assert_shows(
-            &format!("{what} modal ζ, against the reference"),
-            &row[4],
-            zeta_ref,
-            ZETA_ROUND_OFF + 1e-9 * zeta_ref.abs(),
-            ZETA_DIGITS,
-        );
-        // The exact ζ and damped f are those of one pole: an unused one of the study's damped
-        // modes, and one of the reference poles.
-        let (z_cell, fd_cell) = (&row[5], &row[6]);
-        for (cell, digits) in [(z_cell, ZETA_DIGITS), (fd_cell, FREQUENCY_DIGITS)] {
-            let s = parse(cell).unwrap_or_else(|e| panic!("{what} exact pole: {e}"));
-            assert!(
-                s.digits >= digits || s.value == 0.0,
-                "{what}: `{cell}` shows fewer than {digits} digits"
-            );
-        }
-        let k = damped
-            .iter()
-            .enumerate()
-            .position(|(k, d)| {
-                !used[k]
-                    && stands_for(z_cell, d["damping_ratio"].as_f64().unwrap_or(f64::NAN), 0.0)
-                    && stands_for(
-                        fd_cell,
-                        d["damped_frequency_hz"].as_f64().unwrap_or(f64::NAN),
-                        0.0,
-                    )
-            })
-            .unwrap_or_else(|| {
-                panic!("{what}: ζ {z_cell}, damped f {fd_cell} is no unused pole of {damped:?}")
-            });
-        used[k] = true;
-        assert!(
-            r.poles.iter().any(|l| {
-                stands_for(z_cell, -l.re / l.norm(), ZETA_ROUND_OFF)
-                    && stands_for(fd_cell, l.im.abs() / (2.0 * PI), 1e-12 * l.norm())
-            }),
-            "{what}: ζ {z_cell}, damped f {fd_cell} is none of the reference poles {:?}",
-            r.poles
-        );
-    }
-}
-
-/// Checks every cell of the two comfort tables (a_w, then the unweighted RMS; one row per
-/// speed, one column per road class) against the study's JSON and, when given, a reference
-/// `(a_w, rms)` per speed and class.
-fn check_comfort(
-    b: &mut Browser,
-    json: &Value,
-    options: &StudyOptions,
-    reference: Option<&dyn Fn(f64, RoadClass) -> (f64, f64)>,
-) {
-    let comfort = options.comfort.as_ref().expect("a comfort study");
-    let tables = b.eval(
-        "[...document.querySelectorAll('#comfort table')].map(t => [...t.querySelectorAll('tr')]\
-         .map(tr => [...tr.children].map(c => c.textContent)))",
-    );
-    let tables: Vec<Vec<Vec<String>>> = serde_json::from_value(tables).expect("tables");
-    assert_eq!(tables.len(), 2, "weighted and unweighted");
-    let names: Vec<String> = ["A", "B", "C", "D", "E", "F", "G", "H"]
-        .iter()
-        .map(|c| format!("class {c}"))
-        .collect();
-    for (t, (table, key)) in tables.iter().zip(["weighted_rms", "rms"]).enumerate() {
-        let header = &table[0];
-        assert_eq!(header.len(), 1 + comfort.classes.len(), "{key}: columns");
-        assert_eq!(
-            table.len(),
-            1 + options.speeds.len(),
-            "{key}: a row per speed"
-        );
-        for (row, &v) in table[1..].iter().zip(&options.speeds) {
-            assert_shows(&format!("{key}: speed"), &row[0], v, 0.0, SPEED_DIGITS);
-            for (j, &class) in comfort.classes.iter().enumerate() {
-                let name = &header[1 + j];
-                let letter = name.strip_prefix("class ").expect("a class column");
-                assert!(names.contains(name), "{name}");
-                let study = json["comfort"]["by_speed"][v.to_string()][letter][key]
-                    .as_f64()
-                    .unwrap_or_else(|| panic!("{key} at {v} m/s, {name} in the JSON"));
-                let what = format!("{key} at {v} m/s on {name}");
-                let cell = &row[1 + j];
-                assert_shows(
-                    &format!("{what}, against the study's JSON"),
-                    cell,
-                    study,
-                    0.0,
-                    COMFORT_DIGITS,
-                );
-                if let Some(f) = reference {
-                    let want = f(v, class);
-                    let want = if t == 0 { want.0 } else { want.1 };
-                    assert_shows(
-                        &format!("{what}, against the reference"),
-                        cell,
-                        want,
-                        1e-6 * want,
-                        COMFORT_DIGITS,
-                    );
-                }
-            }
-        }
-    }
-}
-
 /// The study options of the mud bike's page: the real step responses (the study's page hook)
 /// on a short grid for the unoptimized test build, and the comfort of the rider.
 fn mudbike_options() -> StudyOptions {
@@ -468,7 +172,7 @@ fn mudbike_options() -> StudyOptions {
 }
 
 /// The mud bike's references: the equilibrium and undamped frequencies of
-/// /work/shared/specs/mudbike.md as printed there (th_F, th_tF: zero, the rims do not turn and
+/// specs/mudbike.md as printed there (th_F, th_tF: zero, the rims do not turn and
 /// th_tF is pinned), and the modal damping ratios and poles solved here from the linearization
 /// at the study's equilibrium (its `M`, `K`, `C` are checked against finite differences and the
 /// spec's stiffness eigenvalues in tests/mudbike.rs). For the comfort: that linearization with
@@ -745,130 +449,6 @@ fn quarter_car_matrices(p: &QuarterCarParams) -> [DMatrix<f64>; 3] {
         dmatrix![p.k_s, -p.k_s; -p.k_s, p.k_s + p.k_t],
         dmatrix![p.c_s, -p.c_s; -p.c_s, p.c_s + p.c_t],
     ]
-}
-
-/// `|W_k(j 2π f)|` of ISO 2631-1 Annex A, written here from the standard's filters (band
-/// limits f₁ = 0.4, f₂ = 100 Hz; a–v transition f₃ = f₄ = 12.5 Hz, Q₄ = 0.63; upward step
-/// f₅ = 2.37 Hz, Q₅ = 0.91, f₆ = 3.35 Hz, Q₆ = 0.91).
-fn wk(f: f64) -> f64 {
-    let s = Complex::new(0.0, 2.0 * PI * f);
-    let w = |f: f64| 2.0 * PI * f;
-    let one = Complex::new(1.0, 0.0);
-    let (w1, w2, w3, w4, w5, w6) = (w(0.4), w(100.0), w(12.5), w(12.5), w(2.37), w(3.35));
-    let high = s * s / (s * s + s * (2f64.sqrt() * w1) + w1 * w1);
-    let low = Complex::new(w2 * w2, 0.0) / (s * s + s * (2f64.sqrt() * w2) + w2 * w2);
-    let transition = (one + s / w3) / (one + s / (0.63 * w4) + s * s / (w4 * w4));
-    let step = (one + s / (0.91 * w5) + s * s / (w5 * w5))
-        / (one + s / (0.91 * w6) + s * s / (w6 * w6))
-        * (w5 * w5 / (w6 * w6));
-    (high * low * transition * step).norm()
-}
-
-/// How much rougher than class A a road class is in RMS terms: `G_d(n₀)` grows by 4 a class,
-/// so every RMS by 2.
-fn class_factor(class: RoadClass) -> f64 {
-    let k = [RoadClass::A, RoadClass::B, RoadClass::C, RoadClass::D]
-        .iter()
-        .position(|c| *c == class)
-        .unwrap_or_else(|| panic!("{class:?} is not used here"));
-    2f64.powi(k as i32)
-}
-
-/// The references of the comfort tables at `speeds`, from [`comfort_by_hand`].
-fn comfort_references(lm: &LinearModel, speeds: &[f64]) -> impl Fn(f64, RoadClass) -> (f64, f64) {
-    let class_a: Vec<(f64, (f64, f64))> = speeds
-        .iter()
-        .map(|&v| (v, comfort_by_hand(lm, v)))
-        .collect();
-    move |v, class| {
-        let (_, (aw, rms)) = class_a
-            .iter()
-            .find(|(s, _)| *s == v)
-            .expect("a studied speed");
-        (aw * class_factor(class), rms * class_factor(class))
-    }
-}
-
-/// A linear model as the comfort reference needs it: `M`, `K`, `C`, `B_u`, `B_ud`, the row
-/// `J_y` of the comfort point's height (`δy = J_y δq`) and the delay factor of each input at a
-/// speed (`τᵢ = dᵢ / v`, `dᵢ` the input's distance behind the first).
-struct LinearModel {
-    m: DMatrix<f64>,
-    k: DMatrix<f64>,
-    c: DMatrix<f64>,
-    b_u: DMatrix<f64>,
-    b_ud: DMatrix<f64>,
-    j_y: Vec<f64>,
-    behind: Vec<f64>,
-}
-
-/// The comfort point's vertical acceleration on an ISO 8608 road of class A at speed `v`:
-/// `(a_w, rms)` over the comfort band 0.5–80 Hz, from
-/// `(K − ω²M + jωC) X = Σᵢ (B_u + jω B_ud) eᵢ e^{−jωτᵢ}` (solved by LU), the road's one-sided
-/// spectrum `S_u(f) = G_d(n₀) n₀² v / f²` (`n₀ = 0.1 /m`, `G_d(n₀) = 16e-6 · 4^k m³` for class
-/// A, B, … (k = 0, 1, …)), and composite Simpson's rule in `ln f` on 20 000 intervals (the
-/// steps are below 1/40 of every resonance's width and of the delay's period in f here, so the
-/// rule's error is far below the 3 shown digits).
-fn comfort_by_hand(lm: &LinearModel, v: f64) -> (f64, f64) {
-    let g0 = 16e-6;
-    let n = lm.m.nrows();
-    let spectrum = |f: f64| {
-        let w = 2.0 * PI * f;
-        let a = DMatrix::from_fn(n, n, |i, j| {
-            Complex::new(lm.k[(i, j)] - w * w * lm.m[(i, j)], w * lm.c[(i, j)])
-        });
-        let rhs = nalgebra::DVector::from_fn(n, |i, _| {
-            lm.behind
-                .iter()
-                .enumerate()
-                .map(|(col, d)| {
-                    Complex::new(lm.b_u[(i, col)], w * lm.b_ud[(i, col)])
-                        * Complex::from_polar(1.0, -w * d / v)
-                })
-                .sum::<Complex<f64>>()
-        });
-        let x = a.lu().solve(&rhs).expect("K − ω²M + jωC is regular");
-        let y: Complex<f64> = x.iter().zip(&lm.j_y).map(|(x, j)| x * *j).sum();
-        (w * w * y).norm_sqr() * g0 * 0.01 * v / (f * f)
-    };
-    let (lo, hi) = (0.5f64.ln(), 80f64.ln());
-    let n = 20_000;
-    let h = (hi - lo) / n as f64;
-    let (mut weighted, mut plain) = (0.0, 0.0);
-    for i in 0..=n {
-        let f = (lo + i as f64 * h).exp();
-        let simpson = if i == 0 || i == n {
-            1.0
-        } else if i % 2 == 1 {
-            4.0
-        } else {
-            2.0
-        };
-        let g = spectrum(f) * f * simpson * h / 3.0;
-        plain += g;
-        weighted += g * wk(f).powi(2);
-    }
-    (weighted.sqrt(), plain.sqrt())
-}
-
-#[test]
-fn wk_weighting_written_here_matches_the_standards_table() {
-    // ISO 2631-1 Table 3 (Wk, × 1000) at band centre frequencies: the filter above reproduces
-    // the tabulated values to their printed rounding (the table uses the nominal frequencies).
-    for (f, table) in [
-        (1.0, 482.0),
-        (2.0, 531.0),
-        (4.0, 967.0),
-        (6.3, 1054.0),
-        (8.0, 1036.0),
-        (16.0, 768.0),
-    ] {
-        let got = 1000.0 * wk(f);
-        assert!(
-            (got - table).abs() <= 0.02 * table,
-            "Wk({f} Hz) = {got:.1}, table {table}"
-        );
-    }
 }
 
 #[test]

@@ -21,7 +21,9 @@ use std::time::{Duration, Instant};
 
 use serde_json::{Value, json};
 
+pub mod references;
 pub mod shown;
+pub mod tables;
 
 /// How long Chromium may take to start, and a protocol reply to come.
 const TIMEOUT: Duration = Duration::from_secs(60);

@@ -7,8 +7,6 @@
 //! rounding of its own (a spec table's six digits) adds its half unit. Leading zeros are not
 //! significant; every other digit is, trailing zeros included.
 
-#![allow(dead_code)]
-
 /// A number read from the page's text.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Shown {
