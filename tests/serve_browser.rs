@@ -511,6 +511,16 @@ fn quarter_car_page_in_chromium() {
         Some(&comfort_references(&by_hand, &options.speeds)),
     );
     b.screenshot(&out_dir().join("quarter_car.png"));
+
+    // Gravity upwards: the tire would have to pull the wheel down, so the page says the car is
+    // not on the ground rather than "stable".
+    let n = computed(&mut b);
+    set_field(&mut b, "g", "-9.81");
+    wait_computed(&mut b, n);
+    assert_eq!(
+        b.eval("document.getElementById('verdict').textContent"),
+        "NOT RESTING ON THE GROUND"
+    );
     assert_console_clean(&mut b, 0);
     server.stop();
 }

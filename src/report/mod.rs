@@ -56,8 +56,36 @@ impl fmt::Display for ReportError {
 
 impl std::error::Error for ReportError {}
 
+#[cfg(test)]
+mod tests {
+    use super::sig;
+
+    #[test]
+    fn significant_digits_survive_a_carry() {
+        for (x, digits, shown) in [
+            (9.9995, 3, "10.0"),
+            (0.099_96, 3, "0.100"),
+            (0.000_999_96, 3, "0.00100"),
+            (0.000_099_996, 3, "1.00e-4"),
+            (999_999.5, 3, "1.00e6"),
+            (99_999.6, 3, "100000"),
+            (1.234_56, 3, "1.23"),
+            (-0.012_345, 2, "-0.012"),
+            (123_456.0, 6, "123456"),
+            (1_234_567.0, 3, "1.23e6"),
+            (12_345.0, 3, "12345"),
+            (0.0, 3, "0"),
+            (f64::INFINITY, 3, "inf"),
+        ] {
+            assert_eq!(sig(x, digits), shown, "{x} to {digits} digits");
+        }
+    }
+}
+
 /// `x` with `digits` significant digits, in plain notation for moderate magnitudes and in
-/// scientific notation otherwise (`0.000123` → `1.23e-4`).
+/// scientific notation otherwise (`0.000123` → `1.23e-4`). The magnitude is that of the rounded
+/// value, so a rounding that carries into the next power of ten keeps the digit count
+/// (`9.9995` to three digits is `10.0`).
 pub fn sig(x: f64, digits: usize) -> String {
     if !x.is_finite() {
         return x.to_string();
@@ -66,7 +94,11 @@ pub fn sig(x: f64, digits: usize) -> String {
         return "0".to_string();
     }
     let digits = digits.max(1);
-    let e = x.abs().log10().floor() as i32;
+    let rounded = format!("{x:.prec$e}", prec = digits - 1);
+    let e: i32 = rounded
+        .rsplit_once('e')
+        .and_then(|(_, e)| e.parse().ok())
+        .unwrap_or(0);
     if (-3..6).contains(&e) {
         let decimals = (digits as i32 - 1 - e).max(0) as usize;
         format!("{x:.decimals$}")

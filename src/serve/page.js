@@ -106,8 +106,9 @@ function significant(x, digits) {
   function renderStability(s) {
     const box = document.getElementById("stability");
     box.replaceChildren();
-    const verdict = el("p", { class: "verdict " + (s.stable ? "stable" : "unstable") },
-      s.stable ? "Stable" : "UNSTABLE");
+    // An equilibrium whose contacts would have to pull is no rest on the ground, whatever K says.
+    const label = s.on_ground === false ? "NOT RESTING ON THE GROUND" : (s.stable ? "Stable" : "UNSTABLE");
+    const verdict = el("p", { class: "verdict " + (s.stable ? "stable" : "unstable") }, label);
     verdict.id = "verdict";
     box.appendChild(verdict);
     box.appendChild(el("p", {}, s.static));
