@@ -1,6 +1,8 @@
 //! Structural checks on the derived equations, made at compile time:
 //! - every body's mass is positive at the default parameters, and its moment of inertia too if
-//!   it turns (a body whose angle no coordinate moves may have none: it never enters `M`);
+//!   it turns (a body whose angle no coordinate moves may have none: it never enters `M`); a
+//!   turning body with a positive inertia may have a mass of exactly zero: a rotor, such as a
+//!   wheel's spin, whose mass is booked in the body that carries it;
 //!   checked per body, because another body can keep `M` positive definite around a wrong one;
 //! - every coordinate appears somewhere, and some kinetic energy depends on it (else the mass
 //!   matrix has a zero row and column);
@@ -26,7 +28,9 @@ pub fn check(m: &Model, eq: &Equations, errors: &mut Vec<Diagnostic>) {
     for b in &m.bodies {
         let v = g.eval(&[b.mass, b.inertia], &env);
         let (mass, inertia) = (v[0], v[1]);
-        if !(mass > 0.0 && mass.is_finite()) {
+        let turns = g.depends_on(b.angle, |n| matches!(n, Node::Coord(_)));
+        let rotor = mass == 0.0 && turns && inertia > 0.0;
+        if !(rotor || mass > 0.0 && mass.is_finite()) {
             errors.push(
                 Diagnostic::new(
                     b.mass_span,
@@ -35,10 +39,12 @@ pub fn check(m: &Model, eq: &Equations, errors: &mut Vec<Diagnostic>) {
                         b.name
                     ),
                 )
-                .with_hint("a point without mass belongs to another body: make it a `point` there"),
+                .with_hint(
+                    "a point without mass belongs to another body: make it a `point` there (a \
+                     turning body with a positive inertia may have a mass of 0: a rotor)",
+                ),
             );
         }
-        let turns = g.depends_on(b.angle, |n| matches!(n, Node::Coord(_)));
         let ok = if turns { inertia > 0.0 } else { inertia >= 0.0 };
         if !(ok && inertia.is_finite()) {
             errors.push(

@@ -325,6 +325,18 @@ fn structure() {
         10,
         8,
     );
+    // A massless rotor (a wheel's spin whose mass another body carries) is a body.
+    let rotor = base()
+        + "coord th rad \"spin\"\nbody rotor {\n  mass 0\n  inertia m * x0^2\n  \
+           pose at block.centre\n  angle th\n}\n";
+    assert_eq!(errors(&rotor), Vec::new(), "{rotor}");
+    // A body that does not turn cannot be a massless rotor.
+    fails(
+        &with("  mass m", "  mass 0"),
+        "the mass of `block` is 0e0 kg at the default parameters",
+        10,
+        8,
+    );
     fails(
         &with(
             "coord x = 0.1 m \"height\"",
