@@ -782,6 +782,11 @@ fn computations_beyond_the_limit_get_503() {
         let f = r["modes"][0]["frequency_hz"].as_f64().expect("f");
         assert!((f - w).abs() < 1e-9 * w, "{f} vs {w}");
     }
+    // The answer reaches the client before the server's task ends and counts itself out.
+    let until = std::time::Instant::now() + Duration::from_secs(10);
+    while server.monitor.computations() > 0 && std::time::Instant::now() < until {
+        std::thread::sleep(Duration::from_millis(10));
+    }
     assert_eq!(server.monitor.computations(), 0);
     server.stop();
 }
