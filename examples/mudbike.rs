@@ -12,7 +12,7 @@
 
 use std::process::ExitCode;
 
-use mbody::study::cli;
+use mbody::cli;
 
 #[path = "support/mudbike_study.rs"]
 mod mudbike_study;

@@ -1,15 +1,16 @@
-//! The mud bike example's logic, called as the example calls it (`mbody::study::cli::main`):
+//! The mud bike example's logic, called as the example calls it (`mbody::cli::main`):
 //! the spec's numbers through the JSON, the step responses (`step_response`: the exact settled
 //! state, the rate jumps of the ideal step, settling, lift-off in the nonlinear run), the files
 //! of the report, `--set`, and bad input.
 
 use std::path::{Path, PathBuf};
 
+use mbody::cli;
 use mbody::core::{
     ComfortOptions, EquilibriumOptions, Linearization, PointJacobian, RoadClass, SampleGrid,
     Weighting, comfort, find_equilibrium, horizontal_distance,
 };
-use mbody::study::{cli, steps};
+use mbody::study::steps;
 use serde_json::Value;
 
 mbody::model!("models/mudbike.mbd");

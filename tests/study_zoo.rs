@@ -15,10 +15,11 @@ use std::net::{SocketAddr, TcpStream};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
+use mbody::cli;
 use mbody::core::{AnalysisError, Divergence, Model, Parameters, RoadClass, SampleGrid, Weighting};
 use mbody::serve::ServeOptions;
 use mbody::study::steps::{NO_INPUTS, page_hook};
-use mbody::study::{ComfortStudy, StepOptions, Study, StudyError, StudyOptions, cli, run, steps};
+use mbody::study::{ComfortStudy, StepOptions, Study, StudyError, StudyOptions, run, steps};
 use serde_json::Value;
 
 #[path = "../examples/support/mudbike_study.rs"]

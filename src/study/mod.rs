@@ -33,10 +33,7 @@
 //! stops as diverged ([`steps::divergence_limits`]) with the reason. A model without inputs has
 //! no step responses; one without a zero-stiffness direction has its settled state solved
 //! directly.
-//!
-//! The command-line front end of the examples is [`cli`].
 
-pub mod cli;
 pub mod comfort;
 mod render;
 mod step_report;

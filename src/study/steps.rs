@@ -239,7 +239,7 @@ pub fn compute<M: Model>(model: &M, p: &M::Params, study: &mut Study) -> Result<
 pub const PAGE_WITHOUT_NONLINEAR: &str = "the nonlinear simulation: left out on the page so that \
      a recomputation stays within 100 ms (the command-line report has it)";
 
-/// [`compute`] as the page server's step hook ([`crate::serve::Server::with_steps`]): the
+/// [`compute`] as the page server's step hook (`mbody::serve::Server::with_steps`): the
 /// exact linear responses to the ideal and the enveloped step, without the nonlinear
 /// simulation (it takes about as long as all the rest of a recomputation), which the page
 /// lists as not computed.

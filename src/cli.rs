@@ -2,20 +2,23 @@
 //! [--set NAME=VALUE]... [--out DIR] [--json] [--help]`, or `serve [--port N]` for the model's
 //! web page ([`crate::serve::main`]).
 //!
-//! [`main`] parses the arguments, runs the [`Study`](super::Study) and its step responses
+//! [`main`] parses the arguments, runs the [`Study`](crate::study::Study) and its step responses
 //! ([`steps::compute`]), writes the report files and prints the summary
 //! (or, with `--json`, one JSON object) to `out`. Errors go to `err`; the exit
 //! code is 0 on success, 2 for a bad command line (an unknown option or parameter, a value that
 //! is not a number, parameters that describe no physical model, such as a zero mass, checked by
 //! [`validate_parameters`] as the page does: the message says what is valid) and 1 when the
 //! analysis or writing fails. Nothing panics on bad input.
+//!
+//! It sits above [`crate::study`] and [`crate::serve`] (neither knows of it) and is built with the
+//! `serve` feature.
 
 use std::io::Write;
 use std::path::PathBuf;
 
 use mbody_core::{Model, ParamError, Parameters, validate_parameters};
 
-use super::{StudyOptions, run, steps};
+use crate::study::{StudyOptions, run, steps};
 
 /// What the example fixes: its name, the default output directory and the study options.
 #[derive(Debug, Clone, PartialEq)]
