@@ -9,7 +9,8 @@ fn fixture() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/user-crate")
 }
 
-/// A copy of the fixture crate in the test scratch folder, depending on this checkout by path.
+/// A copy of the fixture crate in the test scratch folder, depending on this checkout by path
+/// without the default features (it wants `model!` and the analyses only, as the README says).
 fn setup() -> PathBuf {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("user-crate");
     std::fs::create_dir_all(dir.join("src")).expect("scratch folder");
@@ -18,7 +19,7 @@ fn setup() -> PathBuf {
     let root = env!("CARGO_MANIFEST_DIR");
     let manifest = format!(
         "[package]\nname = \"user-crate\"\nversion = \"0.1.0\"\nedition = \"2024\"\n\n\
-         [dependencies]\nmbody = {{ path = {root:?} }}\n\n[workspace]\n"
+         [dependencies]\nmbody = {{ path = {root:?}, default-features = false }}\n\n[workspace]\n"
     );
     std::fs::write(dir.join("Cargo.toml"), manifest).expect("manifest");
     // The workspace's lock file pins the same versions, so the build needs no registry.
