@@ -2,6 +2,7 @@
 //! Rust items. Every stage reports all the errors it can find before the pipeline stops.
 
 use crate::diag::{Diagnostic, Result};
+use crate::evaluated::EvaluatedModel;
 use crate::generate::{Source, generate};
 use crate::{ast, checks, equations, lower, syntax};
 use proc_macro2::TokenStream;
@@ -75,6 +76,11 @@ impl Checked {
     /// The Rust items of the model: its type, parameter struct, metadata and `Model` impl.
     pub fn tokens(&self, source: &Source) -> TokenStream {
         generate(&self.model, &self.equations, source)
+    }
+
+    /// The model evaluated at run time: one instruction tape per function.
+    pub fn evaluated(&self) -> EvaluatedModel {
+        EvaluatedModel::new(&self.model, &self.equations)
     }
 }
 

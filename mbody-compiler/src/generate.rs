@@ -1,9 +1,11 @@
 //! The Rust items of a compiled model: the model type, its parameter struct, its metadata and the
-//! implementation of `mbody::core::Model` with one generated function per output.
+//! implementation of `mbody::core::Model` with one generated method per function of the table in
+//! `functions.rs`.
 
 use crate::emit::{Emitted, Leaves, emit, float, var};
 use crate::equations::Equations;
-use crate::graph::{Id, Node};
+use crate::functions::{Arg, Function};
+use crate::graph::Node;
 use crate::lower::{ConstraintKind, Drawing, Model, Symbol, TermKind};
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
@@ -67,23 +69,24 @@ impl Signature {
         }
     }
 
-    fn bind_all(&self, e: &Emitted, args: &[&str]) -> TokenStream {
+    fn bind_all(&self, e: &Emitted, args: &[Arg]) -> TokenStream {
         let mut t = TokenStream::new();
-        for a in args {
-            let (used, len) = match *a {
-                "q" => (&e.uses.q, self.n),
-                "qd" => (&e.uses.qd, self.n),
-                "u" => (&e.uses.u, self.m),
-                _ => (&e.uses.ud, self.m),
+        for &a in args {
+            let (used, len) = match a {
+                Arg::T => continue,
+                Arg::Q => (&e.uses.q, self.n),
+                Arg::Qd => (&e.uses.qd, self.n),
+                Arg::U => (&e.uses.u, self.m),
+                Arg::Ud => (&e.uses.ud, self.m),
             };
-            t.extend(self.bind(a, used, len));
+            t.extend(self.bind(a.name(), used, len));
         }
         t
     }
 }
 
 /// The body of a function that writes `outputs` into `out`.
-fn array_fn(sig: &Signature, e: &Emitted, args: &[&str]) -> TokenStream {
+fn array_fn(sig: &Signature, e: &Emitted, args: &[Arg]) -> TokenStream {
     let binds = sig.bind_all(e, args);
     let len = Literal::usize_unsuffixed(e.outputs.len());
     let body = &e.body;
@@ -108,7 +111,7 @@ fn array_fn(sig: &Signature, e: &Emitted, args: &[&str]) -> TokenStream {
     }
 }
 
-fn scalar_fn(sig: &Signature, e: &Emitted, args: &[&str]) -> TokenStream {
+fn scalar_fn(sig: &Signature, e: &Emitted, args: &[Arg]) -> TokenStream {
     let binds = sig.bind_all(e, args);
     let body = &e.body;
     let o = &e.outputs[0];
@@ -116,6 +119,33 @@ fn scalar_fn(sig: &Signature, e: &Emitted, args: &[&str]) -> TokenStream {
         #binds
         #body
         Ok(#o)
+    }
+}
+
+/// The `Model` method of one function: its signature from the table, its body from the graph.
+fn method(sig: &Signature, e: &Emitted, f: Function, params_ty: &syn::Ident) -> TokenStream {
+    let name = format_ident!("{}", f.name());
+    let args = f.args().iter().map(|a| {
+        let ident = format_ident!("{}", a.name());
+        match a {
+            Arg::T => quote! { #ident: f64 },
+            _ => quote! { #ident: &[f64] },
+        }
+    });
+    if f.is_scalar() {
+        let body = scalar_fn(sig, e, f.args());
+        quote! {
+            fn #name(&self, p: &#params_ty, #(#args),*) -> ::core::result::Result<f64, ::mbody::core::SizeError> {
+                #body
+            }
+        }
+    } else {
+        let body = array_fn(sig, e, f.args());
+        quote! {
+            fn #name(&self, p: &#params_ty, #(#args,)* out: &mut [f64]) -> ::core::result::Result<(), ::mbody::core::SizeError> {
+                #body
+            }
+        }
     }
 }
 
@@ -136,48 +166,15 @@ pub fn generate(m: &Model, eq: &Equations, source: &Source) -> TokenStream {
         coords: n,
         inputs: ni,
     };
-    let g = &m.graph;
     let mut counts = Vec::new();
-    let mut emit_fn = |name: &str, outs: &[Id]| {
-        let e = emit(g, outs, &leaves);
-        counts.push((name.to_string(), e.operations));
-        e
-    };
-    let mass = emit_fn("mass_matrix", &eq.mass);
-    let forces = emit_fn("forces", &eq.forces);
-    let static_forces = emit_fn("static_forces", &eq.static_forces);
-    let forces_dq = emit_fn("forces_dq", &eq.forces_dq);
-    let forces_dqd = emit_fn("forces_dqd", &eq.forces_dqd);
-    let forces_du = emit_fn("forces_du", &eq.forces_du);
-    let forces_dud = emit_fn("forces_dud", &eq.forces_dud);
-    let kinetic = emit_fn("kinetic_energy", &[eq.kinetic]);
-    let potential = emit_fn("potential_energy", &[eq.potential]);
-    let dissipation = emit_fn("dissipation", &[eq.dissipation]);
-    let stiffness = emit_fn("stiffness", &eq.stiffness);
-    let points = emit_fn("points", &eq.points);
-    let deflections = emit_fn("contact_deflections", &eq.deflections);
-
-    let all = ["q", "qd", "u", "ud"];
-    let mass_body = array_fn(&sig, &mass, &["q"]);
-    let forces_bodies: Vec<TokenStream> =
-        [&forces, &forces_dq, &forces_dqd, &forces_du, &forces_dud]
-            .iter()
-            .map(|e| array_fn(&sig, e, &all))
-            .collect();
-    let (f0, f1, f2, f3, f4) = (
-        &forces_bodies[0],
-        &forces_bodies[1],
-        &forces_bodies[2],
-        &forces_bodies[3],
-        &forces_bodies[4],
-    );
-    let static_body = array_fn(&sig, &static_forces, &["q", "u"]);
-    let kinetic_body = scalar_fn(&sig, &kinetic, &["q", "qd"]);
-    let potential_body = scalar_fn(&sig, &potential, &["q", "u"]);
-    let dissipation_body = scalar_fn(&sig, &dissipation, &all);
-    let stiffness_body = array_fn(&sig, &stiffness, &["q", "u"]);
-    let points_body = array_fn(&sig, &points, &["q"]);
-    let deflections_body = array_fn(&sig, &deflections, &["q", "u"]);
+    let methods: Vec<TokenStream> = Function::ALL
+        .iter()
+        .map(|&f| {
+            let e = emit(&m.graph, f.outputs(eq), &leaves);
+            counts.push((f.name(), e.operations));
+            method(&sig, &e, f, &params_ty)
+        })
+        .collect();
 
     // ---- metadata ----
     let name = s(&m.name);
@@ -397,57 +394,7 @@ pub fn generate(m: &Model, eq: &Equations, source: &Source) -> TokenStream {
                 &Self::INFO
             }
 
-            fn mass_matrix(&self, p: &#params_ty, q: &[f64], out: &mut [f64]) -> ::core::result::Result<(), ::mbody::core::SizeError> {
-                #mass_body
-            }
-
-            fn forces(&self, p: &#params_ty, t: f64, q: &[f64], qd: &[f64], u: &[f64], ud: &[f64], out: &mut [f64]) -> ::core::result::Result<(), ::mbody::core::SizeError> {
-                #f0
-            }
-
-            fn static_forces(&self, p: &#params_ty, t: f64, q: &[f64], u: &[f64], out: &mut [f64]) -> ::core::result::Result<(), ::mbody::core::SizeError> {
-                #static_body
-            }
-
-            fn forces_dq(&self, p: &#params_ty, t: f64, q: &[f64], qd: &[f64], u: &[f64], ud: &[f64], out: &mut [f64]) -> ::core::result::Result<(), ::mbody::core::SizeError> {
-                #f1
-            }
-
-            fn forces_dqd(&self, p: &#params_ty, t: f64, q: &[f64], qd: &[f64], u: &[f64], ud: &[f64], out: &mut [f64]) -> ::core::result::Result<(), ::mbody::core::SizeError> {
-                #f2
-            }
-
-            fn forces_du(&self, p: &#params_ty, t: f64, q: &[f64], qd: &[f64], u: &[f64], ud: &[f64], out: &mut [f64]) -> ::core::result::Result<(), ::mbody::core::SizeError> {
-                #f3
-            }
-
-            fn forces_dud(&self, p: &#params_ty, t: f64, q: &[f64], qd: &[f64], u: &[f64], ud: &[f64], out: &mut [f64]) -> ::core::result::Result<(), ::mbody::core::SizeError> {
-                #f4
-            }
-
-            fn kinetic_energy(&self, p: &#params_ty, q: &[f64], qd: &[f64]) -> ::core::result::Result<f64, ::mbody::core::SizeError> {
-                #kinetic_body
-            }
-
-            fn potential_energy(&self, p: &#params_ty, t: f64, q: &[f64], u: &[f64]) -> ::core::result::Result<f64, ::mbody::core::SizeError> {
-                #potential_body
-            }
-
-            fn dissipation(&self, p: &#params_ty, t: f64, q: &[f64], qd: &[f64], u: &[f64], ud: &[f64]) -> ::core::result::Result<f64, ::mbody::core::SizeError> {
-                #dissipation_body
-            }
-
-            fn stiffness(&self, p: &#params_ty, t: f64, q: &[f64], u: &[f64], out: &mut [f64]) -> ::core::result::Result<(), ::mbody::core::SizeError> {
-                #stiffness_body
-            }
-
-            fn points(&self, p: &#params_ty, q: &[f64], out: &mut [f64]) -> ::core::result::Result<(), ::mbody::core::SizeError> {
-                #points_body
-            }
-
-            fn contact_deflections(&self, p: &#params_ty, t: f64, q: &[f64], u: &[f64], out: &mut [f64]) -> ::core::result::Result<(), ::mbody::core::SizeError> {
-                #deflections_body
-            }
+            #(#methods)*
         }
     }
 }

@@ -3,7 +3,10 @@
 //!
 //! The stages are [`parse`] ([`Syntax`]), [`check`] ([`Checked`]: names, units, structure,
 //! Lagrange's equations and their derivatives) and [`Checked::tokens`]; [`compile`] runs them all and
-//! [`expand`] is what `mbody::model!` does with its argument. Every error is a [`Diagnostic`]
+//! [`expand`] is what `mbody::model!` does with its argument. [`EvaluatedModel`] is the second back
+//! end: the same graph outputs as instruction tapes, evaluated at run time from the model text
+//! ([`Checked::evaluated`], [`EvaluatedModel::compile`]). Both back ends walk one list of
+//! functions, [`Function`]. Every error is a [`Diagnostic`]
 //! located in the model text; [`Diagnostic::render`] writes it the way rustc writes its own.
 //!
 //! On any text the compiler returns tokens or located errors in bounded time and stack: it runs
@@ -38,16 +41,21 @@ mod diag;
 mod diff;
 mod emit;
 mod equations;
+mod evaluated;
+mod functions;
 mod generate;
 mod graph;
 mod lower;
 mod syntax;
+mod tape;
 #[cfg(test)]
 mod tests;
 mod units;
 
 pub use compile::{Checked, Syntax, check, compile, parse};
 pub use diag::{Diagnostic, Result, Span, line_col};
+pub use evaluated::{EvalError, EvaluatedModel, ParamError, Params, Scratch, State, Variable};
+pub use functions::{Arg, Function};
 pub use generate::Source;
 
 use quote::quote;

@@ -1,0 +1,220 @@
+//! The instruction tape: the graph outputs of one function as a flat list of `f64` operations on
+//! numbered slots, run by a loop instead of compiled.
+//!
+//! A tape reads the same graph, after the same hash-consing (so after the same common
+//! subexpression elimination), as the Rust emitter: the nodes that an output reaches, in arena
+//! order, which is a topological order. Every operation is the one the emitter writes for that
+//! node, with the same `f64` functions, so a tape computes the generated code's numbers.
+//!
+//! Slots hold, in order, the leaves ([`Leaves`]: parameters, `t`, `q`, `q̇`, `u`, `u̇`, a zero and
+//! every constant of the model's tapes), then the results of the operations: operation `k` of a
+//! tape writes slot `base + k`. Leaves are written by the caller; a tape only writes its results.
+
+use crate::functions::Arg;
+use crate::graph::{Fun, Fun2, Graph, Id, Node, apply, apply2};
+use std::collections::HashMap;
+
+/// One operation; its operands are slot numbers, its result goes to the next slot.
+#[derive(Debug, Clone, Copy)]
+enum Op {
+    Add(u32, u32),
+    Mul(u32, u32),
+    Div(u32, u32),
+    Neg(u32),
+    PowI(u32, i32),
+    Call(Fun, u32),
+    Call2(Fun2, u32, u32),
+}
+
+/// Where the leaves of a model live among the slots, and the constants its tapes read.
+#[derive(Debug, Clone)]
+pub struct Leaves {
+    pub params: usize,
+    pub coords: usize,
+    pub inputs: usize,
+    /// Constant values by node, each with its slot.
+    constants: HashMap<Id, u32>,
+    values: Vec<f64>,
+}
+
+impl Leaves {
+    pub fn new(params: usize, coords: usize, inputs: usize) -> Self {
+        Self {
+            params,
+            coords,
+            inputs,
+            constants: HashMap::new(),
+            values: Vec::new(),
+        }
+    }
+
+    /// First slot of an argument.
+    pub fn start(&self, a: Arg) -> usize {
+        let (n, m) = (self.coords, self.inputs);
+        self.params
+            + match a {
+                Arg::T => 0,
+                Arg::Q => 1,
+                Arg::Qd => 1 + n,
+                Arg::U => 1 + 2 * n,
+                Arg::Ud => 1 + 2 * n + m,
+            }
+    }
+
+    /// The slot that always holds zero.
+    pub fn zero(&self) -> usize {
+        self.start(Arg::Ud) + self.inputs
+    }
+
+    /// Number of leaf slots so far: the results of a tape start here.
+    pub fn len(&self) -> usize {
+        self.zero() + 1 + self.values.len()
+    }
+
+    /// Writes the zero and the constants into their slots.
+    pub fn write_constants(&self, slots: &mut [f64]) {
+        let z = self.zero();
+        slots[z] = 0.0;
+        slots[z + 1..z + 1 + self.values.len()].copy_from_slice(&self.values);
+    }
+
+    /// The slot of a leaf in a function with arguments `args`. A placeholder, or a variable the
+    /// function does not take (which its generated code could not read), reads zero.
+    fn slot(&mut self, g: &Graph, id: Id, args: &[Arg]) -> u32 {
+        let has = |a: Arg| args.contains(&a);
+        let s = match g.node(id) {
+            Node::Const(bits) => {
+                let next = self.len() as u32;
+                if let Some(&s) = self.constants.get(&id) {
+                    return s;
+                }
+                self.constants.insert(id, next);
+                self.values.push(f64::from_bits(bits));
+                return next;
+            }
+            Node::Param(k) => k as usize,
+            Node::Time if has(Arg::T) => self.start(Arg::T),
+            Node::Coord(k) if has(Arg::Q) => self.start(Arg::Q) + k as usize,
+            Node::Rate(k) if has(Arg::Qd) => self.start(Arg::Qd) + k as usize,
+            Node::Input(k) if has(Arg::U) => self.start(Arg::U) + k as usize,
+            Node::InputRate(k) if has(Arg::Ud) => self.start(Arg::Ud) + k as usize,
+            _ => self.zero(),
+        };
+        s as u32
+    }
+}
+
+/// The operations of one function and the slot of each of its outputs.
+#[derive(Debug, Clone)]
+pub struct Tape {
+    ops: Vec<Op>,
+    /// First result slot, after every leaf.
+    base: u32,
+    outputs: Vec<u32>,
+}
+
+/// The nodes that `outputs` reach, in arena order.
+fn reached(g: &Graph, outputs: &[Id]) -> Vec<Id> {
+    let size = outputs.iter().map(|i| i.0 as usize + 1).max().unwrap_or(0);
+    let mut seen = vec![false; size];
+    let mut stack = outputs.to_vec();
+    while let Some(n) = stack.pop() {
+        if !std::mem::replace(&mut seen[n.0 as usize], true) {
+            stack.extend(g.node(n).args());
+        }
+    }
+    (0..size as u32)
+        .map(Id)
+        .filter(|i| seen[i.0 as usize])
+        .collect()
+}
+
+/// Registers the constants that `outputs` read, so that every tape of a model can share one leaf
+/// layout. Call for every function before [`Tape::build`].
+pub fn collect_constants(g: &Graph, outputs: &[Id], leaves: &mut Leaves) {
+    for id in reached(g, outputs) {
+        if matches!(g.node(id), Node::Const(_)) {
+            leaves.slot(g, id, &[]);
+        }
+    }
+}
+
+impl Tape {
+    /// The tape of a function with arguments `args` computing `outputs`. Its constants must have
+    /// been collected into `leaves`.
+    pub fn build(g: &Graph, outputs: &[Id], args: &[Arg], leaves: &mut Leaves) -> Tape {
+        let base = leaves.len() as u32;
+        let mut slot: HashMap<Id, u32> = HashMap::new();
+        let mut ops = Vec::new();
+        for id in reached(g, outputs) {
+            let s = |a: Id| slot[&a];
+            let op = match g.node(id) {
+                Node::Add(a, b) => Op::Add(s(a), s(b)),
+                Node::Mul(a, b) => Op::Mul(s(a), s(b)),
+                Node::Div(a, b) => Op::Div(s(a), s(b)),
+                Node::Neg(a) => Op::Neg(s(a)),
+                Node::PowI(a, n) => Op::PowI(s(a), n),
+                Node::Call(f, a) => Op::Call(f, s(a)),
+                Node::Call2(f, a, b) => Op::Call2(f, s(a), s(b)),
+                Node::Const(_)
+                | Node::Param(_)
+                | Node::Coord(_)
+                | Node::Rate(_)
+                | Node::Input(_)
+                | Node::InputRate(_)
+                | Node::Time
+                | Node::Local(_) => {
+                    let leaf = leaves.slot(g, id, args);
+                    slot.insert(id, leaf);
+                    continue;
+                }
+            };
+            ops.push(op);
+            slot.insert(id, base + ops.len() as u32 - 1);
+        }
+        debug_assert_eq!(
+            base as usize,
+            leaves.len(),
+            "constants were collected first"
+        );
+        let outputs = outputs.iter().map(|o| slot[o]).collect();
+        Tape { ops, base, outputs }
+    }
+
+    /// Number of slots the tape needs.
+    pub fn slots(&self) -> usize {
+        self.base as usize + self.ops.len()
+    }
+
+    /// Number of outputs.
+    pub fn len(&self) -> usize {
+        self.outputs.len()
+    }
+
+    /// Number of operations.
+    pub fn operations(&self) -> usize {
+        self.ops.len()
+    }
+
+    /// Runs the tape on `slots` (at least [`Tape::slots`] long, leaves written) and writes its
+    /// outputs into `out` (exactly [`Tape::len`] long).
+    pub fn run(&self, slots: &mut [f64], out: &mut [f64]) {
+        let base = self.base as usize;
+        let slots = &mut slots[..base + self.ops.len()];
+        for (k, op) in self.ops.iter().enumerate() {
+            let x = |i: u32| slots[i as usize];
+            slots[base + k] = match *op {
+                Op::Add(a, b) => x(a) + x(b),
+                Op::Mul(a, b) => x(a) * x(b),
+                Op::Div(a, b) => x(a) / x(b),
+                Op::Neg(a) => -x(a),
+                Op::PowI(a, n) => x(a).powi(n),
+                Op::Call(f, a) => apply(f, x(a)),
+                Op::Call2(f, a, b) => apply2(f, x(a), x(b)),
+            };
+        }
+        for (o, &s) in out.iter_mut().zip(&self.outputs) {
+            *o = slots[s as usize];
+        }
+    }
+}
