@@ -1,0 +1,352 @@
+//! The evaluated model (instruction tapes, `mbody_compiler::EvaluatedModel`) against the generated
+//! code (`mbody::model!`), for every model in `models/`: the same names, the same operation
+//! counts, the same argument checks, and every function at seeded random states and parameters
+//! to 1e-12 relative in the Frobenius norm of its output.
+
+use mbody::core::{Model, Parameters};
+use mbody_compiler::{EvalError, EvaluatedModel, Function, Scratch, State};
+
+mod bicycle_suspension {
+    mbody::model!("models/bicycle_suspension.mbd");
+}
+mod cart_pendulum {
+    mbody::model!("models/cart_pendulum.mbd");
+}
+mod cart_pendulum_inverted {
+    mbody::model!("models/cart_pendulum_inverted.mbd");
+}
+mod double_pendulum {
+    mbody::model!("models/double_pendulum.mbd");
+}
+mod half_car {
+    mbody::model!("models/half_car.mbd");
+}
+mod half_car_wheels {
+    mbody::model!("models/half_car_wheels.mbd");
+}
+mod mudbike {
+    mbody::model!("models/mudbike.mbd");
+}
+mod pendulum {
+    mbody::model!("models/pendulum.mbd");
+}
+mod quarter_car {
+    mbody::model!("models/quarter_car.mbd");
+}
+mod rolling_disk {
+    mbody::model!("models/rolling_disk.mbd");
+}
+mod two_mass_chain {
+    mbody::model!("models/two_mass_chain.mbd");
+}
+
+/// The model files this test covers.
+const COVERED: &[&str] = &[
+    "bicycle_suspension.mbd",
+    "cart_pendulum.mbd",
+    "cart_pendulum_inverted.mbd",
+    "double_pendulum.mbd",
+    "half_car.mbd",
+    "half_car_wheels.mbd",
+    "mudbike.mbd",
+    "pendulum.mbd",
+    "quarter_car.mbd",
+    "rolling_disk.mbd",
+    "two_mass_chain.mbd",
+];
+
+fn text(file: &str) -> String {
+    let path = format!("{}/models/{file}", env!("CARGO_MANIFEST_DIR"));
+    std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"))
+}
+
+/// splitmix64: a seeded stream of uniform numbers in [-1, 1).
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+}
+
+/// One function of the generated code, its output as a vector.
+fn generated<M: Model>(
+    model: &M,
+    p: &M::Params,
+    f: Function,
+    s: &State,
+    len: usize,
+) -> Result<Vec<f64>, mbody::core::SizeError> {
+    let mut out = vec![0.0; len];
+    let o = &mut out;
+    let State { t, q, qd, u, ud } = *s;
+    let scalar = match f {
+        Function::MassMatrix => model.mass_matrix(p, q, o).map(|()| None),
+        Function::Forces => model.forces(p, t, q, qd, u, ud, o).map(|()| None),
+        Function::StaticForces => model.static_forces(p, t, q, u, o).map(|()| None),
+        Function::ForcesDq => model.forces_dq(p, t, q, qd, u, ud, o).map(|()| None),
+        Function::ForcesDqd => model.forces_dqd(p, t, q, qd, u, ud, o).map(|()| None),
+        Function::ForcesDu => model.forces_du(p, t, q, qd, u, ud, o).map(|()| None),
+        Function::ForcesDud => model.forces_dud(p, t, q, qd, u, ud, o).map(|()| None),
+        Function::KineticEnergy => model.kinetic_energy(p, q, qd).map(Some),
+        Function::PotentialEnergy => model.potential_energy(p, t, q, u).map(Some),
+        Function::Dissipation => model.dissipation(p, t, q, qd, u, ud).map(Some),
+        Function::Stiffness => model.stiffness(p, t, q, u, o).map(|()| None),
+        Function::Points => model.points(p, q, o).map(|()| None),
+        Function::ContactDeflections => model.contact_deflections(p, t, q, u, o).map(|()| None),
+    }?;
+    Ok(match scalar {
+        Some(v) => vec![v],
+        None => out,
+    })
+}
+
+fn norm(v: &[f64]) -> f64 {
+    v.iter().map(|x| x * x).sum::<f64>().sqrt()
+}
+
+/// Every function of `model` against the tapes of its file's text.
+fn agree<M: Model>(model: &M, file: &str, seed: u64) {
+    assert!(COVERED.contains(&file), "{file} is not in COVERED");
+    let tape = EvaluatedModel::compile(&text(file)).unwrap_or_else(|e| {
+        panic!("{file}: {}", e[0].render(file, &text(file)));
+    });
+    let info = model.info();
+    let names =
+        |v: &[mbody_compiler::Variable]| v.iter().map(|p| p.name.clone()).collect::<Vec<_>>();
+    let gnames =
+        |v: &[mbody::core::Symbol]| v.iter().map(|p| p.name.to_string()).collect::<Vec<_>>();
+    assert_eq!(tape.name(), info.name);
+    assert_eq!(names(tape.param_info()), gnames(info.params));
+    assert_eq!(names(tape.coordinates()), gnames(info.coordinates));
+    assert_eq!(names(tape.inputs()), gnames(info.inputs));
+    let points: Vec<&str> = info.points.iter().map(|p| p.name).collect();
+    assert_eq!(tape.points(), points.as_slice());
+    assert_eq!(tape.contacts(), info.contacts);
+    let defaults = M::Params::default().values();
+    let tape_defaults = tape.params();
+    assert_eq!(
+        tape_defaults.values(),
+        defaults.as_slice(),
+        "{file}: defaults"
+    );
+    assert_eq!(info.op_counts.len(), Function::ALL.len());
+    for (f, count) in Function::ALL.iter().zip(info.op_counts) {
+        assert_eq!(count.function, f.name());
+        assert_eq!(
+            tape.operations(*f),
+            count.operations,
+            "{file}: {}",
+            f.name()
+        );
+    }
+
+    let (n, m) = (info.coordinates.len(), info.inputs.len());
+    let mut rng = Rng(seed);
+    let mut scratch = Scratch::default();
+    for trial in 0..5 {
+        // Trial 0 is the file's parameters; the others scale every parameter by 1 ± 10 %.
+        let mut p = M::Params::default();
+        let mut tp = tape.params();
+        if trial > 0 {
+            for sym in info.params {
+                let v = sym.default * (1.0 + 0.1 * rng.next());
+                p.set(sym.name, v).unwrap();
+                tp.set(sym.name, v).unwrap();
+            }
+        }
+        let q: Vec<f64> = info
+            .coordinates
+            .iter()
+            .map(|c| c.default + 0.05 * rng.next())
+            .collect();
+        let qd: Vec<f64> = (0..n).map(|_| rng.next()).collect();
+        let u: Vec<f64> = info
+            .inputs
+            .iter()
+            .map(|c| c.default + 0.02 * rng.next())
+            .collect();
+        let ud: Vec<f64> = (0..m).map(|_| rng.next()).collect();
+        let t = 1.0 + rng.next();
+        let s = State {
+            t,
+            q: &q,
+            qd: &qd,
+            u: &u,
+            ud: &ud,
+        };
+        for f in Function::ALL {
+            let len = tape.output_len(f);
+            let want = generated(model, &p, f, &s, len)
+                .unwrap_or_else(|e| panic!("{file}: generated {}: {e}", f.name()));
+            let mut got = vec![f64::NAN; len];
+            tape.eval(f, &tp, &s, &mut scratch, &mut got)
+                .unwrap_or_else(|e| panic!("{file}: tape {}: {e}", f.name()));
+            let what = format!("{file}, trial {trial}, {}", f.name());
+            assert!(
+                want.iter().all(|x| x.is_finite()),
+                "{what}: generated {want:?}"
+            );
+            assert!(got.iter().all(|x| x.is_finite()), "{what}: tape {got:?}");
+            let diff: Vec<f64> = got.iter().zip(&want).map(|(a, b)| a - b).collect();
+            assert!(
+                norm(&diff) <= 1e-12 * norm(&want),
+                "{what}: |tape - generated| = {:e}, |generated| = {:e}",
+                norm(&diff),
+                norm(&want)
+            );
+            if f.is_scalar() {
+                let v = tape.eval_scalar(f, &tp, &s, &mut scratch).unwrap();
+                assert_eq!(v, got[0], "{what}: eval_scalar");
+            }
+        }
+        // The argument checks agree: a `q` one too long, an `out` one too short.
+        let long: Vec<f64> = q.iter().copied().chain([0.0]).collect();
+        let bad = State { q: &long, ..s };
+        for f in Function::ALL {
+            let len = tape.output_len(f);
+            let g = generated(model, &p, f, &bad, len).unwrap_err();
+            let e = tape
+                .eval(f, &tp, &bad, &mut scratch, &mut vec![0.0; len])
+                .unwrap_err();
+            let expected = EvalError::Size {
+                argument: g.argument,
+                expected: g.expected,
+                found: g.found,
+            };
+            assert_eq!(e, expected, "{file}: {}", f.name());
+            if !f.is_scalar() {
+                let g = generated(model, &p, f, &s, len + 1).unwrap_err();
+                let e = tape
+                    .eval(f, &tp, &s, &mut scratch, &mut vec![0.0; len + 1])
+                    .unwrap_err();
+                assert_eq!((g.argument, g.expected, g.found), ("out", len, len + 1));
+                assert_eq!(
+                    e,
+                    EvalError::Size {
+                        argument: "out",
+                        expected: len,
+                        found: len + 1
+                    }
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn every_model_file_is_covered() {
+    let dir = format!("{}/models", env!("CARGO_MANIFEST_DIR"));
+    let mut files: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|f| f.ends_with(".mbd"))
+        .collect();
+    files.sort();
+    assert_eq!(files, COVERED);
+}
+
+#[test]
+fn bicycle_suspension() {
+    agree(
+        &bicycle_suspension::BicycleSuspension,
+        "bicycle_suspension.mbd",
+        1,
+    );
+}
+
+#[test]
+fn cart_pendulum() {
+    agree(&cart_pendulum::CartPendulum, "cart_pendulum.mbd", 2);
+}
+
+#[test]
+fn cart_pendulum_inverted() {
+    agree(
+        &cart_pendulum_inverted::CartPendulumInverted,
+        "cart_pendulum_inverted.mbd",
+        3,
+    );
+}
+
+#[test]
+fn double_pendulum() {
+    agree(&double_pendulum::DoublePendulum, "double_pendulum.mbd", 4);
+}
+
+#[test]
+fn half_car() {
+    agree(&half_car::HalfCar, "half_car.mbd", 5);
+}
+
+#[test]
+fn half_car_wheels() {
+    agree(&half_car_wheels::HalfCarWheels, "half_car_wheels.mbd", 6);
+}
+
+#[test]
+fn mudbike() {
+    agree(&mudbike::MudBike, "mudbike.mbd", 7);
+}
+
+#[test]
+fn pendulum() {
+    agree(&pendulum::Pendulum, "pendulum.mbd", 8);
+}
+
+#[test]
+fn quarter_car() {
+    agree(&quarter_car::QuarterCar, "quarter_car.mbd", 9);
+}
+
+#[test]
+fn rolling_disk() {
+    agree(&rolling_disk::Disk, "rolling_disk.mbd", 10);
+}
+
+#[test]
+fn two_mass_chain() {
+    agree(&two_mass_chain::Chain, "two_mass_chain.mbd", 11);
+}
+
+/// One scratch shared by two models, used in turn: each evaluation gets its own model's constants.
+#[test]
+fn a_scratch_follows_the_model_it_is_used_with() {
+    let a = EvaluatedModel::compile(&text("quarter_car.mbd")).unwrap();
+    let b = EvaluatedModel::compile(&text("mudbike.mbd")).unwrap();
+    let (pa, pb) = (a.params(), b.params());
+    let qa: Vec<f64> = a.coordinates().iter().map(|c| c.default).collect();
+    let qb: Vec<f64> = b.coordinates().iter().map(|c| c.default).collect();
+    let mass = |m: &EvaluatedModel, p, q: &[f64], scratch: &mut Scratch| {
+        let mut out = vec![0.0; m.output_len(Function::MassMatrix)];
+        let s = State {
+            q,
+            ..State::default()
+        };
+        m.eval(Function::MassMatrix, p, &s, scratch, &mut out)
+            .unwrap();
+        out
+    };
+    let (mut own_a, mut own_b, mut shared) =
+        (Scratch::default(), Scratch::default(), Scratch::default());
+    let ma = mass(&a, &pa, &qa, &mut own_a);
+    let mb = mass(&b, &pb, &qb, &mut own_b);
+    for _ in 0..2 {
+        assert_eq!(mass(&a, &pa, &qa, &mut shared), ma);
+        assert_eq!(mass(&b, &pb, &qb, &mut shared), mb);
+    }
+    let s = State {
+        q: &qa,
+        ..State::default()
+    };
+    let mut out = vec![0.0; a.output_len(Function::MassMatrix)];
+    assert_eq!(
+        a.eval(Function::MassMatrix, &pb, &s, &mut shared, &mut out),
+        Err(EvalError::ForeignParams)
+    );
+}
