@@ -218,3 +218,81 @@ impl Tape {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::graph::Env;
+
+    /// Every kind of node, against the graph's own evaluator.
+    #[test]
+    fn a_tape_computes_what_the_graph_evaluates() {
+        let mut g = Graph::new();
+        let p = g.leaf(Node::Param(1));
+        let t = g.leaf(Node::Time);
+        let q0 = g.leaf(Node::Coord(0));
+        let q1 = g.leaf(Node::Coord(1));
+        let r1 = g.leaf(Node::Rate(1));
+        let u = g.leaf(Node::Input(0));
+        let ud = g.leaf(Node::InputRate(0));
+        let c = g.num(2.5);
+        let s = g.call(Fun::Sin, q0);
+        let a = g.mul(s, p);
+        let b = g.div(a, q1);
+        let n = g.neg(b);
+        let w = g.powi(n, 3);
+        let x = g.call2(Fun2::Atan2, w, r1);
+        let y = g.add(x, c);
+        let z = g.call2(Fun2::Max, y, u);
+        let sign = g.call(Fun::Sign, ud);
+        let tt = g.mul(t, sign);
+        let outputs = [z, tt, q1, c, s];
+        let env = Env {
+            params: vec![7.0, 1.3],
+            coords: vec![0.4, -0.8],
+            rates: vec![0.0, 2.0],
+            inputs: vec![0.1],
+            input_rates: vec![-0.2],
+            time: 0.7,
+            locals: Vec::new(),
+        };
+        let want = g.eval(&outputs, &env);
+
+        let args = [Arg::T, Arg::Q, Arg::Qd, Arg::U, Arg::Ud];
+        let mut leaves = Leaves::new(2, 2, 1);
+        collect_constants(&g, &outputs, &mut leaves);
+        let tape = Tape::build(&g, &outputs, &args, &mut leaves);
+        assert_eq!(tape.operations(), 10);
+        let mut slots = vec![f64::NAN; tape.slots()];
+        leaves.write_constants(&mut slots);
+        slots[..2].copy_from_slice(&env.params);
+        slots[leaves.start(Arg::T)] = env.time;
+        let q = leaves.start(Arg::Q);
+        slots[q..q + 2].copy_from_slice(&env.coords);
+        let qd = leaves.start(Arg::Qd);
+        slots[qd..qd + 2].copy_from_slice(&env.rates);
+        slots[leaves.start(Arg::U)] = env.inputs[0];
+        slots[leaves.start(Arg::Ud)] = env.input_rates[0];
+        let mut got = vec![f64::NAN; tape.len()];
+        tape.run(&mut slots, &mut got);
+        assert_eq!(got, want);
+    }
+
+    /// A variable that a function does not take reads zero, like a placeholder in the emitter.
+    #[test]
+    fn variables_outside_the_arguments_read_zero() {
+        let mut g = Graph::new();
+        let q = g.leaf(Node::Coord(0));
+        let r = g.leaf(Node::Rate(0));
+        let e = g.add(q, r);
+        let mut leaves = Leaves::new(0, 1, 0);
+        collect_constants(&g, &[e], &mut leaves);
+        let tape = Tape::build(&g, &[e], &[Arg::Q], &mut leaves);
+        let mut slots = vec![5.0; tape.slots()];
+        leaves.write_constants(&mut slots);
+        slots[leaves.start(Arg::Q)] = 1.5;
+        let mut out = [0.0];
+        tape.run(&mut slots, &mut out);
+        assert_eq!(out, [1.5]);
+    }
+}

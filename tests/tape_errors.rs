@@ -1,0 +1,158 @@
+//! The evaluated model on bad input: broken model text gives the compiler's located diagnostics
+//! (never a panic), and bad parameters are refused with what would be right.
+
+use mbody_compiler::{EvaluatedModel, Function, ParamError, Scratch, State, line_col};
+
+const FILE: &str = "quarter_car.mbd";
+
+fn quarter_car() -> String {
+    let path = format!("{}/models/{FILE}", env!("CARGO_MANIFEST_DIR"));
+    std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"))
+}
+
+/// `text` with the first `from` replaced by `to`, and the (line, column) where `to` starts.
+fn edit(text: &str, from: &str, to: &str) -> (String, (usize, usize)) {
+    let at = text
+        .find(from)
+        .unwrap_or_else(|| panic!("`{from}` not in the text"));
+    let edited = format!("{}{to}{}", &text[..at], &text[at + from.len()..]);
+    let before = &edited[..at];
+    let line = before.matches('\n').count() + 1;
+    let col = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+    (edited, (line, col))
+}
+
+fn errors(text: &str) -> Vec<mbody_compiler::Diagnostic> {
+    match EvaluatedModel::compile(text) {
+        Ok(_) => panic!("a broken model compiled"),
+        Err(e) => e,
+    }
+}
+
+#[test]
+fn an_unknown_unit_is_located() {
+    let (text, (line, col)) = edit(
+        &quarter_car(),
+        "N/m    \"suspension stiffness\"",
+        "furlong \"x\"",
+    );
+    let errs = errors(&text);
+    let e = errs
+        .iter()
+        .find(|e| e.message.contains("furlong"))
+        .expect("an error naming the unit");
+    assert_eq!(line_col(&text, e.span.start), (line, col));
+    let shown = e.render(FILE, &text);
+    assert!(
+        shown.starts_with(&format!("{FILE}:{line}:{col}: ")),
+        "{shown}"
+    );
+    assert!(shown.contains("param k_s = 20e3  furlong"), "{shown}");
+}
+
+#[test]
+fn an_unknown_name_is_located() {
+    let (text, (line, col)) = edit(&quarter_car(), "mass m_s", "mass m_x");
+    let errs = errors(&text);
+    let e = errs
+        .iter()
+        .find(|e| e.message.contains("m_x"))
+        .expect("an error naming `m_x`");
+    assert_eq!(line_col(&text, e.span.start), (line, col + "mass ".len()));
+}
+
+#[test]
+fn a_syntax_error_is_located_inside_the_text() {
+    let (text, _) = edit(&quarter_car(), "pose free(0, z_s)", "pose free(0, z_s");
+    let errs = errors(&text);
+    let lines = text.lines().count();
+    for e in &errs {
+        assert!(
+            e.span.start <= e.span.end && e.span.end <= text.len(),
+            "{e:?}"
+        );
+        let (line, _) = line_col(&text, e.span.start);
+        assert!((1..=lines).contains(&line), "{e:?}");
+        assert!(
+            e.render(FILE, &text)
+                .starts_with(&format!("{FILE}:{line}:"))
+        );
+    }
+}
+
+/// Every prefix of the mud bike's text, cut at a character boundary every few bytes: compiled
+/// tapes or located errors, never a panic; whatever compiles evaluates.
+#[test]
+fn every_truncation_of_the_mud_bike_is_answered() {
+    let path = format!("{}/models/mudbike.mbd", env!("CARGO_MANIFEST_DIR"));
+    let full = std::fs::read_to_string(path).unwrap();
+    let mut scratch = Scratch::default();
+    for cut in (0..full.len())
+        .step_by(41)
+        .filter(|&c| full.is_char_boundary(c))
+    {
+        let text = &full[..cut];
+        match EvaluatedModel::compile(text) {
+            Ok(m) => {
+                let q: Vec<f64> = m.coordinates().iter().map(|c| c.default).collect();
+                let mut out = vec![0.0; m.output_len(Function::MassMatrix)];
+                let s = State {
+                    q: &q,
+                    ..State::default()
+                };
+                m.eval(
+                    Function::MassMatrix,
+                    &m.params(),
+                    &s,
+                    &mut scratch,
+                    &mut out,
+                )
+                .unwrap();
+            }
+            Err(errs) => {
+                assert!(!errs.is_empty(), "cut at {cut}: no diagnostic");
+                for e in &errs {
+                    assert!(e.span.end <= text.len(), "cut at {cut}: {e:?}");
+                    let shown = e.render("mudbike.mbd", text);
+                    let (line, col) = line_col(text, e.span.start);
+                    assert!(shown.starts_with(&format!("mudbike.mbd:{line}:{col}: ")));
+                }
+            }
+        }
+    }
+    assert!(EvaluatedModel::compile(&full).is_ok());
+}
+
+#[test]
+fn bad_parameters_are_refused() {
+    let m = EvaluatedModel::compile(&quarter_car()).unwrap();
+    let mut p = m.params();
+    assert_eq!(p.get("k_s"), Ok(20e3));
+    match p.set("k_z", 1.0) {
+        Err(ParamError::Unknown { name, valid }) => {
+            assert_eq!(name, "k_z");
+            let names: Vec<String> = m.param_info().iter().map(|v| v.name.clone()).collect();
+            assert_eq!(valid, names);
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(matches!(
+        p.set("k_s", f64::NAN),
+        Err(ParamError::NotFinite { .. })
+    ));
+    assert!(matches!(
+        p.set("k_s", f64::INFINITY),
+        Err(ParamError::NotFinite { .. })
+    ));
+    assert_eq!(p.get("k_s"), Ok(20e3), "a refused value changes nothing");
+    p.set("k_s", 25e3).unwrap();
+    assert_eq!(p.get("k_s"), Ok(25e3));
+    assert!(
+        ParamError::Unknown {
+            name: "k_z".into(),
+            valid: vec!["k_s".into()]
+        }
+        .to_string()
+        .contains("k_s")
+    );
+}
