@@ -2,9 +2,11 @@
 //! ([`crate::tape`]), evaluated at run time from the model text, with no Rust to compile.
 //!
 //! It computes what the generated code computes, from the same graph outputs with the same
-//! operations, so the two agree to rounding (in practice bit for bit). Parameters are run-time
-//! values by name with the file's defaults ([`Params`]), SI units like the generated code's.
-//! Evaluation allocates nothing: the slots live in a [`Scratch`] that the caller owns and reuses.
+//! operations, so the two agree to rounding (`powi`, for one, may be expanded differently by the
+//! optimizer of the generated code). Parameters are run-time values by name with the file's
+//! defaults ([`Params`]), SI units like the generated code's. The slots live in a [`Scratch`] that
+//! the caller owns and reuses: its first use with a model sizes it, and then evaluation allocates
+//! nothing.
 
 use crate::compile::{check, parse};
 use crate::diag::Diagnostic;
