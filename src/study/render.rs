@@ -128,11 +128,21 @@ impl Study {
             .iter()
             .filter(|c| c.kind == ConstraintKind::Rolling)
             .count();
+        let rolling = match rolling {
+            0 => String::new(),
+            1 => "; the rolling constraint ẋ + r θ̇ = 0 restricts velocities but integrates to \
+                  x = x0 - r θ, so it too is a relation between positions and removes one \
+                  coordinate"
+                .to_string(),
+            n => format!(
+                "; the {n} rolling constraints ẋ + r θ̇ = 0 restrict velocities but integrate to \
+                 x = x0 - r θ, so they too are relations between positions, and each removes one \
+                 coordinate"
+            ),
+        };
         b.push(Block::Paragraph(format!(
-            "Every constraint is holonomic: pins and sliders are relations between positions; \
-             the {rolling} rolling constraint(s) ẋ + r θ̇ = 0 restrict velocities but integrate \
-             to x = x0 - r θ, so they too are relations between positions, and each removes one \
-             coordinate."
+            "Every constraint is holonomic: poses, pins and sliders are relations between \
+             positions{rolling}."
         )));
         let mut t = Table::new(
             "Generalized coordinates q",
