@@ -27,8 +27,14 @@ mod half_car_wheels {
 mod mudbike {
     mbody::model!("models/mudbike.mbd");
 }
+mod ostrad_adagio {
+    mbody::model!("models/ostrad_adagio.mbd");
+}
 mod pendulum {
     mbody::model!("models/pendulum.mbd");
+}
+mod radical {
+    mbody::model!("models/radical.mbd");
 }
 mod quarter_car {
     mbody::model!("models/quarter_car.mbd");
@@ -49,8 +55,10 @@ const COVERED: &[&str] = &[
     "half_car.mbd",
     "half_car_wheels.mbd",
     "mudbike.mbd",
+    "ostrad_adagio.mbd",
     "pendulum.mbd",
     "quarter_car.mbd",
+    "radical.mbd",
     "rolling_disk.mbd",
     "two_mass_chain.mbd",
 ];
@@ -292,6 +300,16 @@ fn half_car_wheels() {
 #[test]
 fn mudbike() {
     agree(&mudbike::MudBike, "mudbike.mbd", 7);
+}
+
+#[test]
+fn ostrad_adagio() {
+    agree(&ostrad_adagio::OstradAdagio, "ostrad_adagio.mbd", 12);
+}
+
+#[test]
+fn radical() {
+    agree(&radical::Radical, "radical.mbd", 13);
 }
 
 #[test]

@@ -199,7 +199,18 @@ fn unphysical_defaults_are_located_errors() {
         )
     };
     each_fails(&[second("-0.5 * m", "1 [kg*m^2]")], "mass", 14);
-    each_fails(&[second("0 [kg]", "1 [kg*m^2]")], "mass", 14);
+    // A turning body with an inertia may be a massless rotor; one that does not turn may not.
+    assert_eq!(
+        outcomes(&[second("0 [kg]", "1 [kg*m^2]")]),
+        vec![Outcome::Compiled]
+    );
+    each_fails(
+        &[format!(
+            "{BASE}body other {{\n  mass 0 [kg]\n  inertia 1 [kg*m^2]\n  pose at block.centre\n  angle 0\n}}\n"
+        )],
+        "mass",
+        13,
+    );
     each_fails(&[second("m", "-1 [kg*m^2]")], "inertia", 15);
     each_fails(&[second("m", "0 [kg*m^2]")], "inertia", 15);
     each_fails(&[second("m", "0 / 0 [kg*m^2]")], "inertia", 15);
