@@ -8,6 +8,7 @@
 //! (a negative suspension stiffness, gravity upwards, a frame without mass) give a typed
 //! answer in bounded work.
 
+mod common;
 mod serve_support;
 
 use std::io::{Read, Write};
@@ -15,10 +16,11 @@ use std::net::{SocketAddr, TcpStream};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-use mbody::core::{AnalysisError, Divergence, Model, Parameters, RoadClass, SampleGrid, Weighting};
+use common::study::{SPEEDS, Y, zoo_options as options};
+use mbody::core::{AnalysisError, Divergence, Model, Parameters};
 use mbody::serve::ServeOptions;
 use mbody::study::steps::{NO_INPUTS, page_hook};
-use mbody::study::{ComfortStudy, StepOptions, Study, StudyError, StudyOptions, cli, run, steps};
+use mbody::study::{Study, StudyError, StudyOptions, cli, run, steps};
 use serde_json::Value;
 
 #[path = "../examples/support/mudbike_study.rs"]
@@ -35,40 +37,6 @@ mbody::model!("models/half_car_wheels.mbd");
 mbody::model!("models/double_pendulum.mbd");
 mbody::model!("models/cart_pendulum.mbd");
 mbody::model!("models/cart_pendulum_inverted.mbd");
-
-/// The speeds of every study here.
-const SPEEDS: [f64; 3] = [1.0, 5.0, 10.0];
-/// The step height.
-const Y: f64 = 0.05;
-
-/// Study options for a model: steps at [`SPEEDS`] (the enveloped step and the nonlinear run
-/// when a tire radius is named), comfort at `point` on roads A and C.
-fn options(
-    wheelbase: Option<(&str, &str)>,
-    tire_radius: Option<&str>,
-    point: &str,
-    pinned: &[&str],
-) -> StudyOptions {
-    StudyOptions {
-        pinned: pinned.iter().map(|s| s.to_string()).collect(),
-        wheelbase_points: wheelbase.map(|(a, b)| (a.into(), b.into())),
-        speeds: SPEEDS.to_vec(),
-        step_height: Y,
-        step: StepOptions {
-            grid: SampleGrid {
-                t_end: 1.5,
-                dt: 1e-3,
-            },
-            tire_radius: tire_radius.map(str::to_string),
-            ..StepOptions::default()
-        },
-        comfort: Some(ComfortStudy::new(
-            point,
-            &[RoadClass::A, RoadClass::C],
-            Weighting::Wk,
-        )),
-    }
-}
 
 fn out_dir(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("mbody-study-zoo-{}-{name}", std::process::id()));

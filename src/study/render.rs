@@ -559,7 +559,7 @@ impl Study {
                 "0".into(),
                 sig(l.abs() / (2.0 * std::f64::consts::PI), 5),
                 "-".into(),
-                "1".into(),
+                if *l < 0.0 { "1" } else { "-1" }.into(),
                 if *l < 0.0 {
                     "real (overdamped)"
                 } else {

@@ -1,6 +1,10 @@
 //! Checks shared by the integration tests: generated Jacobians against central differences of the
-//! generated forces, and a small deterministic random generator.
+//! generated forces, a small deterministic random generator, the study fixtures ([`study`]) and
+//! the tables of the summary and the report read back as numbers ([`tables`]).
 #![allow(dead_code)]
+
+pub mod study;
+pub mod tables;
 
 use mbody::core::Model;
 
