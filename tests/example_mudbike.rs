@@ -3,14 +3,21 @@
 //! state, the rate jumps of the ideal step, settling, lift-off in the nonlinear run), the files
 //! of the report, `--set`, and bad input.
 
+mod common;
+mod zoo_support;
+
+use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
+use common::modal::{envelope, first_order_poles, modal_damping_ratios};
+use common::study::mudbike_linearization;
 use mbody::core::{
-    ComfortOptions, EquilibriumOptions, Linearization, PointJacobian, RoadClass, SampleGrid,
-    Weighting, comfort, find_equilibrium, horizontal_distance,
+    ComfortOptions, Complex, PointJacobian, Profile, ResponseOptions, RoadClass, RoadInput,
+    SampleGrid, Weighting, comfort, linear_response,
 };
 use mbody::study::{cli, steps};
 use serde_json::Value;
+use zoo_support::generalized_eigen;
 
 mbody::model!("models/mudbike.mbd");
 
@@ -126,24 +133,39 @@ fn spec_numbers_through_json() {
     }
     six(f(&j["wheelbase"]), 0.849845);
     assert_eq!(j["stable"], Value::Bool(true));
-    // One modal damping ratio is about 5 (spec): damping far from proportional.
-    let zmax = j["modal_damping_ratios"]
-        .as_array()
-        .expect("ratios")
-        .iter()
-        .filter_map(Value::as_f64)
-        .fold(0.0, f64::max);
-    assert!(
-        (4.0..6.0).contains(&zmax),
-        "largest modal damping ratio {zmax}"
-    );
+    // The modal damping ratios and the exact poles against the eigen solutions of the
+    // linearization solved here (nalgebra directly): ζ_r = x_rᵀ C x_r / (2 ω_r), and the
+    // eigenvalues of the first-order matrix assembled here.
+    let (lin, _) = mudbike_linearization(&MudBike, &MudBikeParams::default());
+    let (m, c, k) = (&lin.mass, &lin.damping, &lin.stiffness);
+    let (omega2, x) = generalized_eigen(m, k);
+    let modal = modal_damping_ratios(&omega2, &x, c);
+    let ratios = j["modal_damping_ratios"].as_array().expect("ratios");
+    assert_eq!(ratios.len(), modal.len());
+    for (got, want) in ratios.iter().zip(&modal) {
+        match want {
+            Some(z) => assert!((f(got) - z).abs() <= 1e-9 * z, "modal ζ {got} vs {z}"),
+            None => assert!(got.is_null(), "the rolling mode has no ratio: {got}"),
+        }
+    }
+    let poles = first_order_poles(m, c, k);
     let damped = j["damped_modes"].as_array().expect("damped modes");
     assert!(!damped.is_empty());
     for d in damped {
+        let l = Complex::new(f(&d["eigenvalue"][0]), f(&d["eigenvalue"][1]));
+        let near = poles
+            .iter()
+            .map(|p| (p - l).norm())
+            .fold(f64::INFINITY, f64::min);
         assert!(
-            f(&d["frequency_hz"]) > 0.0 && f(&d["damping_ratio"]) > 0.0,
+            near <= 1e-9 * l.norm(),
+            "pole {l}: {near:e} from the nearest"
+        );
+        assert!(
+            (f(&d["damping_ratio"]) - -l.re / l.norm()).abs() <= 1e-12,
             "{d}"
         );
+        assert!((f(&d["frequency_hz"]) - l.norm() / (2.0 * PI)).abs() <= 1e-12 * l.norm());
     }
     for c in j["step_cases"].as_array().expect("cases") {
         assert_eq!(c["computed"], Value::Bool(true));
@@ -162,12 +184,8 @@ fn check_comfort(j: &Value) {
     assert_eq!(c["weighting"], "Wk");
     assert_eq!(c["classes"], serde_json::json!(["A", "B", "C", "D"]));
     let p = MudBikeParams::default();
-    let eq = find_equilibrium(&MudBike, &p, &EquilibriumOptions::default().pin("th_tF"))
-        .expect("equilibrium");
-    let lin = Linearization::at_equilibrium(&MudBike, &p, &eq).expect("linearization");
+    let (lin, wb) = mudbike_linearization(&MudBike, &p);
     let points = PointJacobian::of(&MudBike, &p, lin.q0.as_slice()).expect("point Jacobian");
-    let wb = horizontal_distance(&MudBike, &p, lin.q0.as_slice(), "front_tire", "rear_tire")
-        .expect("wheelbase");
     let by_speed = c["by_speed"].as_object().expect("by_speed");
     let mut keys: Vec<&str> = by_speed.keys().map(String::as_str).collect();
     keys.sort_unstable();
@@ -238,6 +256,7 @@ fn check_step_response(j: &Value) {
     let launch = f(&p["c_cont"]) * y / f(&p["m_tire"]);
     assert!((launch - 20.0).abs() < 1e-12);
     let heights = ["y_f", "y_tF", "y_tB"];
+    let (lin, wb) = mudbike_linearization(&MudBike, &MudBikeParams::default());
     for (key, v) in [("1", 1.0), ("5", 5.0), ("10", 10.0)] {
         let s = &steps[key];
         assert!(
@@ -290,8 +309,43 @@ fn check_step_response(j: &Value) {
             "{key}"
         );
         assert!((f(&settling["band"]) - 0.02 * y).abs() < 1e-15);
+        // The settling time is the last sample outside the band of the exact response followed
+        // here over the 30 s: its envelope, fitted to the pole that carries it, is checked in
+        // tests/responses_mudbike.rs.
         let t = f(&settling["time"]);
-        assert!(t > 3.0 && t < 30.0, "{key}: settling time {t}");
+        let road = RoadInput::front_rear(
+            &Profile::Step {
+                height: y,
+                time: 0.0,
+            },
+            wb,
+            v,
+        )
+        .expect("road");
+        let grid = SampleGrid {
+            t_end: 30.0,
+            dt: 1e-3,
+        };
+        let options = ResponseOptions {
+            grid,
+            ..Default::default()
+        };
+        let r = linear_response(&lin, &road, None, &options).expect("response");
+        let rows: Vec<(usize, f64)> = heights
+            .iter()
+            .map(|h| {
+                (
+                    lin.coordinates.iter().position(|c| c == h).expect("height"),
+                    y,
+                )
+            })
+            .collect();
+        let env = envelope(&r, lin.q0.as_slice(), &rows, (5.0, 25.0), 0.02 * y);
+        assert!(
+            (t - env.last_outside).abs() <= grid.dt + 1e-9,
+            "{key}: settling time {t} vs {}",
+            env.last_outside
+        );
         let mut settled: Vec<&str> = settling["coordinates"]
             .as_object()
             .expect("settling coordinates")

@@ -21,6 +21,7 @@ mod zoo_support;
 
 use std::f64::consts::PI;
 
+use common::modal::{first_order_poles, modal_damping_ratios};
 use common::study::zoo_options;
 use common::tables::{ReadTable, Shown, assert_shows, html_table, text_table};
 use mbody::core::{ComfortOptions, Complex, RoadClass, Weighting};
@@ -99,18 +100,6 @@ fn both(summary: &str, html: &str, title: &str) -> ReadTable {
     text
 }
 
-/// The poles of `A = [[0, I], [−M⁻¹K, −M⁻¹C]]`, assembled here.
-fn first_order_poles(m: &DMatrix<f64>, c: &DMatrix<f64>, k: &DMatrix<f64>) -> Vec<Complex<f64>> {
-    let n = m.nrows();
-    let chol = m.clone().cholesky().expect("M positive definite");
-    let mut a = DMatrix::zeros(2 * n, 2 * n);
-    a.view_mut((0, n), (n, n))
-        .copy_from(&DMatrix::identity(n, n));
-    a.view_mut((n, 0), (n, n)).copy_from(&-chol.solve(k));
-    a.view_mut((n, n), (n, n)).copy_from(&-chol.solve(c));
-    a.complex_eigenvalues().iter().copied().collect()
-}
-
 /// Every cell of the equilibrium, M, C, K, undamped-mode, modal-damping and exact-pole tables.
 fn check_tables(study: &Study, summary: &str, html: &str, json: &Value, r: &Reference) {
     let names = &study.linearization.coordinates;
@@ -166,6 +155,7 @@ fn check_tables(study: &Study, summary: &str, html: &str, json: &Value, r: &Refe
     // Modal damping ratios against the JSON and against x_rᵀ C x_r / (2 ω_r) of the M-normalized
     // shapes solved here.
     let (omega2, shapes) = generalized_eigen(&r.m, &r.k);
+    let zetas = modal_damping_ratios(&omega2, &shapes, &r.c);
     let t = both(
         summary,
         html,
@@ -185,8 +175,7 @@ fn check_tables(study: &Study, summary: &str, html: &str, json: &Value, r: &Refe
     for (row, &i) in t.rows.iter().zip(&shown_modes) {
         let cell = &row[t.column("ζ_r")];
         assert_shows(&format!("ζ{}", i + 1), cell, f(&modal[i]), 4);
-        let x = shapes.column(i);
-        let zeta = (x.transpose() * &r.c * x)[(0, 0)] / (2.0 * omega2[i].sqrt());
+        let zeta = zetas[i].expect("a ratio where the study has one");
         shows_reference(&format!("ζ{}", i + 1), cell, zeta, 1e-6 * zeta.abs());
         assert_shows(&format!("f{}", i + 1), &row[1], f(&freq[i]), 6);
     }

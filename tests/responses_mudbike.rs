@@ -9,7 +9,18 @@ use mbody::core::{
     linear_response, simulate, undamped_modes,
 };
 
+mod common;
+mod zoo_support;
+
+use common::modal::{envelope, first_order_poles, modal_damping_ratios};
+use mbody::core::Complex;
+use zoo_support::generalized_eigen;
+
 mbody::model!("models/mudbike.mbd");
+
+#[path = "../examples/support/mudbike_study.rs"]
+mod mudbike_study;
+use mudbike_study::options as mudbike_study_options;
 
 fn setup() -> (MudBikeParams, Linearization) {
     setup_with(MudBikeParams::default())
@@ -54,35 +65,61 @@ fn damped_modes_pair_with_the_undamped_ones() {
             assert!(d.mac > 0.9, "MAC {} of {l}", d.mac);
         }
     }
-    // The strongly damped mode of the spec: modal ζ about 5, overdamped in truth.
+    // Every modal damping ratio against x_rᵀ C x_r / (2 ω_r) of the M-normalized shapes solved
+    // here (nalgebra's Cholesky and symmetric eigen of M, K), to round-off of the eigen solution.
+    let (omega2, x) = generalized_eigen(m, k);
+    let modal = modal_damping_ratios(&omega2, &x, c);
+    let exact = first_order_poles(m, c, k);
+    let scale = exact.iter().fold(0.0_f64, |a, p| a.max(p.norm()));
+    let nearest = |l: Complex<f64>| {
+        *exact
+            .iter()
+            .min_by(|a, b| (*a - l).norm().total_cmp(&(*b - l).norm()))
+            .expect("poles")
+    };
+    for r in &shapes.comparison {
+        let want = modal[r.undamped_mode].expect("an elastic mode");
+        assert!(
+            (r.modal_damping_ratio - want).abs() <= 1e-9 * want,
+            "mode {}: modal ζ {} vs {want}",
+            r.undamped_mode,
+            r.modal_damping_ratio
+        );
+        // The exact ratio from the poles of the first-order matrix assembled here: −Re λ / |λ|
+        // of an oscillatory pole; of an overdamped pair λ₁, λ₂ (the roots of
+        // λ² + 2ζωλ + ω² with ω² = λ₁λ₂), ζ = −(λ₁ + λ₂) / (2 √(λ₁λ₂)).
+        let poles: Vec<Complex<f64>> = r
+            .damped_modes
+            .iter()
+            .map(|&i| nearest(shapes.modes[i].eigenvalue))
+            .collect();
+        for (&i, p) in r.damped_modes.iter().zip(&poles) {
+            let l = shapes.modes[i].eigenvalue;
+            assert!((l - p).norm() <= 1e-9 * scale, "pole {l} vs {p}");
+        }
+        let zeta = match poles.as_slice() {
+            [p] => -p.re / p.norm(),
+            [a, b] if a.im == 0.0 && b.im == 0.0 => -(a.re + b.re) / (2.0 * (a.re * b.re).sqrt()),
+            other => panic!("mode {}: poles {other:?}", r.undamped_mode),
+        };
+        let got = r.exact_damping_ratio.expect("exact ζ");
+        assert!((got - zeta).abs() <= 1e-9 * zeta, "exact ζ {got} vs {zeta}");
+        let d = r.difference.expect("difference");
+        assert!((d - (zeta - want)).abs() <= 1e-9 * zeta.max(want), "{r:?}");
+    }
+    // The suspension mode (mostly s) is the one whose modal ratio exceeds 1: in truth two real
+    // poles, one of them the pole that pairs by MAC with the suspension.
     let row = shapes
         .comparison
         .iter()
         .find(|r| r.modal_damping_ratio > 1.0)
         .expect("overdamped mode");
-    assert!((4.5..5.5).contains(&row.modal_damping_ratio));
-    // Its two real poles λ₁, λ₂ (one pairs by MAC with the bounce mode, whose oscillatory
-    // pole it does not need): exactly ζ = −(λ₁ + λ₂) / (2 sqrt(λ₁λ₂)), computed here from them.
     assert_eq!(row.damped_modes.len(), 2);
     assert!(
         row.damped_modes
             .iter()
             .all(|&i| !shapes.modes[i].oscillatory)
     );
-    let (l1, l2) = (
-        shapes.modes[row.damped_modes[0]].eigenvalue.re,
-        shapes.modes[row.damped_modes[1]].eigenvalue.re,
-    );
-    let zeta = -(l1 + l2) / (2.0 * (l1 * l2).sqrt());
-    assert!((5.0..6.0).contains(&zeta), "ζ {zeta}");
-    assert_eq!(row.exact_damping_ratio, Some(zeta));
-    // Every mode has an exact ratio; the lightly damped ones are within 0.07 of the modal one.
-    for r in &shapes.comparison {
-        let d = r.difference.expect("exact ζ");
-        if r.modal_damping_ratio < 1.0 {
-            assert!(d.abs() < 0.07, "{r:?}");
-        }
-    }
 }
 
 fn deviation(h: &TimeHistory, q0: &[f64], i: usize, k: usize) -> f64 {
@@ -338,4 +375,100 @@ fn large_enveloped_step_is_flagged() {
     // work), but every sample has it.
     let e = s.history.energy.as_ref().expect("energy");
     assert_eq!(e.kinetic.len(), s.history.len());
+}
+
+/// The 2 % settling time of the heights after the ideal 0.1 m step, at 1, 5 and 10 m/s, from
+/// the envelope of the exact response (30 s at 1 ms) and the pole that carries it.
+///
+/// Once the fast modes have died out the heights' deviation from their settled values decays
+/// as `A e^(−σ t)`; fitted to the local maxima of `e(t) = max_h |δq_h − Y|` between 5 and 25 s,
+/// `σ` must be the decay rate `−Re λ` of one of the poles of the first-order matrix assembled
+/// here (the 4.17 Hz bounce pole), within 1 %: what is left of the other poles in the heights
+/// perturbs the fit by its misfit, asserted below 5 % of the envelope (it is 0.5 %). The
+/// envelope crosses the band `b = 0.002 m` at `ln(A / b) / σ`; `|δq|` peaks twice a period, so
+/// the last sample outside the band lies within half a period `π / Im λ` before that crossing
+/// (widened by the fit's error in time), and the study's settling time is that sample.
+#[test]
+fn settling_follows_the_envelope_of_the_pole_that_carries_it() {
+    let (p, lin) = setup();
+    let wb = wheelbase(&p, &lin);
+    let y = 0.1;
+    let band = 0.02 * y;
+    let rows: Vec<(usize, f64)> = ["y_f", "y_tF", "y_tB"]
+        .iter()
+        .map(|h| {
+            let i = lin.coordinates.iter().position(|c| c == h).expect("height");
+            (i, y)
+        })
+        .collect();
+    let poles = first_order_poles(&lin.mass, &lin.damping, &lin.stiffness);
+    let mut o = mudbike_study_options();
+    o.step.grid.t_end = 0.2;
+    let mut study = mbody::study::run(&MudBike, &p, &o).expect("study");
+    mbody::study::steps::compute(&MudBike, &p, &mut study).expect("steps");
+    for (case, v) in study.steps.iter().zip([1.0, 5.0, 10.0]) {
+        assert_eq!(case.speed, v);
+        let road = RoadInput::front_rear(
+            &Profile::Step {
+                height: y,
+                time: 0.0,
+            },
+            wb,
+            v,
+        )
+        .expect("road");
+        let options = ResponseOptions {
+            grid: SampleGrid {
+                t_end: 30.0,
+                dt: 1e-3,
+            },
+            ..Default::default()
+        };
+        let r = linear_response(&lin, &road, None, &options).expect("response");
+        let env = envelope(&r, lin.q0.as_slice(), &rows, (5.0, 25.0), band);
+        let carrier = poles
+            .iter()
+            .filter(|l| l.im > 0.0)
+            .min_by(|a, b| {
+                (a.re + env.decay)
+                    .abs()
+                    .total_cmp(&(b.re + env.decay).abs())
+            })
+            .expect("an oscillatory pole");
+        let period = 2.0 * std::f64::consts::PI / carrier.im;
+        let settling = case
+            .analysis
+            .as_ref()
+            .and_then(|a| a.settling.as_ref())
+            .and_then(|s| s.time())
+            .flatten()
+            .expect("settled within the horizon");
+        println!(
+            "{v} m/s: σ {:.4} (pole {carrier}), misfit {:.3}, envelope crosses at {:.2} s, \
+             last outside {:.3} s, study {settling:.3} s",
+            env.decay, env.misfit, env.crossing, env.last_outside
+        );
+        assert!(
+            (env.decay + carrier.re).abs() <= 0.01 * -carrier.re,
+            "{v} m/s: σ {} against the pole {carrier}",
+            env.decay
+        );
+        assert!(env.misfit < 0.05, "{v} m/s: misfit {}", env.misfit);
+        // The fit's own error in time: a misfit m in the envelope is ln(1 + m) / σ.
+        let slack = env.misfit.ln_1p() / env.decay;
+        assert!(
+            env.last_outside <= env.crossing + slack
+                && env.last_outside >= env.crossing - period / 2.0 - slack,
+            "{v} m/s: last outside {} vs the envelope's crossing {} (half period {})",
+            env.last_outside,
+            env.crossing,
+            period / 2.0
+        );
+        // The study follows the same exact response on its own grid: the same sample.
+        assert!(
+            (settling - env.last_outside).abs() <= 1e-3 + 1e-9,
+            "{v} m/s: settling {settling} vs {}",
+            env.last_outside
+        );
+    }
 }

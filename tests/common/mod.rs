@@ -1,8 +1,10 @@
 //! Checks shared by the integration tests: generated Jacobians against central differences of the
-//! generated forces, a small deterministic random generator, the study fixtures ([`study`]) and
-//! the tables of the summary and the report read back as numbers ([`tables`]).
+//! generated forces, a small deterministic random generator, independent modal numbers and
+//! settling ([`modal`]), the study fixtures ([`study`]) and the tables of the summary and the
+//! report read back as numbers ([`tables`]).
 #![allow(dead_code)]
 
+pub mod modal;
 pub mod study;
 pub mod tables;
 
