@@ -13,7 +13,7 @@ mod common;
 mod zoo_support;
 
 use common::modal::{envelope, first_order_poles, modal_damping_ratios};
-use mbody::core::Complex;
+use mbody::core::{Complex, Model};
 use zoo_support::generalized_eigen;
 
 mbody::model!("models/mudbike.mbd");
@@ -315,6 +315,39 @@ fn with_a_linear_contact_law_a_1_mm_step_agrees_to_1_percent() {
     assert!(d < 0.01, "1 mm step with a linear contact law: {d}");
 }
 
+/// The excursions of a sampled quantity beyond a limit, as the warnings define them: each opens
+/// at the first sample outside, closes at the first sample inside again (`None`: outside to
+/// the end), and records the sample that is furthest outside: `(start, end, worst, its time)`.
+fn excursions(
+    t: &[f64],
+    value: &[f64],
+    excess: impl Fn(f64) -> f64,
+) -> Vec<(f64, Option<f64>, f64, f64)> {
+    let mut out: Vec<(f64, Option<f64>, f64, f64)> = Vec::new();
+    let mut open: Option<(f64, f64, f64)> = None;
+    for (k, (&tk, &v)) in t.iter().zip(value).enumerate() {
+        match (&mut open, excess(v) > 0.0) {
+            (None, true) => open = Some((tk, v, tk)),
+            (Some((_, worst, at)), true) => {
+                if excess(v) > excess(*worst) {
+                    (*worst, *at) = (v, tk);
+                }
+            }
+            (Some((start, worst, at)), false) => {
+                out.push((*start, Some(tk), *worst, *at));
+                open = None;
+            }
+            (None, false) => {}
+        }
+        if k + 1 == t.len()
+            && let Some((start, worst, at)) = open
+        {
+            out.push((start, None, worst, at));
+        }
+    }
+    out
+}
+
 #[test]
 fn large_enveloped_step_is_flagged() {
     let (p, lin) = setup();
@@ -348,7 +381,7 @@ fn large_enveloped_step_is_flagged() {
     };
     let options = SimulationOptions {
         grid: SampleGrid {
-            t_end: 1.0,
+            t_end: 2.0,
             dt: 1e-3,
         },
         limits,
@@ -359,22 +392,112 @@ fn large_enveloped_step_is_flagged() {
     for w in &s.warnings {
         println!("{w}");
     }
-    // Both tires leave the ground; the front one first, shortly after it meets the edge
-    // (t = 0 .. 0.04 s) and before the rear one does (t0 = 0.17 s).
-    for c in &s.contacts {
-        assert!(!c.lift_off.is_empty(), "{} never lifts off", c.name);
+    let h = &s.history;
+    let samples = h.len();
+    // Each limit's warnings are exactly the excursions of the time history beyond it.
+    let th_f: Vec<f64> = (0..samples).map(|k| h.q[(2, k)]).collect();
+    assert_eq!(h.coordinates[2], "th_f");
+    let range = excursions(&h.t, &th_f, |x| (x - 0.5).max(-0.5 - x));
+    let info = MudBike.info();
+    let distance = |a: &str, b: &str| -> Vec<f64> {
+        let (ia, ib) = (
+            info.point_index(a).expect("point"),
+            info.point_index(b).expect("point"),
+        );
+        let mut pts = vec![0.0; 2 * info.points.len()];
+        (0..samples)
+            .map(|k| {
+                let q: Vec<f64> = h.q.column(k).iter().copied().collect();
+                MudBike.points(&p, &q, &mut pts).expect("sizes");
+                (pts[2 * ia] - pts[2 * ib]).hypot(pts[2 * ia + 1] - pts[2 * ib + 1])
+            })
+            .collect()
+    };
+    let mut checked = 0;
+    for (kind, expected) in [
+        ("th_f", range),
+        (
+            "front",
+            excursions(&h.t, &distance("front_rim", "front_tire"), |d| d - 0.1),
+        ),
+        (
+            "rear",
+            excursions(&h.t, &distance("rear_rim", "rear_tire"), |d| d - 0.1),
+        ),
+    ] {
+        let got: Vec<(f64, Option<f64>, f64, f64)> = s
+            .warnings
+            .iter()
+            .filter(|w| match &w.kind {
+                WarningKind::OutOfRange { coordinate, .. } => kind == *coordinate,
+                WarningKind::Distance { a, .. } => a.starts_with(kind),
+                _ => false,
+            })
+            .map(|w| (w.start, w.end, w.worst, w.worst_time))
+            .collect();
+        assert!(
+            !expected.is_empty(),
+            "{kind}: the 0.1 m step at 5 m/s exceeds it"
+        );
+        assert_eq!(got, expected, "{kind}");
+        checked += got.len();
     }
-    let first = s.contacts[0].lift_off[0].0;
-    assert!(first > 0.04 && first < 0.17, "front lift-off at {first}");
-    let lift = s
+    // The frame pitches beyond ±0.5 rad within the first second (the README's claim at 5 m/s).
+    assert!(
+        s.warnings
+            .iter()
+            .any(|w| matches!(w.kind, WarningKind::OutOfRange { .. }) && w.start < 1.0)
+    );
+    // Lift-off: the warnings are the located intervals, and the deflections of the samples
+    // agree with them: negative inside an interval, positive outside (the event is between
+    // samples, so the samples next to it may be either).
+    let lift: Vec<(f64, Option<f64>)> = s
         .warnings
         .iter()
-        .filter(|w| matches!(w.kind, WarningKind::LiftOff { .. }));
-    assert!(lift.count() >= 2);
-    // Off the ground, the bike's weight is on nothing: T + V is not conserved (the dampers
-    // work), but every sample has it.
-    let e = s.history.energy.as_ref().expect("energy");
-    assert_eq!(e.kinetic.len(), s.history.len());
+        .filter(|w| matches!(w.kind, WarningKind::LiftOff { .. }))
+        .map(|w| (w.start, w.end))
+        .collect();
+    let mut located: Vec<(f64, Option<f64>)> =
+        s.contacts.iter().flat_map(|c| c.lift_off.clone()).collect();
+    located.sort_by(|a, b| a.0.total_cmp(&b.0));
+    assert_eq!(lift, located);
+    checked += lift.len();
+    let dt = options.grid.dt;
+    for c in &s.contacts {
+        assert!(!c.lift_off.is_empty(), "{} never lifts off", c.name);
+        for (k, (&t, &d)) in h.t.iter().zip(&c.deflection).enumerate() {
+            let off = c
+                .lift_off
+                .iter()
+                .any(|&(a, b)| t > a + dt && b.is_none_or(|b| t < b - dt));
+            let on = c
+                .lift_off
+                .iter()
+                .all(|&(a, b)| t < a - dt || b.is_some_and(|b| t > b + dt));
+            assert!(
+                !off || d < 0.0,
+                "{} at sample {k} ({t} s): {d} while lifted",
+                c.name
+            );
+            assert!(
+                !on || d > 0.0,
+                "{} at sample {k} ({t} s): {d} in contact",
+                c.name
+            );
+        }
+    }
+    // No deflection passes the default 0.05 m limit, and no such warning is given.
+    let deepest = s
+        .contacts
+        .iter()
+        .flat_map(|c| c.deflection.iter().copied())
+        .fold(0.0, f64::max);
+    assert!(deepest < 0.05, "deepest deflection {deepest}");
+    assert_eq!(checked, s.warnings.len(), "every warning accounted for");
+    // Both tires leave the ground; the front one first, shortly after it meets the edge
+    // (t = 0 .. 0.04 s) and before the rear one does (t0 = 0.17 s).
+    let first = s.contacts[0].lift_off[0].0;
+    assert!(first > 0.04 && first < 0.17, "front lift-off at {first}");
 }
 
 /// The 2 % settling time of the heights after the ideal 0.1 m step, at 1, 5 and 10 m/s, from
@@ -471,4 +594,91 @@ fn settling_follows_the_envelope_of_the_pole_that_carries_it() {
             env.last_outside
         );
     }
+}
+
+/// The mud bike without any damping (`c_sus = c_arm = c_cont = 0`) dropped 5 cm onto flat
+/// ground: both tires are off the ground at the start, touch down, lift off again and bounce
+/// (some 25 intervals off the ground in 1.5 s). Nothing dissipates, so `T + V`, with each
+/// contact's energy counted only while it touches, stays at its initial value through every
+/// lift-off and touchdown. What changes it is the integrator: TR-BDF2 keeps each step's local
+/// error below `rtol` of the states (`atol` a thousandth of it), so the energy, a smooth
+/// function of the states, drifts by at most the sum of the local errors: the bound asserted is
+/// `steps · rtol` of the drop's energy `m g h`. And the drift must grow with the tolerance:
+/// one made by the switching (a force switched at the wrong deflection, an event missed) would
+/// not shrink as the steps are refined.
+#[test]
+fn undamped_bike_keeps_its_energy_through_lift_off_and_touchdown() {
+    let mut p = MudBikeParams::default();
+    (p.c_sus, p.c_arm, p.c_cont) = (0.0, 0.0, 0.0);
+    let (p, lin) = setup_with(p);
+    assert_eq!(lin.damping.amax(), 0.0);
+    let drop = 0.05;
+    let mut q = lin.q0.as_slice().to_vec();
+    for name in ["y_f", "y_tF", "y_tB"] {
+        q[lin
+            .coordinates
+            .iter()
+            .position(|c| *c == name)
+            .expect("height")] += drop;
+    }
+    let total = p.m_f + p.m_b + 2.0 * p.m_wheel + 2.0 * p.m_tire;
+    let scale = total * p.g * drop;
+    let road = RoadInput::new(vec![Profile::Zero, Profile::Zero]).expect("road");
+    let zero = vec![0.0; lin.dof()];
+    let drift = |rtol: f64| {
+        let options = SimulationOptions {
+            grid: SampleGrid {
+                t_end: 1.5,
+                dt: 1e-3,
+            },
+            rtol,
+            atol: 1e-3 * rtol,
+            limits: WarningLimits::default(),
+            ..Default::default()
+        };
+        let s = simulate(&MudBike, &p, &q, &zero, &road, &options).expect("simulation");
+        // The generated V holds each contact's smooth energy E(δ) = k₀δ²/2 + k₂δ⁴/4 at every
+        // δ (the linearization's); a lifted contact (δ < 0) stores nothing, so take it out.
+        let lifted: Vec<f64> = (0..s.history.len())
+            .map(|k| {
+                s.contacts
+                    .iter()
+                    .map(|c| c.deflection[k])
+                    .filter(|&d| d < 0.0)
+                    .map(|d| p.k_cont0 * d * d / 2.0 + p.k_cont2 * d.powi(4) / 4.0)
+                    .sum()
+            })
+            .collect();
+        let e: Vec<f64> = s
+            .history
+            .energy
+            .as_ref()
+            .expect("energy")
+            .total()
+            .iter()
+            .zip(&lifted)
+            .map(|(e, l)| e - l)
+            .collect();
+        let d = e.iter().map(|x| (x - e[0]).abs()).fold(0.0, f64::max) / scale;
+        let switches: usize = s.contacts.iter().map(|c| c.lift_off.len()).sum();
+        println!(
+            "rtol {rtol:e}: drift {d:.3e} of m g h over {} steps, {} events, lift-offs {:?}",
+            s.stats.steps,
+            s.stats.events,
+            s.contacts.iter().map(|c| &c.lift_off).collect::<Vec<_>>()
+        );
+        (d, s.stats.steps, switches)
+    };
+    let (fine, steps, switches) = drift(1e-9);
+    // Both tires start in the air, touch down and lift off again at least once more.
+    assert!(switches >= 4, "{switches} lift-off intervals");
+    assert!(
+        fine <= steps as f64 * 1e-9,
+        "drift {fine:e} over {steps} steps"
+    );
+    let (coarse, _, _) = drift(1e-7);
+    assert!(
+        coarse > 2.0 * fine,
+        "drift {coarse:e} at 1e-7 against {fine:e} at 1e-9"
+    );
 }
