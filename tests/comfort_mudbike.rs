@@ -1,19 +1,19 @@
 //! Ride comfort of the mud bike's rider on ISO 8608 roads, ISO 2631-1 weighted.
 
+mod common;
+
+use common::study::mudbike_linearization;
 use mbody::core::{
-    ComfortOptions, Complex, EquilibriumOptions, Linearization, PointJacobian, RoadClass,
-    Weighting, comfort, find_equilibrium, frequency_response, horizontal_distance,
+    ComfortOptions, Complex, Linearization, PointJacobian, RoadClass, Weighting, comfort,
+    frequency_response,
 };
 
 mbody::model!("models/mudbike.mbd");
 
 fn setup() -> (Linearization, PointJacobian, f64) {
     let p = MudBikeParams::default();
-    let eq = find_equilibrium(&MudBike, &p, &EquilibriumOptions::default().pin("th_tF"))
-        .expect("equilibrium");
-    let lin = Linearization::at_equilibrium(&MudBike, &p, &eq).expect("linearization");
-    let points = PointJacobian::of(&MudBike, &p, &lin.q0).expect("point Jacobian");
-    let wb = horizontal_distance(&MudBike, &p, &lin.q0, "front_tire", "rear_tire").expect("wb");
+    let (lin, wb) = mudbike_linearization(&MudBike, &p);
+    let points = PointJacobian::of(&MudBike, &p, lin.q0.as_slice()).expect("point Jacobian");
     (lin, points, wb)
 }
 
@@ -92,22 +92,7 @@ fn a_w_is_integrated_to_its_stated_accuracy() {
         Weighting::Wk.gain(f).powi(2) * a * a * RoadClass::B.time_density(f, speed)
     };
     let (lo, hi) = options.band;
-    let n = 400_000;
-    let h = (hi / lo).ln() / n as f64;
-    let sum: f64 = (0..=n)
-        .map(|i| {
-            let weight = if i == 0 || i == n {
-                1.0
-            } else if i % 2 == 1 {
-                4.0
-            } else {
-                2.0
-            };
-            let f = lo * (h * i as f64).exp();
-            weight * density(f) * f
-        })
-        .sum();
-    let reference = (sum * h / 3.0).sqrt();
+    let reference = common::simpson_in_ln_f(lo, hi, 400_000, density).sqrt();
     let error = (r.weighted_rms - reference).abs() / reference;
     println!(
         "a_w {} m/s² in {} evaluations",

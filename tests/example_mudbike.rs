@@ -10,10 +10,9 @@ use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
 use common::modal::{envelope, first_order_poles, modal_damping_ratios};
-use common::study::mudbike_linearization;
+use common::study::{ideal_step, mudbike_linearization, mudbike_spec};
 use mbody::core::{
-    ComfortOptions, Complex, PointJacobian, Profile, ResponseOptions, RoadClass, RoadInput,
-    SampleGrid, Weighting, comfort, linear_response,
+    ComfortOptions, Complex, PointJacobian, RoadClass, SampleGrid, Weighting, comfort,
 };
 use mbody::study::{cli, steps};
 use serde_json::Value;
@@ -88,17 +87,7 @@ fn spec_numbers_through_json() {
         ]
     );
     let eq = &j["equilibrium"];
-    for (name, value) in [
-        ("x_f", 0.434572),
-        ("y_f", 0.457254),
-        ("th_f", 0.0644581),
-        ("s", 0.495762),
-        ("beta", 0.538483),
-        ("th_B", -3.399378),
-        ("th_tB", -3.399378),
-        ("y_tF", 0.244049),
-        ("y_tB", 0.244574),
-    ] {
+    for (name, value) in mudbike_spec::EQUILIBRIUM {
         six(f(&eq[name]), value);
     }
     assert!(f(&eq["th_F"]).abs() < 1e-9 && f(&eq["th_tF"]) == 0.0);
@@ -110,10 +99,7 @@ fn spec_numbers_through_json() {
         .map(f)
         .collect();
     assert!(k[0].abs() < 1e-6, "rolling mode {}", k[0]);
-    let spec_k = [
-        636.39, 2363.85, 3554.27, 3788.05, 42394.8, 46786.6, 73560.1, 129615.0, 211944.0, 256160.0,
-    ];
-    for (a, b) in k[1..].iter().zip(spec_k) {
+    for (a, b) in k[1..].iter().zip(mudbike_spec::STIFFNESS_EIGENVALUES) {
         six(*a, b);
     }
     let freq: Vec<f64> = j["frequencies_hz"]
@@ -122,16 +108,12 @@ fn spec_numbers_through_json() {
         .iter()
         .map(f)
         .collect();
-    let spec_f = [
-        0.0, 2.99839, 4.14311, 14.2357, 15.7985, 19.8411, 32.2352, 32.5619, 41.2063, 72.0986,
-        77.9561,
-    ];
-    assert_eq!(freq.len(), spec_f.len());
+    assert_eq!(freq.len(), 1 + mudbike_spec::FREQUENCIES_HZ.len());
     assert_eq!(freq[0], 0.0);
-    for (a, b) in freq[1..].iter().zip(&spec_f[1..]) {
+    for (a, b) in freq[1..].iter().zip(&mudbike_spec::FREQUENCIES_HZ) {
         six(*a, *b);
     }
-    six(f(&j["wheelbase"]), 0.849845);
+    six(f(&j["wheelbase"]), mudbike_spec::WHEELBASE);
     assert_eq!(j["stable"], Value::Bool(true));
     // The modal damping ratios and the exact poles against the eigen solutions of the
     // linearization solved here (nalgebra directly): ζ_r = x_rᵀ C x_r / (2 ω_r), and the
@@ -169,7 +151,10 @@ fn spec_numbers_through_json() {
     }
     for c in j["step_cases"].as_array().expect("cases") {
         assert_eq!(c["computed"], Value::Bool(true));
-        six(f(&c["rear_delay"]) * f(&c["speed"]), 0.849845);
+        six(
+            f(&c["rear_delay"]) * f(&c["speed"]),
+            mudbike_spec::WHEELBASE,
+        );
     }
     check_step_response(&j);
     check_comfort(&j);
@@ -313,24 +298,8 @@ fn check_step_response(j: &Value) {
         // here over the 30 s: its envelope, fitted to the pole that carries it, is checked in
         // tests/responses_mudbike.rs.
         let t = f(&settling["time"]);
-        let road = RoadInput::front_rear(
-            &Profile::Step {
-                height: y,
-                time: 0.0,
-            },
-            wb,
-            v,
-        )
-        .expect("road");
-        let grid = SampleGrid {
-            t_end: 30.0,
-            dt: 1e-3,
-        };
-        let options = ResponseOptions {
-            grid,
-            ..Default::default()
-        };
-        let r = linear_response(&lin, &road, None, &options).expect("response");
+        let dt = 1e-3;
+        let r = ideal_step(&lin, y, wb, v, 30.0, dt);
         let rows: Vec<(usize, f64)> = heights
             .iter()
             .map(|h| {
@@ -342,7 +311,7 @@ fn check_step_response(j: &Value) {
             .collect();
         let env = envelope(&r, lin.q0.as_slice(), &rows, (5.0, 25.0), 0.02 * y);
         assert!(
-            (t - env.last_outside).abs() <= grid.dt + 1e-9,
+            (t - env.last_outside).abs() <= dt + 1e-9,
             "{key}: settling time {t} vs {}",
             env.last_outside
         );

@@ -3,6 +3,7 @@
 
 mod common;
 
+use common::study::mudbike_spec;
 use common::{Rng, State, jacobian_error, matrix};
 use mbody::core::{
     EquilibriumOptions, Linearization, Model, Parameters, find_equilibrium, undamped_modes,
@@ -82,18 +83,7 @@ fn parameters_by_name() {
 #[test]
 fn equilibrium_matches_the_spec() {
     let eq = equilibrium();
-    let reference = [
-        ("x_f", 0.434572),
-        ("y_f", 0.457254),
-        ("th_f", 0.0644581),
-        ("s", 0.495762),
-        ("beta", 0.538483),
-        ("th_B", -3.399378),
-        ("th_tB", -3.399378),
-        ("y_tF", 0.244049),
-        ("y_tB", 0.244574),
-    ];
-    for (name, v) in reference {
+    for (name, v) in mudbike_spec::EQUILIBRIUM {
         let i = COORDS.iter().position(|c| *c == name).expect("coordinate");
         close(eq.q[i], v, 6);
     }
@@ -111,9 +101,6 @@ fn equilibrium_matches_the_spec() {
 #[test]
 fn stiffness_eigenvalues_and_frequencies_match_the_spec() {
     let eq = equilibrium();
-    let k_ref = [
-        636.39, 2363.85, 3554.27, 3788.05, 42394.8, 46786.6, 73560.1, 129615.0, 211944.0, 256160.0,
-    ];
     let mut k = eq.stiffness_eigenvalues.clone();
     k.sort_by(f64::total_cmp);
     assert!(
@@ -121,17 +108,14 @@ fn stiffness_eigenvalues_and_frequencies_match_the_spec() {
         "the rolling mode has zero stiffness: {}",
         k[0]
     );
-    for (v, r) in k[1..].iter().zip(k_ref) {
+    for (v, r) in k[1..].iter().zip(mudbike_spec::STIFFNESS_EIGENVALUES) {
         close(*v, r, 6);
     }
     let lin = Linearization::at_equilibrium(&MudBike, &MudBikeParams::default(), &eq)
         .expect("linearizes");
     let f = undamped_modes(&lin).expect("modes").frequencies_hz();
-    let f_ref = [
-        2.99839, 4.14311, 14.2357, 15.7985, 19.8411, 32.2352, 32.5619, 41.2063, 72.0986, 77.9561,
-    ];
     assert!(f[0].abs() < 1e-6);
-    for (v, r) in f[1..].iter().zip(f_ref) {
+    for (v, r) in f[1..].iter().zip(mudbike_spec::FREQUENCIES_HZ) {
         close(*v, r, 6);
     }
 }
@@ -146,7 +130,7 @@ fn wheelbase_from_the_points() {
         .expect("sizes");
     let f = info.point_index("front_tire").expect("point");
     let b = info.point_index("rear_tire").expect("point");
-    close(pts[2 * b] - pts[2 * f], 0.849845, 6);
+    close(pts[2 * b] - pts[2 * f], mudbike_spec::WHEELBASE, 6);
 }
 
 fn random_states(n: usize) -> Vec<State> {

@@ -22,7 +22,7 @@ mod zoo_support;
 use std::f64::consts::PI;
 
 use common::modal::{first_order_poles, modal_damping_ratios};
-use common::study::zoo_options;
+use common::study::{mudbike_spec, zoo_options};
 use common::tables::{ReadTable, Shown, assert_shows, html_table, text_table};
 use mbody::core::{ComfortOptions, Complex, RoadClass, Weighting};
 use mbody::study::{Study, StudyOptions, run, steps};
@@ -273,22 +273,7 @@ fn quarter_car_a_w(
         Weighting::Wk.gain(fr).powi(2) * acc * acc * road.time_density(fr, speed)
     };
     let (lo, hi) = ComfortOptions::default().band;
-    let n = 200_000;
-    let h = (hi / lo).ln() / n as f64;
-    let sum: f64 = (0..=n)
-        .map(|i| {
-            let weight = if i == 0 || i == n {
-                1.0
-            } else if i % 2 == 1 {
-                4.0
-            } else {
-                2.0
-            };
-            let fr = lo * (h * i as f64).exp();
-            weight * density(fr) * fr
-        })
-        .sum();
-    (sum * h / 3.0).sqrt()
+    common::simpson_in_ln_f(lo, hi, 200_000, density).sqrt()
 }
 
 #[test]
@@ -384,24 +369,15 @@ fn mudbike_tables_show_the_reference_numbers() {
     let lin = &study.linearization;
     // The assignment's reference values, six significant digits.
     let r = Reference {
-        equilibrium: vec![
-            ("x_f", 0.434572),
-            ("y_f", 0.457254),
-            ("th_f", 0.0644581),
-            ("s", 0.495762),
-            ("beta", 0.538483),
-            ("th_F", 0.0),
-            ("th_B", -3.399378),
-            ("th_tF", 0.0),
-            ("th_tB", -3.399378),
-            ("y_tF", 0.244049),
-            ("y_tB", 0.244574),
-        ],
+        equilibrium: mudbike_spec::EQUILIBRIUM
+            .into_iter()
+            .chain([("th_F", 0.0), ("th_tF", 0.0)])
+            .collect(),
         equilibrium_accuracy: 5e-7,
-        frequencies: vec![
-            0.0, 2.99839, 4.14311, 14.2357, 15.7985, 19.8411, 32.2352, 32.5619, 41.2063, 72.0986,
-            77.9561,
-        ],
+        frequencies: [0.0]
+            .into_iter()
+            .chain(mudbike_spec::FREQUENCIES_HZ)
+            .collect(),
         frequency_accuracy: 0.5e-5,
         m: lin.mass.clone(),
         c: lin.damping.clone(),

@@ -13,6 +13,7 @@ mod common;
 mod zoo_support;
 
 use common::modal::{envelope, first_order_poles, modal_damping_ratios};
+use common::study::ideal_step;
 use mbody::core::{Complex, Model};
 use zoo_support::generalized_eigen;
 
@@ -531,23 +532,7 @@ fn settling_follows_the_envelope_of_the_pole_that_carries_it() {
     mbody::study::steps::compute(&MudBike, &p, &mut study).expect("steps");
     for (case, v) in study.steps.iter().zip([1.0, 5.0, 10.0]) {
         assert_eq!(case.speed, v);
-        let road = RoadInput::front_rear(
-            &Profile::Step {
-                height: y,
-                time: 0.0,
-            },
-            wb,
-            v,
-        )
-        .expect("road");
-        let options = ResponseOptions {
-            grid: SampleGrid {
-                t_end: 30.0,
-                dt: 1e-3,
-            },
-            ..Default::default()
-        };
-        let r = linear_response(&lin, &road, None, &options).expect("response");
+        let r = ideal_step(&lin, y, wb, v, 30.0, 1e-3);
         let env = envelope(&r, lin.q0.as_slice(), &rows, (5.0, 25.0), band);
         let carrier = poles
             .iter()

@@ -99,3 +99,24 @@ pub fn matrix(n: usize, f: impl FnOnce(&mut [f64])) -> nalgebra::DMatrix<f64> {
     f(&mut out);
     nalgebra::DMatrix::from_column_slice(n, n, &out)
 }
+
+/// `∫ g(f) df` over `[lo, hi]` by composite Simpson in `ln f` on `n` (even) equal steps: the
+/// reference integral of the comfort tests.
+pub fn simpson_in_ln_f(lo: f64, hi: f64, n: usize, g: impl Fn(f64) -> f64) -> f64 {
+    assert!(n % 2 == 0, "Simpson's rule needs an even number of steps");
+    let h = (hi / lo).ln() / n as f64;
+    let sum: f64 = (0..=n)
+        .map(|i| {
+            let weight = if i == 0 || i == n {
+                1.0
+            } else if i % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
+            let f = lo * (h * i as f64).exp();
+            weight * g(f) * f
+        })
+        .sum();
+    sum * h / 3.0
+}
