@@ -103,7 +103,10 @@ pub fn matrix(n: usize, f: impl FnOnce(&mut [f64])) -> nalgebra::DMatrix<f64> {
 /// `∫ g(f) df` over `[lo, hi]` by composite Simpson in `ln f` on `n` (even) equal steps: the
 /// reference integral of the comfort tests.
 pub fn simpson_in_ln_f(lo: f64, hi: f64, n: usize, g: impl Fn(f64) -> f64) -> f64 {
-    assert!(n % 2 == 0, "Simpson's rule needs an even number of steps");
+    assert!(
+        n.is_multiple_of(2),
+        "Simpson's rule needs an even number of steps"
+    );
     let h = (hi / lo).ln() / n as f64;
     let sum: f64 = (0..=n)
         .map(|i| {

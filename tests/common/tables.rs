@@ -13,6 +13,19 @@ pub struct ReadTable {
 }
 
 impl ReadTable {
+    /// A table whose every row has a cell per heading, and at least one row.
+    fn checked(title: &str, header: Vec<String>, rows: Vec<Vec<String>>) -> Self {
+        for r in &rows {
+            assert_eq!(
+                r.len(),
+                header.len(),
+                "`{title}`: row {r:?} against {header:?}"
+            );
+        }
+        assert!(!rows.is_empty(), "`{title}` has no rows");
+        ReadTable { header, rows }
+    }
+
     /// The column headed `name`.
     pub fn column(&self, name: &str) -> usize {
         self.header
@@ -60,15 +73,7 @@ pub fn text_table(summary: &str, title: &str) -> ReadTable {
     if rows.first().is_some_and(|r| r.len() == header.len() + 1) {
         header.insert(0, String::new());
     }
-    for r in &rows {
-        assert_eq!(
-            r.len(),
-            header.len(),
-            "`{title}`: row {r:?} against {header:?}"
-        );
-    }
-    assert!(!rows.is_empty(), "`{title}` has no rows");
-    ReadTable { header, rows }
+    ReadTable::checked(title, header, rows)
 }
 
 fn unescape(s: &str) -> String {
@@ -116,15 +121,7 @@ pub fn html_table(html: &str, title: &str) -> ReadTable {
     let (head, body) = table.split_once("<tbody>").expect("a body");
     let header = cells(head, "th");
     let rows: Vec<Vec<String>> = body.split("<tr>").skip(1).map(|r| cells(r, "td")).collect();
-    for r in &rows {
-        assert_eq!(
-            r.len(),
-            header.len(),
-            "`{title}`: row {r:?} against {header:?}"
-        );
-    }
-    assert!(!rows.is_empty(), "`{title}` has no rows");
-    ReadTable { header, rows }
+    ReadTable::checked(title, header, rows)
 }
 
 /// A number as displayed: its value and half a unit of its last digit.
