@@ -9,14 +9,14 @@ mod zoo_support;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
-use common::modal::{envelope, first_order_poles, modal_damping_ratios};
+use common::modal::{envelope, modal_damping_ratios};
 use common::study::{ideal_step, mudbike_linearization, mudbike_spec};
 use mbody::core::{
     ComfortOptions, Complex, PointJacobian, RoadClass, SampleGrid, Weighting, comfort,
 };
 use mbody::study::{cli, steps};
 use serde_json::Value;
-use zoo_support::generalized_eigen;
+use zoo_support::{assert_poles, generalized_eigen};
 
 mbody::model!("models/mudbike.mbd");
 
@@ -130,7 +130,7 @@ fn spec_numbers_through_json() {
             None => assert!(got.is_null(), "the rolling mode has no ratio: {got}"),
         }
     }
-    let poles = first_order_poles(m, c, k);
+    let poles = assert_poles(&lin, m, c, k);
     let damped = j["damped_modes"].as_array().expect("damped modes");
     assert!(!damped.is_empty());
     for d in damped {

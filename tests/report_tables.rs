@@ -21,14 +21,14 @@ mod zoo_support;
 
 use std::f64::consts::PI;
 
-use common::modal::{first_order_poles, modal_damping_ratios};
+use common::modal::modal_damping_ratios;
 use common::study::{mudbike_spec, zoo_options};
 use common::tables::{ReadTable, Shown, assert_shows, html_table, text_table};
 use mbody::core::{ComfortOptions, Complex, RoadClass, Weighting};
 use mbody::study::{Study, StudyOptions, run, steps};
 use nalgebra::{DMatrix, dmatrix};
 use serde_json::Value;
-use zoo_support::generalized_eigen;
+use zoo_support::{assert_poles, generalized_eigen};
 
 #[path = "../examples/support/mudbike_study.rs"]
 mod mudbike_study;
@@ -179,8 +179,10 @@ fn check_tables(study: &Study, summary: &str, html: &str, json: &Value, r: &Refe
         shows_reference(&format!("ζ{}", i + 1), cell, zeta, 1e-6 * zeta.abs());
         assert_shows(&format!("f{}", i + 1), &row[1], f(&freq[i]), 6);
     }
-    // The exact poles: against the JSON and against the poles of the first-order matrix.
-    let poles = first_order_poles(&r.m, &r.c, &r.k);
+    // The exact poles: against the JSON and against the poles of the first-order matrix
+    // assembled from the reference M, C, K (`zoo_support::assert_poles`, which also matches the
+    // study's poles with them).
+    let poles = assert_poles(&study.linearization, &r.m, &r.c, &r.k);
     let scale = poles.iter().fold(0.0_f64, |a, p| a.max(p.norm()));
     let t = both(
         summary,

@@ -12,10 +12,10 @@ use mbody::core::{
 mod common;
 mod zoo_support;
 
-use common::modal::{envelope, first_order_poles, modal_damping_ratios};
+use common::modal::{envelope, modal_damping_ratios};
 use common::study::ideal_step;
 use mbody::core::{Complex, Model};
-use zoo_support::generalized_eigen;
+use zoo_support::{assert_poles, generalized_eigen};
 
 mbody::model!("models/mudbike.mbd");
 
@@ -70,7 +70,7 @@ fn damped_modes_pair_with_the_undamped_ones() {
     // here (nalgebra's Cholesky and symmetric eigen of M, K), to round-off of the eigen solution.
     let (omega2, x) = generalized_eigen(m, k);
     let modal = modal_damping_ratios(&omega2, &x, c);
-    let exact = first_order_poles(m, c, k);
+    let exact = assert_poles(&lin, m, c, k);
     let scale = exact.iter().fold(0.0_f64, |a, p| a.max(p.norm()));
     let nearest = |l: Complex<f64>| {
         *exact
@@ -525,7 +525,7 @@ fn settling_follows_the_envelope_of_the_pole_that_carries_it() {
             (i, y)
         })
         .collect();
-    let poles = first_order_poles(&lin.mass, &lin.damping, &lin.stiffness);
+    let poles = assert_poles(&lin, &lin.mass, &lin.damping, &lin.stiffness);
     let mut o = mudbike_study_options();
     o.step.grid.t_end = 0.2;
     let mut study = mbody::study::run(&MudBike, &p, &o).expect("study");

@@ -2,13 +2,12 @@
 //! of a step response read from its envelope.
 //!
 //! - The modal damping ratio `ζ_r = x_rᵀ C x_r / (2 ω_r)` of the `M`-normalized shapes.
-//! - Poles: the eigenvalues of the first-order matrix `A = [[0, I], [−M⁻¹K, −M⁻¹C]]`.
 //! - Settling: the deviation `e(t) = max_h |δq_h(t) − δq_h(∞)|` of the heights decays, once the
 //!   fast modes are gone, as the envelope `A e^(−σ t)` of the slowest pole that carries them;
 //!   its local maxima fitted by least squares in `ln e` give `σ` and `A`, and the envelope
 //!   crosses the band `b` at `ln(A / b) / σ`.
 
-use mbody::core::{Complex, TimeHistory};
+use mbody::core::TimeHistory;
 use nalgebra::DMatrix;
 
 /// The modal damping ratio `x_rᵀ C x_r / (2 ω_r)` of every mode with `ω² > 0` (`None` else),
@@ -30,22 +29,6 @@ pub fn modal_damping_ratios(
             })
         })
         .collect()
-}
-
-/// The eigenvalues of `A = [[0, I], [−M⁻¹K, −M⁻¹C]]`, assembled here.
-pub fn first_order_poles(
-    m: &DMatrix<f64>,
-    c: &DMatrix<f64>,
-    k: &DMatrix<f64>,
-) -> Vec<Complex<f64>> {
-    let n = m.nrows();
-    let chol = m.clone().cholesky().expect("M positive definite");
-    let mut a = DMatrix::zeros(2 * n, 2 * n);
-    a.view_mut((0, n), (n, n))
-        .copy_from(&DMatrix::identity(n, n));
-    a.view_mut((n, 0), (n, n)).copy_from(&-chol.solve(k));
-    a.view_mut((n, n), (n, n)).copy_from(&-chol.solve(c));
-    a.complex_eigenvalues().iter().copied().collect()
 }
 
 /// The envelope of a step response's heights about their settled values.
