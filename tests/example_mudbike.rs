@@ -3,15 +3,21 @@
 //! state, the rate jumps of the ideal step, settling, lift-off in the nonlinear run), the files
 //! of the report, `--set`, and bad input.
 
+mod common;
+mod zoo_support;
+
+use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
+use common::modal::{envelope, modal_damping_ratios};
+use common::study::{ideal_step, mudbike_linearization, mudbike_spec};
 use mbody::cli;
 use mbody::core::{
-    ComfortOptions, EquilibriumOptions, Linearization, PointJacobian, RoadClass, SampleGrid,
-    Weighting, comfort, find_equilibrium, horizontal_distance,
+    ComfortOptions, Complex, PointJacobian, RoadClass, SampleGrid, Weighting, comfort,
 };
 use mbody::study::steps;
 use serde_json::Value;
+use zoo_support::{assert_poles, generalized_eigen};
 
 mbody::model!("models/mudbike.mbd");
 
@@ -82,17 +88,7 @@ fn spec_numbers_through_json() {
         ]
     );
     let eq = &j["equilibrium"];
-    for (name, value) in [
-        ("x_f", 0.434572),
-        ("y_f", 0.457254),
-        ("th_f", 0.0644581),
-        ("s", 0.495762),
-        ("beta", 0.538483),
-        ("th_B", -3.399378),
-        ("th_tB", -3.399378),
-        ("y_tF", 0.244049),
-        ("y_tB", 0.244574),
-    ] {
+    for (name, value) in mudbike_spec::EQUILIBRIUM {
         six(f(&eq[name]), value);
     }
     assert!(f(&eq["th_F"]).abs() < 1e-9 && f(&eq["th_tF"]) == 0.0);
@@ -104,10 +100,7 @@ fn spec_numbers_through_json() {
         .map(f)
         .collect();
     assert!(k[0].abs() < 1e-6, "rolling mode {}", k[0]);
-    let spec_k = [
-        636.39, 2363.85, 3554.27, 3788.05, 42394.8, 46786.6, 73560.1, 129615.0, 211944.0, 256160.0,
-    ];
-    for (a, b) in k[1..].iter().zip(spec_k) {
+    for (a, b) in k[1..].iter().zip(mudbike_spec::STIFFNESS_EIGENVALUES) {
         six(*a, b);
     }
     let freq: Vec<f64> = j["frequencies_hz"]
@@ -116,39 +109,53 @@ fn spec_numbers_through_json() {
         .iter()
         .map(f)
         .collect();
-    let spec_f = [
-        0.0, 2.99839, 4.14311, 14.2357, 15.7985, 19.8411, 32.2352, 32.5619, 41.2063, 72.0986,
-        77.9561,
-    ];
-    assert_eq!(freq.len(), spec_f.len());
+    assert_eq!(freq.len(), 1 + mudbike_spec::FREQUENCIES_HZ.len());
     assert_eq!(freq[0], 0.0);
-    for (a, b) in freq[1..].iter().zip(&spec_f[1..]) {
+    for (a, b) in freq[1..].iter().zip(&mudbike_spec::FREQUENCIES_HZ) {
         six(*a, *b);
     }
-    six(f(&j["wheelbase"]), 0.849845);
+    six(f(&j["wheelbase"]), mudbike_spec::WHEELBASE);
     assert_eq!(j["stable"], Value::Bool(true));
-    // One modal damping ratio is about 5 (spec): damping far from proportional.
-    let zmax = j["modal_damping_ratios"]
-        .as_array()
-        .expect("ratios")
-        .iter()
-        .filter_map(Value::as_f64)
-        .fold(0.0, f64::max);
-    assert!(
-        (4.0..6.0).contains(&zmax),
-        "largest modal damping ratio {zmax}"
-    );
+    // The modal damping ratios and the exact poles against the eigen solutions of the
+    // linearization solved here (nalgebra directly): ζ_r = x_rᵀ C x_r / (2 ω_r), and the
+    // eigenvalues of the first-order matrix assembled here.
+    let (lin, _) = mudbike_linearization(&MudBike, &MudBikeParams::default());
+    let (m, c, k) = (&lin.mass, &lin.damping, &lin.stiffness);
+    let (omega2, x) = generalized_eigen(m, k);
+    let modal = modal_damping_ratios(&omega2, &x, c);
+    let ratios = j["modal_damping_ratios"].as_array().expect("ratios");
+    assert_eq!(ratios.len(), modal.len());
+    for (got, want) in ratios.iter().zip(&modal) {
+        match want {
+            Some(z) => assert!((f(got) - z).abs() <= 1e-9 * z, "modal ζ {got} vs {z}"),
+            None => assert!(got.is_null(), "the rolling mode has no ratio: {got}"),
+        }
+    }
+    let poles = assert_poles(&lin, m, c, k);
     let damped = j["damped_modes"].as_array().expect("damped modes");
     assert!(!damped.is_empty());
     for d in damped {
+        let l = Complex::new(f(&d["eigenvalue"][0]), f(&d["eigenvalue"][1]));
+        let near = poles
+            .iter()
+            .map(|p| (p - l).norm())
+            .fold(f64::INFINITY, f64::min);
         assert!(
-            f(&d["frequency_hz"]) > 0.0 && f(&d["damping_ratio"]) > 0.0,
+            near <= 1e-9 * l.norm(),
+            "pole {l}: {near:e} from the nearest"
+        );
+        assert!(
+            (f(&d["damping_ratio"]) - -l.re / l.norm()).abs() <= 1e-12,
             "{d}"
         );
+        assert!((f(&d["frequency_hz"]) - l.norm() / (2.0 * PI)).abs() <= 1e-12 * l.norm());
     }
     for c in j["step_cases"].as_array().expect("cases") {
         assert_eq!(c["computed"], Value::Bool(true));
-        six(f(&c["rear_delay"]) * f(&c["speed"]), 0.849845);
+        six(
+            f(&c["rear_delay"]) * f(&c["speed"]),
+            mudbike_spec::WHEELBASE,
+        );
     }
     check_step_response(&j);
     check_comfort(&j);
@@ -163,12 +170,8 @@ fn check_comfort(j: &Value) {
     assert_eq!(c["weighting"], "Wk");
     assert_eq!(c["classes"], serde_json::json!(["A", "B", "C", "D"]));
     let p = MudBikeParams::default();
-    let eq = find_equilibrium(&MudBike, &p, &EquilibriumOptions::default().pin("th_tF"))
-        .expect("equilibrium");
-    let lin = Linearization::at_equilibrium(&MudBike, &p, &eq).expect("linearization");
+    let (lin, wb) = mudbike_linearization(&MudBike, &p);
     let points = PointJacobian::of(&MudBike, &p, lin.q0.as_slice()).expect("point Jacobian");
-    let wb = horizontal_distance(&MudBike, &p, lin.q0.as_slice(), "front_tire", "rear_tire")
-        .expect("wheelbase");
     let by_speed = c["by_speed"].as_object().expect("by_speed");
     let mut keys: Vec<&str> = by_speed.keys().map(String::as_str).collect();
     keys.sort_unstable();
@@ -239,6 +242,7 @@ fn check_step_response(j: &Value) {
     let launch = f(&p["c_cont"]) * y / f(&p["m_tire"]);
     assert!((launch - 20.0).abs() < 1e-12);
     let heights = ["y_f", "y_tF", "y_tB"];
+    let (lin, wb) = mudbike_linearization(&MudBike, &MudBikeParams::default());
     for (key, v) in [("1", 1.0), ("5", 5.0), ("10", 10.0)] {
         let s = &steps[key];
         assert!(
@@ -291,8 +295,27 @@ fn check_step_response(j: &Value) {
             "{key}"
         );
         assert!((f(&settling["band"]) - 0.02 * y).abs() < 1e-15);
+        // The settling time is the last sample outside the band of the exact response followed
+        // here over the 30 s: its envelope, fitted to the pole that carries it, is checked in
+        // tests/responses_mudbike.rs.
         let t = f(&settling["time"]);
-        assert!(t > 3.0 && t < 30.0, "{key}: settling time {t}");
+        let dt = 1e-3;
+        let r = ideal_step(&lin, y, wb, v, 30.0, dt);
+        let rows: Vec<(usize, f64)> = heights
+            .iter()
+            .map(|h| {
+                (
+                    lin.coordinates.iter().position(|c| c == h).expect("height"),
+                    y,
+                )
+            })
+            .collect();
+        let env = envelope(&r, lin.q0.as_slice(), &rows, (5.0, 25.0), 0.02 * y);
+        assert!(
+            (t - env.last_outside).abs() <= dt + 1e-9,
+            "{key}: settling time {t} vs {}",
+            env.last_outside
+        );
         let mut settled: Vec<&str> = settling["coordinates"]
             .as_object()
             .expect("settling coordinates")
