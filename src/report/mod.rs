@@ -56,32 +56,6 @@ impl fmt::Display for ReportError {
 
 impl std::error::Error for ReportError {}
 
-#[cfg(test)]
-mod tests {
-    use super::sig;
-
-    #[test]
-    fn significant_digits_survive_a_carry() {
-        for (x, digits, shown) in [
-            (9.9995, 3, "10.0"),
-            (0.099_96, 3, "0.100"),
-            (0.000_999_96, 3, "0.00100"),
-            (0.000_099_996, 3, "1.00e-4"),
-            (999_999.5, 3, "1.00e6"),
-            (99_999.6, 3, "100000"),
-            (1.234_56, 3, "1.23"),
-            (-0.012_345, 2, "-0.012"),
-            (123_456.0, 6, "123456"),
-            (1_234_567.0, 3, "1.23e6"),
-            (12_345.0, 3, "12345"),
-            (0.0, 3, "0"),
-            (f64::INFINITY, 3, "inf"),
-        ] {
-            assert_eq!(sig(x, digits), shown, "{x} to {digits} digits");
-        }
-    }
-}
-
 /// `x` with `digits` significant digits, in plain notation for moderate magnitudes and in
 /// scientific notation otherwise (`0.000123` → `1.23e-4`). The magnitude is that of the rounded
 /// value, so a rounding that carries into the next power of ten keeps the digit count
@@ -127,4 +101,30 @@ pub fn write_figure(dir: &Path, name: &str, svg: &Svg) -> Result<(PathBuf, PathB
     write_file(&svg_path, doc.as_bytes())?;
     write_file(&png_path, &svg_to_png(&doc, 1.5)?)?;
     Ok((svg_path, png_path))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::sig;
+
+    #[test]
+    fn significant_digits_survive_a_carry() {
+        for (x, digits, shown) in [
+            (9.9995, 3, "10.0"),
+            (0.099_96, 3, "0.100"),
+            (0.000_999_96, 3, "0.00100"),
+            (0.000_099_996, 3, "1.00e-4"),
+            (999_999.5, 3, "1.00e6"),
+            (99_999.6, 3, "100000"),
+            (1.234_56, 3, "1.23"),
+            (-0.012_345, 2, "-0.012"),
+            (123_456.0, 6, "123456"),
+            (1_234_567.0, 3, "1.23e6"),
+            (12_345.0, 3, "12345"),
+            (0.0, 3, "0"),
+            (f64::INFINITY, 3, "inf"),
+        ] {
+            assert_eq!(sig(x, digits), shown, "{x} to {digits} digits");
+        }
+    }
 }

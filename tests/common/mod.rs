@@ -5,6 +5,7 @@
 #![allow(dead_code)]
 
 pub mod modal;
+#[cfg(feature = "report")]
 pub mod study;
 pub mod tables;
 
