@@ -38,6 +38,8 @@ mbody::model!("models/half_car_wheels.mbd");
 mbody::model!("models/double_pendulum.mbd");
 mbody::model!("models/cart_pendulum.mbd");
 mbody::model!("models/cart_pendulum_inverted.mbd");
+mbody::model!("models/ostrad_adagio.mbd");
+mbody::model!("models/radical.mbd");
 
 fn out_dir(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("mbody-study-zoo-{}-{name}", std::process::id()));
@@ -402,6 +404,34 @@ fn every_model_on_the_page() {
             .as_str()
             .is_some_and(|s| s.contains("th"))
     );
+}
+
+#[test]
+fn the_papers_bicycles_through_the_whole_study_and_the_page() {
+    // Waechter, Riess and Zacharias's two bicycles: the whole study, the saddle's comfort, and
+    // the page; each rises by the step in its frame height while its angles and the saddle
+    // spring settle back.
+    let o = || {
+        options(
+            Some(("front_wheel", "rear_wheel")),
+            Some("r_fw"),
+            "frame.seat",
+            &[],
+        )
+    };
+    let settles = ["z_r", "beta_r", "th_cf", "phi_fs", "phi_rs"];
+    let (s, _) = whole_study(&OstradAdagio, &OstradAdagioParams::default(), &o());
+    assert!(s.is_stable() && s.equilibrium.on_ground());
+    lifted_by_the_step(&s, &["y_cf"], &settles);
+    let (s, _) = whole_study(&Radical, &RadicalParams::default(), &o());
+    assert!(s.is_stable() && s.equilibrium.on_ground());
+    lifted_by_the_step(&s, &["y_cf"], &settles);
+    for answers in [page(&OstradAdagio, o(), &[]), page(&Radical, o(), &[])] {
+        let (status, v) = &answers[0];
+        assert_eq!(*status, 200, "{v}");
+        assert_eq!(v["stability"]["stable"], true);
+        assert_eq!(v["stability"]["on_ground"], true);
+    }
 }
 
 fn mudbike(set: &[(&str, f64)]) -> MudBikeParams {
