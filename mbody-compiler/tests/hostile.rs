@@ -12,13 +12,6 @@ mod support;
 
 use support::{DEADLINE, Outcome, run};
 
-/// The entry of the child process; does nothing in a normal run.
-#[test]
-#[ignore = "the child process entry of the other tests"]
-fn child_main() {
-    support::child_main();
-}
-
 /// A valid one-body model; `{}` is where each test adds its lines.
 const BASE: &str = "model Osc \"a mass on a spring\"
 param m = 2 kg \"mass\"

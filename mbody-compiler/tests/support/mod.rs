@@ -1,31 +1,21 @@
 //! Runs the compiler on inputs in a child process, each input on a thread with a small stack and
 //! under a deadline, because neither a stack overflow nor a hang can be caught in-process
-//! (`catch_unwind` catches panics only). The child is this test binary itself, re-executed with
-//! [`CHILD_ENV`] naming a file of inputs; it runs its `#[ignore]`d entry test [`child_main`] and
-//! reports one line per input on stdout. A crash or a hang ends the child: the parent records
-//! it for that input and starts a new child at the next input.
+//! (`catch_unwind` catches panics only). The child is the crate's `mbody-compiler-probe` binary,
+//! given a file of inputs and the first to run; it reports one line per input on stdout. A crash
+//! or a hang ends the child: the parent records it for that input and starts a new child at the
+//! next input.
 
-use mbody_compiler::{Source, compile, line_col};
-use std::io::{BufRead, BufReader, Read, Write};
-use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::io::{BufRead, BufReader, Read};
 use std::process::{Command, Stdio};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
-
-/// The stack of the thread that compiles each input: an eighth of the 8 MiB that rustc gives
-/// the thread that runs proc-macros, so that an input that passes here has a wide margin there.
-pub const STACK: usize = 1 << 20;
 
 /// The longest any single input may take before it counts as a hang. Not a speed goal (that is
 /// the `expand` benchmark): a bound that an unoptimized test build keeps by orders of magnitude
 /// on every input that the compiler handles in linear time.
 pub const DEADLINE: Duration = Duration::from_secs(20);
 
-/// Names the file of inputs in the child.
-pub const CHILD_ENV: &str = "MBODY_HOSTILE_INPUTS";
-/// The first input the child runs.
-const START_ENV: &str = "MBODY_HOSTILE_START";
-/// Marks the child's report lines among libtest's own output.
+/// Marks the child's report lines.
 const TAG: &str = "@@";
 
 /// A diagnostic as (message, line, column).
@@ -75,17 +65,9 @@ pub fn run(inputs: &[String]) -> Vec<(Outcome, Duration)> {
 
 /// Runs one child from input `start` until it finishes, crashes or hangs.
 fn run_child(path: &std::path::Path, start: usize, out: &mut Vec<(Outcome, Duration)>) {
-    let exe = std::env::current_exe().expect("the test binary");
-    let mut child = Command::new(exe)
-        .args([
-            "--ignored",
-            "--exact",
-            "child_main",
-            "--nocapture",
-            "--test-threads=1",
-        ])
-        .env(CHILD_ENV, path)
-        .env(START_ENV, start.to_string())
+    let mut child = Command::new(env!("CARGO_BIN_EXE_mbody-compiler-probe"))
+        .arg(path)
+        .arg(start.to_string())
         .stdin(Stdio::null())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -102,7 +84,6 @@ fn run_child(path: &std::path::Path, start: usize, out: &mut Vec<(Outcome, Durat
     std::thread::spawn(move || {
         for line in BufReader::new(stdout).lines() {
             let Ok(line) = line else { break };
-            // libtest may print its own words before ours on the same line.
             if let Some(at) = line.find(TAG)
                 && tx
                     .send(line[at + TAG.len()..].trim_start().to_string())
@@ -168,98 +149,5 @@ fn run_child(path: &std::path::Path, start: usize, out: &mut Vec<(Outcome, Durat
                 return;
             }
         }
-    }
-}
-
-/// The child's side: compiles each input from the file named by [`CHILD_ENV`], from the index
-/// given by `MBODY_HOSTILE_START`, each on a thread with a [`STACK`]-byte stack.
-pub fn child_main() {
-    let Ok(path) = std::env::var(CHILD_ENV) else {
-        return;
-    };
-    let start: usize = std::env::var(START_ENV)
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(0);
-    let bytes = std::fs::read(&path).expect("the input file");
-    let mut inputs = Vec::new();
-    let mut at = 0;
-    while at < bytes.len() {
-        let nl = at
-            + bytes[at..]
-                .iter()
-                .position(|&b| b == b'\n')
-                .expect("a length");
-        let len: usize = std::str::from_utf8(&bytes[at..nl])
-            .expect("a length")
-            .parse()
-            .expect("a length");
-        inputs.push(String::from_utf8(bytes[nl + 1..nl + 1 + len].to_vec()).expect("text"));
-        at = nl + 1 + len;
-    }
-    // Panics are reported as outcomes; their messages would only clutter the output.
-    std::panic::set_hook(Box::new(|_| {}));
-    let mut stdout = std::io::stdout();
-    for text in inputs.into_iter().skip(start) {
-        let _ = writeln!(stdout, "{TAG} start");
-        let _ = stdout.flush();
-        let report = std::thread::Builder::new()
-            .stack_size(STACK)
-            .spawn(move || {
-                let t = Instant::now();
-                let source = Source {
-                    name: "input.mbd",
-                    path: None,
-                };
-                let result = catch_unwind(AssertUnwindSafe(|| {
-                    compile(&text, &source).map(|_| ()).map_err(|errors| {
-                        errors
-                            .iter()
-                            .map(|e| {
-                                let inside = e.span.start <= text.len()
-                                    && e.span.end <= text.len()
-                                    && e.span.start <= e.span.end;
-                                let (l, c) = line_col(&text, e.span.start);
-                                (inside, l, c, e.message.replace('\n', " "))
-                            })
-                            .collect::<Vec<_>>()
-                    })
-                }));
-                let micros = t.elapsed().as_micros();
-                let mut lines = Vec::new();
-                let what = match result {
-                    Ok(Ok(())) => "compiled".to_string(),
-                    Ok(Err(diags)) => {
-                        let mut unlocated = None;
-                        for (inside, l, c, m) in diags {
-                            if !inside {
-                                unlocated = Some(m.clone());
-                            }
-                            lines.push(format!("{TAG} diag {l} {c} {m}"));
-                        }
-                        match unlocated {
-                            Some(m) => format!("unlocated {m}"),
-                            None => "errors".to_string(),
-                        }
-                    }
-                    Err(p) => {
-                        let msg = p
-                            .downcast_ref::<String>()
-                            .cloned()
-                            .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
-                            .unwrap_or_default();
-                        format!("panic {}", msg.replace('\n', " "))
-                    }
-                };
-                lines.push(format!("{TAG} end {micros} {what}"));
-                lines
-            })
-            .expect("a compiler thread")
-            .join()
-            .expect("the compiler thread reports, it does not unwind");
-        for l in report {
-            let _ = writeln!(stdout, "{l}");
-        }
-        let _ = stdout.flush();
     }
 }
