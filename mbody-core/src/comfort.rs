@@ -40,6 +40,9 @@
 //! `2.83 v` Hz, the band over which a response that depends on the whole road (a tire's
 //! deflection, say) is integrated ([`RoadClass::time_band`]).
 
+use std::cell::RefCell;
+use std::collections::HashMap;
+
 use nalgebra::{Complex, DMatrix, DVector};
 
 use crate::error::AnalysisError;
@@ -251,12 +254,19 @@ pub fn comfort(
     };
     // The vertical row of the point in the Jacobian (rows x, y per point).
     let row = points.jacobian.row(2 * k + 1);
-    // |a(f)| per unit road height, and the densities W² |a|² S_u and |a|² S_u.
+    // |a(f)| per unit road height, and the densities W² |a|² S_u and |a|² S_u. The two
+    // integrals start on the same panels, so each frequency's response is solved once.
+    let solved: RefCell<HashMap<u64, f64>> = RefCell::default();
     let gain = |f: f64| -> Result<f64, AnalysisError> {
+        if let Some(&a) = solved.borrow().get(&f.to_bits()) {
+            return Ok(a);
+        }
         let x = frequency_response(lin, &options.delays, f)?;
         let w = 2.0 * std::f64::consts::PI * f;
         let y: Complex<f64> = row.iter().zip(x.iter()).map(|(r, xi)| xi * *r).sum();
-        Ok(y.norm() * w * w)
+        let a = y.norm() * w * w;
+        solved.borrow_mut().insert(f.to_bits(), a);
+        Ok(a)
     };
     let plain = |f: f64| Ok(gain(f)?.powi(2) * options.road.time_density(f, options.speed));
     let weighted = |f: f64| Ok(options.weighting.gain(f).powi(2) * plain(f)?);
