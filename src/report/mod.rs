@@ -2,8 +2,11 @@
 //!
 //! * [`svg`]: a small SVG writer ([`Svg`]) and its PNG rasterization ([`svg_to_png`]) with a
 //!   font compiled in, so PNGs need no system fonts;
-//! * [`drawing`]: the configuration of a model from its drawing hints and point positions, and
-//!   mode-shape pictures (equilibrium in grey, deformed by a scaled mode in colour);
+//! * [`scene`]: the one interpreter of a model's drawing hints: its configurations' outlines,
+//!   the viewport and the ground line, which every picture of the model (the report's and the
+//!   page's) renders;
+//! * [`drawing`]: configuration and mode-shape pictures (equilibrium in grey, deformed by a
+//!   scaled mode in colour) rendered from a scene;
 //! * [`plot`]: time-history plots with several series, event markers and shaded intervals;
 //! * [`table`]: tables as aligned terminal text or HTML;
 //! * [`html`]: a self-contained HTML report (inline SVG and style sheet).
@@ -17,6 +20,7 @@ use std::path::{Path, PathBuf};
 pub mod drawing;
 pub mod html;
 pub mod plot;
+pub mod scene;
 pub mod svg;
 pub mod table;
 
@@ -57,28 +61,13 @@ impl fmt::Display for ReportError {
 impl std::error::Error for ReportError {}
 
 /// `x` with `digits` significant digits, in plain notation for moderate magnitudes and in
-/// scientific notation otherwise (`0.000123` → `1.23e-4`). The magnitude is that of the rounded
-/// value, so a rounding that carries into the next power of ten keeps the digit count
-/// (`9.9995` to three digits is `10.0`).
+/// scientific notation otherwise (`0.000123` → `1.23e-4`): the one rounding rule of every view,
+/// [`mbody_core::display::significant`] (the exact decimal value rounded, ties away from zero, as
+/// the page's script rounds). The magnitude is that of the rounded value, so a rounding that
+/// carries into the next power of ten keeps the digit count (`9.9995` to three digits is
+/// `10.0`).
 pub fn sig(x: f64, digits: usize) -> String {
-    if !x.is_finite() {
-        return x.to_string();
-    }
-    if x == 0.0 {
-        return "0".to_string();
-    }
-    let digits = digits.max(1);
-    let rounded = format!("{x:.prec$e}", prec = digits - 1);
-    let e: i32 = rounded
-        .rsplit_once('e')
-        .and_then(|(_, e)| e.parse().ok())
-        .unwrap_or(0);
-    if (-3..6).contains(&e) {
-        let decimals = (digits as i32 - 1 - e).max(0) as usize;
-        format!("{x:.decimals$}")
-    } else {
-        format!("{x:.prec$e}", prec = digits - 1)
-    }
+    mbody_core::display::significant(x, digits)
 }
 
 /// Writes `bytes` to `path`, creating its directory.
@@ -121,6 +110,9 @@ mod tests {
             (123_456.0, 6, "123456"),
             (1_234_567.0, 3, "1.23e6"),
             (12_345.0, 3, "12345"),
+            (0.125, 2, "0.13"),
+            (2.5, 1, "3"),
+            (-2.5, 1, "-3"),
             (0.0, 3, "0"),
             (f64::INFINITY, 3, "inf"),
         ] {

@@ -5,8 +5,8 @@
 // fixed file clears them. Written for this project; no library.
 "use strict";
 
-// A number as text with `digits` significant digits, in the notation of the report's `sig`
-// (src/report/mod.rs): fixed notation when the rounded value v has 1e-3 <= |v| < 1e6
+// A number as text with `digits` significant digits, by the one rule of every view, Rust's
+// `significant` (mbody-core/src/display.rs; tests/views_rounding.rs compares both): fixed notation when the rounded value v has 1e-3 <= |v| < 1e6
 // (every digit before the point is shown, so a large value may show more digits than asked),
 // else "d.ddde-N" (no "+" in the exponent). The rounding is that of the binary value's exact
 // decimal expansion, ties away from zero (toExponential and toFixed); the exponent is the
