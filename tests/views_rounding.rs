@@ -33,8 +33,11 @@ fn exact(x: f64) -> (String, i32) {
     (digits.trim_end_matches('0').to_string(), e.parse().unwrap())
 }
 
+/// A value and a digit count.
+type Case = (f64, usize);
+
 /// `(value, digits)` cases, and which of them are exact ties.
-fn cases() -> (Vec<(f64, usize)>, Vec<(f64, usize)>) {
+fn cases() -> (Vec<Case>, Vec<Case>) {
     let mut cases = Vec::new();
     let mut ties = Vec::new();
     // Exact ties: m / 2^n for odd m has a decimal expansion ending in 5.
