@@ -24,13 +24,13 @@ pub struct Stdout {
 }
 
 impl Stdout {
-    /// Writes `text` and flushes it. Errors other than a closed pipe are returned.
-    pub fn write(&mut self, text: &str) -> io::Result<()> {
+    /// Writes `bytes` and flushes them. Errors other than a closed pipe are returned.
+    pub fn write_bytes(&mut self, bytes: &[u8]) -> io::Result<()> {
         if self.closed {
             return Ok(());
         }
         let mut out = io::stdout().lock();
-        match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        match out.write_all(bytes).and_then(|()| out.flush()) {
             Err(e) if e.kind() == io::ErrorKind::BrokenPipe => {
                 self.closed = true;
                 Ok(())
@@ -42,7 +42,12 @@ impl Stdout {
     /// Writes `text`: [`Code::Ok`], or [`Code::Failed`] with a message on standard error where
     /// it cannot be written.
     pub fn emit(&mut self, text: &str) -> Code {
-        match self.write(text) {
+        self.emit_bytes(text.as_bytes())
+    }
+
+    /// Writes `bytes`, as [`Stdout::emit`] writes a text.
+    pub fn emit_bytes(&mut self, bytes: &[u8]) -> Code {
+        match self.write_bytes(bytes) {
             Ok(()) => Code::Ok,
             Err(e) => {
                 error_line(&format!("mbody: cannot write to standard output: {e}"));

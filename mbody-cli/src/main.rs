@@ -4,9 +4,11 @@
 //! module per subcommand ([`check`], [`codegen`], [`report`], [`info`],
 //! [`linearize`]), each with its options, help text and run;
 //! [`exit`] holds the exit codes and the output streams, [`input`] the reading of a model file,
-//! [`diagnostics`] the two forms of a model's errors.
+//! [`diagnostics`] the two forms of a model's errors, [`arrays`] the named arrays that
+//! [`npz`] and [`mat`] write for `linearize`.
 
 mod args;
+mod arrays;
 mod check;
 mod codegen;
 mod diagnostics;
@@ -14,6 +16,8 @@ mod exit;
 mod info;
 mod input;
 mod linearize;
+mod mat;
+mod npz;
 mod report;
 mod serve;
 
