@@ -10,7 +10,7 @@
 //! - for a double array (class `mxDOUBLE_CLASS`, 6): the real part as `miDOUBLE` (type 9) in
 //!   column-major order; matrices are `rows x columns`, vectors `n x 1`;
 //! - for a char row (class `mxCHAR_CLASS`, 4; a text): `1 x n` UTF-16 code units as
-//!   `miUINT16` (type 4), `0 x 0` when empty;
+//!   `miUTF16` (type 17), `0 x 0` when empty;
 //! - for a cell array (class `mxCELL_CLASS`, 1; a list of names): `n x 1`, its cells as
 //!   `miMATRIX` elements with an empty name, each a char row.
 //!
@@ -19,11 +19,11 @@
 use crate::arrays::{Array, Arrays};
 
 const MI_INT8: u32 = 1;
-const MI_UINT16: u32 = 4;
 const MI_INT32: u32 = 5;
 const MI_UINT32: u32 = 6;
 const MI_DOUBLE: u32 = 9;
 const MI_MATRIX: u32 = 14;
+const MI_UTF16: u32 = 17;
 
 const MX_CELL_CLASS: u32 = 1;
 const MX_CHAR_CLASS: u32 = 4;
@@ -93,7 +93,7 @@ fn char_row(name: &str, text: &str) -> Result<Vec<u8>, String> {
     };
     let mut body = flags_dims_name(MX_CHAR_CLASS, &dims, name)?;
     let data: Vec<u8> = units.iter().flat_map(|u| u.to_le_bytes()).collect();
-    body.extend(element(MI_UINT16, &data)?);
+    body.extend(element(MI_UTF16, &data)?);
     element(MI_MATRIX, &body)
 }
 

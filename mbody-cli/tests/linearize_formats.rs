@@ -1,9 +1,10 @@
 //! `mbody linearize --format npz|mat`, read back by readers other than the writers: the
 //! `.npz`'s float arrays by ndarray-npy (its own `.npy` parser) and its names by the strict
 //! `.npy` reader below; the `.mat`'s doubles by matfile and by matrw, its cell arrays of names
-//! by matrw. Every entry is compared with the JSON output of the same run (exactly: JSON
-//! carries every double to the last bit), and the first-order A, B, C, D with the ones built
-//! here from M, K, C, B_u, B_ud by a solve of their own.
+//! by matrw. Every entry is compared with the JSON output of another run of the same command
+//! (to 1e-12 per matrix norm: two runs of the mud bike's equilibrium search differ in the last
+//! bits), the names exactly, and the first-order A, B, C, D with the ones built here from
+//! M, K, C, B_u, B_ud by a solve of their own.
 
 use std::collections::BTreeSet;
 use std::io::Read;
@@ -60,9 +61,12 @@ fn at<'a>(j: &'a Value, path: &[&str]) -> &'a Value {
     path.iter().fold(j, |v, k| &v[*k])
 }
 
+/// The row and column names of a matrix.
+type Labels = (Vec<String>, Vec<String>);
+
 /// A JSON matrix `{"rows", "columns", "values"}` or vector as a matrix (a vector: `n x 1`),
 /// with its row and column names where it has them.
-fn json_matrix(v: &Value) -> (DMatrix<f64>, Option<(Vec<String>, Vec<String>)>) {
+fn json_matrix(v: &Value) -> (DMatrix<f64>, Option<Labels>) {
     let f = |x: &Value| x.as_f64().expect("a number");
     if let Some(values) = v.get("values") {
         let names = |k: &str| -> Vec<String> {
@@ -135,7 +139,7 @@ fn npy_strings(bytes: &[u8]) -> Vec<String> {
     assert!(field("fortran_order").starts_with("False"), "{header}");
     let shape = field("shape");
     let shape = &shape[1..shape.find(')').unwrap()];
-    let n: usize = shape.trim_end_matches(',').trim().parse().unwrap();
+    let n: usize = shape.trim().trim_end_matches(',').trim().parse().unwrap();
     let data = &bytes[10 + len..];
     assert_eq!(data.len(), 4 * width * n, "{header}");
     data.chunks(4 * width)
@@ -227,7 +231,11 @@ fn npz_holds_every_matrix_and_name_of_the_json() {
                 let a: ndarray::Array2<f64> = npz.by_name(name).unwrap();
                 DMatrix::from_fn(a.nrows(), a.ncols(), |i, k| a[[i, k]])
             };
-            assert_eq!(read, m, "{file} {name}: the npz against the JSON");
+            close(
+                &format!("{file} {name}: the npz against the JSON"),
+                &read,
+                &m,
+            );
             matrices.insert(name, read);
         }
         check_first_order(file, &|n| matrices[n].clone());
@@ -276,6 +284,17 @@ fn npz_holds_every_matrix_and_name_of_the_json() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// The text of a char array as matrw reads it (UTF-16 data).
+fn chars(v: &matrw::MatVariable) -> Option<String> {
+    match v {
+        matrw::MatVariable::NumericArray(matrw::NumericArray {
+            value: matrw::MatlabType::UTF16(c),
+            ..
+        }) => Some(c.iter().collect()),
+        _ => None,
+    }
+}
+
 #[test]
 fn mat_holds_every_matrix_and_name_of_the_json() {
     let dir = scratch("mat");
@@ -300,7 +319,11 @@ fn mat_holds_every_matrix_and_name_of_the_json() {
                 panic!("{file} {name}: a real double matrix")
             };
             let read = DMatrix::from_column_slice(m.nrows(), m.ncols(), real);
-            assert_eq!(read, m, "{file} {name}: matfile against the JSON");
+            close(
+                &format!("{file} {name}: matfile against the JSON"),
+                &read,
+                &m,
+            );
             let b = &mr[name];
             assert_eq!(b.dim(), vec![m.nrows(), m.ncols()], "{file} {name}: matrw");
             if !m.is_empty() {
@@ -322,12 +345,12 @@ fn mat_holds_every_matrix_and_name_of_the_json() {
                 .map(|i| {
                     let c = &cell[i];
                     assert_eq!(c.dim(), vec![1, expected[i].chars().count()]);
-                    c.to_vec_char().unwrap().into_iter().collect()
+                    chars(c).unwrap_or_else(|| panic!("{file} {name}: chars, got {c:?}"))
                 })
                 .collect();
             assert_eq!(read, expected, "{file} {name}");
         }
-        let model: String = mr["model"].to_vec_char().unwrap().into_iter().collect();
+        let model = chars(&mr["model"]).unwrap_or_else(|| panic!("{file}: a char row"));
         assert_eq!(model, j["model"].as_str().unwrap(), "{file}");
     }
     std::fs::remove_dir_all(&dir).unwrap();

@@ -9,7 +9,6 @@
 #[allow(dead_code)]
 #[path = "../../tests/browser/mod.rs"]
 mod browser;
-#[allow(dead_code)]
 #[path = "../../tests/zoo_support/mod.rs"]
 mod zoo_support;
 
