@@ -63,6 +63,7 @@ pub mod simulate;
 pub mod spectrum;
 pub mod stability;
 pub mod sweep;
+pub mod transmissibility;
 mod trbdf2;
 pub mod validate;
 pub mod vibration;
@@ -108,6 +109,9 @@ pub use spectrum::{Spectrum, welch};
 pub use stability::{
     DynamicStability, DynamicVerdict, Stability, StabilityOptions, StaticStability, StaticVerdict,
     dynamic_stability, dynamic_stability_with, stability, static_stability, static_stability_with,
+};
+pub use transmissibility::{
+    Axis, Bode, Output, Reference, TransmissibilityOptions, response_at, transmissibility,
 };
 pub use validate::validate_parameters;
 pub use vibration::{SignalError, VibrationMeasures, running_rms, vibration_measures};
