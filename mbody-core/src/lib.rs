@@ -60,6 +60,7 @@ pub mod response;
 pub mod road;
 pub mod settled;
 pub mod simulate;
+pub mod specific_force;
 pub mod spectrum;
 pub mod stability;
 pub mod sweep;
@@ -105,6 +106,7 @@ pub use simulate::{
     ContactHistory, CoordinateRange, DistanceLimit, Divergence, DivergenceLimits, Outcome,
     Simulation, SimulationOptions, SolverStats, Warning, WarningKind, WarningLimits, simulate,
 };
+pub use specific_force::{SensorAxes, SpecificForce, linear_specific_force, specific_force};
 pub use spectrum::{Spectrum, welch};
 pub use stability::{
     DynamicStability, DynamicVerdict, Stability, StabilityOptions, StaticStability, StaticVerdict,
