@@ -44,6 +44,17 @@
 //! At rates far above the band (beyond about 10⁷ Hz for `Wk`, 10⁶ Hz for `Wf`) the poles lie
 //! within rounding of `z = 1` and the coefficients no longer resolve the band; such a rate is
 //! refused too ([`WeightingError::SampleRateTooHigh`], with a rate to decimate to).
+//!
+//! **The 2002 bicycle paper's weightings are not here.** Waechter, Riess and Zacharias (2002)
+//! weighted their spectra by the ISO 2631 (1985) and VDI 2057 (1987) weight functions (their
+//! Fig. 4, a figure only) and report "K-values" (VDI 2057's *bewertete Schwingstärke*). Neither
+//! definition could be established from a public source: the public pages found (the VDI's own
+//! abstracts of VDI 2057 Blatt 1 and a German state's notice of its 2002 edition) say only that
+//! the 2002 edition replaced the K-value by the weighted RMS `a_w` and the filters by those of
+//! ISO 2631-1:1997, and give no 1987 curve, no K scaling; ISO 2631:1985 itself is not public.
+//! So neither is implemented and no scaling is invented: the paper's K-values cannot be
+//! reproduced here, and its numbers are compared, where at all, with the 1997 `Wk` (vertical)
+//! and `Wh` (hand) values, said as such.
 
 use std::f64::consts::{PI, SQRT_2};
 use std::fmt;
