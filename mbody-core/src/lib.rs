@@ -209,9 +209,11 @@ pub mod response;
 pub mod road;
 pub mod settled;
 pub mod simulate;
+pub mod specific_force;
 pub mod spectrum;
 pub mod stability;
 pub mod sweep;
+pub mod transmissibility;
 mod trbdf2;
 pub mod validate;
 pub mod vibration;
@@ -253,10 +255,14 @@ pub use simulate::{
     ContactHistory, CoordinateRange, DistanceLimit, Divergence, DivergenceLimits, Outcome,
     Simulation, SimulationOptions, SolverStats, Warning, WarningKind, WarningLimits, simulate,
 };
+pub use specific_force::{SensorAxes, SpecificForce, linear_specific_force, specific_force};
 pub use spectrum::{Spectrum, welch};
 pub use stability::{
     DynamicStability, DynamicVerdict, Stability, StabilityOptions, StaticStability, StaticVerdict,
     dynamic_stability, dynamic_stability_with, stability, static_stability, static_stability_with,
+};
+pub use transmissibility::{
+    Axis, Bode, Output, Reference, TransmissibilityOptions, response_at, transmissibility,
 };
 pub use validate::validate_parameters;
 pub use vibration::{SignalError, VibrationMeasures, running_rms, vibration_measures};
