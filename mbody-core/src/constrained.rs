@@ -36,23 +36,6 @@ use nalgebra::{DMatrix, DVector};
 /// as zero: the constraint equations they belong to are dependent.
 const RANK_TOL: f64 = 1e-9;
 
-/// Refuses a model with closed loops for an `analysis` that treats the coordinates as independent
-/// ([`AnalysisError::ClosedLoops`]).
-pub(crate) fn refuse_loops<M: Model>(
-    model: &M,
-    analysis: &'static str,
-) -> Result<(), AnalysisError> {
-    let loops = &model.info().loops;
-    if loops.is_empty() {
-        Ok(())
-    } else {
-        Err(AnalysisError::ClosedLoops {
-            analysis,
-            loops: loops.iter().map(|l| l.name.clone()).collect(),
-        })
-    }
-}
-
 /// A static equilibrium of a model with closed loops.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ConstrainedEquilibrium {
@@ -69,8 +52,9 @@ pub struct ConstrainedEquilibrium {
     pub iterations: usize,
 }
 
-/// The bordered Newton iteration from `start` with inputs `u`, until both residuals are below
-/// `tol` (N or N m for the forces, m or rad for the constraints).
+/// The bordered Newton iteration from `start` with inputs `u`, until the force residual is
+/// at most `tol` (N or N m) and the row-scaled constraint residual ([`scaled_residual`]) at
+/// most `tol` too.
 pub fn constrained_equilibrium<M: Model>(
     model: &M,
     p: &M::Params,
@@ -79,26 +63,127 @@ pub fn constrained_equilibrium<M: Model>(
     tol: f64,
     max_iter: usize,
 ) -> Result<ConstrainedEquilibrium, AnalysisError> {
+    let s = bordered_newton(model, p, start, u, &[], tol, max_iter)?;
+    Ok(ConstrainedEquilibrium {
+        q: s.q,
+        lambda: s.lambda,
+        force_residual: s.force_residual,
+        constraint_residual: s.constraint_residual,
+        iterations: s.iterations,
+    })
+}
+
+/// The row-scaled constraint residual at which [`bordered_newton`] stops: each row of `Φ`
+/// divided by the largest entry of its row of `Φ_q`, which makes it a distance in the
+/// coordinate that moves the row most (m or rad).
+pub const CONSTRAINT_TOL: f64 = 1e-10;
+
+/// `max_i |Φ_i| / max_j |(Φ_q)_ij|`: each equation's residual as the change of the coordinate
+/// it depends on most that would close it to first order (m or rad); a row with a zero
+/// Jacobian row counts unscaled.
+pub fn scaled_residual(phi: &[f64], jac: &[f64], r: usize) -> f64 {
+    (0..r)
+        .map(|i| {
+            let big = jac
+                .iter()
+                .skip(i)
+                .step_by(r.max(1))
+                .fold(0.0_f64, |a, v| a.max(v.abs()));
+            if big > 0.0 {
+                phi[i].abs() / big
+            } else {
+                phi[i].abs()
+            }
+        })
+        .fold(0.0, f64::max)
+}
+
+/// The solution of the bordered Newton iteration and how it got there.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BorderedSolution {
+    /// The coordinates, SI.
+    pub q: Vec<f64>,
+    /// The multipliers, one per constraint equation.
+    pub lambda: Vec<f64>,
+    /// `|Q_static − Φ_qᵀ λ|` over the free coordinates.
+    pub force_residual: f64,
+    /// The row-scaled constraint residual ([`scaled_residual`]).
+    pub constraint_residual: f64,
+    /// Newton iterations taken.
+    pub iterations: usize,
+    /// The force residual at the start and after each iteration.
+    pub history: Vec<f64>,
+    /// The accepted step length of each iteration.
+    pub step_lengths: Vec<f64>,
+}
+
+struct Residual {
+    force: DVector<f64>,
+    phi: Vec<f64>,
+    jac: Vec<f64>,
+    scaled: f64,
+}
+
+fn bordered_residual<M: Model>(
+    model: &M,
+    p: &M::Params,
+    q: &[f64],
+    lambda: &[f64],
+    u: &[f64],
+    scratch: &mut M::Scratch,
+) -> Result<Residual, AnalysisError> {
+    let (n, r) = (q.len(), lambda.len());
+    let mut qs = vec![0.0; n];
+    let (mut phi, mut jac) = (vec![0.0; r], vec![0.0; r * n]);
+    model.static_forces(p, &State::at_rest(0.0, q, u), scratch, &mut qs)?;
+    model.constraints(p, &State::configuration(q), scratch, &mut phi)?;
+    model.constraint_jacobian(p, &State::configuration(q), scratch, &mut jac)?;
+    let jq = DMatrix::from_column_slice(r, n, &jac);
+    let force =
+        DVector::from_column_slice(&qs) - jq.transpose() * DVector::from_column_slice(lambda);
+    let scaled = scaled_residual(&phi, &jac, r);
+    Ok(Residual {
+        force,
+        phi,
+        jac,
+        scaled,
+    })
+}
+
+/// Newton on the bordered system (module docs) for the coordinates not in `pinned` (indices,
+/// held at their start values) and the multipliers, with step halving on the merit
+/// `|R_F|² + |Φ|²` (the force residual of the free coordinates and the constraints).
+pub fn bordered_newton<M: Model>(
+    model: &M,
+    p: &M::Params,
+    start: &[f64],
+    u: &[f64],
+    pinned: &[usize],
+    tol: f64,
+    max_iter: usize,
+) -> Result<BorderedSolution, AnalysisError> {
     let info = model.info();
     let n = info.coordinates.len();
     let r = info.equation_count();
+    crate::model::check_len("start", start.len(), n)?;
+    let free: Vec<usize> = (0..n).filter(|i| !pinned.contains(i)).collect();
+    let nf = free.len();
     let mut scratch = model.scratch();
     let mut q = start.to_vec();
     let mut lambda = vec![0.0; r];
     let zeros_n = vec![0.0; n];
     let zeros_m = vec![0.0; u.len()];
-    let (mut qs, mut phi, mut jac) = (vec![0.0; n], vec![0.0; r], vec![0.0; r * n]);
     let (mut dq, mut g) = (vec![0.0; n * n], vec![0.0; n * n]);
+    let free_norm = |f: &DVector<f64>| free.iter().map(|&i| f[i] * f[i]).sum::<f64>().sqrt();
+    let merit =
+        |res: &Residual| free_norm(&res.force).powi(2) + res.phi.iter().map(|x| x * x).sum::<f64>();
+    let mut res = bordered_residual(model, p, &q, &lambda, u, &mut scratch)?;
+    let mut history = Vec::new();
+    let mut step_lengths = Vec::new();
     for iteration in 0..=max_iter {
-        let rest = State::at_rest(0.0, &q, u);
-        model.static_forces(p, &rest, &mut scratch, &mut qs)?;
-        model.constraints(p, &State::configuration(&q), &mut scratch, &mut phi)?;
-        model.constraint_jacobian(p, &State::configuration(&q), &mut scratch, &mut jac)?;
-        let jq = DMatrix::from_column_slice(r, n, &jac);
-        let l = DVector::from_column_slice(&lambda);
-        let force = DVector::from_column_slice(&qs) - jq.transpose() * &l;
-        let cons = DVector::from_column_slice(&phi);
-        let (fr, cr) = (force.norm(), cons.norm());
+        let fr = free_norm(&res.force);
+        let cr = res.scaled;
+        history.push(fr);
         if !(fr.is_finite() && cr.is_finite()) {
             return Err(AnalysisError::NotFinite {
                 what: "equilibrium residual",
@@ -107,52 +192,93 @@ pub fn constrained_equilibrium<M: Model>(
                 value: fr + cr,
             });
         }
-        if fr <= tol && cr <= tol {
-            return Ok(ConstrainedEquilibrium {
+        if fr <= tol && cr <= CONSTRAINT_TOL.max(tol) {
+            return Ok(BorderedSolution {
                 q,
                 lambda,
                 force_residual: fr,
                 constraint_residual: cr,
                 iterations: iteration,
+                history,
+                step_lengths,
             });
         }
+        let stuck = || AnalysisError::NoConvergence {
+            iterations: iteration,
+            residual: fr,
+            tolerance: tol,
+            dominant: dominant_residuals(info, &free, &res.force, cr),
+        };
         if iteration == max_iter {
-            return Err(AnalysisError::NoConvergence {
-                iterations: iteration,
-                residual: fr + cr,
-                tolerance: tol,
-                dominant: Vec::new(),
-            });
+            return Err(stuck());
         }
         let full = State::new(0.0, &q, &zeros_n, u, &zeros_m);
         model.forces_dq(p, &full, &mut scratch, &mut dq)?;
         model.geometric_stiffness(p, &State::configuration(&q), &lambda, &mut scratch, &mut g)?;
-        let mut a = DMatrix::zeros(n + r, n + r);
-        let qq = DMatrix::from_column_slice(n, n, &dq) - DMatrix::from_column_slice(n, n, &g);
-        a.view_mut((0, 0), (n, n)).copy_from(&qq);
-        a.view_mut((0, n), (n, r)).copy_from(&(-jq.transpose()));
-        a.view_mut((n, 0), (r, n)).copy_from(&jq);
-        let mut rhs = DVector::zeros(n + r);
-        rhs.rows_mut(0, n).copy_from(&(-force));
-        rhs.rows_mut(n, r).copy_from(&(-cons));
+        let jq = DMatrix::from_column_slice(r, n, &res.jac);
+        let mut a = DMatrix::zeros(nf + r, nf + r);
+        for (b, &j) in free.iter().enumerate() {
+            for (c, &i) in free.iter().enumerate() {
+                a[(c, b)] = dq[i + j * n] - g[i + j * n];
+            }
+            for k in 0..r {
+                a[(b, nf + k)] = -jq[(k, j)];
+                a[(nf + k, b)] = jq[(k, j)];
+            }
+        }
+        let mut rhs = DVector::zeros(nf + r);
+        for (c, &i) in free.iter().enumerate() {
+            rhs[c] = -res.force[i];
+        }
+        for k in 0..r {
+            rhs[nf + k] = -res.phi[k];
+        }
         let svd = a.svd(true, true);
         let eps = RANK_TOL * svd.singular_values.max();
-        let step = svd
-            .solve(&rhs, eps)
-            .map_err(|_| AnalysisError::NoConvergence {
-                iterations: iteration,
-                residual: fr + cr,
-                tolerance: tol,
-                dominant: Vec::new(),
-            })?;
-        for (qi, s) in q.iter_mut().zip(step.rows(0, n).iter()) {
-            *qi += s;
+        let step = svd.solve(&rhs, eps).map_err(|_| stuck())?;
+        let phi0 = merit(&res);
+        let mut alpha = 1.0;
+        let mut accepted = None;
+        for _ in 0..40 {
+            let mut q_try = q.clone();
+            for (c, &i) in free.iter().enumerate() {
+                q_try[i] += alpha * step[c];
+            }
+            let l_try: Vec<f64> = (0..r).map(|k| lambda[k] + alpha * step[nf + k]).collect();
+            if let Ok(t) = bordered_residual(model, p, &q_try, &l_try, u, &mut scratch)
+                && merit(&t).is_finite()
+                && merit(&t) < phi0
+            {
+                accepted = Some((q_try, l_try, t));
+                break;
+            }
+            alpha *= 0.5;
         }
-        for (li, s) in lambda.iter_mut().zip(step.rows(n, r).iter()) {
-            *li += s;
-        }
+        let Some((q_new, l_new, t)) = accepted else {
+            return Err(stuck());
+        };
+        (q, lambda, res) = (q_new, l_new, t);
+        step_lengths.push(alpha);
     }
     unreachable!("the loop returns at its last iteration")
+}
+
+/// The coordinates with the largest force residual, and the constraints when they dominate.
+fn dominant_residuals(
+    info: &crate::model::ModelInfo,
+    free: &[usize],
+    force: &DVector<f64>,
+    constraint: f64,
+) -> Vec<(String, f64)> {
+    let mut v: Vec<(String, f64)> = free
+        .iter()
+        .map(|&i| (info.coordinates[i].name.clone(), force[i]))
+        .collect();
+    v.push(("row-scaled constraint residual".into(), constraint));
+    v.sort_by(|a, b| b.1.abs().total_cmp(&a.1.abs()));
+    v.retain(|x| x.1 != 0.0);
+    v.truncate(5);
+    v
 }
 
 /// An orthonormal basis of the null space of the `r × n` matrix `jac` (column-major), as the

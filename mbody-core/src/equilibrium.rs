@@ -32,11 +32,14 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use crate::constrained::bordered_newton;
 use crate::direction::{CoordinateDirection, null_space};
 use crate::error::AnalysisError;
 use crate::evaluate::{self, check_parameters, check_vector, coordinate_names, input_names};
 use crate::ground::{ContactAtRest, contacts_at_rest};
+use crate::joints::{JointForce, joint_forces};
 use crate::model::{Model, State};
+use crate::partition::Partition;
 
 /// Options of [`find_equilibrium`].
 #[derive(Debug, Clone, PartialEq)]
@@ -136,6 +139,13 @@ pub struct Equilibrium {
     /// The unilateral contacts at the solution ([`crate::ground`]): a lifted one means the
     /// solution is no rest state on the ground.
     pub contacts: Vec<ContactAtRest>,
+    /// The multipliers `λ` of the loop equations (`M q̈ + Φ_qᵀ λ = Q`); empty for a tree model.
+    pub lambda: Vec<f64>,
+    /// The force of each loop-closing joint ([`crate::joints`]); empty for a tree model.
+    pub joints: Vec<JointForce>,
+    /// The row-scaled constraint residual `max_i |Φ_i| / max_j |(Φ_q)_ij|` (m or rad) at the
+    /// solution, at most [`CONSTRAINT_TOL`](crate::constrained::CONSTRAINT_TOL); 0 for a tree model.
+    pub constraint_residual: f64,
 }
 
 impl Equilibrium {
@@ -257,7 +267,6 @@ pub fn find_equilibrium<M: Model>(
             expected: "a relative threshold in [0, 1)",
         });
     }
-    crate::constrained::refuse_loops(model, "equilibrium search")?;
     check_parameters(model, p)?;
     let names = coordinate_names(model);
     let inputs = input_names(model);
@@ -288,6 +297,9 @@ pub fn find_equilibrium<M: Model>(
     }
     let free: Vec<usize> = (0..n).filter(|&i| !is_pinned[i]).collect();
     let pinned_idx: Vec<usize> = (0..n).filter(|&i| is_pinned[i]).collect();
+    if !model.info().loops.is_empty() {
+        return loop_equilibrium(model, p, options, names, q_start, u, &pinned_idx);
+    }
 
     let mut scratch = model.scratch();
     let mut q = DVector::from_vec(q_start);
@@ -460,5 +472,111 @@ pub fn find_equilibrium<M: Model>(
         zero_stiffness,
         free_zero_stiffness,
         contacts,
+        lambda: Vec::new(),
+        joints: Vec::new(),
+        constraint_residual: 0.0,
+    })
+}
+
+/// The equilibrium of a model with closed loops: the bordered Newton iteration of
+/// [`crate::constrained`] with the pins, the stiffness in the independent directions
+/// ([`crate::partition`]), and the joint forces.
+///
+/// The residual of a coordinate is `−(Q_static − Φ_qᵀ λ)`, the balance with the joint forces
+/// included; the stiffness is `K = −∂Q/∂q + Σ λ_i ∂²Φ_i/∂q²` reduced to the independent
+/// coordinates, `K_r = Nᵀ K N`, whose eigenvalues (of its symmetric part) are reported, their
+/// directions `N v` in every coordinate. The free zero-stiffness directions are those of the
+/// basis that also holds the pinned coordinates.
+fn loop_equilibrium<M: Model>(
+    model: &M,
+    p: &M::Params,
+    options: &EquilibriumOptions,
+    names: Vec<String>,
+    q_start: Vec<f64>,
+    u: Vec<f64>,
+    pinned_idx: &[usize],
+) -> Result<Equilibrium, AnalysisError> {
+    let info = model.info();
+    let (n, r) = (names.len(), info.equation_count());
+    let sol = bordered_newton(
+        model,
+        p,
+        &q_start,
+        &u,
+        pinned_idx,
+        options.tol,
+        options.max_iter,
+    )?;
+    let mut scratch = model.scratch();
+    let q = DVector::from_column_slice(&sol.q);
+    let qs = evaluate::static_forces(model, p, &State::at_rest(0.0, &sol.q, &u), &mut scratch)?;
+    let mut jac = vec![0.0; r * n];
+    model.constraint_jacobian(p, &State::configuration(&sol.q), &mut scratch, &mut jac)?;
+    let jq = DMatrix::from_column_slice(r, n, &jac);
+    let g = -(qs - jq.transpose() * DVector::from_column_slice(&sol.lambda));
+    let k = crate::linearize::loop_stiffness(model, p, &sol.q, &u, &sol.lambda, &mut scratch)?;
+    let reduced = |held: &[usize]| -> Result<(DMatrix<f64>, Vec<usize>), AnalysisError> {
+        let part = Partition::of(&jac, r, &names, held)?;
+        let keep: Vec<usize> = (0..part.independent.len())
+            .filter(|&c| !held.contains(&part.independent[c]))
+            .collect();
+        let basis = part.basis.select_columns(&keep);
+        let idx = keep.iter().map(|&c| part.independent[c]).collect();
+        Ok((basis, idx))
+    };
+    let lift = |basis: &DMatrix<f64>, dirs: Vec<CoordinateDirection>| -> Vec<CoordinateDirection> {
+        dirs.into_iter()
+            .map(|d| {
+                let v = basis * DVector::from_column_slice(&d.vector);
+                CoordinateDirection::new(d.eigenvalue, v.as_slice(), &names)
+            })
+            .collect()
+    };
+    let symmetric = |b: &DMatrix<f64>| {
+        let kr = b.transpose() * &k * b;
+        (&kr + kr.transpose()) * 0.5
+    };
+    let (basis, independent) = reduced(&[])?;
+    let ind_names: Vec<String> = independent.iter().map(|&i| names[i].clone()).collect();
+    let (stiffness_eigenvalues, zero) =
+        null_space(&symmetric(&basis), &ind_names, options.tol_null)?;
+    let zero_stiffness = lift(&basis, zero);
+    let (free_basis, free_idx) = reduced(pinned_idx)?;
+    let free_names: Vec<String> = free_idx.iter().map(|&i| names[i].clone()).collect();
+    let (_, free_zero) = null_space(&symmetric(&free_basis), &free_names, options.tol_null)?;
+    let free_zero_stiffness = lift(&free_basis, free_zero);
+    let pinned: Vec<PinnedCoordinate> = pinned_idx
+        .iter()
+        .map(|&i| PinnedCoordinate {
+            name: names[i].clone(),
+            index: i,
+            value: q[i],
+            residual: g[i],
+        })
+        .collect();
+    let pinned_residual = pinned
+        .iter()
+        .map(|c| c.residual.powi(2))
+        .sum::<f64>()
+        .sqrt();
+    let contacts = contacts_at_rest(model, p, &sol.q, &u, &mut scratch)?;
+    Ok(Equilibrium {
+        joints: joint_forces(info, &sol.lambda, &jac),
+        coordinates: names,
+        q: sol.q,
+        u,
+        residual: sol.force_residual,
+        iterations: sol.iterations,
+        history: sol.history,
+        step_lengths: sol.step_lengths,
+        pinned,
+        pinned_residual,
+        full_residual: g.norm(),
+        stiffness_eigenvalues,
+        zero_stiffness,
+        free_zero_stiffness,
+        contacts,
+        lambda: sol.lambda,
+        constraint_residual: sol.constraint_residual,
     })
 }

@@ -132,6 +132,24 @@ pub enum AnalysisError {
         /// Integrand evaluations spent.
         evaluations: usize,
     },
+    /// The reduced stiffness of a model with loops is not symmetric and the undamped
+    /// eigenproblem has a complex eigenvalue: no real undamped mode exists.
+    ComplexUndampedMode {
+        /// `max|K_r − K_rᵀ| / max|K_r|`.
+        asymmetry: f64,
+        /// The complex eigenvalue `ω²` of `M_r⁻¹ K_r` (rad²/s²).
+        eigenvalue: nalgebra::Complex<f64>,
+    },
+    /// The loops could not be closed from the given coordinates.
+    AssemblyFailed {
+        /// The row-scaled constraint residual left (m or rad).
+        residual: f64,
+        /// The loop statement with the largest residual, and that residual (unscaled, in the
+        /// unit of its equation).
+        worst: (String, f64),
+        /// The coordinates held at their given values.
+        held: Vec<String>,
+    },
     /// An eigenvalue iteration did not converge (the matrix is finite, so this is rare).
     EigenNoConvergence {
         /// The matrix whose eigenvalues were sought.
@@ -260,6 +278,34 @@ impl fmt::Display for AnalysisError {
                 f,
                 "the {analysis} treats the coordinates as independent, but the model closes the loops {}: use `mbody::core::constrained` (equilibrium with the joint forces, the linearization in the independent directions)",
                 loops.join(", ")
+            ),
+            AnalysisError::ComplexUndampedMode {
+                asymmetry,
+                eigenvalue,
+            } => write!(
+                f,
+                "the reduced stiffness is not symmetric (relative asymmetry {asymmetry:e}: a \
+                 static force that is no potential) and the undamped eigenproblem has the \
+                 complex eigenvalue ω² = {} {:+}i rad²/s², so there are no real undamped modes; \
+                 the damped poles (damped_modes) and the linear responses still apply",
+                eigenvalue.re, eigenvalue.im
+            ),
+            AnalysisError::AssemblyFailed {
+                residual,
+                worst,
+                held,
+            } => write!(
+                f,
+                "the loops do not close: with {} held, the constraint `{}` still misses by {:e} \
+                 (row-scaled residual {residual:e}); give coordinates nearer a closed \
+                 configuration, or hold fewer",
+                if held.is_empty() {
+                    "nothing".to_string()
+                } else {
+                    held.join(", ")
+                },
+                worst.0,
+                worst.1
             ),
             AnalysisError::EigenNoConvergence { matrix, size } => write!(
                 f,

@@ -30,6 +30,7 @@
 //! Errors are typed ([`AnalysisError`]); no analysis panics on bad input.
 #![warn(missing_docs)]
 
+pub mod assembly;
 pub mod comfort;
 pub mod constrained;
 pub mod cosines;
@@ -46,10 +47,12 @@ pub mod error;
 pub mod evaluate;
 pub mod ground;
 pub mod history;
+pub mod joints;
 pub mod linearize;
 mod model;
 pub mod modes;
 pub mod pairing;
+pub mod partition;
 pub mod profile;
 pub mod profile_csv;
 pub mod profile_input;
@@ -81,7 +84,7 @@ pub use equilibrium::{Equilibrium, EquilibriumOptions, PinnedCoordinate, find_eq
 pub use error::AnalysisError;
 pub use ground::{ContactAtRest, contacts_at_rest};
 pub use history::{Energies, SampleGrid, TimeHistory};
-pub use linearize::{Linearization, StateSpace, linearize};
+pub use linearize::{Linearization, LoopMap, StateSpace, linearize};
 pub use model::{
     BodyInfo, Constraint, ConstraintKind, Drawing, EnergyTerm, LoopInfo, LoopKind, Model,
     ModelInfo, OpCount, ParamError, Parameters, PointInfo, SizeError, State, Symbol, check_len,

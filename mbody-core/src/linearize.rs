@@ -22,6 +22,37 @@
 //! and its eigenvalues are the poles of the linearized model. They are computed from the
 //! similar matrix `S A S⁻¹`, `S = diag(I, I/s)` with `s = sqrt(max|M⁻¹K|)`, which has the same
 //! eigenvalues and better balanced entries.
+//!
+//! **Closed loops.** With the loop equations `Φ(q) = 0` and their multipliers at the
+//! equilibrium (`M q̈ + Φ_qᵀ λ = Q`), the linearized equations are
+//!
+//! ```text
+//! M δq̈ + C δq̇ + K δq + Φ_qᵀ δλ = B_u δu + B_ud δu̇,   Φ_q δq = 0,
+//! K = −∂Q/∂q + G(λ),   G(λ) = Σ λ_i ∂²Φ_i/∂q²  (the geometric stiffness of the loaded joints)
+//! ```
+//!
+//! `K` here is `−∂Q/∂q` rather than the generated `∂²V/∂q²`, so static forces that are no
+//! potential count too; [`Linearization::stiffness_mismatch`] compares the two as for a tree.
+//! The motions that keep `Φ = 0` are `δq = N δz` with `N` from coordinate partitioning
+//! ([`crate::partition`]): `δz` are the independent coordinates themselves. Partitioning,
+//! rather than an orthonormal null space, is chosen so that the reduced coordinates are
+//! coordinates of the model, with names and units the study can show, the same split the
+//! assembly uses for its branch; the pivoting keeps the dependent block well conditioned.
+//! Multiplying by `Nᵀ` removes `δλ`:
+//!
+//! ```text
+//! M_r δz̈ + C_r δż + K_r δz = Nᵀ B_u δu + Nᵀ B_ud δu̇,   M_r = NᵀMN, C_r = NᵀCN, K_r = NᵀKN
+//! ```
+//!
+//! The matrices of the [`Linearization`] stay in every coordinate, and [`LoopMap`] carries
+//! `N`; every analysis ([`Linearization::reduced`]) works on the reduced form and maps its
+//! answers back, `δq = N δz`. `K_r` is symmetric when every static force is a potential;
+//! [`LoopMap::asymmetry`] says by how much it is not. The state space in every coordinate
+//! ([`Linearization::state_space`]) is the acceleration-level (index-1) form of the bordered
+//! system, `δq̈ = P (B_u δu + B_ud δu̇ − K δq − C δq̇)` with `P = N M_r⁻¹ Nᵀ`: exact on the
+//! motions `δq = N δz`, `δq̇ = N δż`, which it leaves invariant; its further `2(n − f)`
+//! eigenvalues are zero (the drift of `Φ_q δq` off the constraints), so the poles are taken
+//! from the reduced form instead.
 
 use nalgebra::{Complex, DMatrix};
 
@@ -56,9 +87,30 @@ pub struct Linearization {
     /// The generalized forces `Q(0, q0, 0, u0, 0)` (zero at an equilibrium).
     pub static_forces: Vec<f64>,
     /// `max|K + ∂Q/∂q| / max(max|K|, tiny)`: 0 when the generated stiffness and force Jacobian
-    /// agree (they should for static forces).
+    /// agree (they should for static forces). For a model with loops, `max|∂²V/∂q² + ∂Q/∂q|`
+    /// relative to `max|K|`.
     pub stiffness_mismatch: f64,
+    /// The independent directions of a model with closed loops; `None` for a tree model.
+    pub loops: Option<LoopMap>,
 }
+
+/// The independent directions of a linearized model with closed loops (see the module docs).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoopMap {
+    /// The independent coordinates (indices into the coordinates), ascending.
+    pub independent: Vec<usize>,
+    /// `N`, `n × f`: `δq = N δz`, `δz` the deviations of the independent coordinates.
+    pub basis: DMatrix<f64>,
+    /// The multipliers at `q0`.
+    pub lambda: Vec<f64>,
+    /// The sign of the dependent block's determinant at `q0` ([`crate::partition`]).
+    pub determinant_sign: f64,
+    /// `max|K_r − K_rᵀ| / max|K_r|`: 0 when every static force is a potential.
+    pub asymmetry: f64,
+}
+
+/// Relative asymmetry of `K_r` above which the undamped modes take the general eigenproblem.
+pub const SYMMETRY_TOL: f64 = 1e-10;
 
 /// The first-order form `ẋ = A x + B δu + B_d δu̇` of a [`Linearization`], `x = (δq, δq̇)`.
 #[derive(Debug, Clone, PartialEq)]
@@ -81,7 +133,61 @@ pub fn linearize<M: Model>(
     q0: &[f64],
     u0: &[f64],
 ) -> Result<Linearization, AnalysisError> {
-    crate::constrained::refuse_loops(model, "linearization")?;
+    linearize_with(model, p, q0, u0, None)
+}
+
+/// The stiffness `K = −∂Q/∂q + G(λ)` of a model with loops at `q` (module docs).
+pub(crate) fn loop_stiffness<M: Model>(
+    model: &M,
+    p: &M::Params,
+    q: &[f64],
+    u: &[f64],
+    lambda: &[f64],
+    scratch: &mut M::Scratch,
+) -> Result<DMatrix<f64>, AnalysisError> {
+    let n = q.len();
+    let (qd, ud) = (vec![0.0; n], vec![0.0; u.len()]);
+    let s = State::new(0.0, q, &qd, u, &ud);
+    let dq = evaluate::force_jacobian(model, p, ForceJacobian::Q, &s, scratch)?;
+    let mut g = vec![0.0; n * n];
+    model.geometric_stiffness(p, &State::configuration(q), lambda, scratch, &mut g)?;
+    Ok(DMatrix::from_column_slice(n, n, &g) - dq)
+}
+
+/// The multipliers that balance the static forces at `q0` best, `Φ_qᵀ λ = Q_static` by least
+/// squares: the equilibrium's own at an equilibrium.
+fn balancing_multipliers<M: Model>(
+    model: &M,
+    p: &M::Params,
+    q0: &[f64],
+    u0: &[f64],
+    scratch: &mut M::Scratch,
+) -> Result<Vec<f64>, AnalysisError> {
+    let (n, r) = (q0.len(), model.info().equation_count());
+    let qs = evaluate::static_forces(model, p, &State::at_rest(0.0, q0, u0), scratch)?;
+    let mut jac = vec![0.0; r * n];
+    model.constraint_jacobian(p, &State::configuration(q0), scratch, &mut jac)?;
+    let jt = DMatrix::from_column_slice(r, n, &jac).transpose();
+    let svd = jt.svd(true, true);
+    let eps = crate::partition::RANK_TOL * svd.singular_values.max();
+    let l = svd
+        .solve(&qs, eps)
+        .map_err(|_| AnalysisError::EigenNoConvergence {
+            matrix: "transposed constraint Jacobian",
+            size: n,
+        })?;
+    Ok(l.iter().copied().collect())
+}
+
+/// [`linearize`] with the multipliers of the loops given (`None`: those that balance the
+/// static forces best).
+fn linearize_with<M: Model>(
+    model: &M,
+    p: &M::Params,
+    q0: &[f64],
+    u0: &[f64],
+    lambda: Option<&[f64]>,
+) -> Result<Linearization, AnalysisError> {
     check_parameters(model, p)?;
     let coordinates = coordinate_names(model);
     let inputs = input_names(model);
@@ -104,11 +210,45 @@ pub fn linearize<M: Model>(
         .iter()
         .copied()
         .collect();
+    // `other` is the second estimate of `K` that the mismatch compares with: `−∂Q/∂q` for a
+    // tree, the generated `∂²V/∂q²` with the geometric stiffness for a model with loops.
+    let (stiffness, other, loops) = if model.info().loops.is_empty() {
+        (stiffness, -&dq, None)
+    } else {
+        let r = model.info().equation_count();
+        let lambda = match lambda {
+            Some(l) => {
+                check_len("lambda", l.len(), r)?;
+                l.to_vec()
+            }
+            None => balancing_multipliers(model, p, q0, u0, &mut scratch)?,
+        };
+        let k = loop_stiffness(model, p, q0, u0, &lambda, &mut scratch)?;
+        let other = &stiffness + (&k + &dq);
+        let mut jac = vec![0.0; r * n];
+        model.constraint_jacobian(p, &State::configuration(q0), &mut scratch, &mut jac)?;
+        let part = crate::partition::Partition::of(&jac, r, &coordinates, &[])?;
+        let kr = part.basis.transpose() * &k * &part.basis;
+        let big = kr.amax();
+        let asymmetry = if big > 0.0 {
+            (&kr - kr.transpose()).amax() / big
+        } else {
+            0.0
+        };
+        let map = LoopMap {
+            independent: part.independent,
+            basis: part.basis,
+            lambda,
+            determinant_sign: part.determinant_sign,
+            asymmetry,
+        };
+        (k, other, Some(map))
+    };
     let scale = stiffness.amax().max(f64::MIN_POSITIVE);
     let stiffness_mismatch = if n == 0 {
         0.0
     } else {
-        (&stiffness + &dq).amax() / scale
+        (&stiffness - &other).amax() / scale
     };
     Ok(Linearization {
         coordinates,
@@ -122,6 +262,7 @@ pub fn linearize<M: Model>(
         b_ud,
         static_forces,
         stiffness_mismatch,
+        loops,
     })
 }
 
@@ -132,7 +273,8 @@ impl Linearization {
         p: &M::Params,
         eq: &Equilibrium,
     ) -> Result<Self, AnalysisError> {
-        linearize(model, p, &eq.q, &eq.u)
+        let lambda = (!eq.lambda.is_empty()).then_some(eq.lambda.as_slice());
+        linearize_with(model, p, &eq.q, &eq.u, lambda)
     }
 
     /// Degrees of freedom `n`.
@@ -170,12 +312,83 @@ impl Linearization {
                 });
             }
         }
+        if let Some(map) = &self.loops {
+            check_len("loop basis rows", map.basis.nrows(), n)?;
+            check_len(
+                "loop basis columns",
+                map.basis.ncols(),
+                map.independent.len(),
+            )?;
+            if let Some(&i) = map.independent.iter().find(|&&i| i >= n) {
+                return Err(AnalysisError::Size(crate::model::SizeError {
+                    argument: "loop independent coordinate index",
+                    expected: n,
+                    found: i,
+                }));
+            }
+        }
         Ok(())
     }
 
-    /// The first-order state-space form. Fails when `M` is not positive definite.
+    /// The linear model in the independent coordinates: a copy for a tree model; for a model
+    /// with loops `M_r, K_r, C_r, Nᵀ B_u, Nᵀ B_ud` with the independent coordinates' names and
+    /// values (module docs), itself a tree linearization.
+    pub fn reduced(&self) -> Result<Linearization, AnalysisError> {
+        self.validate()?;
+        let Some(map) = &self.loops else {
+            return Ok(self.clone());
+        };
+        let nb = &map.basis;
+        let nt = nb.transpose();
+        let pick = |v: &[f64]| map.independent.iter().map(|&i| v[i]).collect::<Vec<f64>>();
+        let mismatch = self.stiffness_mismatch;
+        Ok(Linearization {
+            coordinates: map
+                .independent
+                .iter()
+                .map(|&i| self.coordinates[i].clone())
+                .collect(),
+            inputs: self.inputs.clone(),
+            q0: pick(&self.q0),
+            u0: self.u0.clone(),
+            mass: &nt * &self.mass * nb,
+            stiffness: &nt * &self.stiffness * nb,
+            damping: &nt * &self.damping * nb,
+            b_u: &nt * &self.b_u,
+            b_ud: &nt * &self.b_ud,
+            static_forces: (&nt * DMatrix::from_column_slice(self.dof(), 1, &self.static_forces))
+                .iter()
+                .copied()
+                .collect(),
+            stiffness_mismatch: mismatch,
+            loops: None,
+        })
+    }
+
+    /// The first-order state-space form, in every coordinate (for a model with loops the
+    /// acceleration-level form of the module docs). Fails when `M` (or `M_r`) is not positive
+    /// definite.
     pub fn state_space(&self) -> Result<StateSpace, AnalysisError> {
         self.validate()?;
+        if let Some(map) = &self.loops {
+            let red = self.reduced()?;
+            let chol = crate::eigen::mass_cholesky(&red.mass, &red.coordinates)?;
+            let nb = &map.basis;
+            // P X = N M_r⁻¹ Nᵀ X.
+            let p = |x: &DMatrix<f64>| nb * chol.solve(&(nb.transpose() * x));
+            let n = self.dof();
+            let m = self.inputs.len();
+            let mut a = DMatrix::zeros(2 * n, 2 * n);
+            a.view_mut((0, n), (n, n))
+                .copy_from(&DMatrix::identity(n, n));
+            a.view_mut((n, 0), (n, n)).copy_from(&(-p(&self.stiffness)));
+            a.view_mut((n, n), (n, n)).copy_from(&(-p(&self.damping)));
+            let mut b = DMatrix::zeros(2 * n, m);
+            b.view_mut((n, 0), (n, m)).copy_from(&p(&self.b_u));
+            let mut b_d = DMatrix::zeros(2 * n, m);
+            b_d.view_mut((n, 0), (n, m)).copy_from(&p(&self.b_ud));
+            return Ok(StateSpace { a, b, b_d });
+        }
         let n = self.dof();
         let m = self.inputs.len();
         let chol = crate::eigen::mass_cholesky(&self.mass, &self.coordinates)?;
@@ -194,9 +407,13 @@ impl Linearization {
         Ok(StateSpace { a, b, b_d })
     }
 
-    /// The `2n` eigenvalues (poles) of `A`, sorted by magnitude, then by imaginary part.
+    /// The `2n` eigenvalues (poles) of `A`, sorted by magnitude, then by imaginary part; for a
+    /// model with loops the `2f` of the reduced form.
     pub fn state_eigenvalues(&self) -> Result<Vec<Complex<f64>>, AnalysisError> {
         self.validate()?;
+        if self.loops.is_some() {
+            return self.reduced()?.state_eigenvalues();
+        }
         let n = self.dof();
         let chol = crate::eigen::mass_cholesky(&self.mass, &self.coordinates)?;
         let mk = chol.solve(&self.stiffness);

@@ -21,6 +21,14 @@
 //! modes (0 for proportional damping; of order 1 or more means the modal damping ratios do not
 //! describe the damped motion and the exact poles below must be used).
 //!
+//! **Closed loops.** For a model with loops the problem is solved in the independent
+//! coordinates, `K_r z = ω² M_r z` ([`Linearization::reduced`]), and the shapes are mapped back
+//! to every coordinate, `x = N z`; since `NᵀMN = M_r`, `XᵀMX = I` holds with the full `M`, and
+//! the modal damping `XᵀCX` and the checks above are those of the full matrices. When `K_r` is
+//! not symmetric (a static force that is no potential, [`LoopMap::asymmetry`](crate::LoopMap)
+//! above [`SYMMETRY_TOL`]) the general eigenproblem of `M_r⁻¹ K_r` is solved instead of the
+//! Cholesky one; a complex eigenvalue there is an error, since no real undamped mode exists.
+//!
 //! **Damped modes.** The exact poles are the `2n` eigenvalues `λ` of the first-order state matrix
 //! `A = [[0, I], [−M⁻¹K, −M⁻¹C]]` (see [`Linearization::state_eigenvalues`]). Each oscillatory
 //! conjugate pair is reported once (the one with `Im λ > 0`) with damped frequency
@@ -34,7 +42,7 @@ use nalgebra::{Complex, DMatrix};
 
 use crate::direction::CoordinateDirection;
 use crate::error::AnalysisError;
-use crate::linearize::Linearization;
+use crate::linearize::{Linearization, SYMMETRY_TOL};
 use crate::stability::split_zero_poles;
 
 /// Thresholds of the mode classification.
@@ -175,18 +183,13 @@ fn quad(a: &DMatrix<f64>, x: &[f64]) -> f64 {
     s
 }
 
-/// The undamped modes (see the module docs).
-pub fn undamped_modes_with(
-    lin: &Linearization,
-    options: &ModeOptions,
-) -> Result<UndampedModes, AnalysisError> {
-    lin.validate()?;
-    let n = lin.dof();
+/// `K x = ω² M x` of a tree linearization (or a reduced one) by Cholesky (module docs): the
+/// eigenvalues ascending and the mass-normalized shapes as columns.
+fn symmetric_problem(lin: &Linearization) -> Result<(Vec<f64>, DMatrix<f64>), AnalysisError> {
     let names = &lin.coordinates;
     let chol = crate::eigen::mass_cholesky(&lin.mass, names)?;
     let l = chol.l();
     let k = (&lin.stiffness + lin.stiffness.transpose()) * 0.5;
-    let m = (&lin.mass + lin.mass.transpose()) * 0.5;
     let singular = AnalysisError::MassMatrixNotPositiveDefinite {
         smallest_eigenvalue: 0.0,
         coordinate: names.first().cloned().unwrap_or_else(|| "?".to_string()),
@@ -197,7 +200,71 @@ pub fn undamped_modes_with(
         .solve_lower_triangular(&y.transpose())
         .ok_or(singular.clone())?; // L⁻¹ K L⁻ᵀ
     let (omega2, v) = crate::eigen::symmetric(&z, "reduced stiffness L⁻¹KL⁻ᵀ")?;
-    let mut x = l.tr_solve_lower_triangular(&v).ok_or(singular)?; // L⁻ᵀ V
+    let x = l.tr_solve_lower_triangular(&v).ok_or(singular)?; // L⁻ᵀ V
+    Ok((omega2.iter().copied().collect(), x))
+}
+
+/// `K_r z = ω² M_r z` with a non-symmetric `K_r` (a static force that is no potential): the
+/// eigenvalues of `M_r⁻¹ K_r` by the real Schur form, each real one's shape the right singular
+/// vector of `M_r⁻¹ K_r − ω² I` of least singular value, mass-normalized (`zᵀ M_r z = 1`).
+/// A complex eigenvalue means there is no real undamped mode: an error that says so.
+fn general_problem(
+    lin: &Linearization,
+    asymmetry: f64,
+) -> Result<(Vec<f64>, DMatrix<f64>), AnalysisError> {
+    let f = lin.dof();
+    let chol = crate::eigen::mass_cholesky(&lin.mass, &lin.coordinates)?;
+    let a = chol.solve(&lin.stiffness);
+    let mut w = crate::eigen::general(&a, "M_r⁻¹ K_r")?;
+    let scale = w
+        .iter()
+        .fold(0.0_f64, |s, l| s.max(l.norm()))
+        .max(f64::MIN_POSITIVE);
+    if let Some(c) = w.iter().find(|l| l.im.abs() > 1e-9 * scale) {
+        return Err(AnalysisError::ComplexUndampedMode {
+            asymmetry,
+            eigenvalue: *c,
+        });
+    }
+    w.sort_by(|x, y| x.re.total_cmp(&y.re));
+    let mut x = DMatrix::zeros(f, f);
+    for (c, l) in w.iter().enumerate() {
+        let shifted = &a - DMatrix::identity(f, f) * l.re;
+        let svd = shifted.svd(false, true);
+        let v_t = svd.v_t.ok_or(AnalysisError::EigenNoConvergence {
+            matrix: "M_r⁻¹ K_r − ω² I",
+            size: f,
+        })?;
+        let k = svd.singular_values.imin();
+        let z = v_t.row(k).transpose();
+        let mass = (z.transpose() * &lin.mass * &z)[(0, 0)];
+        x.set_column(c, &(z / mass.sqrt()));
+    }
+    Ok((w.iter().map(|l| l.re).collect(), x))
+}
+
+/// The undamped modes (see the module docs).
+pub fn undamped_modes_with(
+    lin: &Linearization,
+    options: &ModeOptions,
+) -> Result<UndampedModes, AnalysisError> {
+    lin.validate()?;
+    let names = &lin.coordinates;
+    let (omega2, mut x) = match &lin.loops {
+        None => symmetric_problem(lin)?,
+        Some(map) => {
+            let red = lin.reduced()?;
+            let (w, z) = if map.asymmetry <= SYMMETRY_TOL {
+                symmetric_problem(&red)?
+            } else {
+                general_problem(&red, map.asymmetry)?
+            };
+            (w, &map.basis * z)
+        }
+    };
+    let n = x.ncols();
+    let k = (&lin.stiffness + lin.stiffness.transpose()) * 0.5;
+    let m = (&lin.mass + lin.mass.transpose()) * 0.5;
     for mut col in x.column_iter_mut() {
         let big = col
             .iter()

@@ -33,6 +33,12 @@
 //! halves, with the input's own rate `u̇(t_k⁺)`), `u`, `u̇`, and with a [`PointJacobian`] the
 //! linearized point positions `p0 + J δq`.
 //!
+//! **Closed loops.** For a model with loops the response is that of the reduced model in the
+//! independent coordinates ([`Linearization::reduced`]), mapped back to every coordinate:
+//! `δq = N δz`, `δq̇ = N δż`, `δq̈ = N δz̈`, the points through `J N`. Start deviations are
+//! given in every coordinate; their independent components are the start of `δz` (the others
+//! follow from the loops).
+//!
 //! [`PointJacobian`] is `∂(point positions)/∂q` at `q0` by central differences of
 //! [`Model::points`], step `hⱼ = 10⁻⁶ max(1, |q0ⱼ|)`: truncation `O(h²)`, rounding about
 //! `ε |p| / h`, so about `10⁻¹⁰` relative.
@@ -165,6 +171,9 @@ pub fn linear_response(
     points: Option<&PointJacobian>,
     options: &ResponseOptions,
 ) -> Result<TimeHistory, AnalysisError> {
+    if lin.loops.is_some() {
+        return loop_response(lin, road, points, options);
+    }
     let ss = lin.state_space()?;
     let (n, m) = (lin.dof(), lin.inputs.len());
     check_len("road channels", road.channels().len(), m)?;
@@ -300,4 +309,81 @@ pub fn linear_response(
         col += &q0;
     }
     Ok(hist)
+}
+
+/// [`linear_response`] of a model with loops: the reduced model's, mapped back (module docs).
+fn loop_response(
+    lin: &Linearization,
+    road: &RoadInput,
+    points: Option<&PointJacobian>,
+    options: &ResponseOptions,
+) -> Result<TimeHistory, AnalysisError> {
+    let red = lin.reduced()?;
+    let map = lin.loops.as_ref().ok_or(AnalysisError::InvalidOption {
+        option: "linearization",
+        value: "a tree model".into(),
+        expected: "a linearization with closed loops",
+    })?;
+    let nb = &map.basis;
+    let reduced_points = match points {
+        Some(pj) => {
+            check_len("point Jacobian columns", pj.jacobian.ncols(), lin.dof())?;
+            Some(PointJacobian {
+                points: pj.points.clone(),
+                p0: pj.p0.clone(),
+                jacobian: &pj.jacobian * nb,
+            })
+        }
+        None => None,
+    };
+    let initial = match &options.initial {
+        Some((dq0, dqd0)) => {
+            check_vector(
+                "initial δq",
+                "initial coordinate deviation",
+                &lin.coordinates,
+                dq0,
+            )?;
+            check_vector(
+                "initial δq̇",
+                "initial rate deviation",
+                &lin.coordinates,
+                dqd0,
+            )?;
+            let pick = |v: &[f64]| map.independent.iter().map(|&i| v[i]).collect::<Vec<f64>>();
+            Some((pick(dq0), pick(dqd0)))
+        }
+        None => None,
+    };
+    let h = linear_response(
+        &red,
+        road,
+        reduced_points.as_ref(),
+        &ResponseOptions {
+            grid: options.grid,
+            initial,
+        },
+    )?;
+    let mut full = TimeHistory::zeros(
+        lin.coordinates.clone(),
+        lin.inputs.clone(),
+        h.points.clone(),
+        h.t.clone(),
+    );
+    let q0 = DVector::from_column_slice(&lin.q0);
+    let z0 = DVector::from_column_slice(&red.q0);
+    let mut dz = h.q.clone();
+    for mut col in dz.column_iter_mut() {
+        col -= &z0;
+    }
+    full.q = nb * dz;
+    for mut col in full.q.column_iter_mut() {
+        col += &q0;
+    }
+    full.qd = nb * &h.qd;
+    full.qdd = nb * &h.qdd;
+    full.u = h.u;
+    full.ud = h.ud;
+    full.positions = h.positions;
+    Ok(full)
 }

@@ -22,6 +22,11 @@
 //! (any particular solution serves, since `b ⟂ Z` and the correction fixes the `Z` part);
 //! otherwise the least-norm one, `Σ_{λᵢ ≠ 0} vᵢ vᵢᵀ b / λᵢ`.
 //!
+//! For a model with closed loops the same is solved in the independent coordinates,
+//! `K_r δz = Nᵀ B_u δu` ([`Linearization::reduced`]), the held coordinates that are
+//! independent held there, and mapped back, `δq = N δz`; the residual is that of the reduced
+//! equations.
+//!
 //! The result is independent of any time response and serves as its reference. It is the
 //! static answer: whether the response gets there (a stable equilibrium) is for
 //! [`stability`](mod@crate::stability) to say.
@@ -63,6 +68,27 @@ pub fn settled_state(
             option: "tol",
             value: tol.to_string(),
             expected: "a relative threshold in [0, 1)",
+        });
+    }
+    if let Some(map) = &lin.loops {
+        let red = lin.reduced()?;
+        let held_r: Vec<usize> = (0..map.independent.len())
+            .filter(|&c| held.contains(&map.independent[c]))
+            .collect();
+        return Ok(match settled_state(&red, tol, &held_r)? {
+            SettledState::Settled {
+                per_input,
+                residual,
+            } => SettledState::Settled {
+                per_input: per_input.iter().map(|z| &map.basis * z).collect(),
+                residual,
+            },
+            SettledState::Drifts { direction } => {
+                let v = &map.basis * DVector::from_column_slice(&direction.vector);
+                SettledState::Drifts {
+                    direction: CoordinateDirection::new(0.0, v.as_slice(), &lin.coordinates),
+                }
+            }
         });
     }
     lin.validate()?;

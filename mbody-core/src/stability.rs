@@ -9,6 +9,12 @@
 //! * some `λᵢ < 0`: [`StaticVerdict::Unstable`], with the eigenvector of the most negative
 //!   eigenvalue: moving along it lowers `V`.
 //!
+//! For a model with closed loops the stiffness is that of the independent coordinates,
+//! `K_r = NᵀKN` ([`Linearization::reduced`]; its symmetric part), and each direction is mapped
+//! back to every coordinate, `N v`. The counts of positive, zero and negative eigenvalues do
+//! not depend on which coordinates are independent (Sylvester's law of inertia); their values
+//! are those of the reduced coordinates.
+//!
 //! **Dynamic verdict.** The poles are the eigenvalues of the first-order state matrix
 //! `A = [[0, I], [−M⁻¹K, −M⁻¹C]]` (real Schur form). A pole with `|λ| <= tol_pole · max|λ|` is a
 //! zero pole (a rigid-body or rolling mode, which drifts but does not grow exponentially). Of the
@@ -130,6 +136,32 @@ pub fn static_stability_with(
     lin: &Linearization,
     options: &StabilityOptions,
 ) -> Result<StaticStability, AnalysisError> {
+    if let Some(map) = &lin.loops {
+        let mut red = lin.reduced()?;
+        red.stiffness = (&red.stiffness + red.stiffness.transpose()) * 0.5;
+        let s = static_stability_with(&red, options)?;
+        let lift = |d: CoordinateDirection| {
+            let v = &map.basis * nalgebra::DVector::from_column_slice(&d.vector);
+            CoordinateDirection::new(d.eigenvalue, v.as_slice(), &lin.coordinates)
+        };
+        let verdict = match s.verdict {
+            StaticVerdict::Stable => StaticVerdict::Stable,
+            StaticVerdict::Neutral { zero_modes } => StaticVerdict::Neutral {
+                zero_modes: zero_modes.into_iter().map(lift).collect(),
+            },
+            StaticVerdict::Unstable {
+                direction,
+                negative,
+            } => StaticVerdict::Unstable {
+                direction: lift(direction),
+                negative,
+            },
+        };
+        return Ok(StaticStability {
+            eigenvalues: s.eigenvalues,
+            verdict,
+        });
+    }
     lin.validate()?;
     let (eigenvalues, zero_modes) = null_space(&lin.stiffness, &lin.coordinates, options.tol_zero)?;
     let negative: Vec<usize> = eigenvalues

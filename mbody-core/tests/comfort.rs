@@ -23,6 +23,7 @@ fn oscillator(m: f64, k: f64, c: f64) -> (Linearization, PointJacobian) {
         b_ud: one(c),
         static_forces: vec![0.0],
         stiffness_mismatch: 0.0,
+        loops: None,
     };
     let points = PointJacobian {
         points: vec!["mass".into()],
