@@ -187,7 +187,7 @@ pub fn assemble<M: Model>(
         }
     };
     while residual > ASSEMBLY_TOL {
-        if iterations >= 50 {
+        if iterations >= 50 || free.is_empty() {
             return Err(failed(residual, &phi));
         }
         let a = DMatrix::from_fn(r, free.len(), |i, c| jac[i + free[c] * r]);
