@@ -33,6 +33,7 @@
 pub mod assembly;
 pub mod comfort;
 pub mod constrained;
+pub mod constrained_motion;
 pub mod cosines;
 pub mod damped;
 pub mod dampers;
