@@ -201,7 +201,7 @@ fn symmetric_problem(lin: &Linearization) -> Result<(Vec<f64>, DMatrix<f64>), An
         .ok_or(singular.clone())?; // L⁻¹ K L⁻ᵀ
     let (omega2, v) = crate::eigen::symmetric(&z, "reduced stiffness L⁻¹KL⁻ᵀ")?;
     let x = l.tr_solve_lower_triangular(&v).ok_or(singular)?; // L⁻ᵀ V
-    Ok((omega2.iter().copied().collect(), x))
+    Ok((omega2.to_vec(), x))
 }
 
 /// `K_r z = ω² M_r z` with a non-symmetric `K_r` (a static force that is no potential): the
