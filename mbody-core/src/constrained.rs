@@ -15,6 +15,11 @@
 //! (SVD), which also takes a redundant constraint (a rank-deficient `Φ_q`) with the minimum-norm
 //! multipliers.
 //!
+//! [`find_equilibrium`](crate::find_equilibrium) takes this iteration for every model with loops
+//! ([`bordered_newton`], with pins); [`Linearization`](crate::Linearization) reduces by
+//! coordinate partitioning. The orthonormal reduction below is a second, independent
+//! derivation of the same frequencies (tests/loops_statics.rs).
+//!
 //! **Linearization.** Around an equilibrium, `δq = N δz` with `N` an orthonormal basis of the
 //! null space of `Φ_q` (its right singular vectors of zero singular value). Multiplying the
 //! linearized equations by `Nᵀ` removes `δλ` (`Nᵀ Φ_qᵀ = 0`):

@@ -29,6 +29,13 @@
 //! The unilateral contacts at the solution ([`crate::ground`]): a contact that has lifted off
 //! means the solution balances only with the ground pulling, which
 //! [`Equilibrium::ground_note`] says.
+//!
+//! **Closed loops.** A model with loop equations `Φ(q) = 0` takes the bordered Newton iteration
+//! of [`crate::constrained`] instead, in `(q_F, λ)` with the same pins, converged when the force
+//! residual `|Q_F − (Φ_qᵀ λ)_F|` is at most `tol` and the row-scaled constraint residual at most
+//! [`CONSTRAINT_TOL`](crate::constrained::CONSTRAINT_TOL). The stiffness is then that of the
+//! independent directions (see `loop_equilibrium` below and [`crate::partition`]), and the
+//! multipliers are reported as joint forces ([`crate::joints`]).
 
 use nalgebra::{DMatrix, DVector};
 
