@@ -30,9 +30,10 @@ fn loops(c: &mut Criterion) {
     c.bench_function("four-bar (loop) equilibrium, linearization, modes", |b| {
         b.iter(|| analyses(&closed, black_box(&pc)))
     });
-    c.bench_function("four-bar open (tree) equilibrium, linearization, modes", |b| {
-        b.iter(|| analyses(&open, black_box(&po)))
-    });
+    c.bench_function(
+        "four-bar open (tree) equilibrium, linearization, modes",
+        |b| b.iter(|| analyses(&open, black_box(&po))),
+    );
 }
 
 criterion_group!(benches, loops);

@@ -342,3 +342,33 @@ fn assembly_refuses_what_cannot_close() {
     let err = assemble(&model, &p, &[f64::NAN, 0.0, 0.0], &[0.0; 3], &[]).unwrap_err();
     assert!(matches!(err, AnalysisError::NotFinite { .. }), "{err}");
 }
+
+/// The four-bar with its crank pinned at its reference angle: the pin carries the torque of
+/// the spring and of gravity about the crank, `dV/dθ₂ = k_t (θ₂ − 1) + g Σ m dy_G/dθ₂` by
+/// Freudenstein's velocity ratios (every link 1 kg), and nothing else can move.
+#[test]
+fn a_pinned_crank_carries_the_mechanisms_gravity_torque() {
+    let model = four_bar::FourBar;
+    let p = model.params();
+    let v = |n: &str| p.get(n).unwrap();
+    let (a, b, c, k_t, g) = (v("a"), v("b"), v("c"), v("k_t"), v("g"));
+    let options = EquilibriumOptions::default().pin("th2");
+    let e = find_equilibrium(&model, &p, &options).unwrap();
+    let (t2, t3, t4) = (e.q[0], e.q[1], e.q[2]);
+    assert_eq!(t2, model.info().coordinates[0].default);
+    let w3 = a * (t4 - t2).sin() / (b * (t3 - t4).sin());
+    let w4 = a * (t2 - t3).sin() / (c * (t4 - t3).sin());
+    let torque = k_t * (t2 - 1.0)
+        + g * (0.5 * a * t2.cos()
+            + a * t2.cos()
+            + 0.5 * b * t3.cos() * w3
+            + 0.5 * c * t4.cos() * w4);
+    assert!(torque.abs() > 0.1, "a torque to check: {torque}");
+    assert!(
+        close(e.pinned[0].residual, torque, 1e-10),
+        "{} vs {torque}",
+        e.pinned[0].residual
+    );
+    assert!(e.is_unique() && e.constraint_residual <= 1e-10);
+    assert!(!e.is_free_equilibrium(1e-6));
+}

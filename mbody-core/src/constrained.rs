@@ -59,7 +59,7 @@ pub struct ConstrainedEquilibrium {
 
 /// The bordered Newton iteration from `start` with inputs `u`, until the force residual is
 /// at most `tol` (N or N m) and the row-scaled constraint residual ([`scaled_residual`]) at
-/// most `tol` too.
+/// most the smaller of `tol` and [`CONSTRAINT_TOL`].
 pub fn constrained_equilibrium<M: Model>(
     model: &M,
     p: &M::Params,
@@ -197,7 +197,7 @@ pub fn bordered_newton<M: Model>(
                 value: fr + cr,
             });
         }
-        if fr <= tol && cr <= CONSTRAINT_TOL.max(tol) {
+        if fr <= tol && cr <= CONSTRAINT_TOL.min(tol) {
             return Ok(BorderedSolution {
                 q,
                 lambda,
