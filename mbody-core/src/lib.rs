@@ -178,8 +178,10 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod assembly;
 pub mod comfort;
 pub mod constrained;
+pub mod constrained_motion;
 pub mod cosines;
 pub mod damped;
 pub mod dampers;
@@ -195,10 +197,12 @@ pub mod error;
 pub mod evaluate;
 pub mod ground;
 pub mod history;
+pub mod joints;
 pub mod linearize;
 mod model;
 pub mod modes;
 pub mod pairing;
+pub mod partition;
 pub mod profile;
 pub mod profile_csv;
 pub mod profile_input;
@@ -232,7 +236,7 @@ pub use equilibrium::{Equilibrium, EquilibriumOptions, PinnedCoordinate, find_eq
 pub use error::AnalysisError;
 pub use ground::{ContactAtRest, contacts_at_rest};
 pub use history::{Energies, SampleGrid, TimeHistory};
-pub use linearize::{Linearization, StateSpace, linearize};
+pub use linearize::{Linearization, LoopMap, StateSpace, linearize};
 pub use model::{
     BodyInfo, Constraint, ConstraintKind, Drawing, EnergyTerm, LoopInfo, LoopKind, Model,
     ModelInfo, OpCount, ParamError, Parameters, PointInfo, SizeError, State, Symbol, check_len,
