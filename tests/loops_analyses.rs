@@ -372,3 +372,31 @@ fn a_pinned_crank_carries_the_mechanisms_gravity_torque() {
     assert!(e.is_unique() && e.constraint_residual <= 1e-10);
     assert!(!e.is_free_equilibrium(1e-6));
 }
+
+/// The nonlinear simulation does not integrate constraint equations yet: a loop model is
+/// refused with the loops named, never integrated with its loops open.
+#[test]
+fn the_nonlinear_simulation_refuses_a_loop_model() {
+    let model = four_bar::FourBar;
+    let p = model.params();
+    let e = find_equilibrium(&model, &p, &EquilibriumOptions::default()).unwrap();
+    let road = RoadInput::new(Vec::new()).unwrap();
+    let qd = vec![0.0; e.q.len()];
+    let err = mbody::core::simulate(
+        &model,
+        &p,
+        &e.q,
+        &qd,
+        &road,
+        &mbody::core::SimulationOptions::default(),
+    )
+    .unwrap_err();
+    match &err {
+        AnalysisError::ClosedLoops { analysis, loops } => {
+            assert_eq!(*analysis, "nonlinear simulation");
+            assert_eq!(loops, &model.info().loops.iter().map(|l| l.name.clone()).collect::<Vec<_>>());
+        }
+        other => panic!("expected ClosedLoops, got {other:?}"),
+    }
+    assert!(err.to_string().contains("does not integrate"), "{err}");
+}

@@ -1,5 +1,8 @@
 //! Nonlinear simulation of `M(q) q̈ = Q(t, q, q̇, u(t), u̇(t))`.
 //!
+//! The coordinates are independent here: a model with closed loops (whose constraint
+//! equations this integrator does not hold) is refused with [`AnalysisError::ClosedLoops`].
+//!
 //! **First-order form.** `x = (q, q̇)`, `ẋ = f(t, x) = (q̇, M(q)⁻¹ Q)`, with the Jacobian
 //! `J = [[0, I], [M⁻¹ ∂Q/∂q, M⁻¹ ∂Q/∂q̇]]` from the generated force Jacobians (the term
 //! `−M⁻¹ (∂M/∂q) q̈` is left out: `J` only drives the Newton iteration, not the accuracy).
@@ -481,6 +484,13 @@ pub fn simulate<M: Model>(
     options: &SimulationOptions,
 ) -> Result<Simulation, AnalysisError> {
     check_parameters(model, p)?;
+    let loops = &model.info().loops;
+    if !loops.is_empty() {
+        return Err(AnalysisError::ClosedLoops {
+            analysis: "nonlinear simulation",
+            loops: loops.iter().map(|l| l.name.clone()).collect(),
+        });
+    }
     let names = coordinate_names(model);
     let inputs = input_names(model);
     check_vector("q0", "start coordinate", &names, q0)?;
