@@ -8,6 +8,7 @@
 //! macro call, and a model compiled from text has no name until it is given one
 //! (`EvaluatedModel::with_source`; `<inline>` before, as for `model!` on inline text).
 
+use mbody::core::derivatives::ParameterDerivatives;
 use mbody::core::{Model, ModelInfo, Parameters, SizeError, State};
 use mbody_compiler::{EvaluatedModel, FOREIGN_PARAMS, Function};
 
@@ -101,7 +102,7 @@ impl Rng {
 
 /// One function of any model through the `Model` trait, its output as a vector of `len`; the
 /// geometric stiffness with the multipliers `lambda`.
-fn call<M: Model>(
+fn call<M: ParameterDerivatives>(
     model: &M,
     p: &M::Params,
     f: Function,
@@ -125,12 +126,25 @@ fn call<M: Model>(
         Function::Stiffness => model.stiffness(p, s, scratch, o).map(|()| None),
         Function::Points => model.points(p, s, scratch, o).map(|()| None),
         Function::ContactDeflections => model.contact_deflections(p, s, scratch, o).map(|()| None),
+        Function::ContactDeflectionsDq => model
+            .contact_deflections_dq(p, s, scratch, o)
+            .map(|()| None),
+        Function::ContactDeflectionsDu => model
+            .contact_deflections_du(p, s, scratch, o)
+            .map(|()| None),
         Function::Constraints => model.constraints(p, s, scratch, o).map(|()| None),
         Function::ConstraintJacobian => model.constraint_jacobian(p, s, scratch, o).map(|()| None),
         Function::VelocityProduct => model.velocity_product(p, s, scratch, o).map(|()| None),
         Function::GeometricStiffness => model
             .geometric_stiffness(p, s, lambda, scratch, o)
             .map(|()| None),
+        Function::MassMatrixDp => model.mass_matrix_dp(p, s, scratch, o).map(|()| None),
+        Function::StaticForcesDp => model.static_forces_dp(p, s, scratch, o).map(|()| None),
+        Function::StiffnessDp => model.stiffness_dp(p, s, scratch, o).map(|()| None),
+        Function::DampingDp => model.damping_dp(p, s, scratch, o).map(|()| None),
+        Function::MassMatrixRate => model.mass_matrix_rate(p, s, scratch, o).map(|()| None),
+        Function::StiffnessRate => model.stiffness_rate(p, s, scratch, o).map(|()| None),
+        Function::DampingRate => model.damping_rate(p, s, scratch, o).map(|()| None),
     }?;
     Ok(match scalar {
         Some(v) => vec![v],
@@ -162,11 +176,12 @@ fn same_info(file: &str, g: &ModelInfo, e: &ModelInfo) {
         e.independent_constraints, g.independent_constraints,
         "{file}: independent constraints"
     );
+    assert_eq!(e.param_kinds, g.param_kinds, "{file}: parameter kinds");
     assert_eq!(e, g, "{file}: the whole ModelInfo");
 }
 
 /// Every function of `model` against the tapes of its file's text.
-fn agree<M: Model>(model: &M, file: &str, seed: u64) {
+fn agree<M: ParameterDerivatives>(model: &M, file: &str, seed: u64) {
     assert!(COVERED.contains(&file), "{file} is not in COVERED");
     let unnamed = EvaluatedModel::compile(&text(file)).unwrap_or_else(|e| {
         panic!("{file}: {}", e[0].render(file, &text(file)));

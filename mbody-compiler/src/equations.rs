@@ -14,6 +14,15 @@
 //! `V` holds gravity `Σ m_b g c_b,y` and the potentials; a force law `f` on a measure `x` adds
 //! `−f ∂x/∂q` (times `step(x)` for a unilateral contact) and its energy `E(x)` to `V`. The tangent
 //! stiffness is `∂²V/∂q²` with every contact closed; the Jacobians differentiate `Q` itself.
+//! The deflection `δ` of a contact is its measure `x(t, q, u)`; its Jacobians `∂δ/∂q`, `∂δ/∂u`
+//! differentiate that measure on the same graph (a deflection reads no rates: its rate is
+//! `δ̇ = ∂δ/∂q q̇ + ∂δ/∂u u̇`).
+//!
+//! For sensitivities, with `C = −∂Q/∂q̇` at rest (`q̇ = 0`, `u̇ = 0`) and `K` the tangent
+//! stiffness, the parameter derivatives `∂M/∂p_k`, `∂Q_static/∂p_k`, `∂K/∂p_k`, `∂C/∂p_k` for
+//! every parameter, and the directional derivatives along `q̇` (the rate leaves stand for the
+//! direction `v`): `Σ_k ∂M/∂q_k v_k`, `Σ_k ∂K/∂q_k v_k`, `Σ_k ∂C/∂q_k v_k`. With
+//! `v = dq₀/dp` they move `M`, `K`, `C` with the equilibrium.
 
 use crate::graph::{Fun, Graph, Id, Node};
 use crate::lower::{Model, TermKind};
@@ -34,6 +43,19 @@ pub struct Equations {
     pub stiffness: Vec<Id>,
     pub points: Vec<Id>,
     pub deflections: Vec<Id>,
+    /// `∂δ/∂q` (`C × n`) and `∂δ/∂u` (`C × m`) of the contact deflections.
+    pub deflections_dq: Vec<Id>,
+    pub deflections_du: Vec<Id>,
+    /// Parameter derivatives, parameter `k` slowest: `∂M/∂p_k` (entry `i + j n + k n²`),
+    /// `∂Q_static/∂p_k` (`i + k n`), `∂K/∂p_k`, `∂C/∂p_k` with `C = −∂Q/∂q̇` at rest.
+    pub mass_dp: Vec<Id>,
+    pub static_forces_dp: Vec<Id>,
+    pub stiffness_dp: Vec<Id>,
+    pub damping_dp: Vec<Id>,
+    /// The directional derivatives `Σ_k ∂X/∂q_k q̇_k` of `M`, `K` and `C` (at rest), `n × n`.
+    pub mass_rate: Vec<Id>,
+    pub stiffness_rate: Vec<Id>,
+    pub damping_rate: Vec<Id>,
     /// The closed loops' `Φ`, `Φ_q`, `(Φ_q q̇)_q q̇` and `∂²(λᵀΦ)/∂q²` (`crate::loops`).
     pub phi: Vec<Id>,
     pub constraint_jacobian: Vec<Id>,
@@ -197,6 +219,58 @@ pub fn derive(m: &mut Model) -> Equations {
             stiffness[j + i * n] = k;
         }
     }
+    let dvars = |g: &mut Graph, d: &mut crate::diff::Differentiator, vars: &[Id]| {
+        let mut out = Vec::with_capacity(deflections.len() * vars.len());
+        for &v in vars {
+            for &e in &deflections {
+                out.push(d.diff(g, e, v));
+            }
+        }
+        out
+    };
+    let deflections_dq = dvars(g, d, &q);
+    let deflections_du = dvars(g, d, &u);
+    let params: Vec<Id> = (0..m.params.len())
+        .map(|k| g.leaf(Node::Param(k as u16)))
+        .collect();
+    let dp = |g: &mut Graph, d: &mut crate::diff::Differentiator, outs: &[Id]| {
+        let mut out = Vec::with_capacity(outs.len() * params.len());
+        for &pk in &params {
+            for &e in outs {
+                out.push(d.diff(g, e, pk));
+            }
+        }
+        out
+    };
+    let damping: Vec<Id> = forces_dqd
+        .iter()
+        .map(|&c| {
+            let c = g.substitute(c, &at_rest);
+            g.neg(c)
+        })
+        .collect();
+    let mass_dp = dp(g, d, &mass);
+    let static_forces_dp = dp(g, d, &static_forces);
+    let stiffness_dp = dp(g, d, &stiffness);
+    let damping_dp = dp(g, d, &damping);
+    let rate = |g: &mut Graph, d: &mut crate::diff::Differentiator, outs: &[Id]| -> Vec<Id> {
+        outs.iter()
+            .map(|&e| {
+                let terms: Vec<Id> = q
+                    .iter()
+                    .zip(&r)
+                    .map(|(&qk, &rk)| {
+                        let de = d.diff(g, e, qk);
+                        g.mul(de, rk)
+                    })
+                    .collect();
+                g.sum(terms)
+            })
+            .collect()
+    };
+    let mass_rate = rate(g, d, &mass);
+    let stiffness_rate = rate(g, d, &stiffness);
+    let damping_rate = rate(g, d, &damping);
     let points = m.points().iter().flat_map(|p| p.2).collect();
     Equations {
         mass,
@@ -212,6 +286,15 @@ pub fn derive(m: &mut Model) -> Equations {
         stiffness,
         points,
         deflections,
+        deflections_dq,
+        deflections_du,
+        mass_dp,
+        static_forces_dp,
+        stiffness_dp,
+        damping_dp,
+        mass_rate,
+        stiffness_rate,
+        damping_rate,
         phi: m.loops.phi.clone(),
         constraint_jacobian: m.loops.jacobian.clone(),
         velocity_product: m.loops.velocity_product.clone(),

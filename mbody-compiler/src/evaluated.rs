@@ -20,6 +20,8 @@ use crate::info::Info;
 use crate::loops;
 use crate::lower::{self, Model as Lowered};
 use crate::tape::{Leaves, Tape, collect_constants};
+use mbody_core::derivatives::ParameterDerivatives;
+use mbody_core::validate::ParamKind;
 use mbody_core::{
     BodyInfo, Constraint, ConstraintKind, Drawing, EnergyTerm, LoopInfo, LoopKind, Model,
     ModelInfo, OpCount, ParamError, Parameters, PointInfo, SizeError, State, Symbol,
@@ -203,6 +205,18 @@ fn model_info(info: Info) -> ModelInfo {
             })
             .collect(),
         independent_constraints: info.independent_constraints,
+        param_kinds: info
+            .param_kinds
+            .into_iter()
+            .map(|k| {
+                k.map(|q| match q {
+                    lower::Quantity::Mass => ParamKind::Mass,
+                    lower::Quantity::Inertia => ParamKind::Inertia,
+                    lower::Quantity::Stiffness => ParamKind::Stiffness,
+                    lower::Quantity::Damping => ParamKind::Damping,
+                })
+            })
+            .collect(),
     }
 }
 
@@ -405,6 +419,8 @@ impl Model for EvaluatedModel {
         stiffness => Stiffness,
         points => Points,
         contact_deflections => ContactDeflections,
+        contact_deflections_dq => ContactDeflectionsDq,
+        contact_deflections_du => ContactDeflectionsDu,
         constraints => Constraints,
         constraint_jacobian => ConstraintJacobian,
         velocity_product => VelocityProduct,
@@ -425,5 +441,17 @@ impl Model for EvaluatedModel {
         kinetic_energy => KineticEnergy,
         potential_energy => PotentialEnergy,
         dissipation => Dissipation,
+    }
+}
+
+impl ParameterDerivatives for EvaluatedModel {
+    array! {
+        mass_matrix_dp => MassMatrixDp,
+        static_forces_dp => StaticForcesDp,
+        stiffness_dp => StiffnessDp,
+        damping_dp => DampingDp,
+        mass_matrix_rate => MassMatrixRate,
+        stiffness_rate => StiffnessRate,
+        damping_rate => DampingRate,
     }
 }

@@ -7,8 +7,11 @@
 //! column-major (entry `(i, j)` of an `r × c` matrix at `i + j r`). With `n` coordinates, `m`
 //! inputs, `P` points, `C` contacts and `r` constraint equations of closed loops the output
 //! lengths are `n²` (M, ∂Q/∂q, ∂Q/∂q̇, K, the geometric stiffness), `n` (Q, Q at rest), `n m`
-//! (∂Q/∂u, ∂Q/∂u̇), `2 P` (points), `C` (contact deflections), `r` (Φ, the velocity product),
+//! (∂Q/∂u, ∂Q/∂u̇), `2 P` (points), `C` (contact deflections), `C n` and `C m` (their Jacobians), `r` (Φ, the velocity product),
 //! `r n` (Φ_q) and 1 (the energies and the dissipation function). A tree model has `r = 0`.
+//! The parameter derivatives of the `P` parameters are `n² P` (∂M/∂p, ∂K/∂p, ∂C/∂p) and
+//! `n P` (∂Q_static/∂p), parameter slowest; the directional derivatives of M, K and C along a
+//! direction `v`, given in the place of `q̇`, are `n²`.
 
 use crate::equations::Equations;
 use crate::graph::Id;
@@ -73,6 +76,10 @@ pub enum Function {
     Points,
     /// Deflection of every unilateral contact, positive in contact.
     ContactDeflections,
+    /// `∂δ/∂q` of the contact deflections, `C × n`.
+    ContactDeflectionsDq,
+    /// `∂δ/∂u` of the contact deflections, `C × m`.
+    ContactDeflectionsDu,
     /// The constraint equations `Φ(q)` of the closed loops, length `r`.
     Constraints,
     /// Their Jacobian `Φ_q`, `r × n`.
@@ -81,6 +88,20 @@ pub enum Function {
     VelocityProduct,
     /// The geometric stiffness `∂²(λᵀΦ)/∂q² = Σ_i λ_i ∂²Φ_i/∂q²`, `n × n`, symmetric.
     GeometricStiffness,
+    /// `∂M/∂p_k` for every parameter, `n × n × P` (entry `i + j n + k n²`).
+    MassMatrixDp,
+    /// `∂Q_static/∂p_k`, `n × P` (entry `i + k n`).
+    StaticForcesDp,
+    /// `∂K/∂p_k` of the tangent stiffness, `n × n × P`.
+    StiffnessDp,
+    /// `∂C/∂p_k` of the damping `C = −∂Q/∂q̇` at rest, `n × n × P`.
+    DampingDp,
+    /// `Σ_k ∂M/∂q_k v_k` with the direction `v` read from `q̇`, `n × n`.
+    MassMatrixRate,
+    /// `Σ_k ∂K/∂q_k v_k`, `v` from `q̇`, `n × n`.
+    StiffnessRate,
+    /// `Σ_k ∂C/∂q_k v_k` of `C` at rest, `v` from `q̇`, `n × n`.
+    DampingRate,
 }
 
 /// One row of the table.
@@ -89,120 +110,204 @@ struct Spec {
     args: &'static [Arg],
     scalar: bool,
     outputs: fn(&Equations) -> &[Id],
+    /// A function of `mbody::core::derivatives::ParameterDerivatives` rather than of `Model`.
+    derivative: bool,
 }
 
 const ALL_ARGS: &[Arg] = &[Arg::T, Arg::Q, Arg::Qd, Arg::U, Arg::Ud];
 const STATIC_ARGS: &[Arg] = &[Arg::T, Arg::Q, Arg::U];
+/// The static arguments and a direction `v` in the place of `q̇`.
+const RATE_ARGS: &[Arg] = &[Arg::T, Arg::Q, Arg::Qd, Arg::U];
 
 /// The table, in the order of [`Function::ALL`].
-const SPECS: [Spec; 17] = [
+const SPECS: [Spec; 26] = [
     Spec {
         name: "mass_matrix",
         args: &[Arg::Q],
         scalar: false,
         outputs: |e| &e.mass,
+        derivative: false,
     },
     Spec {
         name: "forces",
         args: ALL_ARGS,
         scalar: false,
         outputs: |e| &e.forces,
+        derivative: false,
     },
     Spec {
         name: "static_forces",
         args: STATIC_ARGS,
         scalar: false,
         outputs: |e| &e.static_forces,
+        derivative: false,
     },
     Spec {
         name: "forces_dq",
         args: ALL_ARGS,
         scalar: false,
         outputs: |e| &e.forces_dq,
+        derivative: false,
     },
     Spec {
         name: "forces_dqd",
         args: ALL_ARGS,
         scalar: false,
         outputs: |e| &e.forces_dqd,
+        derivative: false,
     },
     Spec {
         name: "forces_du",
         args: ALL_ARGS,
         scalar: false,
         outputs: |e| &e.forces_du,
+        derivative: false,
     },
     Spec {
         name: "forces_dud",
         args: ALL_ARGS,
         scalar: false,
         outputs: |e| &e.forces_dud,
+        derivative: false,
     },
     Spec {
         name: "kinetic_energy",
         args: &[Arg::Q, Arg::Qd],
         scalar: true,
         outputs: |e| std::slice::from_ref(&e.kinetic),
+        derivative: false,
     },
     Spec {
         name: "potential_energy",
         args: STATIC_ARGS,
         scalar: true,
         outputs: |e| std::slice::from_ref(&e.potential),
+        derivative: false,
     },
     Spec {
         name: "dissipation",
         args: ALL_ARGS,
         scalar: true,
         outputs: |e| std::slice::from_ref(&e.dissipation),
+        derivative: false,
     },
     Spec {
         name: "stiffness",
         args: STATIC_ARGS,
         scalar: false,
         outputs: |e| &e.stiffness,
+        derivative: false,
     },
     Spec {
         name: "points",
         args: &[Arg::Q],
         scalar: false,
         outputs: |e| &e.points,
+        derivative: false,
     },
     Spec {
         name: "contact_deflections",
         args: STATIC_ARGS,
         scalar: false,
         outputs: |e| &e.deflections,
+        derivative: false,
+    },
+    Spec {
+        name: "contact_deflections_dq",
+        args: STATIC_ARGS,
+        scalar: false,
+        outputs: |e| &e.deflections_dq,
+        derivative: false,
+    },
+    Spec {
+        name: "contact_deflections_du",
+        args: STATIC_ARGS,
+        scalar: false,
+        outputs: |e| &e.deflections_du,
+        derivative: false,
     },
     Spec {
         name: "constraints",
         args: &[Arg::Q],
         scalar: false,
         outputs: |e| &e.phi,
+        derivative: false,
     },
     Spec {
         name: "constraint_jacobian",
         args: &[Arg::Q],
         scalar: false,
         outputs: |e| &e.constraint_jacobian,
+        derivative: false,
     },
     Spec {
         name: "velocity_product",
         args: &[Arg::Q, Arg::Qd],
         scalar: false,
         outputs: |e| &e.velocity_product,
+        derivative: false,
     },
     Spec {
         name: "geometric_stiffness",
         args: &[Arg::Q, Arg::Lambda],
         scalar: false,
         outputs: |e| &e.geometric_stiffness,
+        derivative: false,
+    },
+    Spec {
+        name: "mass_matrix_dp",
+        args: &[Arg::Q],
+        scalar: false,
+        outputs: |e| &e.mass_dp,
+        derivative: true,
+    },
+    Spec {
+        name: "static_forces_dp",
+        args: STATIC_ARGS,
+        scalar: false,
+        outputs: |e| &e.static_forces_dp,
+        derivative: true,
+    },
+    Spec {
+        name: "stiffness_dp",
+        args: STATIC_ARGS,
+        scalar: false,
+        outputs: |e| &e.stiffness_dp,
+        derivative: true,
+    },
+    Spec {
+        name: "damping_dp",
+        args: STATIC_ARGS,
+        scalar: false,
+        outputs: |e| &e.damping_dp,
+        derivative: true,
+    },
+    Spec {
+        name: "mass_matrix_rate",
+        args: &[Arg::Q, Arg::Qd],
+        scalar: false,
+        outputs: |e| &e.mass_rate,
+        derivative: true,
+    },
+    Spec {
+        name: "stiffness_rate",
+        args: RATE_ARGS,
+        scalar: false,
+        outputs: |e| &e.stiffness_rate,
+        derivative: true,
+    },
+    Spec {
+        name: "damping_rate",
+        args: RATE_ARGS,
+        scalar: false,
+        outputs: |e| &e.damping_rate,
+        derivative: true,
     },
 ];
 
 impl Function {
     /// Every function, in the order of the table.
-    pub const ALL: [Function; 17] = [
+    pub const ALL: [Function; 26] = [
         Function::MassMatrix,
         Function::Forces,
         Function::StaticForces,
@@ -216,10 +321,19 @@ impl Function {
         Function::Stiffness,
         Function::Points,
         Function::ContactDeflections,
+        Function::ContactDeflectionsDq,
+        Function::ContactDeflectionsDu,
         Function::Constraints,
         Function::ConstraintJacobian,
         Function::VelocityProduct,
         Function::GeometricStiffness,
+        Function::MassMatrixDp,
+        Function::StaticForcesDp,
+        Function::StiffnessDp,
+        Function::DampingDp,
+        Function::MassMatrixRate,
+        Function::StiffnessRate,
+        Function::DampingRate,
     ];
 
     fn spec(self) -> &'static Spec {
@@ -239,6 +353,12 @@ impl Function {
     /// True if the function returns one number rather than writing an array.
     pub fn is_scalar(self) -> bool {
         self.spec().scalar
+    }
+
+    /// True for the parameter derivatives and directional derivatives of
+    /// `mbody::core::derivatives::ParameterDerivatives`, false for the functions of `Model`.
+    pub fn is_derivative(self) -> bool {
+        self.spec().derivative
     }
 
     /// The graph outputs that the function computes.

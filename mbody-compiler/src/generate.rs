@@ -1,12 +1,12 @@
 //! The Rust items of a compiled model: the model type, its parameter struct, its metadata and the
-//! implementation of `mbody::core::Model` with one generated method per function of the table in
-//! `functions.rs`.
+//! implementations of `mbody::core::Model` and `mbody::core::derivatives::ParameterDerivatives`
+//! with one generated method per function of the table in `functions.rs`.
 
 use crate::emit::{Emitted, Leaves, emit, float, var};
 use crate::equations::Equations;
 use crate::functions::{Arg, Function};
 use crate::info::{self, Info};
-use crate::lower::{ConstraintKind, Drawing, Model};
+use crate::lower::{ConstraintKind, Drawing, Model, Quantity};
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
@@ -138,6 +138,18 @@ fn model_info(info: &Info) -> TokenStream {
         }
     });
     let rank = Literal::usize_unsuffixed(info.independent_constraints);
+    let kinds = info.param_kinds.iter().map(|k| match k {
+        None => quote! { ::core::option::Option::None },
+        Some(q) => {
+            let v = match q {
+                Quantity::Mass => quote! { Mass },
+                Quantity::Inertia => quote! { Inertia },
+                Quantity::Stiffness => quote! { Stiffness },
+                Quantity::Damping => quote! { Damping },
+            };
+            quote! { ::core::option::Option::Some(::mbody::core::validate::ParamKind::#v) }
+        }
+    });
     quote! {
         ::mbody::core::ModelInfo {
             name: #name,
@@ -155,6 +167,7 @@ fn model_info(info: &Info) -> TokenStream {
             op_counts: ::std::vec![#(#counts),*],
             loops: ::std::vec![#(#loops),*],
             independent_constraints: #rank,
+            param_kinds: ::std::vec![#(#kinds),*],
         }
     }
 }
@@ -297,14 +310,17 @@ pub fn generate(m: &Model, eq: &Equations, source: &Source) -> TokenStream {
         equations: r,
     };
     let mut counts = Vec::new();
-    let methods: Vec<TokenStream> = Function::ALL
-        .iter()
-        .map(|&f| {
-            let e = emit(&m.graph, f.outputs(eq), &leaves);
-            counts.push(e.operations);
-            method(&sig, &e, f, &params_ty)
-        })
-        .collect();
+    let (mut methods, mut derivatives) = (Vec::new(), Vec::new());
+    for f in Function::ALL {
+        let e = emit(&m.graph, f.outputs(eq), &leaves);
+        counts.push(e.operations);
+        let body = method(&sig, &e, f, &params_ty);
+        if f.is_derivative() {
+            derivatives.push(body);
+        } else {
+            methods.push(body);
+        }
+    }
 
     let info = model_info(&Info::new(m, source.name, |f| counts[f as usize]));
 
@@ -417,6 +433,11 @@ pub fn generate(m: &Model, eq: &Equations, source: &Source) -> TokenStream {
             fn scratch(&self) {}
 
             #(#methods)*
+        }
+
+        #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables, non_snake_case)]
+        impl ::mbody::core::derivatives::ParameterDerivatives for #ty {
+            #(#derivatives)*
         }
     }
 }

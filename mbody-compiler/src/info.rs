@@ -1,7 +1,8 @@
 //! What a compiled model says about itself (the data of `mbody::core::ModelInfo`), computed once
 //! from the checked model: names with their SI units, the bodies with their centres and angle
-//! coordinates, the constraints, the point list, the drawing hints, the contacts, the energy
-//! terms as formulas and the operation count of every function. The generated code writes it
+//! coordinates, the constraints, the point list, the drawing hints, the contacts, what each
+//! parameter is where its use fixes its sign (a mass, an inertia, a stiffness, a damping), the
+//! energy terms as formulas and the operation count of every function. The generated code writes it
 //! out as a `ModelInfo` built on first use (`generate.rs`); the evaluated model converts it into
 //! its own `ModelInfo` (`evaluated.rs`). Both read this one description.
 
@@ -85,6 +86,8 @@ pub(crate) struct Info {
     pub loops: Vec<Loop>,
     /// The rank of `Φ_q` at the reference.
     pub independent_constraints: usize,
+    /// What each parameter is, where its use fixes its sign.
+    pub param_kinds: Vec<Option<lower::Quantity>>,
 }
 
 /// The SI unit of a symbol as `ModelInfo` shows it: `1` for dimensionless, `J` for `J (N m)`.
@@ -214,6 +217,7 @@ impl Info {
                 })
                 .collect(),
             independent_constraints: m.loops.rank,
+            param_kinds: m.quantities.clone(),
         }
     }
 }

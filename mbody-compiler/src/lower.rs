@@ -43,6 +43,16 @@ pub struct Symbol {
     pub span: Span,
 }
 
+/// What a parameter is, where its use fixes its sign: a body's mass or moment of inertia
+/// (positive), a spring's or contact's stiffness or a damper's coefficient (not negative).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Quantity {
+    Mass,
+    Inertia,
+    Stiffness,
+    Damping,
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ConstraintKind {
     Free,
@@ -127,6 +137,8 @@ pub struct Model {
     /// The closed kinematic loops: constraint equations, their derivatives, and the assembled
     /// reference configuration.
     pub loops: Loops,
+    /// What each parameter is, by index, where its use fixes its sign ([`Lowerer::mark`]).
+    pub quantities: Vec<Option<Quantity>>,
 }
 
 impl Model {
@@ -206,6 +218,8 @@ struct Lowerer<'a> {
     locals: HashMap<&'static str, Val>,
     /// Declarations whose unit did not resolve: their uses are not checked again.
     bad_units: std::collections::HashSet<String>,
+    /// What parameters are, from their uses ([`Lowerer::mark`]).
+    quantities: HashMap<usize, Quantity>,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -363,6 +377,7 @@ pub fn lower(text: &str, file: &ast::File) -> Result<Model> {
         bodies: vec![State::Todo; file.bodies.len()],
         locals: HashMap::new(),
         bad_units: Default::default(),
+        quantities: HashMap::new(),
         point_index: file
             .bodies
             .iter()
@@ -630,6 +645,7 @@ impl<'a> Lowerer<'a> {
         let drawings = self.drawings(&bodies);
         let (decls, phi) = self.loops(&element_names);
         let loops = Loops::new(&mut self.g, &mut self.d, decls, phi, self.coords.len());
+        let n_params = self.params.len();
         Model {
             name,
             description,
@@ -648,6 +664,48 @@ impl<'a> Lowerer<'a> {
             drawings,
             contacts,
             loops,
+            quantities: (0..n_params)
+                .map(|k| self.quantities.get(&k).copied())
+                .collect(),
+        }
+    }
+
+    /// Records that `id`, if it is a parameter itself, is a quantity `q` (the first use wins).
+    fn mark(&mut self, id: Id, q: Quantity) {
+        if let Node::Param(k) = self.g.node(id) {
+            self.quantities.entry(k as usize).or_insert(q);
+        }
+    }
+
+    /// Records the coefficients of a force law `f` in `defl` (dimension `dim`) and `defl_rate`:
+    /// a parameter it reads with the dimension of force per `defl^k` (`k` = 1..4) is a
+    /// stiffness, one of force per `defl_rate` a damping coefficient, unless its own value in
+    /// the file is negative (a softening term, whose sign the physics does not fix).
+    fn mark_law(&mut self, f: Id, dim: Dim) {
+        let force = Dim::ENERGY.div(dim);
+        let mut seen = std::collections::HashSet::new();
+        let mut stack = vec![f];
+        while let Some(n) = stack.pop() {
+            if !seen.insert(n) {
+                continue;
+            }
+            let node = self.g.node(n);
+            if let Node::Param(k) = node {
+                let Some(p) = self.params.get(k as usize) else {
+                    continue;
+                };
+                let q = if (1..=4).any(|e| p.dim == force.div(dim.pow(e))) {
+                    Some(Quantity::Stiffness)
+                } else if p.dim == force.div(dim.div(Dim::TIME)) {
+                    Some(Quantity::Damping)
+                } else {
+                    None
+                };
+                if let Some(q) = q.filter(|_| p.default >= 0.0) {
+                    self.quantities.entry(k as usize).or_insert(q);
+                }
+            }
+            stack.extend(node.args());
         }
     }
 
@@ -946,7 +1004,11 @@ impl<'a> Lowerer<'a> {
         let mass = match &b.mass {
             Some(e) => {
                 let v = self.expr(e);
-                self.scalar_of(v, Dim::MASS, e.span, "a mass")
+                let id = self.scalar_of(v, Dim::MASS, e.span, "a mass");
+                if let Some(id) = id {
+                    self.mark(id, Quantity::Mass);
+                }
+                id
             }
             None => {
                 self.err(b.name.span, format!("body `{}` has no `mass`", b.name.name));
@@ -956,7 +1018,11 @@ impl<'a> Lowerer<'a> {
         let inertia = match &b.inertia {
             Some(e) => {
                 let v = self.expr(e);
-                self.scalar_of(v, Dim::INERTIA, e.span, "a moment of inertia")
+                let id = self.scalar_of(v, Dim::INERTIA, e.span, "a moment of inertia");
+                if let Some(id) = id {
+                    self.mark(id, Quantity::Inertia);
+                }
+                id
             }
             None => {
                 self.err(
@@ -1457,6 +1523,7 @@ impl<'a> Lowerer<'a> {
                 match law {
                     Law::Linear(k) => {
                         let k_id = self.check(k, Dim::ENERGY.div(dim.pow(2)), "the stiffness")?;
+                        self.mark(k_id, Quantity::Stiffness);
                         let force = self.g.mul(k_id, defl);
                         let half = self.g.num(0.5);
                         let sq = self.g.powi(defl, 2);
@@ -1504,6 +1571,7 @@ impl<'a> Lowerer<'a> {
                 };
                 let defl = self.g.sub(rel, rest_id);
                 let k_id = self.check(k, Dim::ENERGY, "a torsion stiffness (N m/rad)")?;
+                self.mark(k_id, Quantity::Stiffness);
                 let force = self.g.mul(k_id, defl);
                 let sq = self.g.powi(defl, 2);
                 let half = self.g.num(0.5);
@@ -1535,6 +1603,7 @@ impl<'a> Lowerer<'a> {
                     Dim::POWER.div(dim.div(Dim::TIME).pow(2)),
                     "the damping coefficient",
                 )?;
+                self.mark(c_id, Quantity::Damping);
                 let xd = rate(
                     &mut self.g,
                     &mut self.d,
@@ -1555,6 +1624,7 @@ impl<'a> Lowerer<'a> {
                 let ga = self.body_ref(a)?;
                 let gb = self.body_ref(b)?;
                 let k_id = self.check(k, Dim([1, 0, -2]), "the ring stiffness (N/m per radian)")?;
+                self.mark(k_id, Quantity::Stiffness);
                 let ra_id = self.check(ra, Dim::LENGTH, "a ring radius")?;
                 let rb_id = self.check(rb, Dim::LENGTH, "a ring radius")?;
                 // V = π k (|cb − ca|² + ra² + rb² − 2 ra rb cos(θb − θa))
@@ -1681,6 +1751,7 @@ impl<'a> Lowerer<'a> {
         let e = self.check(energy, Dim::ENERGY, "the energy of a force law");
         self.locals.clear();
         let (f, e) = (f?, e?);
+        self.mark_law(f, dim);
         let de = self.d.diff(&mut self.g, e, x);
         let zero = self.g.num(0.0);
         let f0 = self.g.substitute(f, &[(xd, zero)]);

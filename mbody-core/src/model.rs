@@ -10,7 +10,8 @@
 //! where `M = ∂²T/∂q̇²` is the mass matrix and `Q` collects every generalized force: gravity,
 //! springs, dampers, contacts and the velocity-product (centripetal and Coriolis) inertia terms.
 //! The generated code also gives `∂Q/∂q`, `∂Q/∂q̇`, `∂Q/∂u`, `∂Q/∂u̇`, the energies `T`, `V`, the
-//! Rayleigh dissipation function `D` and the tangent stiffness `∂²V/∂q²`.
+//! Rayleigh dissipation function `D`, the tangent stiffness `∂²V/∂q²`, and the deflections `δ`
+//! of the unilateral contacts with their Jacobians `∂δ/∂q`, `∂δ/∂u`.
 //!
 //! A model with closed kinematic loops has `r` scleronomic constraint equations `Φ(q) = 0`
 //! besides, and the equations of motion, with the multipliers `λ` (one per equation),
@@ -30,6 +31,8 @@
 //! returns [`SizeError`] instead of panicking.
 
 use std::fmt;
+
+use crate::validate::ParamKind;
 
 /// A slice passed to a model evaluation has the wrong length.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -331,6 +334,10 @@ pub struct ModelInfo {
     /// The rank of the constraint Jacobian `Φ_q` at the reference configuration: the
     /// independent constraint equations (0 for a tree model).
     pub independent_constraints: usize,
+    /// What each parameter is, in the order of [`ModelInfo::params`], where its use fixes its
+    /// sign (`None`: no sign rule). May be shorter than the parameters (a hand-written model
+    /// need not say): a missing entry is `None`; see [`ModelInfo::param_kind`].
+    pub param_kinds: Vec<Option<ParamKind>>,
 }
 
 impl ModelInfo {
@@ -353,6 +360,11 @@ impl ModelInfo {
     /// Total number of eliminated constraints.
     pub fn constraint_count(&self) -> usize {
         self.constraints.iter().map(|c| c.count).sum()
+    }
+
+    /// What parameter `k` is, where its use fixes its sign.
+    pub fn param_kind(&self, k: usize) -> Option<ParamKind> {
+        self.param_kinds.get(k).copied().flatten()
     }
 
     /// Index of the coordinate `name`.
@@ -552,6 +564,26 @@ pub trait Model: Send + Sync {
     /// Deflection of every unilateral contact (positive in contact), length `contacts`. Reads
     /// `t, q, u`.
     fn contact_deflections(
+        &self,
+        p: &Self::Params,
+        s: &State,
+        scratch: &mut Self::Scratch,
+        out: &mut [f64],
+    ) -> Result<(), SizeError>;
+
+    /// `D_q = ∂δ/∂q` of the contact deflections of [`Model::contact_deflections`], `contacts x n`
+    /// (column-major). Reads `t, q, u`. A deflection reads no rates, so its rate is
+    /// `δ̇ = D_q q̇ + D_u u̇`. No default: a model with contacts must give its own.
+    fn contact_deflections_dq(
+        &self,
+        p: &Self::Params,
+        s: &State,
+        scratch: &mut Self::Scratch,
+        out: &mut [f64],
+    ) -> Result<(), SizeError>;
+
+    /// `D_u = ∂δ/∂u` of the contact deflections, `contacts x m` (column-major). Reads `t, q, u`.
+    fn contact_deflections_du(
         &self,
         p: &Self::Params,
         s: &State,

@@ -8,7 +8,11 @@
 //!    mass, one in `kg m^2` a moment of inertia (the compiler checks that a body's `mass` is in kg
 //!    and its `inertia` in kg m², so these are the parameters bodies are built from). A zero or
 //!    negative mass is refused even where another body keeps `M` positive definite: a body
-//!    without mass has no `q̈` of its own;
+//!    without mass has no `q̈` of its own. Where the compiler knows from a parameter's use what
+//!    it is ([`ModelInfo::param_kinds`](crate::ModelInfo::param_kinds), [`ParamKind`]), the
+//!    physics fixes its sign: a body's mass or inertia is positive, the stiffness of a spring
+//!    (or a contact's stiffness coefficient) and a damping coefficient are not negative
+//!    ([`check_parameter`]);
 //! 3. the mass matrix `M(q_ref)` at the reference coordinates
 //!    ([`Symbol::default`](crate::Symbol::default)) is symmetric positive definite, so
 //!    `M q̈ = Q` has one `q̈`.
@@ -19,7 +23,43 @@
 
 use crate::error::AnalysisError;
 use crate::evaluate::{self, check_parameters, coordinate_names};
-use crate::model::{Model, Parameters, Symbol};
+use crate::model::{Model, ModelInfo, Parameters, Symbol};
+
+/// What a parameter is, where its use in the model fixes its sign: the compiler knows it from
+/// the parameter's units and where the model uses it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ParamKind {
+    /// A body's `mass`: positive.
+    Mass,
+    /// A body's `inertia`: positive.
+    Inertia,
+    /// The stiffness of a spring, torsion spring or ring, or a coefficient of a contact's force
+    /// with the dimension of force per deflection^k: not negative.
+    Stiffness,
+    /// A damper's coefficient, or a coefficient of a contact's force with the dimension of
+    /// force per deflection rate: not negative.
+    Damping,
+}
+
+impl ParamKind {
+    /// Whether `value` is one this kind of parameter can take.
+    pub fn allows(self, value: f64) -> bool {
+        match self {
+            ParamKind::Mass | ParamKind::Inertia => value > 0.0,
+            ParamKind::Stiffness | ParamKind::Damping => value >= 0.0,
+        }
+    }
+
+    /// What it is and what it must be, as a sentence: `a stiffness must not be negative`.
+    pub fn requirement(self) -> &'static str {
+        match self {
+            ParamKind::Mass => "a mass must be positive",
+            ParamKind::Inertia => "a moment of inertia must be positive",
+            ParamKind::Stiffness => "a stiffness must not be negative (0 or more)",
+            ParamKind::Damping => "a damping coefficient must not be negative (0 or more)",
+        }
+    }
+}
 
 /// What a parameter of this SI unit must satisfy beyond being finite, or `None`.
 pub fn requirement(si_unit: &str) -> Option<&'static str> {
@@ -54,12 +94,33 @@ pub fn check_value(sym: &Symbol, value: f64) -> Result<(), AnalysisError> {
     }
 }
 
+/// Checks value `value` of parameter number `k` of `info`: [`check_value`], then the sign
+/// rule of what the parameter is ([`ModelInfo::param_kind`]). A `k` past the parameters is an
+/// [`AnalysisError::Size`].
+pub fn check_parameter(info: &ModelInfo, k: usize, value: f64) -> Result<(), AnalysisError> {
+    let sym = info.params.get(k).ok_or(crate::model::SizeError {
+        argument: "p",
+        expected: info.params.len(),
+        found: k + 1,
+    })?;
+    check_value(sym, value)?;
+    match info.param_kind(k) {
+        Some(kind) if !kind.allows(value) => Err(AnalysisError::NonPhysicalParameter {
+            name: sym.name.clone(),
+            value,
+            unit: sym.si_unit.trim().to_string(),
+            requirement: kind.requirement(),
+        }),
+        _ => Ok(()),
+    }
+}
+
 /// Checks that `p` describes a physical model (see the module docs).
 pub fn validate_parameters<M: Model>(model: &M, p: &M::Params) -> Result<(), AnalysisError> {
     check_parameters(model, p)?;
     let info = model.info();
-    for (s, v) in info.params.iter().zip(p.values()) {
-        check_value(s, v)?;
+    for (k, v) in p.values().into_iter().enumerate() {
+        check_parameter(info, k, v)?;
     }
     let q: Vec<f64> = info.coordinates.iter().map(|c| c.default).collect();
     let mass = evaluate::mass_matrix(model, p, &q, &mut model.scratch())?;

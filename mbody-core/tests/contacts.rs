@@ -252,6 +252,28 @@ impl Model for Bouncer {
         out[0] = u[0] - q[0];
         Ok(())
     }
+    fn contact_deflections_dq(
+        &self,
+        _p: &Self::Params,
+        s: &State,
+        _scratch: &mut Self::Scratch,
+        out: &mut [f64],
+    ) -> Result<(), SizeError> {
+        check(s.q, &[0.0], s.u, &[0.0], out, 1)?;
+        out[0] = -1.0;
+        Ok(())
+    }
+    fn contact_deflections_du(
+        &self,
+        _p: &Self::Params,
+        s: &State,
+        _scratch: &mut Self::Scratch,
+        out: &mut [f64],
+    ) -> Result<(), SizeError> {
+        check(s.q, &[0.0], s.u, &[0.0], out, 1)?;
+        out[0] = 1.0;
+        Ok(())
+    }
 }
 
 struct Bounce {

@@ -227,6 +227,28 @@ impl Model for Pad {
         out[0] = u[0] - q[0];
         Ok(())
     }
+    fn contact_deflections_dq(
+        &self,
+        _p: &Self::Params,
+        s: &State,
+        _scratch: &mut Self::Scratch,
+        out: &mut [f64],
+    ) -> Result<(), SizeError> {
+        sizes(s.q, s.u, out.len(), 1)?;
+        out[0] = -1.0;
+        Ok(())
+    }
+    fn contact_deflections_du(
+        &self,
+        _p: &Self::Params,
+        s: &State,
+        _scratch: &mut Self::Scratch,
+        out: &mut [f64],
+    ) -> Result<(), SizeError> {
+        sizes(s.q, s.u, out.len(), 1)?;
+        out[0] = 1.0;
+        Ok(())
+    }
 }
 
 fn rel(a: f64, b: f64) -> f64 {

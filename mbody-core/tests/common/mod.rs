@@ -88,6 +88,7 @@ pub fn info(
         op_counts: Vec::new(),
         loops: Vec::new(),
         independent_constraints: 0,
+        param_kinds: Vec::new(),
     }
 }
 
@@ -330,6 +331,28 @@ impl<S: Simple + Send + Sync> Model for Adapt<S> {
         let u = s.u;
         check_len("q", q.len(), self.n())?;
         check_len("u", u.len(), self.m())?;
+        check_len("out", out.len(), 0)
+    }
+    fn contact_deflections_dq(
+        &self,
+        _p: &Self::Params,
+        s: &State,
+        _scratch: &mut Self::Scratch,
+        out: &mut [f64],
+    ) -> Result<(), SizeError> {
+        check_len("q", s.q.len(), self.n())?;
+        check_len("u", s.u.len(), self.m())?;
+        check_len("out", out.len(), 0)
+    }
+    fn contact_deflections_du(
+        &self,
+        _p: &Self::Params,
+        s: &State,
+        _scratch: &mut Self::Scratch,
+        out: &mut [f64],
+    ) -> Result<(), SizeError> {
+        check_len("q", s.q.len(), self.n())?;
+        check_len("u", s.u.len(), self.m())?;
         check_len("out", out.len(), 0)
     }
 }
