@@ -116,9 +116,9 @@ fn eval(
 }
 
 /// The `P` matrices `n x n` of a parameter derivative, parameter slowest.
-fn matrices(v: &[f64], n: usize) -> Vec<DMatrix<f64>> {
-    v.chunks(n * n.max(1))
-        .map(|c| DMatrix::from_column_slice(n, n, c))
+fn matrices(v: &[f64], n: usize, params: usize) -> Vec<DMatrix<f64>> {
+    (0..params)
+        .map(|k| DMatrix::from_column_slice(n, n, &v[k * n * n..(k + 1) * n * n]))
         .collect()
 }
 
@@ -165,9 +165,18 @@ pub fn sensitivities<M: ParameterDerivatives>(
     let mut mass = matrices(
         &eval(n * n * np, |o| model.mass_matrix_dp(p, &s, sc, o))?,
         n,
+        np,
     );
-    let mut stiffness = matrices(&eval(n * n * np, |o| model.stiffness_dp(p, &s, sc, o))?, n);
-    let mut damping = matrices(&eval(n * n * np, |o| model.damping_dp(p, &s, sc, o))?, n);
+    let mut stiffness = matrices(
+        &eval(n * n * np, |o| model.stiffness_dp(p, &s, sc, o))?,
+        n,
+        np,
+    );
+    let mut damping = matrices(
+        &eval(n * n * np, |o| model.damping_dp(p, &s, sc, o))?,
+        n,
+        np,
+    );
     for k in 0..np {
         let v: Vec<f64> = equilibrium.column(k).iter().copied().collect();
         if v.iter().all(|&x| x == 0.0) {
