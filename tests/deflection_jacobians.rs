@@ -79,26 +79,22 @@ fn the_deflection_jacobians_are_the_derivatives_of_the_deflections() {
         assert_eq!((jac.du.nrows(), jac.du.ncols()), (c, k), "{file}");
         let scale = jac.dq.amax().max(jac.du.amax()).max(1e-300);
         for i in 0..n {
-            let fd = central(&m, &q, &u, i, true);
-            for r in 0..c {
-                let e = (jac.dq[(r, i)] - fd[r]).abs();
+            for (r, fd) in central(&m, &q, &u, i, true).into_iter().enumerate() {
+                let e = (jac.dq[(r, i)] - fd).abs();
                 assert!(
                     e <= 1e-7 * scale,
-                    "{file}: D_q[{r},{i}] = {} by finite differences {}",
-                    jac.dq[(r, i)],
-                    fd[r]
+                    "{file}: D_q[{r},{i}] = {} by finite differences {fd}",
+                    jac.dq[(r, i)]
                 );
             }
         }
         for i in 0..k {
-            let fd = central(&m, &q, &u, i, false);
-            for r in 0..c {
-                let e = (jac.du[(r, i)] - fd[r]).abs();
+            for (r, fd) in central(&m, &q, &u, i, false).into_iter().enumerate() {
+                let e = (jac.du[(r, i)] - fd).abs();
                 assert!(
                     e <= 1e-7 * scale,
-                    "{file}: D_u[{r},{i}] = {} by finite differences {}",
-                    jac.du[(r, i)],
-                    fd[r]
+                    "{file}: D_u[{r},{i}] = {} by finite differences {fd}",
+                    jac.du[(r, i)]
                 );
             }
         }
