@@ -46,6 +46,7 @@ pub mod error;
 pub mod evaluate;
 pub mod ground;
 pub mod history;
+pub mod kinematics;
 pub mod linearize;
 mod model;
 pub mod modes;
