@@ -8,6 +8,15 @@ use super::error::KinematicsError;
 use crate::error::AnalysisError;
 use crate::model::{Model, ModelInfo, State};
 
+/// A residual this fraction of the tolerance needs no polishing Newton step.
+const POLISHED: f64 = 1e-3;
+
+/// The most positions a travel may ask for.
+const MAX_POSITIONS: usize = 1_000_000;
+
+/// The most continuation steps (before halvings) from the start to the travel's first value.
+const APPROACH_STEPS: f64 = 64.0;
+
 /// Halvings of a continuation step before the bench gives up on a position.
 const MAX_HALVINGS: usize = 16;
 
@@ -64,7 +73,10 @@ impl Bench {
     }
 
     /// Moves the linkage from `start` (every coordinate, SI; the loops closed or nearly: the
-    /// bench first closes them at the start's driver value) through `travel`.
+    /// bench first closes them at the start's driver value, and that closed configuration
+    /// fixes the branch) to the travel's first value, in at most 64 steps or the travel's own
+    /// step, and then through `travel`. The held and carried coordinates keep their start
+    /// values throughout.
     pub fn sweep<M: Model>(
         &self,
         model: &M,
@@ -139,8 +151,8 @@ impl Bench {
         solver.solved = solved.clone();
 
         let mut q = start.to_vec();
-        solver.close(&mut q, 0.0)?;
-        let mut at = solver.derivatives(&q)?;
+        let residual = solver.close(&mut q, 0.0)?;
+        let mut at = solver.derivatives(&q, residual)?;
         let branch = at.det.signum();
         let points = PointDifferences::new(&mut solver, info, &q)?;
 
@@ -148,6 +160,11 @@ impl Bench {
         let step = travel.step();
         for k in 0..travel.positions {
             let target = travel.value(k);
+            let step = if k == 0 {
+                step.max((target - q[driver]).abs() / APPROACH_STEPS)
+            } else {
+                step
+            };
             solver.advance(&mut q, &mut at, target, step, branch)?;
             positions.push(points.position(&mut solver, &q, &at)?);
         }
@@ -171,7 +188,7 @@ pub struct Travel {
     pub from: f64,
     /// The last driver value (SI).
     pub to: f64,
-    /// How many positions, at least 2.
+    /// How many positions, from 2 to 1 000 000.
     pub positions: usize,
 }
 
@@ -184,11 +201,11 @@ impl Travel {
                 expected: "two different finite driver values",
             });
         }
-        if self.positions < 2 {
+        if !(2..=MAX_POSITIONS).contains(&self.positions) {
             return Err(AnalysisError::InvalidOption {
                 option: "travel.positions",
                 value: format!("{}", self.positions),
-                expected: "at least 2",
+                expected: "at least 2 and at most 1 000 000",
             });
         }
         Ok(())
@@ -273,6 +290,8 @@ struct Derivatives {
     dq: Vec<f64>,
     ddq: Vec<f64>,
     det: f64,
+    /// `|Φ|∞` at the position.
+    residual: f64,
 }
 
 /// The model's evaluations and buffers for the bench.
@@ -370,8 +389,8 @@ impl<'a, M: Model> Solver<'a, M> {
     }
 
     /// Newton on the solved coordinates; `Ok(residual)` when closed, `Err(residual)` if not.
-    /// Once within the tolerance it takes one more step, so that the solved coordinates are
-    /// exact to rounding rather than to the tolerance.
+    /// Once within the tolerance, unless already within a thousandth of it, it takes one more
+    /// step, so that the solved coordinates are exact to rounding rather than to the tolerance.
     fn newton(&mut self, q: &mut [f64]) -> Result<Result<f64, f64>, KinematicsError> {
         let mut polished = false;
         for iteration in 0..=self.max_iterations + 1 {
@@ -380,7 +399,7 @@ impl<'a, M: Model> Solver<'a, M> {
                 return Ok(Err(res));
             }
             if res <= self.tolerance {
-                if polished || res == 0.0 || iteration > self.max_iterations {
+                if polished || res <= POLISHED * self.tolerance || iteration > self.max_iterations {
                     return Ok(Ok(res));
                 }
                 polished = true;
@@ -401,9 +420,9 @@ impl<'a, M: Model> Solver<'a, M> {
     }
 
     /// Closes the loops at `q`'s driver value, from `q` itself.
-    fn close(&mut self, q: &mut [f64], step: f64) -> Result<(), KinematicsError> {
+    fn close(&mut self, q: &mut [f64], step: f64) -> Result<f64, KinematicsError> {
         match self.newton(q)? {
-            Ok(_) => Ok(()),
+            Ok(residual) => Ok(residual),
             Err(residual) => Err(KinematicsError::NoConvergence {
                 driver: q[self.driver],
                 step,
@@ -412,8 +431,8 @@ impl<'a, M: Model> Solver<'a, M> {
         }
     }
 
-    /// `q'`, `q''` and `det Φ_d` at the closed position `q`.
-    fn derivatives(&mut self, q: &[f64]) -> Result<Derivatives, KinematicsError> {
+    /// `q'`, `q''` and `det Φ_d` at the position `q`, closed to `residual`.
+    fn derivatives(&mut self, q: &[f64], residual: f64) -> Result<Derivatives, KinematicsError> {
         let (n, r) = (self.n, self.r);
         self.jacobian(q)?;
         let (block, relative) = self.dependent_block();
@@ -459,6 +478,7 @@ impl<'a, M: Model> Solver<'a, M> {
             dq,
             ddq,
             det: if r > 0 { det } else { 1.0 },
+            residual,
         })
     }
 
@@ -477,7 +497,7 @@ impl<'a, M: Model> Solver<'a, M> {
             let here = q[self.driver];
             let mut delta = (target - here).clamp(-step, step);
             let mut halvings = 0;
-            loop {
+            let residual = loop {
                 let to = if (target - here).abs() <= delta.abs() {
                     target
                 } else {
@@ -489,7 +509,7 @@ impl<'a, M: Model> Solver<'a, M> {
                 }
                 trial[self.driver] = to;
                 match self.newton(&mut trial)? {
-                    Ok(_) => break,
+                    Ok(residual) => break residual,
                     Err(residual) => {
                         halvings += 1;
                         if halvings > MAX_HALVINGS {
@@ -502,8 +522,8 @@ impl<'a, M: Model> Solver<'a, M> {
                         delta *= 0.5;
                     }
                 }
-            }
-            let next = self.derivatives(&trial)?;
+            };
+            let next = self.derivatives(&trial, residual)?;
             if next.det.signum() != branch {
                 return Err(KinematicsError::BranchFlip {
                     from: here,
@@ -573,17 +593,19 @@ impl PointDifferences {
         let mut points = vec![0.0; len];
         solver.points(q, &mut points)?;
         let mut arc = vec![0.0; q.len()];
-        let mut sample = |solver: &mut Solver<'_, M>, t: f64| {
+        let mut samples = vec![0.0; 4 * len];
+        for (t, out) in [h, -h, 2.0 * h, -2.0 * h]
+            .into_iter()
+            .zip(samples.chunks_exact_mut(len))
+        {
             for i in 0..q.len() {
                 arc[i] = q[i] + t * at.dq[i] + 0.5 * t * t * at.ddq[i];
             }
-            let mut out = vec![0.0; len];
-            solver.points(&arc, &mut out).map(|_| out)
-        };
-        let plus = sample(solver, h)?;
-        let minus = sample(solver, -h)?;
-        let plus2 = sample(solver, 2.0 * h)?;
-        let minus2 = sample(solver, -2.0 * h)?;
+            solver.points(&arc, out)?;
+        }
+        let (plus, rest) = samples.split_at(len);
+        let (minus, rest) = rest.split_at(len);
+        let (plus2, minus2) = rest.split_at(len);
         let mut dpoints = vec![0.0; len];
         let mut ddpoints = vec![0.0; len];
         for i in 0..len {
@@ -594,7 +616,6 @@ impl PointDifferences {
             let d2_2 = (plus2[i] - 2.0 * points[i] + minus2[i]) / (4.0 * h * h);
             ddpoints[i] = (4.0 * d2 - d2_2) / 3.0;
         }
-        let residual = solver.residual(q)?;
         Ok(Position {
             driver: q[solver.driver],
             q: q.to_vec(),
@@ -603,7 +624,7 @@ impl PointDifferences {
             points,
             dpoints,
             ddpoints,
-            residual,
+            residual: at.residual,
             det: at.det,
         })
     }
