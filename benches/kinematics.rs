@@ -25,7 +25,9 @@ fn sweep(c: &mut Criterion) {
     group.bench_function("sweep of 1000 positions with its curves", |b| {
         b.iter(|| {
             let s = bench.sweep(&model, &p, &start, &travel).expect("sweep");
-            let shock = s.distance("frame.shock_mount", "rocker.eye").expect("shock");
+            let shock = s
+                .distance("frame.shock_mount", "rocker.eye")
+                .expect("shock");
             let wheel = s.wheel_travel("seatstay.axle").expect("travel");
             let ratios = SuspensionRatios::new(&s, &shock, &wheel).expect("ratios");
             black_box(ratios.wheel_rate(|s| (k * (s - rest), k)))

@@ -48,7 +48,11 @@ fn close(a: f64, b: f64, tol: f64) -> bool {
 /// Freudenstein's equation `K₁ cos θ₄ − K₂ cos θ₂ + K₃ = cos(θ₂ − θ₄)` solved for `θ₄` on the
 /// branch `sign`, and `dθ₄/dθ₂` by implicit differentiation of it.
 fn freudenstein(a: f64, b: f64, c: f64, d: f64, th2: f64, sign: f64) -> (f64, f64) {
-    let (k1, k2, k3) = (d / a, d / c, (a * a - b * b + c * c + d * d) / (2.0 * a * c));
+    let (k1, k2, k3) = (
+        d / a,
+        d / c,
+        (a * a - b * b + c * c + d * d) / (2.0 * a * c),
+    );
     // P cos θ₄ + Q sin θ₄ + R = 0.
     let (p, q, r) = (k1 - th2.cos(), -th2.sin(), k3 - k2 * th2.cos());
     let th4 = q.atan2(p) + sign * (-r / p.hypot(q)).acos();
@@ -74,7 +78,16 @@ fn wrap(x: f64) -> f64 {
 fn four_bar_sweep(from: f64, to: f64, positions: usize) -> Sweep {
     let m = FourBar;
     Bench::new(&[], "th2")
-        .sweep(&m, &m.params(), &reference(&m), &Travel { from, to, positions })
+        .sweep(
+            &m,
+            &m.params(),
+            &reference(&m),
+            &Travel {
+                from,
+                to,
+                positions,
+            },
+        )
         .unwrap()
 }
 
@@ -101,13 +114,21 @@ fn the_four_bar_follows_freudensteins_equation_through_a_whole_turn() {
         let th2 = pos.driver;
         let (exact, ratio) = freudenstein(a, b, c, d, th2, sign);
         assert!(wrap(th4.value[k] - exact).abs() < 1e-11, "θ₂ = {th2}");
-        assert!(close(th4.d[k], ratio, 1e-10), "θ₂ = {th2}: {} vs {ratio}", th4.d[k]);
+        assert!(
+            close(th4.d[k], ratio, 1e-10),
+            "θ₂ = {th2}: {} vs {ratio}",
+            th4.d[k]
+        );
         // θ₄'' against a central difference of the closed-form ratio.
         let h = 1e-5;
         let dd = (freudenstein(a, b, c, d, th2 + h, sign).1
             - freudenstein(a, b, c, d, th2 - h, sign).1)
             / (2.0 * h);
-        assert!(close(th4.dd[k], dd, 1e-7), "θ₂ = {th2}: {} vs {dd}", th4.dd[k]);
+        assert!(
+            close(th4.dd[k], dd, 1e-7),
+            "θ₂ = {th2}: {} vs {dd}",
+            th4.dd[k]
+        );
         // The coupler closes the loop: B − A at its angle.
         let (ax, ay) = (a * th2.cos(), a * th2.sin());
         let (bx, by) = (d + c * exact.cos(), c * exact.sin());
@@ -145,7 +166,11 @@ fn the_slider_crank_follows_its_formula_and_derivatives() {
         let d2 = -r * th.cos()
             - r * r * (2.0 * th).cos() / root
             - r.powi(4) * th.sin().powi(2) * th.cos().powi(2) / root.powi(3);
-        assert!(close(x.value[k], exact, 1e-13), "θ = {th}: {} vs {exact}", x.value[k]);
+        assert!(
+            close(x.value[k], exact, 1e-13),
+            "θ = {th}: {} vs {exact}",
+            x.value[k]
+        );
         assert!(close(x.d[k], d1, 1e-12), "θ = {th}: {} vs {d1}", x.d[k]);
         assert!(close(x.dd[k], d2, 1e-12), "θ = {th}: {} vs {d2}", x.dd[k]);
         // The piston's centre is a point too: its derivatives by the arc's differences.
@@ -177,7 +202,11 @@ fn check_against_differences<M: Model>(m: &M, bench: &Bench, at: f64, h: f64) {
         let d1 = (plus.q[i] - minus.q[i]) / (2.0 * h);
         let d2 = (plus.q[i] - 2.0 * mid.q[i] + minus.q[i]) / (h * h);
         assert!(close(mid.dq[i], d1, 1e-7), "q'[{i}] {} vs {d1}", mid.dq[i]);
-        assert!(close(mid.ddq[i], d2, 1e-5), "q''[{i}] {} vs {d2}", mid.ddq[i]);
+        assert!(
+            close(mid.ddq[i], d2, 1e-5),
+            "q''[{i}] {} vs {d2}",
+            mid.ddq[i]
+        );
     }
     for i in 0..mid.points.len() {
         let d1 = (plus.points[i] - minus.points[i]) / (2.0 * h);
@@ -224,7 +253,10 @@ fn point_derivatives_along_the_arc_are_accurate() {
 
 fn intersect(p1: [f64; 2], p2: [f64; 2], q1: [f64; 2], q2: [f64; 2]) -> [f64; 2] {
     // p1 + s (p2 − p1) = q1 + t (q2 − q1), by Cramer's rule.
-    let (a, b) = ([p2[0] - p1[0], p2[1] - p1[1]], [q1[0] - q2[0], q1[1] - q2[1]]);
+    let (a, b) = (
+        [p2[0] - p1[0], p2[1] - p1[1]],
+        [q1[0] - q2[0], q1[1] - q2[1]],
+    );
     let rhs = [q1[0] - p1[0], q1[1] - p1[1]];
     let det = a[0] * b[1] - a[1] * b[0];
     let s = (rhs[0] * b[1] - rhs[1] * b[0]) / det;
@@ -254,7 +286,10 @@ fn the_couplers_instant_centre_is_where_the_crank_and_rocker_lines_cross() {
         match ground[k] {
             InstantCentre::At(ic) => {
                 let err = (ic[0] - hand[0]).hypot(ic[1] - hand[1]);
-                assert!(err < 1e-7 * (1.0 + hand[0].hypot(hand[1])), "{ic:?} vs {hand:?}");
+                assert!(
+                    err < 1e-7 * (1.0 + hand[0].hypot(hand[1])),
+                    "{ic:?} vs {hand:?}"
+                );
             }
             other => panic!("position {k}: {other:?}"),
         }
@@ -371,7 +406,10 @@ fn bad_benches_are_errors_that_say_what_would_be_right() {
     match &e {
         KinematicsError::NotSquare { solved, equations } => {
             assert_eq!(*equations, 2);
-            assert!(solved.contains(&"th_ss".to_string()) && solved.len() > 2, "{e}");
+            assert!(
+                solved.contains(&"th_ss".to_string()) && solved.len() > 2,
+                "{e}"
+            );
         }
         other => panic!("{other}"),
     }
@@ -438,9 +476,8 @@ fn horst_sweep(positions: usize) -> Sweep {
 #[test]
 fn the_horst_links_loop_stays_closed_and_its_ratios_are_reciprocal() {
     let s = horst_sweep(145);
-    let names = |idx: &[usize]| -> Vec<String> {
-        idx.iter().map(|&i| s.coordinates[i].clone()).collect()
-    };
+    let names =
+        |idx: &[usize]| -> Vec<String> { idx.iter().map(|&i| s.coordinates[i].clone()).collect() };
     assert_eq!(names(&s.solved), ["th_ss", "th_rk"]);
     assert_eq!(names(&s.held), ["x_f", "y_f", "th_f"]);
     assert!(s.carried.len() == 8 && !s.carried.contains(&s.driver));
@@ -460,7 +497,11 @@ fn the_horst_links_loop_stays_closed_and_its_ratios_are_reciprocal() {
     let stroke = shock.value[0] - shock.value.last().unwrap();
     assert!((0.05..0.058).contains(&stroke), "stroke {stroke}");
     for k in 0..s.positions.len() {
-        assert!(close(ratios.leverage_ratio[k] * ratios.motion_ratio[k], 1.0, 1e-14));
+        assert!(close(
+            ratios.leverage_ratio[k] * ratios.motion_ratio[k],
+            1.0,
+            1e-14
+        ));
         assert!((2.4..3.1).contains(&ratios.leverage_ratio[k]), "{k}");
     }
     // The leverage ratio against the difference quotient of travel over stroke between
@@ -520,7 +561,10 @@ fn the_horst_links_wheel_rate_is_the_curvature_of_the_spring_energy() {
         let mine = ratios.wheel_rate(spring)[2];
         let wf = ratios.wheel_force(spring)[2];
         assert!(close(wf, force, 1e-6), "at {at}: {wf} vs {force}");
-        assert!((mine - rate).abs() < 1e-5 * mine.abs(), "at {at}: {mine} vs {rate}");
+        assert!(
+            (mine - rate).abs() < 1e-5 * mine.abs(),
+            "at {at}: {mine} vs {rate}"
+        );
         // A plausible coil rate at the wheel: k over the leverage ratio squared, about.
         let lr = ratios.leverage_ratio[2];
         assert!((mine - k / (lr * lr)).abs() < 0.3 * k / (lr * lr), "{mine}");
@@ -646,13 +690,21 @@ fn chain_growth_and_kickback_agree_with_their_definitions_and_differences() {
             let (bb, axle) = (at(&s, k, "frame.bb"), at(&s, k, "seatstay.axle"));
             let l = (axle[0] - bb[0]).hypot(axle[1] - bb[1]);
             assert!(close(runs[k].length, (l * l - dr * dr).sqrt(), 1e-14));
-            assert!(close(growth.value[k], runs[k].length - runs[0].length, 1e-14));
+            assert!(close(
+                growth.value[k],
+                runs[k].length - runs[0].length,
+                1e-14
+            ));
             if k > 1 && k + 2 < s.positions.len() {
                 for c in [&growth, &kick] {
                     let (d1, d2) = stencil(&c.value, k, h);
                     let (e1, e2) = (c.d[k] - d1, c.dd[k] - d2);
                     assert!(e1.abs() < 1e-5 * (1e-3 + c.d[k].abs()), "{cog} {k}: {e1:e}");
-                    assert!(e2.abs() < 1e-3 * (1e-2 + c.dd[k].abs()), "{cog} {k}: {e2:e} {}", c.dd[k]);
+                    assert!(
+                        e2.abs() < 1e-3 * (1e-2 + c.dd[k].abs()),
+                        "{cog} {k}: {e2:e} {}",
+                        c.dd[k]
+                    );
                 }
             }
         }
@@ -666,8 +718,14 @@ fn chain_growth_and_kickback_agree_with_their_definitions_and_differences() {
             let (m, b) = upper_tangent(bb, drive.chainring_radius, axle, drive.cog_radius);
             let psi = 1.0_f64.atan2(-m);
             let n = [psi.cos(), psi.sin()];
-            let t1 = [bb[0] + drive.chainring_radius * n[0], bb[1] + drive.chainring_radius * n[1]];
-            let t2 = [axle[0] + drive.cog_radius * n[0], axle[1] + drive.cog_radius * n[1]];
+            let t1 = [
+                bb[0] + drive.chainring_radius * n[0],
+                bb[1] + drive.chainring_radius * n[1],
+            ];
+            let t2 = [
+                axle[0] + drive.cog_radius * n[0],
+                axle[1] + drive.cog_radius * n[1],
+            ];
             assert!((t2[1] - (m * t2[0] + b)).abs() < 1e-12);
             ((t1[0] - t2[0]).hypot(t1[1] - t2[1]), psi)
         };
@@ -677,7 +735,11 @@ fn chain_growth_and_kickback_agree_with_their_definitions_and_differences() {
             let (l, psi) = hand(k);
             // σ r₂ (ψ − a₂) + ℓ + σ r₁ (β − ψ) is constant; the crank turns back by −σ Δβ.
             let back = (l - l0 - sigma * dr * (psi - psi0)) / drive.chainring_radius;
-            assert!((kick.value[k] - back).abs() < 1e-10, "{cog} {k}: {} vs {back}", kick.value[k]);
+            assert!(
+                (kick.value[k] - back).abs() < 1e-10,
+                "{cog} {k}: {} vs {back}",
+                kick.value[k]
+            );
         }
     }
 }
