@@ -530,9 +530,8 @@ fn the_horst_links_wheel_rate_is_the_curvature_of_the_spring_energy() {
     let q0 = reference(&m);
     let bench = Bench::holding_body(m.info(), "frame", "th_cs").unwrap();
     let spring = |s: f64| (k * (s - rest), k);
-    let mut scratch = m.scratch();
-    let mut energy = |q: &[f64]| {
-        m.potential_energy(&p, &State::at_rest(0.0, q, &[0.0, 0.0]), &mut scratch)
+    let energy = |q: &[f64]| {
+        m.potential_energy(&p, &State::at_rest(0.0, q, &[0.0, 0.0]), &mut ())
             .unwrap()
     };
     for at in [q0[4] - 0.02, q0[4] - 0.18, q0[4] - 0.34] {
