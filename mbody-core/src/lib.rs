@@ -200,6 +200,7 @@ pub mod evaluate;
 pub mod ground;
 pub mod history;
 pub mod joints;
+pub mod kinematics;
 pub mod linearize;
 mod model;
 pub mod modes;
