@@ -1,14 +1,13 @@
 //! The explorer page's recomputation of the mud bike, as the page does it: a POST to
-//! `/api/compute` with a changed parameter, answered by the study with the page's step hook
-//! (equilibrium, modes, damped modes, linear step responses, ride comfort, drawings), with the
-//! example's study options.
+//! `/api/compute` with a changed parameter, answered by the page's study (equilibrium, modes,
+//! damped modes, linear step responses, ride comfort, drawings), with the example's study
+//! options.
 
 use std::io::{Read, Write};
 use std::net::{SocketAddr, TcpStream};
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use mbody::serve::ServeOptions;
-use mbody::study::steps;
 
 #[path = "../examples/support/mudbike_study.rs"]
 mod mudbike_study;
@@ -38,11 +37,7 @@ fn post(addr: SocketAddr, body: &str) -> usize {
 fn page(c: &mut Criterion) {
     // The study the example serves.
     let study = mudbike_study::options();
-    let server = serve_support::start(
-        &MudBike,
-        ServeOptions::new(study),
-        Some(steps::page_hook::<MudBike>),
-    );
+    let server = serve_support::start(&MudBike, ServeOptions::new(study), None);
     let addr = server.addr;
     c.bench_function("mudbike page recomputation", |b| {
         b.iter(|| post(addr, r#"{"parameters": {"k_sus": "1.5e5"}}"#))

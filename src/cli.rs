@@ -4,8 +4,8 @@
 //! `--max-distance`, `--range`: each replaces the example's choice), or `serve [--port N]` for
 //! the model's web page ([`crate::serve::main`]).
 //!
-//! [`main`] parses the arguments, runs the [`Study`](crate::study::Study) and its step responses
-//! ([`steps::compute`]), writes the report files and prints the summary
+//! [`main`] parses the arguments, runs the [`Study`](crate::study::Study) (every analysis,
+//! the step responses included: [`run`]), writes the report files and prints the summary
 //! (or, with `--json`, one JSON object) to `out`; [`report`] is the same without `serve`, for a
 //! program that has its own subcommands (`mbody report`). Parameter values of `--set` are SI. Errors go to `err`; the exit
 //! code is 0 on success, 2 for a bad command line (an unknown option or parameter, a value that
@@ -24,7 +24,7 @@ use mbody_core::{
     Weighting, validate_parameters,
 };
 
-use crate::study::{ComfortStudy, StudyError, StudyOptions, run, steps};
+use crate::study::{ComfortStudy, StudyError, StudyOptions, run};
 
 /// What the example fixes: its name, the default output directory and the study options.
 #[derive(Debug, Clone, PartialEq)]
@@ -422,17 +422,13 @@ pub fn report<M: Model>(
         let _ = writeln!(err, "error: --t-end/--dt: {e}");
         return 2;
     }
-    let mut study = match run(model, &p, &options) {
+    let study = match run(model, &p, &options) {
         Ok(s) => s,
         Err(e) => {
             let _ = writeln!(err, "error: {e}");
             return study_error_code(&e);
         }
     };
-    if let Err(e) = steps::compute(model, &p, &mut study) {
-        let _ = writeln!(err, "error: step responses: {e}");
-        return study_error_code(&e);
-    }
     let dir = parsed
         .out
         .clone()
@@ -534,7 +530,7 @@ mod tests {
             wheelbase_points: None,
             speeds: vec![1.0],
             step_height: 0.1,
-            step: steps::StepOptions::default(),
+            step: crate::study::StepOptions::default(),
             comfort: None,
         };
         let a = parse(&s(&[

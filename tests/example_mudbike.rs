@@ -390,9 +390,8 @@ fn ideal_step_settles_to_the_exact_settled_state() {
         dt: 2.5,
     };
     o.step.tire_radius = None;
-    let mut study = mbody::study::run(&MudBike, &p, &o).expect("study");
-    steps::compute(&MudBike, &p, &mut study).expect("steps");
-    let a = study.steps[0].analysis.as_ref().expect("analysis");
+    let study = mbody::study::run(&MudBike, &p, &o).expect("study");
+    let a = &study.steps[0].analysis;
     let settled = a.settled.as_ref().expect("settled state");
     for (i, e) in a.ideal.iter().enumerate() {
         assert!(

@@ -10,7 +10,8 @@ mod common;
 use common::study::mudbike_linearization;
 use common::tables::{Shown, assert_shows};
 use mbody::core::{Complex, ModeKind};
-use mbody::study::{Study, run, steps};
+use mbody::study::{Study, run};
+use nalgebra::DMatrix;
 
 #[path = "../examples/support/mudbike_study.rs"]
 mod mudbike_study;
@@ -66,9 +67,7 @@ fn table_cell(text: &str, label: &str, cell: usize) -> Vec<String> {
 
 fn study() -> Study {
     let p = MudBikeParams::default();
-    let mut s = run(&MudBike, &p, &mudbike_study::options()).expect("study");
-    steps::compute(&MudBike, &p, &mut s).expect("steps");
-    s
+    run(&MudBike, &p, &mudbike_study::options()).expect("study")
 }
 
 fn coordinate(s: &Study, name: &str) -> usize {
@@ -115,24 +114,26 @@ fn the_readme_numbers_of_the_mud_bike_are_the_programs() {
         s.equilibrium.residual,
         2,
     );
-    // Part 3: the damping of the suspension mode and of mode 7.
-    let modal = |r: usize| s.modes.modes[r].damping_ratio.expect("a ratio");
+    // Part 3: the damping of the suspension mode and of mode 7, the modal ratios solved here
+    // from M, K and C alone (K x = ω² M x by Cholesky and a symmetric eigenproblem).
+    let (lin, _) = mudbike_linearization(&MudBike, &MudBikeParams::default());
+    let modal = modal_zetas(&lin.mass, &lin.stiffness, &lin.damping);
     let suspension = s.mode_dominated_by("s").expect("the suspension mode");
     assert_shows(
         "suspension modal ζ",
         &after(&text, "the suspension mode's modal ratio is"),
-        modal(suspension),
+        modal[suspension].expect("an elastic mode"),
         3,
     );
     assert_shows(
         "mode 7 modal ζ",
         &after(&text, "mode 7's modal ratio is"),
-        modal(6),
+        modal[6].expect("an elastic mode"),
         2,
     );
-    // Mode 7's exact pole: the oscillatory pole nearest its undamped frequency.
-    let (lin, _) = mudbike_linearization(&MudBike, &MudBikeParams::default());
-    let poles = lin.state_eigenvalues().expect("poles");
+    // Mode 7's exact pole: the oscillatory pole nearest its undamped frequency, of the
+    // first-order matrix built here.
+    let poles = first_order_poles(&lin.mass, &lin.stiffness, &lin.damping);
     let nearest = |omega: f64| -> Complex<f64> {
         *poles
             .iter()
@@ -156,7 +157,7 @@ fn the_readme_numbers_of_the_mud_bike_are_the_programs() {
         2,
     );
     for c in &s.steps {
-        let a = c.analysis.as_ref().expect("analysed");
+        let a = &c.analysis;
         let jumps = &a.rate_jumps;
         assert!(!jumps.is_empty());
         let tire = coordinate(
@@ -203,8 +204,8 @@ fn the_readme_numbers_of_the_mud_bike_are_the_programs() {
     for c in &s.steps {
         let t = c
             .analysis
+            .settling
             .as_ref()
-            .and_then(|a| a.settling.as_ref())
             .and_then(|st| st.time())
             .flatten()
             .expect("settled");
@@ -263,11 +264,7 @@ fn the_readme_claims_of_the_nonlinear_run_hold() {
     );
     let th_f = coordinate(&s, "th_f");
     for c in &s.steps {
-        let n = c
-            .analysis
-            .as_ref()
-            .and_then(|a| a.nonlinear.as_ref())
-            .expect("a nonlinear run");
+        let n = c.analysis.nonlinear.as_ref().expect("a nonlinear run");
         if c.speed == 1.0 {
             assert!(
                 n.lift_off
@@ -285,4 +282,38 @@ fn the_readme_claims_of_the_nonlinear_run_hold() {
             );
         }
     }
+}
+
+/// The modal damping ratios `ζ_r = x_rᵀ C x_r / (2 ω_r)` of the `M`-normalized shapes of
+/// `K x = ω² M x`, ascending in `ω²`, solved here from `M`, `K`, `C` alone (`M = L Lᵀ`, the
+/// symmetric eigenproblem of `L⁻¹ K L⁻ᵀ`, `x = L⁻ᵀ y`); `None` where `ω² ≤ 0`.
+fn modal_zetas(m: &DMatrix<f64>, k: &DMatrix<f64>, c: &DMatrix<f64>) -> Vec<Option<f64>> {
+    let l = m.clone().cholesky().expect("M positive definite").l();
+    let l_inv = l.clone().try_inverse().expect("L regular");
+    let a = &l_inv * k * l_inv.transpose();
+    let eig = nalgebra::SymmetricEigen::new((&a + a.transpose()) * 0.5);
+    let mut order: Vec<usize> = (0..eig.eigenvalues.len()).collect();
+    order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
+    let floor = 1e-9 * eig.eigenvalues.amax();
+    order
+        .into_iter()
+        .map(|r| {
+            let w2 = eig.eigenvalues[r];
+            let x = l_inv.transpose() * eig.eigenvectors.column(r);
+            (w2 > floor).then(|| (x.transpose() * c * &x)[0] / (2.0 * w2.sqrt()))
+        })
+        .collect()
+}
+
+/// The eigenvalues of `A = [[0, I], [−M⁻¹K, −M⁻¹C]]`, built here (nalgebra's Schur
+/// decomposition).
+fn first_order_poles(m: &DMatrix<f64>, k: &DMatrix<f64>, c: &DMatrix<f64>) -> Vec<Complex<f64>> {
+    let n = m.nrows();
+    let chol = m.clone().cholesky().expect("M positive definite");
+    let mut a = DMatrix::zeros(2 * n, 2 * n);
+    a.view_mut((0, n), (n, n))
+        .copy_from(&DMatrix::identity(n, n));
+    a.view_mut((n, 0), (n, n)).copy_from(&-chol.solve(k));
+    a.view_mut((n, n), (n, n)).copy_from(&-chol.solve(c));
+    a.complex_eigenvalues().iter().copied().collect()
 }

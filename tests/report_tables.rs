@@ -25,7 +25,7 @@ use common::modal::modal_damping_ratios;
 use common::study::{mudbike_spec, zoo_options};
 use common::tables::{ReadTable, Shown, assert_shows, html_table, text_table};
 use mbody::core::{ComfortOptions, Complex, RoadClass, Weighting};
-use mbody::study::{Study, StudyOptions, run, steps};
+use mbody::study::{Study, StudyOptions, run};
 use nalgebra::{DMatrix, dmatrix};
 use serde_json::Value;
 use zoo_support::{assert_poles, generalized_eigen};
@@ -43,8 +43,7 @@ fn outputs<M: mbody::core::Model>(
     p: &M::Params,
     options: &StudyOptions,
 ) -> (Study, String, String, Value) {
-    let mut study = run(model, p, options).expect("study");
-    steps::compute(model, p, &mut study).expect("steps");
+    let study = run(model, p, options).expect("study");
     let (summary, html, json) = (study.summary(), study.to_html(), study.to_json());
     (study, summary, html, json)
 }

@@ -535,8 +535,7 @@ fn settling_follows_the_envelope_of_the_pole_that_carries_it() {
     let poles = assert_poles(&lin, &lin.mass, &lin.damping, &lin.stiffness);
     let mut o = mudbike_study_options();
     o.step.grid.t_end = 0.2;
-    let mut study = mbody::study::run(&MudBike, &p, &o).expect("study");
-    mbody::study::steps::compute(&MudBike, &p, &mut study).expect("steps");
+    let study = mbody::study::run(&MudBike, &p, &o).expect("study");
     for (case, v) in study.steps.iter().zip([1.0, 5.0, 10.0]) {
         assert_eq!(case.speed, v);
         let r = ideal_step(&lin, y, wb, v, 30.0, 1e-3);
@@ -553,8 +552,8 @@ fn settling_follows_the_envelope_of_the_pole_that_carries_it() {
         let period = 2.0 * std::f64::consts::PI / carrier.im;
         let settling = case
             .analysis
+            .settling
             .as_ref()
-            .and_then(|a| a.settling.as_ref())
             .and_then(|s| s.time())
             .flatten()
             .expect("settled within the horizon");

@@ -34,7 +34,7 @@ use browser::tables::{
 };
 use mbody::core::{Complex, Linearization, Model, Parameters, RoadClass, SampleGrid, Weighting};
 use mbody::serve::ServeOptions;
-use mbody::study::{ComfortStudy, StepOptions, StudyOptions, run, steps};
+use mbody::study::{ComfortStudy, StepOptions, StudyOptions, run};
 use nalgebra::{DMatrix, dmatrix};
 use serde_json::Value;
 use serve_support::start;
@@ -220,6 +220,16 @@ fn mudbike_references(p: &MudBikeParams, options: &StudyOptions) -> (References,
         })
         .collect();
     let zetas = modal_zetas(&lin.mass, &lin.stiffness, &lin.damping);
+    let reference = zetas
+        .iter()
+        .map(|z| z.0.max(0.0).sqrt() / (2.0 * PI))
+        .min_by(|a, b| (a - f1).abs().total_cmp(&(b - f1).abs()))
+        .expect("a mode");
+    // The page shows 5 significant digits: half a unit of the last.
+    assert!(
+        f1 > f0 && (f1 - reference).abs() <= 5e-5 * reference,
+        "suspension mode {f0} Hz -> {f1} Hz for twice k_sus; solved here: {reference} Hz"
+    );
     let j_y = (0..eq.q.len())
         .map(|i| {
             let h = 1e-6;
@@ -253,11 +263,9 @@ fn mudbike_references(p: &MudBikeParams, options: &StudyOptions) -> (References,
 #[test]
 fn mudbike_page_in_chromium() {
     let options = mudbike_options();
-    let server = start(
-        &MudBike,
-        ServeOptions::new(options.clone()),
-        Some(steps::full_page_hook::<MudBike>),
-    );
+    let mut serve = ServeOptions::new(options.clone());
+    serve.nonlinear = true;
+    let server = start(&MudBike, serve, None);
     let addr = server.addr;
     let dir = out_dir().join("mudbike");
     let mut b = Browser::start(&dir, 1400, 2000);
@@ -332,19 +340,14 @@ fn mudbike_page_in_chromium() {
         "the nonlinear run's warnings are next to the plots: {steps_text}"
     );
 
-    // Stiffer suspension: the suspension mode's frequency rises, about as √2 for twice the
-    // stiffness (its strain energy is almost all in the suspension), and every cell of the
-    // equilibrium and modes tables is the study's for the new value.
+    // Stiffer suspension: the suspension mode's frequency rises to that of the stiffer model's
+    // generalized eigenproblem solved here, and every cell of the equilibrium and modes tables
+    // is the study's for the new value.
     let f0 = frequency_of_mode_in(&mut b, "s");
     let n = computed(&mut b);
     set_field(&mut b, "k_sus", "2e5");
     wait_computed(&mut b, n);
     let f1 = frequency_of_mode_in(&mut b, "s");
-    let ratio = f1 / f0;
-    assert!(
-        ratio > 1.25 && ratio < 1.45,
-        "suspension mode {f0} Hz -> {f1} Hz for twice k_sus (ratio {ratio})"
-    );
     let mut stiff = p.clone();
     stiff.set("k_sus", 2e5).expect("a parameter");
     let plain = StudyOptions {

@@ -10,8 +10,8 @@ use std::net::{SocketAddr, TcpStream};
 use std::time::Duration;
 
 use mbody::core::{Model, RoadClass, SampleGrid, Weighting};
-use mbody::serve::ServeOptions;
-use mbody::study::{ComfortStudy, StepOptions, StudyOptions, run, steps};
+use mbody::serve::{ServeOptions, WITHOUT_NONLINEAR};
+use mbody::study::{ComfortStudy, StepOptions, Study, StudyError, StudyOptions, run, steps};
 use serde_json::Value;
 use serve_support::start;
 
@@ -175,7 +175,8 @@ fn page_and_results_of_the_mud_bike() {
 
 #[test]
 fn real_step_responses_on_the_page() {
-    // The study's own step hook, on a short grid for the unoptimized test build.
+    // The study's own step responses with the nonlinear run, on a short grid for the
+    // unoptimized test build.
     let mut study = mudbike_study();
     study.step = StepOptions {
         grid: SampleGrid {
@@ -186,11 +187,9 @@ fn real_step_responses_on_the_page() {
         tire_radius: Some("r_tire".into()),
         ..StepOptions::default()
     };
-    let server = start(
-        &MudBike,
-        ServeOptions::new(study.clone()),
-        Some(steps::full_page_hook::<MudBike>),
-    );
+    let mut with_nonlinear = ServeOptions::new(study.clone());
+    with_nonlinear.nonlinear = true;
+    let server = start(&MudBike, with_nonlinear, None);
     let addr = server.addr;
     let (status, r) = post(addr, r#"{"speeds": "5", "signal": "y_tF"}"#);
     assert_eq!(status, 200, "{r}");
@@ -221,24 +220,19 @@ fn real_step_responses_on_the_page() {
     let p = MudBikeParams::default();
     let mut options = study.clone();
     options.speeds = vec![5.0];
-    let mut expected = run(&MudBike, &p, &options).expect("study");
-    steps::compute(&MudBike, &p, &mut expected).expect("steps");
-    let a = expected.steps[0].analysis.as_ref().expect("analysis");
+    let expected = run(&MudBike, &p, &options).expect("study");
+    let a = &expected.steps[0].analysis;
     assert!(a.nonlinear.as_ref().is_some_and(|n| !n.lift_off.is_empty()));
     server.stop();
-    // The page's own hook leaves the nonlinear run out and says so; without a tire radius
+    // The page leaves the nonlinear run out by default and says so; without a tire radius
     // there is no enveloped step either.
     for (radius, histories, why) in [
-        (Some("r_tire"), 2, steps::PAGE_WITHOUT_NONLINEAR),
+        (Some("r_tire"), 2, WITHOUT_NONLINEAR),
         (None, 1, "no tire radius"),
     ] {
         let mut options = study.clone();
         options.step.tire_radius = radius.map(String::from);
-        let server = start(
-            &MudBike,
-            ServeOptions::new(options),
-            Some(steps::page_hook::<MudBike>),
-        );
+        let server = start(&MudBike, ServeOptions::new(options), None);
         let (status, r) = post(server.addr, r#"{"speeds": "5"}"#);
         assert_eq!(status, 200, "{r}");
         let case = &r["steps"]["cases"][0];
@@ -489,7 +483,7 @@ fn any_model_gets_a_page() {
     server.stop();
 }
 
-/// A door that a step hook waits at: lets a test hold a computation while it acts.
+/// A door that a study computation waits at: lets a test hold a computation while it acts.
 struct Gate {
     state: std::sync::Mutex<(usize, bool)>,
     changed: std::sync::Condvar,
@@ -548,13 +542,14 @@ fn chain_study() -> StudyOptions {
 
 static LATE_BYTES: Gate = Gate::new();
 
+/// The study, once the test lets it through [`LATE_BYTES`].
 fn held_for_late_bytes(
-    _: &Chain,
-    _: &ChainParams,
-    _: &mut mbody::study::Study,
-) -> Result<(), String> {
+    model: &Chain,
+    p: &ChainParams,
+    options: &StudyOptions,
+) -> Result<Study, StudyError> {
     LATE_BYTES.pass();
-    Ok(())
+    run(model, p, options)
 }
 
 #[test]
@@ -663,9 +658,10 @@ fn body_bytes_past_the_content_length_are_refused() {
 
 static PANICS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
 
-fn panicking(_: &Chain, _: &ChainParams, _: &mut mbody::study::Study) -> Result<(), String> {
+/// A study computation that panics.
+fn panicking(_: &Chain, _: &ChainParams, _: &StudyOptions) -> Result<Study, StudyError> {
     PANICS.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
-    panic!("a step hook that fails");
+    panic!("a study computation that fails");
 }
 
 #[test]
@@ -738,9 +734,14 @@ fn connections_beyond_the_limit_are_refused_without_holding_up_the_accept_loop()
 
 static BUSY: Gate = Gate::new();
 
-fn held_while_busy(_: &Chain, _: &ChainParams, _: &mut mbody::study::Study) -> Result<(), String> {
+/// The study, once the test lets it through [`BUSY`].
+fn held_while_busy(
+    model: &Chain,
+    p: &ChainParams,
+    options: &StudyOptions,
+) -> Result<Study, StudyError> {
     BUSY.pass();
-    Ok(())
+    run(model, p, options)
 }
 
 #[test]

@@ -20,7 +20,7 @@ use common::study::{SPEEDS, Y, zoo_options as options};
 use mbody::cli;
 use mbody::core::{AnalysisError, Divergence, Model, Parameters};
 use mbody::serve::ServeOptions;
-use mbody::study::steps::{NO_INPUTS, page_hook};
+use mbody::study::steps::NO_INPUTS;
 use mbody::study::{Study, StudyError, StudyOptions, run, steps};
 use serde_json::Value;
 
@@ -51,8 +51,7 @@ fn out_dir(name: &str) -> PathBuf {
 /// JSON and summary, with the checks that hold for every model.
 fn whole_study<M: Model>(model: &M, p: &M::Params, options: &StudyOptions) -> (Study, Value) {
     let name = &model.info().name;
-    let mut study = run(model, p, options).unwrap_or_else(|e| panic!("{name}: {e}"));
-    steps::compute(model, p, &mut study).unwrap_or_else(|e| panic!("{name}: steps: {e}"));
+    let study = run(model, p, options).unwrap_or_else(|e| panic!("{name}: {e}"));
     let dir = out_dir(name);
     let files = study
         .write_files(&dir)
@@ -76,7 +75,7 @@ fn whole_study<M: Model>(model: &M, p: &M::Params, options: &StudyOptions) -> (S
     let _ = std::fs::remove_dir_all(&dir);
     // Every step case is computed or says why not.
     for c in &study.steps {
-        let a = c.analysis.as_ref().expect("every case analysed");
+        let a = &c.analysis;
         assert!(
             !c.histories.is_empty() || !a.not_computed.is_empty(),
             "{name} at {} m/s: nothing computed and no reason",
@@ -117,10 +116,7 @@ fn whole_study<M: Model>(model: &M, p: &M::Params, options: &StudyOptions) -> (S
 fn settled(study: &Study, v: f64, name: &str) -> f64 {
     let i = study.info.coordinate_index(name).expect("coordinate");
     let c = study.steps.iter().find(|c| c.speed == v).expect("case");
-    c.analysis
-        .as_ref()
-        .and_then(|a| a.settled.as_ref())
-        .expect("settled")[i]
+    c.analysis.settled.as_ref().expect("settled")[i]
 }
 
 /// A road step of height Y lifts every listed height by Y and turns no listed angle.
@@ -139,7 +135,7 @@ fn lifted_by_the_step(study: &Study, heights: &[&str], angles: &[&str]) {
 
 fn nonlinear_completed(study: &Study) {
     for c in &study.steps {
-        let n = c.analysis.as_ref().and_then(|a| a.nonlinear.as_ref());
+        let n = c.analysis.nonlinear.as_ref();
         let n = n.unwrap_or_else(|| panic!("a nonlinear run at {} m/s", c.speed));
         assert_eq!(n.stopped, None, "at {} m/s", c.speed);
         assert!(c.histories.iter().any(|h| h.label == steps::NONLINEAR));
@@ -178,7 +174,7 @@ fn vehicles_with_inputs_settle_a_step_higher() {
     assert!(s.is_stable());
     lifted_by_the_step(&s, &["z"], &["th"]);
     for c in &s.steps {
-        let a = c.analysis.as_ref().expect("analysed");
+        let a = &c.analysis;
         assert!(a.not_computed.iter().any(|w| w.contains("no tire radius")));
     }
 
@@ -302,7 +298,7 @@ fn page<M: Model + Sync + 'static>(
     options: StudyOptions,
     requests: &[&str],
 ) -> Vec<(u16, Value)> {
-    let server = serve_support::start(model, ServeOptions::new(options.clone()), Some(page_hook));
+    let server = serve_support::start(model, ServeOptions::new(options.clone()), None);
     let mut answers = Vec::new();
     for body in ["{}"].iter().chain(requests) {
         let (status, v) = post(server.addr, body);
@@ -447,12 +443,11 @@ fn a_negative_suspension_stiffness_is_unstable_and_its_run_stops_diverged() {
     let p = mudbike(&[("k_sus", -1e5)]);
     let mut o = mudbike_study::options();
     o.speeds = vec![5.0];
-    let mut s = run(&MudBike, &p, &o).expect("a study of an unstable equilibrium");
+    let s = run(&MudBike, &p, &o).expect("a study of an unstable equilibrium");
     assert!(!s.is_stable());
     let why = s.unstable_reason().expect("unstable");
     assert!(s.stability_sentence().contains("UNSTABLE"), "{why}");
-    steps::compute(&MudBike, &p, &mut s).expect("steps");
-    let a = s.steps[0].analysis.as_ref().expect("analysed");
+    let a = &s.steps[0].analysis;
     assert!(a.settled.is_none() && a.ideal.is_empty());
     assert!(
         a.not_computed[0].contains("no steady state"),
@@ -485,8 +480,7 @@ fn a_negative_suspension_stiffness_is_unstable_and_its_run_stops_diverged() {
 fn gravity_upwards_is_no_equilibrium_on_the_ground() {
     let p = mudbike(&[("g", -9.81)]);
     let o = mudbike_study::options();
-    let mut s = run(&MudBike, &p, &o).expect("a study");
-    steps::compute(&MudBike, &p, &mut s).expect("steps");
+    let s = run(&MudBike, &p, &o).expect("a study");
     assert!(!s.is_stable() && !s.equilibrium.on_ground());
     let off = s.equilibrium.off_ground();
     let names: Vec<&str> = off.iter().map(|c| c.name.as_str()).collect();
@@ -507,7 +501,7 @@ fn gravity_upwards_is_no_equilibrium_on_the_ground() {
     assert!(sentence.contains("`front_ground`") && sentence.contains("pull"));
     for c in &s.steps {
         assert!(c.histories.is_empty());
-        let why = &c.analysis.as_ref().expect("analysed").not_computed[0];
+        let why = &c.analysis.not_computed[0];
         assert!(why.contains("not an equilibrium on the ground"), "{why}");
     }
     let json = s.to_json();
@@ -576,4 +570,195 @@ fn a_frame_without_mass_is_refused_by_the_study_the_command_line_and_the_page() 
             .as_str()
             .is_some_and(|s| s.starts_with("NOT RESTING ON THE GROUND"))
     );
+}
+
+/// Words of particular models that the generic study text must not say of another model: its
+/// names come from the model (bodies, points, contacts) and the options (named points).
+const OTHER_MODELS_WORDS: [&str; 8] = [
+    "bike",
+    "rider",
+    "front tire",
+    "rear tire",
+    "front wheel",
+    "rear wheel",
+    "frame",
+    "assignment",
+];
+
+/// The report, the summary, the JSON and the page's answer of `model`, none with a word of
+/// [`OTHER_MODELS_WORDS`].
+fn says_only_its_own_names<M: Model + Sync + 'static>(model: &'static M, options: StudyOptions) {
+    let name = &model.info().name;
+    let (s, json) = whole_study(model, &model.params(), &options);
+    let (status, page) = post_once(model, options);
+    assert_eq!(status, 200, "{name}: {page}");
+    for (what, text) in [
+        ("summary", s.summary()),
+        ("report", s.to_html()),
+        ("JSON", json.to_string()),
+        ("page", page.to_string()),
+    ] {
+        let lower = text.to_lowercase();
+        for w in OTHER_MODELS_WORDS {
+            if let Some(at) = lower.find(w) {
+                let from = lower[..at]
+                    .char_indices()
+                    .rev()
+                    .nth(60)
+                    .map_or(0, |(i, _)| i);
+                panic!(
+                    "{name}: the {what} says `{w}`: …{}…",
+                    &text[from..at + w.len()]
+                );
+            }
+        }
+    }
+}
+
+/// The page's answer to one compute request with the defaults of `options`.
+fn post_once<M: Model + Sync + 'static>(model: &'static M, options: StudyOptions) -> (u16, Value) {
+    let server = serve_support::start(model, ServeOptions::new(options), None);
+    let answer = post(server.addr, "{}");
+    server.stop();
+    answer
+}
+
+#[test]
+fn the_generic_study_text_names_only_the_models_own_parts() {
+    says_only_its_own_names(&QuarterCar, options(None, Some("r"), "chassis", &[]));
+    says_only_its_own_names(&DoublePendulum, options(None, None, "lower.tip", &[]));
+}
+
+#[test]
+fn the_report_the_json_and_the_page_say_the_same_stability_words_and_units() {
+    // The bicycle suspension's hip stiffness is written in N*m/rad: SI would say J.
+    let o = options(
+        Some(("front_wheel", "rear_wheel")),
+        Some("r_w"),
+        "rider",
+        &[],
+    );
+    let p = BicycleSuspensionParams::default();
+    let (s, json) = whole_study(&BicycleSuspension, &p, &o);
+    assert_eq!(json["parameter_units"]["k_hip"], "N m/rad");
+    let summary = s.summary();
+    let row = summary
+        .lines()
+        .find(|l| l.trim_start().starts_with("k_hip"))
+        .expect("a row of k_hip in the parameter table");
+    assert!(row.contains("N m/rad") && !row.contains(" J "), "{row}");
+    let (status, page) = post_once(&BicycleSuspension, o);
+    assert_eq!(status, 200, "{page}");
+    let html = serve_page(&BicycleSuspension);
+    let field = html.find("name=\"k_hip\"").expect("the k_hip field");
+    let label = &html[html[..field].rfind("<label").expect("its label")..field];
+    assert!(label.contains("N m/rad"), "{label}");
+    // One stability sentence: the report's, the JSON's and the page's two halves.
+    let words = s.stability_words();
+    assert_eq!(json["stability"], s.stability_sentence());
+    assert_eq!(
+        s.stability_sentence(),
+        format!("{} {}", words.statics, words.dynamics)
+    );
+    assert_eq!(page["stability"]["static"], words.statics.as_str());
+    assert_eq!(page["stability"]["dynamic"], words.dynamics.as_str());
+    assert!(summary.contains(&s.stability_sentence()[..60]), "{summary}");
+}
+
+/// The page's HTML (`GET /`) of `model`.
+fn serve_page<M: Model + Sync + 'static>(model: &'static M) -> String {
+    let server = serve_support::start(model, ServeOptions::new(StudyOptions::default()), None);
+    let mut s = TcpStream::connect(server.addr).expect("connects");
+    write!(s, "GET / HTTP/1.1\r\nHost: {}\r\n\r\n", server.addr).expect("sent");
+    let mut answer = String::new();
+    s.read_to_string(&mut answer).expect("the page");
+    server.stop();
+    answer
+}
+
+#[test]
+fn the_inverted_cart_s_modes_and_poles_say_their_kind_and_have_no_frequency_they_lack() {
+    // Upright, linearized: M = [[m_c + m, m l], [m l, 4/3 m l²]], K = diag(k, −m g l), no
+    // damping. det(K − ω² M) = 0 is a quadratic in ω² with one negative root: the real pole
+    // pair ±√(−ω²); the positive root ω² gives the oscillatory pair ±iω.
+    let p = CartPendulumInvertedParams::default();
+    let (m_c, m, l, k, g) = (p.m_c, p.m, p.l, p.k, p.g);
+    let (m11, m12, m22) = (m_c + m, m * l, 4.0 / 3.0 * m * l * l);
+    let (k11, k22) = (k, -m * g * l);
+    let a = m11 * m22 - m12 * m12;
+    let b = -(k11 * m22 + k22 * m11);
+    let c = k11 * k22;
+    let disc = (b * b - 4.0 * a * c).sqrt();
+    let (w2_neg, w2_pos) = ((-b - disc) / (2.0 * a), (-b + disc) / (2.0 * a));
+    assert!(w2_neg < 0.0 && w2_pos > 0.0);
+    let grow = (-w2_neg).sqrt();
+    let f = w2_pos.sqrt() / (2.0 * std::f64::consts::PI);
+    let close = |x: f64, y: f64| (x - y).abs() <= 1e-9 * y.abs();
+
+    let o = options(None, None, "bar.tip", &[]);
+    let (s, json) = whole_study(&CartPendulumInverted, &p, &o);
+    let kinds: Vec<&str> = json["mode_kinds"]
+        .as_array()
+        .expect("mode kinds")
+        .iter()
+        .map(|k| k.as_str().expect("a word"))
+        .collect();
+    assert_eq!(kinds.len(), 2);
+    let unstable = kinds.iter().position(|k| *k == "unstable").expect("one");
+    let elastic = kinds.iter().position(|k| *k == "elastic").expect("one");
+    assert_eq!(json["frequencies_hz"][unstable], Value::Null);
+    let fe = json["frequencies_hz"][elastic]
+        .as_f64()
+        .expect("a frequency");
+    assert!(close(fe, f), "{fe} vs {f}");
+    let poles = json["damped_modes"].as_array().expect("poles");
+    let of = |kind: &str| -> Vec<&Value> { poles.iter().filter(|v| v["kind"] == kind).collect() };
+    let (up, down, osc) = (of("unstable"), of("real"), of("oscillatory"));
+    assert_eq!((up.len(), down.len(), osc.len()), (1, 1, 1), "{poles:?}");
+    for (v, re) in [(up[0], grow), (down[0], -grow)] {
+        let l = v["eigenvalue"][0].as_f64().expect("Re λ");
+        assert!(close(l, re), "{l} vs {re}");
+        assert_eq!(v["eigenvalue"][1], 0.0);
+        for none in ["frequency_hz", "damped_frequency_hz", "damping_ratio"] {
+            assert_eq!(v[none], Value::Null, "{none} of a real pole: {v}");
+        }
+        let tau = v["time_constant_s"].as_f64().expect("a time constant");
+        assert!(close(tau, 1.0 / grow), "{tau}");
+    }
+    let fo = osc[0]["frequency_hz"].as_f64().expect("a frequency");
+    assert!(close(fo, f), "{fo} vs {f}");
+    assert!(osc[0]["damping_ratio"].as_f64().expect("ζ").abs() < 1e-9);
+    // The report says the same words, with "-" where a number does not exist.
+    let summary = s.summary();
+    let table = &summary[summary.find("Exact damped modes").expect("the pole table")..];
+    let rows: Vec<&str> = table.lines().take(8).collect();
+    let row = |kind: &str| {
+        rows.iter()
+            .find(|r| r.trim_end().ends_with(kind))
+            .unwrap_or_else(|| panic!("no `{kind}` row in {rows:?}"))
+            .split_whitespace()
+            .collect::<Vec<_>>()
+    };
+    for kind in ["unstable", "real"] {
+        let cells = row(kind);
+        assert_eq!(&cells[3..6], ["-", "-", "-"], "{cells:?}");
+    }
+    let modes = &summary[summary.find("Undamped modes").expect("the mode table")..];
+    assert!(
+        modes.lines().take(6).any(|l| l.contains("unstable")),
+        "{modes}"
+    );
+    // The page: the same kinds, no frequency for the unstable mode.
+    let (status, page) = post_once(&CartPendulumInverted, o);
+    assert_eq!(status, 200, "{page}");
+    let m = &page["modes"][unstable];
+    assert_eq!(m["kind"], "unstable");
+    assert_eq!(m["frequency_hz"], Value::Null);
+    // Its exact pole is one of the real pair ±√(−ω²) (both have its shape).
+    assert!(
+        m["exact"]["kind"] == "unstable" || m["exact"]["kind"] == "real",
+        "{m}"
+    );
+    assert_eq!(m["exact"]["damped_frequency_hz"], Value::Null);
+    assert_eq!(page["modes"][elastic]["kind"], "elastic");
 }

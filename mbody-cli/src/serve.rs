@@ -198,7 +198,7 @@ pub fn run(options: &Options, out: &mut Stdout) -> Code {
         file: file.clone(),
     };
     let server = match Server::live(model, source, serve) {
-        Ok(s) => s.with_steps(mbody::study::steps::page_hook::<EvaluatedModel>),
+        Ok(s) => s,
         Err(e) => {
             error_line(&format!("mbody serve: {e}"));
             return Code::Failed;

@@ -20,26 +20,27 @@
 use std::time::Instant;
 
 use mbody_core::validate::check_value;
-use mbody_core::{
-    AnalysisError, DynamicVerdict, ModeKind, Model, Parameters, StaticVerdict, Symbol,
-    validate_parameters,
-};
+use mbody_core::{AnalysisError, ModeKind, Model, Parameters, validate_parameters};
 use serde_json::{Map, Value, json};
 
-use super::StepResponses;
 use super::animate::mode_animation;
 use super::http::Response;
+use super::{Compute, ServeOptions, WITHOUT_NONLINEAR};
 use crate::report::sig;
-use crate::study::{Study, StudyError, StudyOptions, run, step_plot};
+pub(super) use crate::study::display_unit;
+use crate::study::{
+    Nonlinear, PoleNumbers, Study, StudyError, StudyOptions, mode_frequency, mode_kind_name,
+    step_plot,
+};
 
 /// Most step speeds in one request.
 pub const MAX_SPEEDS: usize = 8;
 
-/// The computing side of the server: the model, its default study and the step responses.
+/// The computing side of the server: the model, its default study and how a study is computed.
 pub struct Api<'m, M: Model> {
     model: &'m M,
     defaults: StudyOptions,
-    steps: Option<StepResponses<M>>,
+    compute: Compute<M>,
 }
 
 /// A parsed request: parameters and study options, or what is wrong with them.
@@ -52,19 +53,6 @@ struct Input<P> {
 
 /// A malformed request body: the `400` message.
 struct Malformed(String);
-
-/// The SI unit shown for a symbol: `rad` for angles, `-` for other dimensionless values, and
-/// `N m/rad` (`N m s/rad`) for what the model file writes per angle, where SI would say `J`.
-pub fn display_unit(s: &Symbol) -> &str {
-    let per_angle = s.unit.contains("rad") || s.unit.contains("deg");
-    match (s.si_unit.trim(), s.unit.trim()) {
-        ("1", "rad" | "deg") => "rad",
-        ("J", _) if per_angle => "N m/rad",
-        ("N m s", _) if per_angle => "N m s/rad",
-        ("1", _) => "-",
-        (si, _) => si,
-    }
-}
 
 /// A number from a JSON text or number value: `Ok(Err(message))` when the value is text that
 /// is not a finite number, `Err` when it is neither text nor a number.
@@ -139,64 +127,6 @@ fn result_of(e: &StudyError) -> &'static str {
     }
 }
 
-/// The verdicts as two short sentences (from `K` and from the poles).
-fn verdicts(study: &Study) -> (String, String) {
-    let list = |c: &[(String, f64)]| {
-        c.iter()
-            .take(3)
-            .map(|(n, v)| format!("{n} {v:+.2}"))
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    let s = match &study.static_stability.verdict {
-        StaticVerdict::Stable => "K is positive definite: the equilibrium is a strict minimum of \
-                                  the potential energy (stable)."
-            .to_string(),
-        StaticVerdict::Neutral { zero_modes } => format!(
-            "K is positive semidefinite with {} zero eigenvalue(s) (rigid or rolling motion: \
-             neutral along {}); stable in every other direction.",
-            zero_modes.len(),
-            zero_modes
-                .iter()
-                .map(|d| format!("[{}]", list(&d.components)))
-                .collect::<Vec<_>>()
-                .join(", ")
-        ),
-        StaticVerdict::Unstable {
-            direction,
-            negative,
-        } => format!(
-            "K has {negative} negative eigenvalue(s): the potential energy decreases along [{}], \
-             so the equilibrium is UNSTABLE.",
-            list(&direction.components)
-        ),
-    };
-    let d = match &study.dynamic_stability.verdict {
-        DynamicVerdict::AsymptoticallyStable { zero_poles } => format!(
-            "Every non-zero pole has a negative real part (the largest is {} 1/s; {zero_poles} \
-             zero pole(s)): free motions decay.",
-            sig(study.dynamic_stability.max_real_part, 3)
-        ),
-        DynamicVerdict::Marginal { undamped, .. } => format!(
-            "{} pole pair(s) lie on the imaginary axis: undamped oscillations remain.",
-            undamped.len()
-        ),
-        DynamicVerdict::Unstable { pole } => format!(
-            "The pole {} {:+.4}i has a positive real part: motions grow (UNSTABLE).",
-            sig(pole.re, 4),
-            pole.im
-        ),
-    };
-    let s = match study.equilibrium.ground_note() {
-        Some(note) => format!(
-            "NOT RESTING ON THE GROUND: {note}. Of that static root with every contact closed, \
-             as a linear model: {s}"
-        ),
-        None => s,
-    };
-    (s, d)
-}
-
 /// The ride comfort of the page: `null` when the study has none or the model no inputs, else
 /// the study's `comfort` JSON with the two tables as rows of text.
 fn comfort_json(study: &Study) -> Value {
@@ -216,12 +146,17 @@ fn comfort_json(study: &Study) -> Value {
 }
 
 impl<'m, M: Model> Api<'m, M> {
-    /// The API of `model` with the default study `defaults`.
-    pub fn new(model: &'m M, defaults: &StudyOptions, steps: Option<StepResponses<M>>) -> Self {
+    /// The API of `model` with the default study of `options` (without the nonlinear
+    /// simulation unless [`ServeOptions::nonlinear`] asks for it), computed by `compute`.
+    pub fn new(model: &'m M, options: &ServeOptions, compute: Compute<M>) -> Self {
+        let mut defaults = options.study.clone();
+        if !options.nonlinear && defaults.step.nonlinear == Nonlinear::Simulate {
+            defaults.step.nonlinear = Nonlinear::LeftOut(WITHOUT_NONLINEAR.into());
+        }
         Api {
             model,
-            defaults: defaults.clone(),
-            steps,
+            defaults,
+            compute,
         }
     }
 
@@ -339,7 +274,7 @@ impl<'m, M: Model> Api<'m, M> {
             }
             return failure(fields, results);
         }
-        let mut study = match run(self.model, &input.params, &input.options) {
+        let study = match (self.compute)(self.model, &input.params, &input.options) {
             Ok(s) => s,
             Err(e) => {
                 let mut results = Map::new();
@@ -347,9 +282,6 @@ impl<'m, M: Model> Api<'m, M> {
                 return failure(Map::new(), results);
             }
         };
-        let step_error = self
-            .steps
-            .and_then(|f| f(self.model, &input.params, &mut study).err());
         let analyses_ms = ms(start);
         let mut out = match self.results(&input.params, &study, input.signal.as_deref()) {
             Ok(v) => v,
@@ -359,9 +291,6 @@ impl<'m, M: Model> Api<'m, M> {
                 return failure(Map::new(), results);
             }
         };
-        if let Some(e) = step_error {
-            out["steps"]["error"] = Value::String(e);
-        }
         out["analyses_ms"] = json!(analyses_ms);
         out["server_ms"] = json!(ms(start));
         Response::json(200, &out)
@@ -386,15 +315,11 @@ impl<'m, M: Model> Api<'m, M> {
                 })
             })
             .collect();
-        let (static_text, dynamic_text) = verdicts(study);
+        let words = study.stability_words();
         let mut modes = Vec::new();
         let mut animations = Vec::new();
         for (r, m) in study.modes.modes.iter().enumerate() {
-            let kind = match m.kind {
-                ModeKind::Elastic => "elastic",
-                ModeKind::Rigid => "rigid",
-                ModeKind::Unstable => "unstable",
-            };
+            let kind = mode_kind_name(m.kind);
             let shares = &study.energy_shares[r];
             let mut top: Vec<(usize, f64)> = shares.iter().copied().enumerate().collect();
             top.sort_by(|a, b| b.1.total_cmp(&a.1));
@@ -412,18 +337,21 @@ impl<'m, M: Model> Api<'m, M> {
                 .map(|(name, v)| json!({ "coordinate": name, "component": v }))
                 .collect();
             let exact = study.shapes.pole_of(r).map(|l| {
+                let n = PoleNumbers::of(l);
                 json!({
+                    "kind": n.kind.name(),
                     "re": l.re,
                     "im": l.im,
-                    "zeta": -l.re / l.norm().max(f64::MIN_POSITIVE),
-                    "damped_frequency_hz": l.im.abs() / (2.0 * std::f64::consts::PI),
+                    "zeta": n.damping_ratio,
+                    "damped_frequency_hz": n.damped_frequency_hz,
+                    "time_constant_s": n.time_constant_s,
                 })
             });
             modes.push(json!({
                 "number": r + 1,
                 "kind": kind,
-                "frequency_hz": m.frequency_hz,
-                "omega": m.omega,
+                "frequency_hz": mode_frequency(m.kind, m.frequency_hz),
+                "omega": mode_frequency(m.kind, m.omega),
                 "modal_zeta": m.damping_ratio,
                 "exact": exact,
                 "energy": energy,
@@ -457,8 +385,8 @@ impl<'m, M: Model> Api<'m, M> {
                 "on_ground": eq.on_ground(),
                 "ground": eq.ground_note(),
                 "unstable": study.unstable_reason(),
-                "static": static_text,
-                "dynamic": dynamic_text,
+                "static": words.statics,
+                "dynamic": words.dynamics,
                 "non_proportionality": study.modes.non_proportionality,
             },
             "modes": modes,
@@ -496,11 +424,10 @@ impl<'m, M: Model> Api<'m, M> {
             }
             let mut warnings: Vec<String> = Vec::new();
             let mut notes: Vec<String> = Vec::new();
-            if let Some(a) = &case.analysis {
-                notes.extend(a.not_computed.iter().map(|w| format!("Not computed: {w}.")));
-                if let Some(nl) = &a.nonlinear {
-                    warnings.push(study.validity_sentence(case, nl));
-                }
+            let a = &case.analysis;
+            notes.extend(a.not_computed.iter().map(|w| format!("Not computed: {w}.")));
+            if let Some(nl) = &a.nonlinear {
+                warnings.push(study.validity_sentence(case, nl));
             }
             warnings.extend(
                 case.histories

@@ -12,14 +12,17 @@
 //! plots (SVG), and the server time it took. Wrong values come back as `422` with a message per
 //! field or per result; the page shows them there and keeps the last good results.
 //!
-//! Nothing here knows a particular model. Step responses are plotted when the study has step
-//! histories; [`Server::with_steps`] gives the function that supplies them (without one the
-//! page says they are not computed). [`serve`] gives the study's own,
-//! [`page_hook`](crate::study::steps::page_hook): the exact linear responses and, as the study
-//! options ask ([`StepOptions`](crate::study::StepOptions)), the enveloped step and the
-//! nonlinear simulation, with the parts it could not compute listed under the plots. The
-//! front and rear inputs are the model's inputs in declaration order, delayed by the wheelbase
-//! between the study options' wheelbase points.
+//! Nothing here knows a particular model, and nothing here computes physics: each request's
+//! study is [`study::run`](crate::study::run) of the request's parameters and step case, and
+//! the answer is a view of that one result. Its step responses are the exact linear responses
+//! and, as the study options ask ([`StepOptions`](crate::study::StepOptions)), the enveloped
+//! step, with the parts not computed listed under the plots; the nonlinear simulation only when
+//! [`ServeOptions::nonlinear`] asks for it (otherwise the page says it is left out,
+//! [`WITHOUT_NONLINEAR`]). The front and rear inputs are the model's inputs in declaration
+//! order, delayed by the wheelbase between the study options' wheelbase points.
+//! [`Server::with_compute`] replaces `study::run` by another function of the same signature:
+//! the way to serve a study computed otherwise, and for tests a computation that panics or
+//! waits, which the server must survive.
 //!
 //! **Safety.** Requests never touch files: the page, its script and style sheet are compiled in.
 //! The server binds loopback only, and a request whose `Host` is not a loopback name is refused
@@ -61,7 +64,7 @@ use std::time::Duration;
 use mbody_core::Model;
 use tokio::sync::{Notify, watch};
 
-use crate::study::{Study, StudyOptions};
+use crate::study::{Study, StudyError, StudyOptions};
 use http::{HttpError, Request, Response};
 use live::{State, Watcher};
 use transport::{Answer, Gauge, Limits, Work};
@@ -103,12 +106,20 @@ pub struct ServeOptions {
     pub heartbeat: Duration,
     /// Time between two looks at a live server's files.
     pub poll: Duration,
+    /// Simulate the nonlinear model on the page too (default `false`: it takes about as long
+    /// as the rest of a recomputation; the page says it is left out, [`WITHOUT_NONLINEAR`]).
+    pub nonlinear: bool,
 }
+
+/// Why the page leaves the nonlinear simulation out unless [`ServeOptions::nonlinear`] asks for
+/// it.
+pub const WITHOUT_NONLINEAR: &str = "left out on the page so that a recomputation stays within \
+     100 ms (the command-line report has it)";
 
 impl ServeOptions {
     /// The defaults ([`DEFAULT_PORT`], 64 KiB bodies, 10 s deadlines, [`MAX_CONNECTIONS`],
     /// [`MAX_COMPUTATIONS`], [`MAX_EVENTS`], a heartbeat every 15 s, files looked at every
-    /// 100 ms) for `study`.
+    /// 100 ms, no nonlinear simulation) for `study`.
     pub fn new(study: StudyOptions) -> Self {
         ServeOptions {
             port: DEFAULT_PORT,
@@ -120,6 +131,7 @@ impl ServeOptions {
             max_events: MAX_EVENTS,
             heartbeat: Duration::from_secs(15),
             poll: Duration::from_millis(100),
+            nonlinear: false,
         }
     }
 }
@@ -159,9 +171,9 @@ impl std::error::Error for ServeError {
     }
 }
 
-/// The function that fills in a study's step histories (see [`Study::set_step_histories`]) for
-/// the parameters of a request; its error is shown at the step responses.
-pub type StepResponses<M> = fn(&M, &<M as Model>::Params, &mut Study) -> Result<(), String>;
+/// How a server computes the study of one request: [`study::run`](crate::study::run) unless
+/// [`Server::with_compute`] says otherwise.
+pub type Compute<M> = fn(&M, &<M as Model>::Params, &StudyOptions) -> Result<Study, StudyError>;
 
 /// Stops a running [`Server`] from another thread.
 #[derive(Debug, Clone)]
@@ -225,7 +237,7 @@ pub struct Server<'m, M: Model> {
     models: Models<'m, M>,
     options: ServeOptions,
     listener: TcpListener,
-    steps: Option<StepResponses<M>>,
+    compute: Compute<M>,
     stop: Arc<Notify>,
     monitor: Monitor,
 }
@@ -261,7 +273,7 @@ impl<'m, M: Model> Server<'m, M> {
             models,
             options,
             listener,
-            steps: None,
+            compute: crate::study::run::<M>,
             stop: Arc::new(Notify::new()),
             monitor: Monitor {
                 connections: Arc::default(),
@@ -271,9 +283,11 @@ impl<'m, M: Model> Server<'m, M> {
         })
     }
 
-    /// This server with `steps` filling in the step histories of every computed study.
-    pub fn with_steps(mut self, steps: StepResponses<M>) -> Self {
-        self.steps = Some(steps);
+    /// This server with `compute` in place of [`study::run`](crate::study::run) for every
+    /// request's study (see the module docs). A panic in it is answered 500 and the server
+    /// goes on; it runs on the thread of [`run`](Self::run), one request after the other.
+    pub fn with_compute(mut self, compute: Compute<M>) -> Self {
+        self.compute = compute;
         self
     }
 
@@ -301,7 +315,7 @@ impl<'m, M: Model> Server<'m, M> {
             mut models,
             options,
             listener,
-            steps,
+            compute,
             stop,
             monitor,
         } = self;
@@ -356,7 +370,7 @@ impl<'m, M: Model> Server<'m, M> {
         for work in queue {
             match work {
                 Work::Compute(job) => {
-                    let api = api::Api::new(models.model(), &options.study, steps);
+                    let api = api::Api::new(models.model(), &options, compute);
                     job.answer(|body| api.compute(body));
                 }
                 Work::Reload => {
@@ -468,10 +482,9 @@ fn route(request: &Request, site: &Site) -> Result<Answer, HttpError> {
 }
 
 /// Serves `model` on `127.0.0.1:options.port` until the process ends, after printing the
-/// address to standard output: the one line a model needs for its page. The step responses
-/// are the study's ([`page_hook`](crate::study::steps::page_hook)).
+/// address to standard output: the one line a model needs for its page.
 pub fn serve<M: Model>(model: &M, options: ServeOptions) -> Result<(), ServeError> {
-    let server = Server::bind(model, options)?.with_steps(crate::study::steps::page_hook::<M>);
+    let server = Server::bind(model, options)?;
     println!(
         "serving {} at http://{}/ (Ctrl-C stops)",
         model.info().name,

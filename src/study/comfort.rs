@@ -432,9 +432,10 @@ impl ComfortAnalysis {
             })
             .collect();
         out.push(format!(
-            "Against the comfort scale of ISO 2631-1 Annex C (a_w in m/s²: {}), the rider of \
+            "Against the comfort scale of ISO 2631-1 Annex C (a_w in m/s²: {}), the point {} of \
              the linear model finds: {}.",
             scale.join("; "),
+            self.options.point,
             per_speed.join("; ")
         ));
         let all: Vec<(f64, RoadClass, f64)> = self

@@ -13,10 +13,10 @@
 //! The analyses themselves live in `mbody-core` ([`mbody_core::energy`],
 //! [`mbody_core::dampers`], [`mbody_core::pairing`]); the study only gathers them.
 //!
-//! **Step responses** are computed by [`steps::compute`] after [`run`] (the command line does
-//! both; the page server calls it through its step hook, [`steps::page_hook`]). It hands each
-//! speed's time histories to [`Study::set_step_histories`] and keeps its numbers in
-//! [`StepCase::analysis`]; the report, the summary and the JSON show them, and say which parts
+//! **Step responses** are part of [`run`] ([`steps`]): one [`StepCase`] per speed of
+//! [`StudyOptions::speeds`], with its time histories and its numbers ([`StepCase::analysis`]),
+//! the nonlinear run as [`StepOptions::nonlinear`] says. A study is complete when [`run`]
+//! returns: the report, the summary, the JSON and the page are views of it, and say which parts
 //! were not computed and why.
 //!
 //! **Ride comfort** (when [`StudyOptions::comfort`] names a point) is computed by [`run`] for
@@ -33,9 +33,12 @@
 //! directly.
 
 pub mod comfort;
+mod kinds;
 mod render;
+mod stability;
 mod step_report;
 pub mod steps;
+mod units;
 
 pub use mbody_core::DamperContribution;
 use mbody_core::{
@@ -48,8 +51,11 @@ use mbody_core::{
 
 use crate::report::{ReportError, Svg, drawing};
 pub use comfort::{ComfortAnalysis, ComfortStudy};
+pub use kinds::{PoleKind, PoleNumbers, mode_frequency, mode_kind_name};
+pub use stability::StabilityWords;
 pub use step_report::{step_plot, step_plots};
-pub use steps::{StepAnalysis, StepOptions};
+pub use steps::{Nonlinear, StepAnalysis, StepOptions};
+pub use units::display_unit;
 
 /// What to study.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -62,7 +68,7 @@ pub struct StudyOptions {
     pub speeds: Vec<f64>,
     /// Step height (m).
     pub step_height: f64,
-    /// How the step responses are computed ([`steps::compute`]).
+    /// How the step responses are computed ([`steps`]).
     pub step: StepOptions,
     /// The ride comfort at the step speeds ([`comfort::compute`]); `None`: not studied.
     pub comfort: Option<ComfortStudy>,
@@ -119,7 +125,7 @@ pub struct TimeHistory {
     pub warnings: Vec<String>,
 }
 
-/// One step case: a speed, the delay of the rear input and, once computed, its histories.
+/// One step case: a speed, the delay of the rear input, its histories and what they show.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StepCase {
     /// Speed (m/s).
@@ -128,11 +134,12 @@ pub struct StepCase {
     pub height: f64,
     /// Delay of the rear wheel's input, wheelbase / speed (s), when the wheelbase is known.
     pub delay: Option<f64>,
-    /// The histories; empty until [`Study::set_step_histories`] supplies them.
+    /// The histories (none when the case could not be computed: [`StepAnalysis::not_computed`]
+    /// says why).
     pub histories: Vec<TimeHistory>,
-    /// What [`steps::compute`] found (extremes, settled state, settling, modal energies,
-    /// the nonlinear run) and what it could not compute.
-    pub analysis: Option<StepAnalysis>,
+    /// What the step responses show (extremes, settled state, settling, modal energies, the
+    /// nonlinear run) and what could not be computed.
+    pub analysis: StepAnalysis,
 }
 
 /// Everything a study found.
@@ -180,7 +187,26 @@ fn unstable(s: &StaticStability, d: &DynamicStability) -> bool {
         || matches!(d.verdict, DynamicVerdict::Unstable { .. })
 }
 
-/// Runs the study of `model` with parameters `p` (see the module docs).
+/// Why the verdicts `s` and `d` call the equilibrium unstable (the divergent direction of `K`
+/// or the growing pole), or `None` when they do not.
+fn unstable_reason(s: &StaticStability, d: &DynamicStability) -> Option<String> {
+    if let StaticVerdict::Unstable { direction, .. } = &s.verdict {
+        return Some(format!(
+            "the equilibrium is unstable (the potential energy decreases along [{}])",
+            render::dominant(&direction.components, 4)
+        ));
+    }
+    if let DynamicVerdict::Unstable { pole } = &d.verdict {
+        return Some(format!(
+            "the equilibrium is unstable (the pole {:.4}{:+.4}i grows)",
+            pole.re, pole.im
+        ));
+    }
+    None
+}
+
+/// Runs the study of `model` with parameters `p` (see the module docs): every analysis the
+/// options ask for, the step responses included, into one complete [`Study`].
 pub fn run<M: Model>(
     model: &M,
     p: &M::Params,
@@ -244,17 +270,19 @@ pub fn run<M: Model>(
         }
         None => None,
     };
-    let steps = options
-        .speeds
-        .iter()
-        .map(|&speed| StepCase {
-            speed,
-            height: options.step_height,
-            delay: wheelbase.map(|w| w / speed),
-            histories: Vec::new(),
-            analysis: None,
-        })
-        .collect();
+    let steps = steps::cases(
+        model,
+        p,
+        options,
+        wheelbase,
+        &steps::Basis {
+            info,
+            equilibrium: &equilibrium,
+            lin: &lin,
+            modes: &modes,
+            unstable: unstable_reason(&static_stability, &dynamic_stability),
+        },
+    )?;
     let comfort = match &options.comfort {
         Some(c) if !equilibrium.on_ground() || unstable(&static_stability, &dynamic_stability) => {
             Some(ComfortAnalysis {
@@ -322,19 +350,7 @@ impl Study {
     /// Why the equilibrium is unstable (the divergent direction of `K` or the growing pole),
     /// or `None` when it is not.
     pub fn unstable_reason(&self) -> Option<String> {
-        if let StaticVerdict::Unstable { direction, .. } = &self.static_stability.verdict {
-            return Some(format!(
-                "the equilibrium is unstable (the potential energy decreases along [{}])",
-                render::dominant(&direction.components, 4)
-            ));
-        }
-        if let DynamicVerdict::Unstable { pole } = &self.dynamic_stability.verdict {
-            return Some(format!(
-                "the equilibrium is unstable (the pole {:.4}{:+.4}i grows)",
-                pole.re, pole.im
-            ));
-        }
-        None
+        unstable_reason(&self.static_stability, &self.dynamic_stability)
     }
 
     /// `true` when the equilibrium rests on the ground (no unilateral contact has lifted off,
@@ -353,37 +369,5 @@ impl Study {
             .filter(|(_, s)| !s.is_empty())
             .max_by(|a, b| a.1[i].total_cmp(&b.1[i]))
             .map(|(r, _)| r)
-    }
-
-    /// Supplies the time histories of the step case at `speed` (the integration point of the
-    /// step responses). Fails when no case has that speed or a history is inconsistent.
-    pub fn set_step_histories(
-        &mut self,
-        speed: f64,
-        histories: Vec<TimeHistory>,
-    ) -> Result<(), StudyError> {
-        for h in &histories {
-            if let Some((name, v)) = h.signals.iter().find(|(_, v)| v.len() != h.time.len()) {
-                return Err(StudyError::Option(format!(
-                    "history `{}`: signal `{name}` has {} samples for {} times",
-                    h.label,
-                    v.len(),
-                    h.time.len()
-                )));
-            }
-        }
-        let speeds: Vec<String> = self.steps.iter().map(|c| c.speed.to_string()).collect();
-        let case = self
-            .steps
-            .iter_mut()
-            .find(|c| c.speed == speed)
-            .ok_or_else(|| {
-                StudyError::Option(format!(
-                    "no step case has the speed {speed} m/s; the speeds are: {}",
-                    speeds.join(", ")
-                ))
-            })?;
-        case.histories = histories;
-        Ok(())
     }
 }

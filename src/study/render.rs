@@ -3,12 +3,14 @@
 
 use std::path::{Path, PathBuf};
 
-use mbody_core::{ConstraintKind, DynamicVerdict, ModeKind, StaticVerdict};
+use mbody_core::{ConstraintKind, ModeKind};
 use nalgebra::DMatrix;
 use serde_json::{Map, Value, json};
 
 use super::comfort::{FIGURE as COMFORT_FIGURE, PLOT_SIZE as COMFORT_PLOT};
+use super::kinds::{PoleNumbers, mode_frequency, mode_kind_name};
 use super::step_report::{PLOT_SIZE, step_plots};
+use super::units::display_unit;
 use super::{Study, StudyError};
 use crate::report::{Block, HtmlReport, Table, sig, write_figure, write_file};
 
@@ -50,18 +52,20 @@ fn kind_name(kind: ConstraintKind) -> &'static str {
     }
 }
 
-/// The SI unit of a symbol for display: `rad` for angles (SI unit `1`, written in deg or rad).
-fn unit(s: &mbody_core::Symbol) -> &str {
-    match (s.si_unit.trim(), s.unit.trim()) {
-        ("1", "rad" | "deg") => "rad",
-        ("1", _) => "-",
-        (si, _) => si,
-    }
-}
-
 impl Study {
     fn names(&self) -> &[String] {
         &self.linearization.coordinates
+    }
+
+    /// The non-zero poles, each pair once (`Im λ > 0`): the oscillatory ones ascending in
+    /// natural frequency, then the real ones ascending in magnitude.
+    fn poles(&self) -> Vec<nalgebra::Complex<f64>> {
+        let d = &self.damped;
+        d.oscillatory
+            .iter()
+            .map(|p| p.eigenvalue)
+            .chain(d.overdamped.iter().map(|&l| nalgebra::Complex::new(l, 0.0)))
+            .collect()
     }
 
     fn part1(&self) -> Vec<Block> {
@@ -152,7 +156,7 @@ impl Study {
             t.row([
                 (i + 1).to_string(),
                 c.name.clone(),
-                unit(c).into(),
+                display_unit(c).into(),
                 c.doc.clone(),
             ]);
         }
@@ -184,7 +188,7 @@ impl Study {
             "Here v and ω are a body's centre velocity and angular velocity, y its centre height, \
              c its centre, θ its angle, and |a − b| the distance between two points; each is a \
              function of q (and q̇) through the poses. A contact acts only while its deflection \
-             is positive (the tire touches the ground)."
+             is positive (the contact is closed)."
                 .into(),
         ));
         b.push(Block::Paragraph(
@@ -201,7 +205,7 @@ impl Study {
             t.row([
                 s.name.to_string(),
                 sig(*v, 6),
-                unit(s).into(),
+                display_unit(s).into(),
                 s.doc.clone(),
             ]);
         }
@@ -256,7 +260,7 @@ impl Study {
             t.row([
                 name.to_string(),
                 sig(*v, 6),
-                unit(c).into(),
+                display_unit(c).into(),
                 format!("{:.2e}", g + 0.0),
             ]);
         }
@@ -268,9 +272,9 @@ impl Study {
             let dirs: Vec<String> = zero.iter().map(|d| dominant(&d.components, 4)).collect();
             format!(
                 "Why the pin: K of the free system has {} zero eigenvalue(s), along [{}]. Moving \
-                 along such a direction (rolling: wheels turn and the bike translates together) \
-                 changes no energy, so K is singular, the Newton step K⁻¹ g is undefined and the \
-                 equilibrium is a family (any position along the road). Pinning a coordinate \
+                 along such a direction (a rigid or rolling motion) changes no energy, so K is \
+                 singular, the Newton step K⁻¹ g is undefined and the equilibrium is a family \
+                 (any position along that direction). Pinning a coordinate \
                  that moves in that direction picks one member and makes the Jacobian regular.",
                 zero.len(),
                 dirs.join("; ")
@@ -299,9 +303,10 @@ impl Study {
         if let Some(note) = eq.uniqueness_note() {
             b.push(Block::Note(note));
         }
-        if let Some(w) = self.wheelbase {
+        if let (Some(w), Some((front, rear))) = (self.wheelbase, &self.options.wheelbase_points) {
             b.push(Block::Paragraph(format!(
-                "Wheelbase (horizontal distance between the tire centres at equilibrium): {} m.",
+                "Wheelbase (horizontal distance between the points {front} and {rear} at \
+                 equilibrium): {} m.",
                 sig(w, 6)
             )));
         }
@@ -337,56 +342,6 @@ impl Study {
         b
     }
 
-    /// The stability verdict as a sentence.
-    pub fn stability_sentence(&self) -> String {
-        let s = match &self.static_stability.verdict {
-            StaticVerdict::Stable => "K is positive definite: the equilibrium is a strict minimum \
-                                      of V, so it is stable."
-                .to_string(),
-            StaticVerdict::Neutral { zero_modes } => format!(
-                "K is positive semidefinite: every eigenvalue is positive except {} zero one(s) of \
-                 rigid or rolling motion, along which nothing pulls back and nothing pushes away. \
-                 The equilibrium is stable (a minimum of V) for every deformation of the bike; it \
-                 is neutral only in where it stands on the road.",
-                zero_modes.len()
-            ),
-            StaticVerdict::Unstable {
-                direction,
-                negative,
-            } => format!(
-                "K has {negative} negative eigenvalue(s): V decreases along [{}], so the \
-                 equilibrium is UNSTABLE.",
-                dominant(&direction.components, 4)
-            ),
-        };
-        let d = match &self.dynamic_stability.verdict {
-            DynamicVerdict::AsymptoticallyStable { zero_poles } => format!(
-                " With damping every pole has a negative real part (largest {:.3} 1/s) apart from \
-                 {zero_poles} zero pole(s) of the rolling motion: motions decay.",
-                self.dynamic_stability.max_real_part
-            ),
-            DynamicVerdict::Marginal { undamped, .. } => {
-                format!(
-                    " {} undamped oscillation(s) remain with damping.",
-                    undamped.len()
-                )
-            }
-            DynamicVerdict::Unstable { pole } => {
-                format!(
-                    " A pole {:.4}{:+.4}i grows: dynamically unstable.",
-                    pole.re, pole.im
-                )
-            }
-        };
-        match self.equilibrium.ground_note() {
-            Some(note) => format!(
-                "NOT RESTING ON THE GROUND: {note}. Of that static root with every contact \
-                 closed, as a linear model: {s}{d}"
-            ),
-            None => s + &d,
-        }
-    }
-
     fn part3(&self) -> Vec<Block> {
         let lin = &self.linearization;
         let names = self.names();
@@ -414,11 +369,7 @@ impl Study {
             ],
         );
         for (r, m) in modes.iter().enumerate() {
-            let kind = match m.kind {
-                ModeKind::Rigid => "rigid/rolling",
-                ModeKind::Elastic => "elastic",
-                ModeKind::Unstable => "UNSTABLE",
-            };
+            let kind = mode_kind_name(m.kind);
             let share = &self.energy_shares[r];
             let mut top: Vec<(usize, f64)> = share.iter().copied().enumerate().collect();
             top.sort_by(|a, b| b.1.total_cmp(&a.1));
@@ -432,10 +383,11 @@ impl Study {
                     .collect::<Vec<_>>()
                     .join(", ")
             };
+            let shown = |x: f64| mode_frequency(m.kind, x).map_or("-".into(), |x| sig(x, 6));
             t.row([
                 (r + 1).to_string(),
-                sig(m.frequency_hz, 6),
-                sig(m.omega, 6),
+                shown(m.frequency_hz),
+                shown(m.omega),
                 kind.into(),
                 text,
             ]);
@@ -558,33 +510,18 @@ impl Study {
             ],
         );
         let mut k = 0;
-        for p in &d.oscillatory {
+        let shown = |x: Option<f64>, digits: usize| x.map_or("-".into(), |x| sig(x, digits));
+        for l in self.poles() {
             k += 1;
+            let n = PoleNumbers::of(l);
             t.row([
                 k.to_string(),
-                sig(p.eigenvalue.re, 5),
-                sig(p.eigenvalue.im, 5),
-                sig(p.natural_frequency_hz, 5),
-                sig(p.damped_frequency_hz, 5),
-                sig(p.damping_ratio, 4),
-                "oscillatory pair".into(),
-            ]);
-        }
-        for l in &d.overdamped {
-            k += 1;
-            t.row([
-                k.to_string(),
-                sig(*l, 5),
-                "0".into(),
-                sig(l.abs() / (2.0 * std::f64::consts::PI), 5),
-                "-".into(),
-                if *l < 0.0 { "1" } else { "-1" }.into(),
-                if *l < 0.0 {
-                    "real (overdamped)"
-                } else {
-                    "real, GROWING"
-                }
-                .into(),
+                sig(l.re, 5),
+                sig(l.im, 5),
+                shown(n.frequency_hz, 5),
+                shown(n.damped_frequency_hz, 5),
+                shown(n.damping_ratio, 4),
+                n.kind.name().into(),
             ]);
         }
         b.push(Block::Table(t));
@@ -715,7 +652,7 @@ impl Study {
             ),
             (
                 "t0",
-                "delay between the front and rear wheels reaching the step",
+                "delay between the first and the second input reaching the step",
             ),
         ]
         .iter()
@@ -724,19 +661,19 @@ impl Study {
         for c in &self.info.coordinates {
             list.push((
                 c.name.to_string(),
-                format!("coordinate: {} ({})", c.doc, unit(c)),
+                format!("coordinate: {} ({})", c.doc, display_unit(c)),
             ));
         }
         for s in &self.info.params {
             list.push((
                 s.name.to_string(),
-                format!("parameter: {} ({})", s.doc, unit(s)),
+                format!("parameter: {} ({})", s.doc, display_unit(s)),
             ));
         }
         for s in &self.info.inputs {
             list.push((
                 s.name.to_string(),
-                format!("input: {} ({})", s.doc, unit(s)),
+                format!("input: {} ({})", s.doc, display_unit(s)),
             ));
         }
         vec![Block::Heading(1, "Symbols".into()), Block::Symbols(list)]
@@ -802,29 +739,21 @@ impl Study {
         for (n, v) in names.iter().zip(&self.equilibrium.q) {
             eq.insert(n.to_string(), json!(v));
         }
-        let mut damped: Vec<Value> = self
-            .damped
-            .oscillatory
-            .iter()
-            .map(|p| {
+        let damped: Vec<Value> = self
+            .poles()
+            .into_iter()
+            .map(|l| {
+                let n = PoleNumbers::of(l);
                 json!({
-                    "kind": "oscillatory",
-                    "frequency_hz": p.natural_frequency_hz,
-                    "damped_frequency_hz": p.damped_frequency_hz,
-                    "damping_ratio": p.damping_ratio,
-                    "eigenvalue": [p.eigenvalue.re, p.eigenvalue.im],
+                    "kind": n.kind.name(),
+                    "frequency_hz": n.frequency_hz,
+                    "damped_frequency_hz": n.damped_frequency_hz,
+                    "damping_ratio": n.damping_ratio,
+                    "time_constant_s": n.time_constant_s,
+                    "eigenvalue": [l.re, l.im],
                 })
             })
             .collect();
-        damped.extend(self.damped.overdamped.iter().map(|l| {
-            json!({
-                "kind": "real",
-                "frequency_hz": l.abs() / (2.0 * std::f64::consts::PI),
-                "damped_frequency_hz": 0.0,
-                "damping_ratio": if *l < 0.0 { 1.0 } else { -1.0 },
-                "eigenvalue": [l, 0.0],
-            })
-        }));
         let modal: Vec<Value> = self
             .modes
             .modes
@@ -840,6 +769,10 @@ impl Study {
         let mut obj = json!({
             "model": self.info.name,
             "coordinates": names,
+            "coordinate_units": self.info.coordinates.iter().map(display_unit)
+                .collect::<Vec<_>>(),
+            "parameter_units": self.info.params.iter()
+                .map(|s| (s.name.to_string(), json!(display_unit(s)))).collect::<Map<_, _>>(),
             "parameters": self.info.params.iter().zip(&self.parameters)
                 .map(|(s, v)| (s.name.to_string(), json!(v))).collect::<Map<_, _>>(),
             "equilibrium": eq,
@@ -854,7 +787,10 @@ impl Study {
                 "name": c.name, "deflection": c.deflection, "force": c.force,
                 "lifted": c.lifted(),
             })).collect::<Vec<_>>(),
-            "frequencies_hz": self.modes.frequencies_hz(),
+            "frequencies_hz": self.modes.modes.iter()
+                .map(|m| mode_frequency(m.kind, m.frequency_hz)).collect::<Vec<_>>(),
+            "mode_kinds": self.modes.modes.iter().map(|m| mode_kind_name(m.kind))
+                .collect::<Vec<_>>(),
             "mode_shapes": shapes,
             "modal_energy_shares": self.energy_shares,
             "modal_damping_ratios": modal,

@@ -85,7 +85,7 @@ impl Study {
         b.push(Block::Paragraph(format!(
             "A step of height Y {input_text}. For every speed and every coordinate the plots \
              show the deviation from equilibrium δq(t) over {} s: the exact linear response to \
-             the ideal step (solid: the assignment's answer; exact on the {} s grid by the \
+             the ideal step (solid; exact on the {} s grid by the \
              matrix exponential with a first-order hold, which is exact for a step), {}. The \
              dashed vertical line is t0. Through a damper on the input the ideal step is an \
              impulse: the rates jump by Δq̇ = M⁻¹ B_ud e_j Y at each step. The settled state \
@@ -134,16 +134,8 @@ impl Study {
             ]);
         }
         b.push(Block::Table(t));
-        if self.steps.iter().all(|c| c.analysis.is_none()) {
-            b.push(Block::Note(
-                "The step responses are not computed: no step analysis was run for this study."
-                    .into(),
-            ));
-        }
         for c in &self.steps {
-            if let Some(a) = &c.analysis {
-                b.extend(self.case_blocks(c, a));
-            }
+            b.extend(self.case_blocks(c, &c.analysis));
         }
         b.extend(self.comparison_blocks());
         b
@@ -205,8 +197,8 @@ impl Study {
                 .collect();
             b.push(Block::Note(format!(
                 "{v} m/s: the linear model holds contacts with a negative deflection (the \
-                 ground pulls the tire): {}. A real tire lifts off there, so the linear answers \
-                 are not physical then.",
+                 contact pulls): {}. A real contact lifts off there, so the linear answers are \
+                 not physical then.",
                 and_list(&parts)
             )));
         }
@@ -293,7 +285,7 @@ impl Study {
                 };
                 format!(
                     "{v} m/s: the nonlinear model is OUTSIDE its range of validity from {} s on: \
-                     {}.{lift} Its curves after that describe the equations, not a bike; the \
+                     {}.{lift} Its curves after that describe the equations, not the real system; the \
                      enveloped linear response beside them is no better there (it assumes every \
                      contact holds).",
                     sig(t, 3),
@@ -307,7 +299,7 @@ impl Study {
     fn analysed(&self) -> Vec<(&StepCase, &StepAnalysis)> {
         self.steps
             .iter()
-            .filter_map(|c| c.analysis.as_ref().map(|a| (c, a)))
+            .map(|c| (c, &c.analysis))
             .filter(|(_, a)| !a.ideal.is_empty())
             .collect()
     }
@@ -596,8 +588,8 @@ impl Study {
         if !nl.is_empty() {
             out.push(format!(
                 "The nonlinear model with the enveloped step is {}. Where it is out of range \
-                 only the linear ideal-step answer is the assignment's; neither curve is a \
-                 prediction of a real bike there.",
+                 only the linear ideal-step answer stands, as the linear model's own; neither \
+                 curve is a prediction of the real system there.",
                 and_list(&nl)
             ));
         }
@@ -608,10 +600,7 @@ impl Study {
     pub(super) fn step_json(&self) -> Option<Value> {
         let names = &self.linearization.coordinates;
         let mut obj = Map::new();
-        let all = self
-            .steps
-            .iter()
-            .filter_map(|c| c.analysis.as_ref().map(|a| (c, a)));
+        let all = self.steps.iter().map(|c| (c, &c.analysis));
         for (c, a) in all {
             let stats = |ex: &[Extremes], settled: Option<&Vec<f64>>| -> Value {
                 let mut m = Map::new();

@@ -1,7 +1,7 @@
 //! The step responses of a study: the lagged step of the step cases, linear and nonlinear.
 //!
-//! [`compute`] fills in every [`StepCase`](super::StepCase) of a [`Study`] for the model's
-//! parameters. The step of height `Y` reaches the inputs in their declaration order: one input
+//! [`run`](super::run) computes every [`StepCase`](super::StepCase) of a study here, from the
+//! equilibrium, the linearization and the modes before them. The step of height `Y` reaches the inputs in their declaration order: one input
 //! sees it at `t = 0`; two inputs are front and rear, the second one `t0 = wheelbase / v` later
 //! (the wheelbase from [`StudyOptions::wheelbase_points`](super::StudyOptions)). Per speed:
 //!
@@ -10,8 +10,8 @@
 //!    `Δq̇ = M⁻¹ B_ud e_j Y` that the impulse `B_ud Y δ(t)` of a damper on the input gives.
 //! 2. **The enveloped step** (when [`StepOptions::tire_radius`] names the tire radius `r`,
 //!    `0 < Y ≤ r`): the path of the centre of a tire of radius `r` rolling over the edge, whose
-//!    rate is finite. Its linear response, and with [`StepOptions::nonlinear`] the nonlinear
-//!    simulation of the same input from the equilibrium at rest, watched by
+//!    rate is finite. Its linear response, and unless [`StepOptions::nonlinear`] leaves it out
+//!    ([`Nonlinear::LeftOut`], with the reason) the nonlinear simulation of the same input from the equilibrium at rest, watched by
 //!    [`StepOptions::limits`] (lift-off, penetration, point distances, coordinate ranges):
 //!    lift-off intervals are shaded on the plots and every warning is kept with the case.
 //! 3. **What the numbers say**: the extremes of every coordinate's deviation from the
@@ -47,14 +47,14 @@
 //! the one still ringing, which decides the settling.
 
 use mbody_core::{
-    AnalysisError, CoordinateRange, Divergence, DivergenceLimits, EquilibriumOptions,
-    Linearization, Model, Outcome, Parameters, Profile, ResponseOptions, RoadInput, SampleGrid,
-    SettledState, SimulationOptions, State, WarningKind, WarningLimits, linear_response,
-    modal_energies, settled_state, simulate,
+    AnalysisError, CoordinateRange, Divergence, DivergenceLimits, Equilibrium, EquilibriumOptions,
+    Linearization, Model, ModelInfo, Outcome, Parameters, Profile, ResponseOptions, RoadInput,
+    SampleGrid, SettledState, SimulationOptions, State, UndampedModes, WarningKind, WarningLimits,
+    linear_response, modal_energies, settled_state, simulate,
 };
 use nalgebra::DVector;
 
-use super::{Study, StudyError, TimeHistory};
+use super::{StepCase, StudyError, StudyOptions, TimeHistory};
 
 /// What the step responses compute.
 #[derive(Debug, Clone, PartialEq)]
@@ -70,8 +70,9 @@ pub struct StepOptions {
     /// The parameter holding the tire radius of the enveloped step (`None`: no enveloped step,
     /// hence no nonlinear simulation).
     pub tire_radius: Option<String>,
-    /// Simulate the nonlinear model with the enveloped step (default `true`).
-    pub nonlinear: bool,
+    /// Whether the nonlinear model is simulated with the enveloped step (default
+    /// [`Nonlinear::Simulate`]).
+    pub nonlinear: Nonlinear,
     /// What the nonlinear simulation warns about (the range in which the model means
     /// anything).
     pub limits: WarningLimits,
@@ -84,10 +85,22 @@ impl Default for StepOptions {
             settling_horizon: 30.0,
             settling_band: 0.02,
             tire_radius: None,
-            nonlinear: true,
+            nonlinear: Nonlinear::Simulate,
             limits: WarningLimits::default(),
         }
     }
+}
+
+/// Whether the step cases simulate the nonlinear model (the enveloped step, from rest at the
+/// equilibrium).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub enum Nonlinear {
+    /// Simulate it.
+    #[default]
+    Simulate,
+    /// Leave it out for the reason given, which each case lists with what was not computed
+    /// (`"the nonlinear simulation: {reason}"`).
+    LeftOut(String),
 }
 
 /// The largest, smallest and last value of one coordinate's deviation from equilibrium.
@@ -227,39 +240,32 @@ pub const TAIL: usize = 5;
 /// Relative size below which a settled deviation counts as zero.
 const ZERO: f64 = 1e-9;
 
-/// Fills in the step histories and analyses of every step case of `study` (see the module
-/// docs). Parts that cannot be computed for this model or these options are listed in
-/// [`StepAnalysis::not_computed`]; an error is returned only for an analysis that fails.
-pub fn compute<M: Model>(model: &M, p: &M::Params, study: &mut Study) -> Result<(), StudyError> {
-    compute_with(model, p, study, None)
+/// What the step cases are computed from: the results of the study before them.
+pub(super) struct Basis<'a> {
+    /// The model's self-description.
+    pub info: &'a ModelInfo,
+    /// The equilibrium.
+    pub equilibrium: &'a Equilibrium,
+    /// The linearization about it.
+    pub lin: &'a Linearization,
+    /// The undamped modes.
+    pub modes: &'a UndampedModes,
+    /// Why the equilibrium is unstable, when it is.
+    pub unstable: Option<String>,
 }
 
-/// Why the page leaves the nonlinear simulation out.
-pub const PAGE_WITHOUT_NONLINEAR: &str = "the nonlinear simulation: left out on the page so that \
-     a recomputation stays within 100 ms (the command-line report has it)";
-
-/// [`compute`] as the page server's step hook (`mbody::serve::Server::with_steps`): the
-/// exact linear responses to the ideal and the enveloped step, without the nonlinear
-/// simulation (it takes about as long as all the rest of a recomputation), which the page
-/// lists as not computed.
-pub fn page_hook<M: Model>(model: &M, p: &M::Params, study: &mut Study) -> Result<(), String> {
-    compute_with(model, p, study, Some(PAGE_WITHOUT_NONLINEAR)).map_err(|e| e.to_string())
-}
-
-/// [`compute`] as a page server's step hook with everything the study options ask for, the
-/// nonlinear simulation included.
-pub fn full_page_hook<M: Model>(model: &M, p: &M::Params, study: &mut Study) -> Result<(), String> {
-    compute(model, p, study).map_err(|e| e.to_string())
-}
-
-/// [`compute`], leaving the nonlinear simulation out for the reason `without_nonlinear`.
-fn compute_with<M: Model>(
+/// The step cases of `options` (one per speed), each with its histories and analysis (see
+/// the module docs). Parts that cannot be computed for this model or these options are listed
+/// in [`StepAnalysis::not_computed`]; an error is returned only for an invalid option or an
+/// analysis that fails.
+pub(super) fn cases<M: Model>(
     model: &M,
     p: &M::Params,
-    study: &mut Study,
-    without_nonlinear: Option<&str>,
-) -> Result<(), StudyError> {
-    let options = study.options.step.clone();
+    study: &StudyOptions,
+    wheelbase: Option<f64>,
+    basis: &Basis,
+) -> Result<Vec<StepCase>, StudyError> {
+    let options = &study.step;
     let grid = options.grid;
     let samples = grid.intervals()? + 1;
     if !(options.settling_band.is_finite() && options.settling_band > 0.0) {
@@ -274,19 +280,19 @@ fn compute_with<M: Model>(
             options.settling_horizon
         )));
     }
-    let lin = study.linearization.clone();
+    let lin = basis.lin;
     let n = lin.dof();
     let inputs = lin.inputs.len();
     let radius = match &options.tire_radius {
         Some(name) => {
-            let i = study
+            let i = basis
                 .info
                 .params
                 .iter()
                 .position(|s| s.name == *name)
                 .ok_or_else(|| {
                     let valid: Vec<&str> =
-                        study.info.params.iter().map(|s| s.name.as_str()).collect();
+                        basis.info.params.iter().map(|s| s.name.as_str()).collect();
                     StudyError::Option(format!(
                         "no parameter is named `{name}` (the tire radius of the enveloped step); \
                          the parameters are: {}",
@@ -301,17 +307,26 @@ fn compute_with<M: Model>(
     long.t_end = options.settling_horizon.max(grid.t_end);
     let time: Vec<f64> = grid.times()?;
     let ss = lin.state_space()?;
-    let to_modal = study.modes.shapes.transpose() * &lin.mass;
-    let omega2: Vec<f64> = study
+    let to_modal = basis.modes.shapes.transpose() * &lin.mass;
+    let omega2: Vec<f64> = basis
         .modes
         .modes
         .iter()
         .map(|m| m.omega_squared.max(0.0))
         .collect();
-    for c in 0..study.steps.len() {
-        let (speed, y) = (study.steps[c].speed, study.steps[c].height);
+    let mut cases = Vec::with_capacity(study.speeds.len());
+    for &speed in &study.speeds {
+        let y = study.step_height;
+        let delay = wheelbase.map(|w| w / speed);
+        let case = |histories: Vec<TimeHistory>, analysis: StepAnalysis| StepCase {
+            speed,
+            height: y,
+            delay,
+            histories,
+            analysis,
+        };
         let mut not_computed = Vec::new();
-        let delays = match input_delays(inputs, study.steps[c].delay) {
+        let delays = match input_delays(inputs, delay) {
             Ok(d) => d,
             Err(why) => {
                 let why = if inputs == 0 {
@@ -319,31 +334,22 @@ fn compute_with<M: Model>(
                 } else {
                     why
                 };
-                study.steps[c].analysis = Some(empty(why));
+                cases.push(case(Vec::new(), empty(why)));
                 continue;
             }
         };
-        if let Some(note) = study.equilibrium.ground_note() {
-            study.steps[c].analysis = Some(empty(format!("the step responses: {note}")));
+        if let Some(note) = basis.equilibrium.ground_note() {
+            let why = format!("the step responses: {note}");
+            cases.push(case(Vec::new(), empty(why)));
             continue;
         }
-        if let Some(why) = study.unstable_reason() {
-            let (analysis, history) = unstable_case(
-                model,
-                p,
-                &lin,
-                &options,
-                radius,
-                (speed, y),
-                &delays,
-                without_nonlinear,
-                why,
-            )?;
-            study.set_step_histories(speed, history.into_iter().collect())?;
-            study.steps[c].analysis = Some(analysis);
+        if let Some(why) = &basis.unstable {
+            let (analysis, history) =
+                unstable_case(model, p, lin, options, radius, (speed, y), &delays, why)?;
+            cases.push(case(history.into_iter().collect(), analysis));
             continue;
         }
-        let (per_unit_input, settled_residual) = match settled_states(study, &lin) {
+        let (per_unit_input, settled_residual) = match settled_states(basis) {
             Ok((s, r)) => (Some(s), r),
             Err(why) => {
                 not_computed.push(why);
@@ -364,7 +370,7 @@ fn compute_with<M: Model>(
             &delays,
         )?;
         let response = linear_response(
-            &lin,
+            lin,
             &ideal_road,
             None,
             &ResponseOptions {
@@ -374,7 +380,7 @@ fn compute_with<M: Model>(
         )?;
         let deviation = |h: &mbody_core::TimeHistory, i: usize, k: usize| h.q[(i, k)] - lin.q0[i];
         let count = samples.min(response.len());
-        let signals = |h: &mbody_core::TimeHistory| deviations(h, &lin, count);
+        let signals = |h: &mbody_core::TimeHistory| deviations(h, lin, count);
         let ideal_history = TimeHistory {
             label: IDEAL.into(),
             time: time[..count].to_vec(),
@@ -401,7 +407,7 @@ fn compute_with<M: Model>(
             let band = options.settling_band * y.abs();
             let coordinates = (0..n)
                 .filter(|&i| {
-                    study.info.coordinates[i].si_unit.trim() == "m"
+                    basis.info.coordinates[i].si_unit.trim() == "m"
                         && s[i].abs() > ZERO * y.abs().max(f64::MIN_POSITIVE)
                 })
                 .map(|i| {
@@ -434,7 +440,7 @@ fn compute_with<M: Model>(
         let last_step = delays.iter().copied().fold(0.0, f64::max);
         let (modal_peak, modal_end, modal_around_last_step) = match &per_unit_input {
             Some(per_input) => {
-                let e = modal_energies(&response, count, &lin, &study.modes, per_input)?;
+                let e = modal_energies(&response, count, lin, basis.modes, per_input)?;
                 let after = response.t.iter().position(|&t| t >= last_step);
                 let around = match (after, per_input.last()) {
                     (Some(k), Some(ss_last)) if k > 0 && k < e.len() && last_step > 0.0 => {
@@ -482,7 +488,7 @@ fn compute_with<M: Model>(
                 };
                 let road = RoadInput::lagged(&profile, &delays)?;
                 let lr = linear_response(
-                    &lin,
+                    lin,
                     &road,
                     None,
                     &ResponseOptions {
@@ -500,43 +506,45 @@ fn compute_with<M: Model>(
                 enveloped = Some(extremes(&h));
                 tension_of(model, p, &lr, lr.len(), ENVELOPED, &mut tension)?;
                 histories.push(h);
-                if let Some(why) = without_nonlinear.filter(|_| options.nonlinear) {
-                    not_computed.push(why.to_string());
-                } else if options.nonlinear {
-                    let divergence = divergence_limits(model, p, &lin, y)?;
-                    let run = nonlinear_run(model, p, &lin, &road, &options, divergence, count);
-                    match run {
-                        Ok((run, h)) => {
-                            nonlinear = Some(run);
-                            histories.push(h);
-                        }
-                        Err(why) => not_computed.push(why),
+                match &options.nonlinear {
+                    Nonlinear::LeftOut(why) => {
+                        not_computed.push(format!("the nonlinear simulation: {why}"));
                     }
-                } else {
-                    not_computed
-                        .push("the nonlinear simulation: switched off in the study options".into());
+                    Nonlinear::Simulate => {
+                        let divergence = divergence_limits(model, p, lin, y)?;
+                        let run = nonlinear_run(model, p, lin, &road, options, divergence, count);
+                        match run {
+                            Ok((run, h)) => {
+                                nonlinear = Some(run);
+                                histories.push(h);
+                            }
+                            Err(why) => not_computed.push(why),
+                        }
+                    }
                 }
             }
         }
-        study.set_step_histories(speed, histories)?;
-        study.steps[c].analysis = Some(StepAnalysis {
-            input_times: delays,
-            ideal,
-            settled,
-            settled_residual,
-            rate_jumps,
-            settling,
-            residual_at_end,
-            modal_peak,
-            modal_end,
-            modal_around_last_step,
-            enveloped,
-            tension,
-            nonlinear,
-            not_computed,
-        });
+        cases.push(case(
+            histories,
+            StepAnalysis {
+                input_times: delays,
+                ideal,
+                settled,
+                settled_residual,
+                rate_jumps,
+                settling,
+                residual_at_end,
+                modal_peak,
+                modal_end,
+                modal_around_last_step,
+                enveloped,
+                tension,
+                nonlinear,
+                not_computed,
+            },
+        ));
     }
-    Ok(())
+    Ok(cases)
 }
 
 /// The deviations from the equilibrium `q0` of the first `count` samples of `h`, per coordinate.
@@ -630,8 +638,7 @@ fn unstable_case<M: Model>(
     radius: Option<f64>,
     (speed, y): (f64, f64),
     delays: &[f64],
-    without_nonlinear: Option<&str>,
-    why: String,
+    why: &str,
 ) -> Result<(StepAnalysis, Option<TimeHistory>), StudyError> {
     let mut analysis = empty(format!(
         "the linear step responses, the settled state and the settling: {why}, so there is no \
@@ -639,8 +646,11 @@ fn unstable_case<M: Model>(
     ));
     analysis.input_times = delays.to_vec();
     let mut history = None;
-    match radius {
-        Some(r) if y > 0.0 && y <= r && options.nonlinear && without_nonlinear.is_none() => {
+    match (radius, &options.nonlinear) {
+        (_, Nonlinear::LeftOut(left_out)) => analysis
+            .not_computed
+            .push(format!("the nonlinear simulation: {left_out}")),
+        (Some(r), Nonlinear::Simulate) if y > 0.0 && y <= r => {
             let profile = Profile::EnvelopedStep {
                 height: y,
                 radius: r,
@@ -659,12 +669,9 @@ fn unstable_case<M: Model>(
             }
         }
         _ => analysis.not_computed.push(
-            without_nonlinear
-                .unwrap_or(
-                    "the nonlinear simulation: it needs the enveloped step (a tire radius r with \
-                     0 < Y <= r) and the nonlinear option",
-                )
-                .to_string(),
+            "the nonlinear simulation: it needs the enveloped step (a tire radius r with \
+             0 < Y <= r)"
+                .into(),
         ),
     }
     Ok((analysis, history))
@@ -783,9 +790,9 @@ fn extremes(h: &TimeHistory) -> Vec<Extremes> {
 /// The settled deviation for a unit step of each input alone, one vector per input, and the
 /// relative residual of their sum ([`settled_state`], the coordinates pinned in the
 /// equilibrium search held); `Err` says why there is none.
-fn settled_states(study: &Study, lin: &Linearization) -> Result<(Vec<DVector<f64>>, f64), String> {
-    let pinned: Vec<usize> = study.equilibrium.pinned.iter().map(|p| p.index).collect();
-    match settled_state(lin, EquilibriumOptions::default().tol_null, &pinned) {
+fn settled_states(basis: &Basis) -> Result<(Vec<DVector<f64>>, f64), String> {
+    let pinned: Vec<usize> = basis.equilibrium.pinned.iter().map(|p| p.index).collect();
+    match settled_state(basis.lin, EquilibriumOptions::default().tol_null, &pinned) {
         Ok(SettledState::Settled {
             per_input,
             residual,

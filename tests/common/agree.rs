@@ -3,15 +3,14 @@
 //! close to zero; and the study's JSON of a model ([`study_json`]).
 
 use mbody::core::Model;
-use mbody::study::{StudyOptions, run, steps};
+use mbody::study::{StudyOptions, run};
 use serde_json::Value;
 
 /// The study's JSON: `study::run`, then every step case with its nonlinear run.
 pub fn study_json<M: Model>(model: &M, options: &StudyOptions) -> Value {
     let p = model.params();
     let name = &model.info().name;
-    let mut study = run(model, &p, options).unwrap_or_else(|e| panic!("{name}: {e}"));
-    steps::compute(model, &p, &mut study).unwrap_or_else(|e| panic!("{name}: steps: {e}"));
+    let study = run(model, &p, options).unwrap_or_else(|e| panic!("{name}: {e}"));
     study.to_json()
 }
 

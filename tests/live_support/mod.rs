@@ -83,7 +83,6 @@ impl Live {
         let (tx, rx) = std::sync::mpsc::channel();
         let thread = std::thread::spawn(move || {
             let server = Server::live(model, source, options).expect("binds 127.0.0.1:0");
-            let server = server.with_steps(mbody::study::steps::page_hook::<EvaluatedModel>);
             tx.send((
                 server.local_addr().expect("address"),
                 server.monitor(),

@@ -4,7 +4,7 @@ use std::net::SocketAddr;
 use std::time::Duration;
 
 use mbody::core::Model;
-use mbody::serve::{Monitor, ServeOptions, Server, StepResponses, Stopper};
+use mbody::serve::{Compute, Monitor, ServeOptions, Server, Stopper};
 
 /// A running server: its address, its load, its stopper and its thread.
 pub struct Running {
@@ -32,18 +32,19 @@ impl Running {
     }
 }
 
-/// Serves `model` with `options` (its port replaced by 0) in a thread.
+/// Serves `model` with `options` (its port replaced by 0) in a thread, each request's study
+/// computed by `compute` in place of `study::run` when one is given.
 pub fn start<M: Model + Sync + 'static>(
     model: &'static M,
     mut options: ServeOptions,
-    steps: Option<StepResponses<M>>,
+    compute: Option<Compute<M>>,
 ) -> Running {
     options.port = 0;
     let (tx, rx) = std::sync::mpsc::channel();
     let thread = std::thread::spawn(move || {
         let mut server = Server::bind(model, options).expect("binds 127.0.0.1:0");
-        if let Some(f) = steps {
-            server = server.with_steps(f);
+        if let Some(f) = compute {
+            server = server.with_compute(f);
         }
         let addr = server.local_addr().expect("address");
         tx.send((addr, server.monitor(), server.stopper()))
