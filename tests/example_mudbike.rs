@@ -144,11 +144,16 @@ fn spec_numbers_through_json() {
             near <= 1e-9 * l.norm(),
             "pole {l}: {near:e} from the nearest"
         );
-        assert!(
-            (f(&d["damping_ratio"]) - -l.re / l.norm()).abs() <= 1e-12,
-            "{d}"
-        );
-        assert!((f(&d["frequency_hz"]) - l.norm() / (2.0 * PI)).abs() <= 1e-12 * l.norm());
+        // A real pole has no damping ratio of its own.
+        match d["damping_ratio"].as_f64() {
+            Some(z) => assert!((z - -l.re / l.norm()).abs() <= 1e-12, "{d}"),
+            None => assert!(l.im == 0.0 && d["kind"] != "oscillatory", "{d}"),
+        }
+        if let Some(hz) = d["frequency_hz"].as_f64() {
+            assert!((hz - l.norm() / (2.0 * PI)).abs() <= 1e-12 * l.norm());
+        } else {
+            assert!(l.im == 0.0, "only a real pole has no frequency: {d}");
+        }
     }
     for c in j["step_cases"].as_array().expect("cases") {
         assert_eq!(c["computed"], Value::Bool(true));

@@ -140,6 +140,11 @@ fn check_tables(study: &Study, summary: &str, html: &str, json: &Value, r: &Refe
     for (i, row) in t.rows.iter().enumerate() {
         assert_eq!(row[0], (i + 1).to_string());
         let (fc, wc) = (&row[t.column("f (Hz)")], &row[t.column("ω (rad/s)")]);
+        if json["mode_kinds"][i] == "unstable" {
+            // ω² < 0: no frequency, in the table as in the JSON.
+            assert!(freq[i].is_null() && fc == "-" && wc == "-", "{row:?}");
+            continue;
+        }
         let fj = f(&freq[i]);
         assert_shows(&format!("f{}", i + 1), fc, fj, 6);
         assert_shows(&format!("ω{}", i + 1), wc, 2.0 * PI * fj, 6);
@@ -200,6 +205,18 @@ fn check_tables(study: &Study, summary: &str, html: &str, json: &Value, r: &Refe
         let what = format!("pole {}", row[0]);
         assert_shows(&what, &row[1], re, 5);
         assert_shows(&what, &row[2], im, 5);
+        assert_eq!(row[6], d["kind"].as_str().expect("a kind"), "{what}");
+        if im == 0.0 {
+            // A real pole has no frequency and no damping ratio of its own, in the table as in
+            // the JSON; its time constant is 1 / |Re λ|.
+            assert_eq!(&row[3..6], ["-", "-", "-"], "{what}");
+            for none in ["frequency_hz", "damped_frequency_hz", "damping_ratio"] {
+                assert!(d[none].is_null(), "{what}: {none}");
+            }
+            let tau = f(&d["time_constant_s"]);
+            assert!((tau * re.abs() - 1.0).abs() < 1e-12, "{what}: {tau}");
+            continue;
+        }
         assert_shows(&what, &row[3], f(&d["frequency_hz"]), 5);
         assert_shows(&what, &row[5], f(&d["damping_ratio"]), 4);
         let shown = Complex::new(
@@ -216,12 +233,8 @@ fn check_tables(study: &Study, summary: &str, html: &str, json: &Value, r: &Refe
         shows_reference(&what, &row[2], exact.im, accuracy);
         shows_reference(&what, &row[3], exact.norm() / (2.0 * PI), accuracy);
         shows_reference(&what, &row[5], -exact.re / exact.norm(), 1e-9);
-        if d["kind"] == "oscillatory" {
-            assert_shows(&what, &row[4], f(&d["damped_frequency_hz"]), 5);
-            shows_reference(&what, &row[4], exact.im / (2.0 * PI), accuracy);
-        } else {
-            assert_eq!(row[4], "-", "{what}: a real pole has no damped frequency");
-        }
+        assert_shows(&what, &row[4], f(&d["damped_frequency_hz"]), 5);
+        shows_reference(&what, &row[4], exact.im / (2.0 * PI), accuracy);
     }
 }
 
@@ -328,10 +341,11 @@ fn inverted_cart_tables_show_the_unstable_pole() {
     let k = dmatrix![p.k, 0.0; 0.0, -p.m * p.g * p.l];
     let (omega2, _) = generalized_eigen(&m, &k);
     assert!(omega2[0] < 0.0);
-    // An unstable mode (ω² < 0) has no frequency: it is shown as 0 Hz, its kind UNSTABLE, and
+    // An unstable mode (ω² < 0) has no frequency: it is shown as "-", its kind unstable, and
     // its growth rate √(−ω²) is the real pole of the exact-pole table (checked below).
     let t = text_table(&summary, "Undamped modes");
-    assert_eq!(t.row("1")[t.column("kind")], "UNSTABLE");
+    assert_eq!(t.row("1")[t.column("kind")], "unstable");
+    assert_eq!(t.row("1")[t.column("f (Hz)")], "-");
     assert_eq!(t.row("2")[t.column("kind")], "elastic");
     let r = Reference {
         equilibrium: vec![("x", p.L), ("th", 0.0)],
@@ -346,7 +360,8 @@ fn inverted_cart_tables_show_the_unstable_pole() {
         k: k.clone(),
     };
     check_tables(&study, &summary, &html, &json, &r);
-    // The growing real pole √(−ω₁²): ζ = −Re λ / |λ| = −1, in the table as in the JSON.
+    // The growing real pole √(−ω₁²): no frequency or damping ratio, in the table as in the
+    // JSON.
     let t = text_table(
         &summary,
         "Exact damped modes: eigenvalues λ of the first-order system",
@@ -354,10 +369,10 @@ fn inverted_cart_tables_show_the_unstable_pole() {
     let growing = t
         .rows
         .iter()
-        .find(|row| row[6] == "real, GROWING")
+        .find(|row| row[6] == "unstable")
         .expect("a growing pole");
     shows_reference("growth rate", &growing[1], (-omega2[0]).sqrt(), 1e-9);
-    assert_eq!(Shown::parse(&growing[5]).map(|s| s.value), Some(-1.0));
+    assert_eq!(growing[5], "-");
     assert!(html.contains("UNSTABLE") && summary.contains("UNSTABLE"));
 }
 

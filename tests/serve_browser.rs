@@ -220,16 +220,6 @@ fn mudbike_references(p: &MudBikeParams, options: &StudyOptions) -> (References,
         })
         .collect();
     let zetas = modal_zetas(&lin.mass, &lin.stiffness, &lin.damping);
-    let reference = zetas
-        .iter()
-        .map(|z| z.0.max(0.0).sqrt() / (2.0 * PI))
-        .min_by(|a, b| (a - f1).abs().total_cmp(&(b - f1).abs()))
-        .expect("a mode");
-    // The page shows 5 significant digits: half a unit of the last.
-    assert!(
-        f1 > f0 && (f1 - reference).abs() <= 5e-5 * reference,
-        "suspension mode {f0} Hz -> {f1} Hz for twice k_sus; solved here: {reference} Hz"
-    );
     let j_y = (0..eq.q.len())
         .map(|i| {
             let h = 1e-6;
@@ -359,6 +349,16 @@ fn mudbike_page_in_chromium() {
     let study = run(&MudBike, &stiff, &plain).expect("the stiffer study");
     let lin = &study.linearization;
     let zetas = modal_zetas(&lin.mass, &lin.stiffness, &lin.damping);
+    let reference = zetas
+        .iter()
+        .map(|z| z.0.max(0.0).sqrt() / (2.0 * PI))
+        .min_by(|a, b| (a - f1).abs().total_cmp(&(b - f1).abs()))
+        .expect("a mode");
+    // The page shows 5 significant digits: half a unit of the last.
+    assert!(
+        f1 > f0 && (f1 - reference).abs() <= 5e-5 * reference,
+        "suspension mode {f0} Hz -> {f1} Hz for twice k_sus; solved here: {reference} Hz"
+    );
     let stiff_references = References {
         equilibrium: MudBike
             .info()

@@ -127,9 +127,13 @@ fn page_and_results_of_the_mud_bike() {
         .zip(&study.equilibrium.q)
         .for_each(|(a, b)| close(*a, *b));
     assert_eq!(r["stability"]["stable"], true);
-    // Every elastic mode has an exact pole and an animation.
+    // Every elastic mode has an exact pole and an animation; the pole has a damping ratio
+    // when it is complex, none when it is real (an overdamped mode).
     for m in modes.iter().filter(|m| m["kind"] == "elastic") {
-        assert!(m["exact"]["zeta"].as_f64().is_some(), "{m}");
+        let complex = m["exact"]["im"].as_f64().expect("an exact pole") != 0.0;
+        assert_eq!(m["exact"]["zeta"].as_f64().is_some(), complex, "{m}");
+        let kind = if complex { "oscillatory" } else { "real" };
+        assert_eq!(m["exact"]["kind"], kind, "{m}");
     }
     let animations = r["animations"].as_array().expect("animations");
     assert_eq!(animations.len(), modes.len());
@@ -156,14 +160,23 @@ fn page_and_results_of_the_mud_bike() {
         }
         assert_eq!(c["table"]["rows"][k][0], mbody::report::sig(case.speed, 4));
     }
-    // No step histories yet: every case says so.
+    // The study's step responses, linear only: no tire radius is named, so there is no
+    // enveloped step, and every case says so.
     let cases = r["steps"]["cases"].as_array().expect("cases");
     assert_eq!(cases.len(), 2);
-    assert!(
-        cases
-            .iter()
-            .all(|c| c["computed"] == false && c["plot"].is_null())
-    );
+    for c in cases {
+        assert_eq!(c["computed"], true, "{c}");
+        assert!(
+            c["plot"].as_str().is_some_and(|p| p.contains("<svg")),
+            "{c}"
+        );
+        assert!(
+            c["notes"][0]
+                .as_str()
+                .is_some_and(|n| n.contains("no tire radius")),
+            "{c}"
+        );
+    }
 
     // Every answer says how long it took on the server (the speed itself is measured by
     // `cargo bench --bench page`).

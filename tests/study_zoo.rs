@@ -754,11 +754,10 @@ fn the_inverted_cart_s_modes_and_poles_say_their_kind_and_have_no_frequency_they
     let m = &page["modes"][unstable];
     assert_eq!(m["kind"], "unstable");
     assert_eq!(m["frequency_hz"], Value::Null);
-    // Its exact pole is one of the real pair ±√(−ω²) (both have its shape).
+    // An exact pole paired with it can only be one of the real pair ±√(−ω²).
     assert!(
-        m["exact"]["kind"] == "unstable" || m["exact"]["kind"] == "real",
+        m["exact"].is_null() || m["exact"]["damped_frequency_hz"].is_null(),
         "{m}"
     );
-    assert_eq!(m["exact"]["damped_frequency_hz"], Value::Null);
     assert_eq!(page["modes"][elastic]["kind"], "elastic");
 }
