@@ -139,7 +139,7 @@ pub fn check_modes(b: &mut Browser, json: &Value, r: &References) {
         let what = format!("mode {}", i + 1);
         assert_eq!(row[0], (i + 1).to_string(), "{what}: its number");
         let (w2, f_half) = r.modes[i];
-        let f_study = f[i].as_f64().expect("a frequency");
+        let f_study = f[i].as_f64();
         let kind = if w2.abs() <= 1e-9 * largest {
             "rigid"
         } else if w2 > 0.0 {
@@ -153,8 +153,14 @@ pub fn check_modes(b: &mut Browser, json: &Value, r: &References) {
             assert_eq!(row[1..3].to_vec(), [f_cell, "-"], "{what}: no frequency");
             assert_eq!(row[4..7].to_vec(), ["-", "-", "-"], "{what}: no ζ");
             assert!(modal[i].is_null(), "{what}: no modal ζ in the JSON");
+            assert_eq!(
+                f_study.is_none(),
+                kind == "unstable",
+                "{what}: a frequency in the JSON"
+            );
             continue;
         }
+        let f_study = f_study.expect("an elastic mode's frequency");
         let f_ref = w2.sqrt() / (2.0 * PI);
         for (cell, scale, name) in [(&row[1], 1.0, "f"), (&row[2], 2.0 * PI, "ω")] {
             assert_shows(
@@ -191,6 +197,20 @@ pub fn check_modes(b: &mut Browser, json: &Value, r: &References) {
         // The exact ζ and damped f are those of one pole: an unused one of the study's damped
         // modes, and one of the reference poles.
         let (z_cell, fd_cell) = (&row[5], &row[6]);
+        if z_cell == "-" && fd_cell == "-" {
+            // A real pole (an overdamped mode) has neither: an unused real one of the study's,
+            // and a real one among the reference poles.
+            let k = (0..damped.len())
+                .find(|&k| !used[k] && damped[k]["damping_ratio"].is_null())
+                .unwrap_or_else(|| panic!("{what}: no unused real pole in {damped:?}"));
+            used[k] = true;
+            assert!(
+                r.poles.iter().any(|l| l.im == 0.0 && l.re < 0.0),
+                "{what}: no real reference pole in {:?}",
+                r.poles
+            );
+            continue;
+        }
         for (cell, digits) in [(z_cell, ZETA_DIGITS), (fd_cell, FREQUENCY_DIGITS)] {
             let s = parse(cell).unwrap_or_else(|e| panic!("{what} exact pole: {e}"));
             assert!(
