@@ -394,9 +394,21 @@ fn the_nonlinear_simulation_refuses_a_loop_model() {
     match &err {
         AnalysisError::ClosedLoops { analysis, loops } => {
             assert_eq!(*analysis, "nonlinear simulation");
-            assert_eq!(loops, &model.info().loops.iter().map(|l| l.name.clone()).collect::<Vec<_>>());
+            assert_eq!(
+                loops,
+                &model
+                    .info()
+                    .loops
+                    .iter()
+                    .map(|l| l.name.clone())
+                    .collect::<Vec<_>>()
+            );
         }
         other => panic!("expected ClosedLoops, got {other:?}"),
     }
-    assert!(err.to_string().contains("does not integrate"), "{err}");
+    assert!(
+        err.to_string()
+            .contains("does not take their constraint equations"),
+        "{err}"
+    );
 }

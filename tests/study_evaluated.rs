@@ -40,6 +40,7 @@ const COVERED: &[&str] = &[
     "four_bar.mbd",
     "half_car.mbd",
     "half_car_wheels.mbd",
+    "horst_link.mbd",
     "mudbike.mbd",
     "ostrad_adagio.mbd",
     "pendulum.mbd",
@@ -153,41 +154,56 @@ mod slider_crank {
     mbody::model!("models/slider_crank.mbd");
 }
 
-/// The study does not yet take closed loops: both implementations refuse each loop model
-/// with the same error, naming its loops, rather than answer with the constraints ignored.
+mod horst_link {
+    mbody::model!("models/horst_link.mbd");
+}
+
+/// Models with closed loops go through the same study (equilibrium with the joint forces, the
+/// linearization in the independent directions, modes, damped poles, linear responses): both
+/// implementations give the same numbers, and neither runs the nonlinear simulation, which
+/// does not hold constraint equations yet and says so.
 #[test]
-fn models_with_loops_are_refused_alike() {
-    fn refused<M: Model>(model: &M) -> String {
-        let o = options(None, None, &model.info().points[0].name, &[]);
-        match mbody::study::run(model, &model.params(), &o) {
-            Ok(_) => panic!("{}: a study of a model with loops", model.info().name),
-            Err(e) => e.to_string(),
-        }
+fn models_with_loops_agree() {
+    fn loop_options<M: Model>(model: &M) -> StudyOptions {
+        options(None, None, &model.info().points[0].name, &[])
     }
-    for (file, generated, loops) in [
+    for (file, count) in [
         (
             "four_bar.mbd",
-            refused(&four_bar::FourBar),
-            "coupler_rocker",
+            agree(
+                &four_bar::FourBar,
+                "four_bar.mbd",
+                &loop_options(&four_bar::FourBar),
+            ),
         ),
         (
             "pendulum_loop.mbd",
-            refused(&pendulum_loop::PendulumLoop),
-            "hinge",
+            agree(
+                &pendulum_loop::PendulumLoop,
+                "pendulum_loop.mbd",
+                &loop_options(&pendulum_loop::PendulumLoop),
+            ),
         ),
         (
             "slider_crank.mbd",
-            refused(&slider_crank::SliderCrank),
-            "wrist",
+            agree(
+                &slider_crank::SliderCrank,
+                "slider_crank.mbd",
+                &loop_options(&slider_crank::SliderCrank),
+            ),
+        ),
+        (
+            "horst_link.mbd",
+            agree(
+                &horst_link::HorstLink,
+                "horst_link.mbd",
+                &loop_options(&horst_link::HorstLink),
+            ),
         ),
     ] {
-        assert!(COVERED.contains(&file));
-        let text = std::fs::read_to_string(format!("models/{file}")).unwrap();
-        let evaluated = refused(&EvaluatedModel::compile(&text).unwrap());
-        assert_eq!(evaluated, generated, "{file}");
-        assert!(
-            generated.contains(&format!("closes the loops {loops}")),
-            "{generated}"
+        assert_eq!(
+            count.nonlinear, 0,
+            "{file}: a nonlinear run of a loop model"
         );
     }
 }

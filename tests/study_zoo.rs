@@ -18,7 +18,7 @@ use std::time::Duration;
 
 use common::study::{SPEEDS, Y, zoo_options as options};
 use mbody::cli;
-use mbody::core::{AnalysisError, Divergence, Model, Parameters};
+use mbody::core::{AnalysisError, Model, Parameters};
 use mbody::serve::ServeOptions;
 use mbody::study::steps::NO_INPUTS;
 use mbody::study::{Study, StudyError, StudyOptions, run, steps};
@@ -438,42 +438,89 @@ fn mudbike(set: &[(&str, f64)]) -> MudBikeParams {
     p
 }
 
+/// A negative stiffness is no physical model: the study refuses it before any analysis,
+/// naming the parameter and what would be right.
 #[test]
-fn a_negative_suspension_stiffness_is_unstable_and_its_run_stops_diverged() {
+fn a_negative_suspension_stiffness_is_refused() {
     let p = mudbike(&[("k_sus", -1e5)]);
-    let mut o = mudbike_study::options();
+    let err = run(&MudBike, &p, &mudbike_study::options())
+        .err()
+        .expect("a study with a negative stiffness")
+        .to_string();
+    assert!(
+        err.contains("`k_sus`") && err.contains("a stiffness must not be negative"),
+        "{err}"
+    );
+}
+
+mod inverted_on_road {
+    mbody::model!("tests/fixtures/inverted_on_road.mbd");
+}
+
+/// The bar's angle at equilibrium, from `k_b (θ − 0.2) = m g l sin θ` by bisection on
+/// `[−0.5, 0]` (the fixture's docs).
+fn leaning_angle(p: &inverted_on_road::InvertedOnRoadParams) -> f64 {
+    let v = |n: &str| p.get(n).unwrap();
+    let f = |t: f64| v("k_b") * (t - 0.2) - v("m") * v("g") * v("l") * t.sin();
+    let (mut a, mut b) = (-0.5, 0.0);
+    for _ in 0..100 {
+        let c = 0.5 * (a + b);
+        if f(a) * f(c) <= 0.0 { b = c } else { a = c }
+    }
+    0.5 * (a + b)
+}
+
+/// An inverted pendulum on a wheel over the road, its torsion spring too weak to hold it
+/// (`k_b − m g l cos θ₀ < 0`): said unstable up front, no steady state and no linear
+/// responses, and its nonlinear run after the road step shows the bar falling.
+#[test]
+fn an_unstable_model_on_the_road_is_said_unstable_and_its_bar_falls() {
+    let model = inverted_on_road::InvertedOnRoad;
+    let p = model.params();
+    let v = |n: &str| p.get(n).unwrap();
+    let mgl = v("m") * v("g") * v("l");
+    let (th, k) = (leaning_angle(&p), v("k_b"));
+    assert!(
+        k - mgl * th.cos() < 0.0,
+        "the test's premise: K = {} N m/rad",
+        k - mgl * th.cos()
+    );
+    let mut o = options(None, Some("r"), "bar.tip", &[]);
+    o.comfort = None;
     o.speeds = vec![5.0];
-    let s = run(&MudBike, &p, &o).expect("a study of an unstable equilibrium");
+    o.step.nonlinear = steps::Nonlinear::Simulate;
+    let s = run(&model, &p, &o).expect("a study of an unstable equilibrium");
+    assert!(
+        (s.equilibrium.q[1] - th).abs() < 1e-9,
+        "{:?} vs {th}",
+        s.equilibrium.q
+    );
     assert!(!s.is_stable());
-    let why = s.unstable_reason().expect("unstable");
-    assert!(s.stability_sentence().contains("UNSTABLE"), "{why}");
+    assert!(s.unstable_reason().is_some());
+    assert!(
+        s.stability_sentence().contains("UNSTABLE"),
+        "{}",
+        s.stability_sentence()
+    );
     let a = &s.steps[0].analysis;
     assert!(a.settled.is_none() && a.ideal.is_empty());
     assert!(
-        a.not_computed[0].contains("no steady state"),
+        a.not_computed.iter().any(|w| w.contains("no steady state")),
         "{:?}",
         a.not_computed
     );
-    let n = a.nonlinear.as_ref().expect("the nonlinear run");
-    let (t, reason) = n.stopped.as_ref().expect("stopped as diverged");
-    // As the README says: the suspension length leaves its bounds within 0.4 s, after fewer
-    // than a thousand steps (bounded by construction, where it used to walk to the 10⁷ budget).
-    assert!(*t < 0.4, "stopped at {t}");
-    assert!(
-        matches!(
-            reason,
-            Divergence::OutOfRange {
-                coordinate,
-                ..
-            } if coordinate == "s"
-        ),
-        "{reason}"
-    );
-    assert!(n.steps < 1000, "{} steps", n.steps);
+    let n = a
+        .nonlinear
+        .as_ref()
+        .unwrap_or_else(|| panic!("no nonlinear run: {:?}", a.not_computed));
+    // The step sets the leaning bar falling: it leaves its unstable balance by far more than
+    // the linear range, and swings about its hanging position (bounded: no divergence).
+    let fall = n.extremes[1].peak();
+    assert!(fall > 0.5, "the bar moved only {fall} rad");
+    assert!(n.stopped.is_none(), "{:?}", n.stopped);
     let json = s.to_json();
     assert_eq!(json["stable"], false);
-    assert!(json["step_response"]["5"]["nonlinear"]["diverged"]["reason"].is_string());
-    assert!(s.summary().contains("DIVERGED"));
+    assert!(s.summary().contains("UNSTABLE"));
 }
 
 #[test]

@@ -33,6 +33,9 @@ mod half_car {
 mod half_car_wheels {
     mbody::model!("models/half_car_wheels.mbd");
 }
+mod horst_link {
+    mbody::model!("models/horst_link.mbd");
+}
 mod mudbike {
     mbody::model!("models/mudbike.mbd");
 }
@@ -70,6 +73,7 @@ const COVERED: &[&str] = &[
     "four_bar.mbd",
     "half_car.mbd",
     "half_car_wheels.mbd",
+    "horst_link.mbd",
     "mudbike.mbd",
     "ostrad_adagio.mbd",
     "pendulum.mbd",
@@ -335,6 +339,11 @@ fn half_car() {
 #[test]
 fn half_car_wheels() {
     agree(&half_car_wheels::HalfCarWheels, "half_car_wheels.mbd", 6);
+}
+
+#[test]
+fn horst_link() {
+    agree(&horst_link::HorstLink, "horst_link.mbd", 17);
 }
 
 #[test]

@@ -149,24 +149,24 @@ fn every_model_file_is_reported_as_compiled() {
     files.sort();
     assert_eq!(
         files.len(),
-        16,
+        17,
         "a model file was added: add it below and here"
     );
-    // The study does not take closed loops yet: each loop model is refused, naming its loop,
-    // as the generated model's study refuses it (tests/study_evaluated.rs).
-    for (file, looped) in [
-        ("four_bar.mbd", "coupler_rocker"),
-        ("pendulum_loop.mbd", ""),
-        ("slider_crank.mbd", ""),
+    // Loop models: the study takes them (equilibrium with joint forces, the linearization in
+    // the independent directions); `tests/study_evaluated.rs` compares their numbers with the
+    // generated model's.
+    for file in [
+        "four_bar.mbd",
+        "horst_link.mbd",
+        "pendulum_loop.mbd",
+        "slider_crank.mbd",
     ] {
         let path = format!("../models/{file}");
         let o = mbody(&["report", &path, "--json", "--out", &out_dir(file)]);
-        assert_eq!(o.status.code(), Some(1), "{file}: {}", stderr(&o));
-        let err = stderr(&o);
-        assert!(
-            err.contains("closes the loops") && err.contains(looped),
-            "{file}: {err}"
-        );
+        assert_eq!(o.status.code(), Some(0), "{file}: {}", stderr(&o));
+        let json: Value = serde_json::from_slice(&o.stdout)
+            .unwrap_or_else(|e| panic!("{file}: {e}: {}", String::from_utf8_lossy(&o.stdout)));
+        assert!(json["equilibrium"].is_object(), "{file}: {json}");
     }
     assert!(zoo(&QuarterCar, "quarter_car.mbd", None, Some("r"), "chassis").nonlinear > 0);
     zoo(

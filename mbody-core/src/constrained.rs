@@ -41,6 +41,23 @@ use nalgebra::{DMatrix, DVector};
 /// as zero: the constraint equations they belong to are dependent.
 const RANK_TOL: f64 = 1e-9;
 
+/// Refuses a model with closed loops for an `analysis` that treats the coordinates as
+/// independent ([`AnalysisError::ClosedLoops`]).
+pub(crate) fn refuse_loops<M: Model>(
+    model: &M,
+    analysis: &'static str,
+) -> Result<(), AnalysisError> {
+    let loops = &model.info().loops;
+    if loops.is_empty() {
+        Ok(())
+    } else {
+        Err(AnalysisError::ClosedLoops {
+            analysis,
+            loops: loops.iter().map(|l| l.name.clone()).collect(),
+        })
+    }
+}
+
 /// A static equilibrium of a model with closed loops.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ConstrainedEquilibrium {

@@ -484,13 +484,7 @@ pub fn simulate<M: Model>(
     options: &SimulationOptions,
 ) -> Result<Simulation, AnalysisError> {
     check_parameters(model, p)?;
-    let loops = &model.info().loops;
-    if !loops.is_empty() {
-        return Err(AnalysisError::ClosedLoops {
-            analysis: "nonlinear simulation",
-            loops: loops.iter().map(|l| l.name.clone()).collect(),
-        });
-    }
+    crate::constrained::refuse_loops(model, "nonlinear simulation")?;
     let names = coordinate_names(model);
     let inputs = input_names(model);
     check_vector("q0", "start coordinate", &names, q0)?;

@@ -53,8 +53,8 @@ impl ParamKind {
     /// What it is and what it must be, as a sentence: `a stiffness must not be negative`.
     pub fn requirement(self) -> &'static str {
         match self {
-            ParamKind::Mass => "a mass must be positive",
-            ParamKind::Inertia => "a moment of inertia must be positive",
+            ParamKind::Mass => "a mass must be positive (greater than 0)",
+            ParamKind::Inertia => "a moment of inertia must be positive (greater than 0)",
             ParamKind::Stiffness => "a stiffness must not be negative (0 or more)",
             ParamKind::Damping => "a damping coefficient must not be negative (0 or more)",
         }
@@ -64,8 +64,8 @@ impl ParamKind {
 /// What a parameter of this SI unit must satisfy beyond being finite, or `None`.
 pub fn requirement(si_unit: &str) -> Option<&'static str> {
     match si_unit.trim() {
-        "kg" => Some("a mass must be positive"),
-        "kg m^2" => Some("a moment of inertia must be positive"),
+        "kg" => Some("a mass must be positive (greater than 0)"),
+        "kg m^2" => Some("a moment of inertia must be positive (greater than 0)"),
         _ => None,
     }
 }

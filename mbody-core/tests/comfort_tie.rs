@@ -48,6 +48,7 @@ fn quarter_car() -> (Linearization, PointJacobian) {
         b_ud: dmatrix![0.0; c_t],
         static_forces: vec![0.0, 0.0],
         stiffness_mismatch: 0.0,
+        loops: None,
     };
     let points = PointJacobian {
         points: vec!["chassis".into()],

@@ -523,10 +523,14 @@ fn parameters_are_validated_by_their_unit_and_the_mass_matrix() {
                 name: "m".into(),
                 value: m,
                 unit: "kg".into(),
-                requirement: "a mass must be positive",
+                requirement: "a mass must be positive (greater than 0)",
             }
         );
-        assert!(e.to_string().contains("greater than 0 kg"), "{e}");
+        let text = e.to_string();
+        assert!(
+            text.contains(&format!("is {m} kg")) && text.contains("greater than 0)"),
+            "{text}"
+        );
     }
     // A negative stiffness is a physical (unstable) model, not an invalid one.
     let p = PadParams {

@@ -28,6 +28,7 @@ fn oscillator(m: f64, springs: &[(f64, f64)]) -> (Linearization, PointJacobian) 
         b_ud: row(|s| s.1),
         static_forces: vec![0.0],
         stiffness_mismatch: 0.0,
+        loops: None,
     };
     let points = PointJacobian {
         points: vec!["mass".into()],

@@ -19,7 +19,7 @@
 
 use std::time::Instant;
 
-use mbody_core::validate::check_value;
+use mbody_core::validate::check_parameter;
 use mbody_core::{AnalysisError, ModeKind, Model, Parameters, validate_parameters};
 use serde_json::{Map, Value, json};
 
@@ -181,7 +181,7 @@ impl<'m, M: Model> Api<'m, M> {
                         return Err(Malformed("`parameters` must be an object".into()));
                     };
                     for (name, v) in given {
-                        let Some(sym) = info.params.iter().find(|s| s.name == *name) else {
+                        let Some(k) = info.params.iter().position(|s| s.name == *name) else {
                             let valid: Vec<&str> =
                                 info.params.iter().map(|s| s.name.as_str()).collect();
                             return Err(Malformed(format!(
@@ -190,10 +190,12 @@ impl<'m, M: Model> Api<'m, M> {
                             )));
                         };
                         let checked = number(v)?.and_then(|x| {
-                            check_value(sym, x).map(|()| x).map_err(|e| e.to_string())
+                            check_parameter(info, k, x)
+                                .map(|()| x)
+                                .map_err(|e| e.to_string())
                         });
                         match checked
-                            .and_then(|x| input.params.set(&sym.name, x).map_err(|e| e.to_string()))
+                            .and_then(|x| input.params.set(name, x).map_err(|e| e.to_string()))
                         {
                             Ok(()) => {}
                             Err(e) => {

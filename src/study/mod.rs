@@ -38,7 +38,6 @@ mod render;
 mod stability;
 mod step_report;
 pub mod steps;
-mod units;
 
 pub use mbody_core::DamperContribution;
 use mbody_core::{
@@ -52,10 +51,10 @@ use mbody_core::{
 use crate::report::{ReportError, Svg, drawing};
 pub use comfort::{ComfortAnalysis, ComfortStudy};
 pub use kinds::{PoleKind, PoleNumbers, mode_frequency, mode_kind_name};
+pub use mbody_core::display::unit as display_unit;
 pub use stability::StabilityWords;
 pub use step_report::{step_plot, step_plots};
 pub use steps::{Nonlinear, StepAnalysis, StepOptions};
-pub use units::display_unit;
 
 /// What to study.
 #[derive(Debug, Clone, PartialEq, Default)]

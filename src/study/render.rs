@@ -10,9 +10,9 @@ use serde_json::{Map, Value, json};
 use super::comfort::{FIGURE as COMFORT_FIGURE, PLOT_SIZE as COMFORT_PLOT};
 use super::kinds::{PoleNumbers, mode_frequency, mode_kind_name};
 use super::step_report::{PLOT_SIZE, step_plots};
-use super::units::display_unit;
 use super::{Study, StudyError};
 use crate::report::{Block, HtmlReport, Table, sig, write_figure, write_file};
+use mbody_core::display::unit as display_unit;
 
 /// `name +0.93, other −0.41` for the first `n` components.
 pub(super) fn dominant(components: &[(String, f64)], n: usize) -> String {

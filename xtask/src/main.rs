@@ -1,7 +1,8 @@
 //! `cargo xtask`: the project's chores, run with nothing installed but the Rust toolchain.
 //!
 //! - `cargo xtask test [ARGS…]`: makes sure the system tools the tests need are there, then runs
-//!   the whole test suite, `cargo test --workspace --all-targets [ARGS…]`, and exits with its code.
+//!   the whole test suite, `cargo test --workspace --all-targets [ARGS…]`, then the documentation's
+//!   examples, `cargo test --workspace --doc [ARGS…]`, and exits with the first failing code.
 //!
 //! The one system tool is Chromium, which `tests/serve_browser.rs` drives headless. When it is
 //! missing and this process runs as root on a machine with `apt-get`, it is installed from the
@@ -19,7 +20,8 @@ const USAGE: &str = "usage: cargo xtask <task>
 
 tasks:
   test [ARGS...]   install what the tests need (Chromium, when missing and run as root), then run
-                   `cargo test --workspace --all-targets [ARGS...]`
+                   `cargo test --workspace --all-targets [ARGS...]`, then the doc tests,
+                   `cargo test --workspace --doc [ARGS...]`
   help             this text";
 
 fn main() -> ExitCode {
@@ -48,19 +50,26 @@ fn test(extra: Vec<String>) -> ExitCode {
         return ExitCode::FAILURE;
     }
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-    let status = Command::new(cargo)
-        .current_dir(workspace_root())
-        .args(["test", "--workspace", "--all-targets"])
-        .args(&extra)
-        .status();
-    match status {
-        Ok(s) if s.success() => ExitCode::SUCCESS,
-        Ok(s) => ExitCode::from(s.code().and_then(|c| u8::try_from(c).ok()).unwrap_or(1)),
-        Err(e) => {
-            eprintln!("xtask: could not run cargo: {e}");
-            ExitCode::FAILURE
+    // `--all-targets` builds and runs every test, example and bench target but not the
+    // documentation's examples, so those run second.
+    for targets in ["--all-targets", "--doc"] {
+        let status = Command::new(&cargo)
+            .current_dir(workspace_root())
+            .args(["test", "--workspace", targets])
+            .args(&extra)
+            .status();
+        match status {
+            Ok(s) if s.success() => {}
+            Ok(s) => {
+                return ExitCode::from(s.code().and_then(|c| u8::try_from(c).ok()).unwrap_or(1));
+            }
+            Err(e) => {
+                eprintln!("xtask: could not run cargo: {e}");
+                return ExitCode::FAILURE;
+            }
         }
     }
+    ExitCode::SUCCESS
 }
 
 /// The workspace root: the parent of this crate's manifest directory.
