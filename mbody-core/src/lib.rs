@@ -102,6 +102,10 @@
 //!         -> Result<(), SizeError> { none(s.q, out) }
 //!     fn contact_deflections(&self, _: &Values, s: &State, _: &mut (), out: &mut [f64])
 //!         -> Result<(), SizeError> { none(s.q, out) }
+//!     fn contact_deflections_dq(&self, _: &Values, s: &State, _: &mut (), out: &mut [f64])
+//!         -> Result<(), SizeError> { none(s.q, out) }
+//!     fn contact_deflections_du(&self, _: &Values, s: &State, _: &mut (), out: &mut [f64])
+//!         -> Result<(), SizeError> { none(s.q, out) }
 //!     fn kinetic_energy(&self, p: &Values, s: &State, _: &mut ()) -> Result<f64, SizeError> {
 //!         check_len("qd", s.qd.len(), 1)?;
 //!         Ok(0.5 * p.m * s.qd[0] * s.qd[0])
@@ -160,7 +164,7 @@
 //! #     coordinates: vec![symbol("y", "m", 0.5)],
 //! #     inputs: vec![], bodies: vec![], constraints: vec![], points: vec![], drawings: vec![],
 //! #     contacts: vec![], energy_terms: vec![], op_counts: vec![], loops: vec![],
-//! #     independent_constraints: 0,
+//! #     independent_constraints: 0, param_kinds: vec![],
 //! # };
 //!
 //! let model = Hanging(info);
