@@ -444,8 +444,7 @@ fn mudbike(set: &[(&str, f64)]) -> MudBikeParams {
 fn a_negative_suspension_stiffness_is_refused() {
     let p = mudbike(&[("k_sus", -1e5)]);
     let err = run(&MudBike, &p, &mudbike_study::options())
-        .err()
-        .expect("a study with a negative stiffness")
+        .expect_err("a study with a negative stiffness")
         .to_string();
     assert!(
         err.contains("`k_sus`") && err.contains("a stiffness must not be negative"),
