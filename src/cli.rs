@@ -88,6 +88,8 @@ pub fn usage<M: Model>(model: &M, defaults: &Defaults) -> String {
         .collect();
     format!(
         "usage: {p} [--speed V]... [--step H] [--t-end T] [--dt D] [--set NAME=VALUE]...\n\
+         {pad} [--pin NAME]... [--wheelbase F,R] [--tire-radius P] [--comfort POINT]\n\
+         {pad} [--roads A,B,...] [--max-distance A,B,MAX]... [--range Q,MIN,MAX]...\n\
          {pad} [--out DIR] [--json]\n\n\
          Analyses the {m} model: structure and energies, equilibrium, stiffness and stability,\n\
          undamped and damped modes, step responses; writes an HTML report and its figures\n\
