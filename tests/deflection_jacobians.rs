@@ -6,28 +6,14 @@
 //! The step `h = 1e-5 (1 + |x|)` leaves a truncation error `h² δ'''/6` and a rounding error
 //! `ε |δ| / h`; both are below `1e-7` of the entries' scale for these smooth measures.
 
+mod zoo_files;
+
 use mbody::core::deflection::deflection_jacobians;
 use mbody::core::{AnalysisError, Model, SizeError, State};
 use mbody_compiler::EvaluatedModel;
 
 fn models() -> Vec<(String, EvaluatedModel)> {
-    let dir = format!("{}/models", env!("CARGO_MANIFEST_DIR"));
-    let mut files: Vec<_> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "mbd"))
-        .collect();
-    files.sort();
-    files
-        .into_iter()
-        .map(|path| {
-            let text = std::fs::read_to_string(&path).unwrap();
-            let name = path.file_name().unwrap().to_string_lossy().into_owned();
-            let m = EvaluatedModel::compile(&text)
-                .unwrap_or_else(|e| panic!("{name}: {}", e[0].render(&name, &text)));
-            (name, m)
-        })
-        .collect()
+    zoo_files::evaluated()
 }
 
 fn deflections(m: &EvaluatedModel, q: &[f64], u: &[f64]) -> Vec<f64> {

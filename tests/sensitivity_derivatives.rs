@@ -5,27 +5,15 @@
 //! every parameter, and the directional derivatives `M'[v]`, `K'[v]`, `C'[v]` along a direction
 //! `v`. The step is `h = 1e-6 (1 + |x|)`; see `close` for the tolerance.
 
+mod zoo_files;
+
 use mbody::core::derivatives::ParameterDerivatives;
 use mbody::core::sensitivity::sensitivities;
 use mbody::core::{EquilibriumOptions, Linearization, Model, Parameters, SizeError, State};
 use mbody_compiler::{EvaluatedModel, Params};
 
 fn models() -> Vec<(String, EvaluatedModel)> {
-    let dir = format!("{}/models", env!("CARGO_MANIFEST_DIR"));
-    let mut files: Vec<_> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "mbd"))
-        .collect();
-    files.sort();
-    files
-        .into_iter()
-        .map(|path| {
-            let text = std::fs::read_to_string(&path).unwrap();
-            let name = path.file_name().unwrap().to_string_lossy().into_owned();
-            (name, EvaluatedModel::compile(&text).unwrap())
-        })
-        .collect()
+    zoo_files::evaluated()
 }
 
 type Eval<'a> = dyn Fn(&Params, &State, &mut [f64]) -> Result<(), SizeError> + 'a;

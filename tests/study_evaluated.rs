@@ -8,6 +8,7 @@
 
 mod common;
 
+mod zoo_files;
 use common::agree::{Count, same, study_json};
 use common::study::zoo_options as options;
 use mbody::core::Model;
@@ -90,14 +91,7 @@ fn with_nonlinear(file: &str, count: Count) {
 
 #[test]
 fn every_model_file_is_covered() {
-    let dir = format!("{}/models", env!("CARGO_MANIFEST_DIR"));
-    let mut files: Vec<String> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|f| f.ends_with(".mbd"))
-        .collect();
-    files.sort();
-    assert_eq!(files, COVERED);
+    assert_eq!(zoo_files::names(), COVERED);
 }
 
 #[test]

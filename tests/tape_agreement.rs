@@ -8,6 +8,7 @@
 //! macro call, and a model compiled from text has no name until it is given one
 //! (`EvaluatedModel::with_source`; `<inline>` before, as for `model!` on inline text).
 
+mod zoo_files;
 use mbody::core::derivatives::ParameterDerivatives;
 use mbody::core::{Model, ModelInfo, Parameters, SizeError, State};
 use mbody_compiler::{EvaluatedModel, FOREIGN_PARAMS, Function};
@@ -293,14 +294,7 @@ fn agree<M: ParameterDerivatives>(model: &M, file: &str, seed: u64) {
 
 #[test]
 fn every_model_file_is_covered() {
-    let dir = format!("{}/models", env!("CARGO_MANIFEST_DIR"));
-    let mut files: Vec<String> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|f| f.ends_with(".mbd"))
-        .collect();
-    files.sort();
-    assert_eq!(files, COVERED);
+    assert_eq!(zoo_files::names(), COVERED);
 }
 
 #[test]

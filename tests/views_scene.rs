@@ -15,6 +15,8 @@
 #[allow(dead_code)]
 mod serve_support;
 
+mod zoo_files;
+
 use std::io::{Read, Write};
 use std::net::{SocketAddr, TcpStream};
 use std::time::Duration;
@@ -31,23 +33,9 @@ use serde_json::Value;
 
 /// Every model of `models/`, evaluated.
 fn models() -> Vec<(String, EvaluatedModel)> {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models");
-    let mut files: Vec<_> = std::fs::read_dir(&dir)
-        .expect("models/")
-        .map(|e| e.expect("entry").path())
-        .filter(|p| p.extension().is_some_and(|e| e == "mbd"))
-        .collect();
-    files.sort();
-    assert!(files.len() >= 10, "the zoo: {files:?}");
-    files
-        .iter()
-        .map(|p| {
-            let text = std::fs::read_to_string(p).expect("model text");
-            let model = EvaluatedModel::compile(&text)
-                .unwrap_or_else(|e| panic!("{} compiles: {e:?}", p.display()));
-            (p.file_name().unwrap().to_string_lossy().into_owned(), model)
-        })
-        .collect()
+    let models = zoo_files::evaluated();
+    assert!(models.len() >= 10, "the zoo: {} models", models.len());
+    models
 }
 
 /// The reference coordinates of `model`.

@@ -226,8 +226,8 @@ pub struct Design {
     permutations: Vec<Vec<u32>>,
 }
 
-/// A uniform number in `[0, 1)` from a 64-bit word.
-fn unit(word: u64) -> f64 {
+/// A uniform number in `[0, 1)` from a 64-bit word: its top 53 bits as a fraction.
+pub(crate) fn unit(word: u64) -> f64 {
     (word >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
 }
 

@@ -246,6 +246,31 @@ fn dominant(names: &[String], free: &[usize], r: &DVector<f64>) -> Vec<(String, 
     v
 }
 
+/// The pinned coordinates at `q` with their residuals `g` (what holds them), and the residuals'
+/// Euclidean norm.
+fn pinned_coordinates(
+    names: &[String],
+    pinned_idx: &[usize],
+    q: &DVector<f64>,
+    g: &DVector<f64>,
+) -> (Vec<PinnedCoordinate>, f64) {
+    let pinned: Vec<PinnedCoordinate> = pinned_idx
+        .iter()
+        .map(|&i| PinnedCoordinate {
+            name: names[i].clone(),
+            index: i,
+            value: q[i],
+            residual: g[i],
+        })
+        .collect();
+    let norm = pinned
+        .iter()
+        .map(|c| c.residual.powi(2))
+        .sum::<f64>()
+        .sqrt();
+    (pinned, norm)
+}
+
 fn sub_vector(g: &DVector<f64>, idx: &[usize]) -> DVector<f64> {
     DVector::from_iterator(idx.len(), idx.iter().map(|&i| g[i]))
 }
@@ -449,20 +474,7 @@ pub fn find_equilibrium<M: Model>(
             CoordinateDirection::new(z.eigenvalue, &full, &names)
         })
         .collect();
-    let pinned: Vec<PinnedCoordinate> = pinned_idx
-        .iter()
-        .map(|&i| PinnedCoordinate {
-            name: names[i].clone(),
-            index: i,
-            value: q[i],
-            residual: g[i],
-        })
-        .collect();
-    let pinned_residual = pinned
-        .iter()
-        .map(|c| c.residual.powi(2))
-        .sum::<f64>()
-        .sqrt();
+    let (pinned, pinned_residual) = pinned_coordinates(&names, &pinned_idx, &q, &g);
     let contacts = contacts_at_rest(model, p, q.as_slice(), &u, &mut scratch)?;
     Ok(Equilibrium {
         coordinates: names,
@@ -552,20 +564,7 @@ fn loop_equilibrium<M: Model>(
     let free_names: Vec<String> = free_idx.iter().map(|&i| names[i].clone()).collect();
     let (_, free_zero) = null_space(&symmetric(&free_basis), &free_names, options.tol_null)?;
     let free_zero_stiffness = lift(&free_basis, free_zero);
-    let pinned: Vec<PinnedCoordinate> = pinned_idx
-        .iter()
-        .map(|&i| PinnedCoordinate {
-            name: names[i].clone(),
-            index: i,
-            value: q[i],
-            residual: g[i],
-        })
-        .collect();
-    let pinned_residual = pinned
-        .iter()
-        .map(|c| c.residual.powi(2))
-        .sum::<f64>()
-        .sqrt();
+    let (pinned, pinned_residual) = pinned_coordinates(&names, pinned_idx, &q, &g);
     let contacts = contacts_at_rest(model, p, &sol.q, &u, &mut scratch)?;
     Ok(Equilibrium {
         joints: joint_forces(info, &sol.lambda, &jac),

@@ -176,7 +176,7 @@ pub fn phases(seed: u64, count: usize) -> Vec<f64> {
     key[..8].copy_from_slice(&seed.to_le_bytes());
     let mut rng = ChaCha20Rng::from_seed(key);
     (0..count)
-        .map(|_| TAU * ((rng.next_u64() >> 11) as f64 * 2f64.powi(-53)))
+        .map(|_| TAU * crate::design::unit(rng.next_u64()))
         .collect()
 }
 
