@@ -207,5 +207,7 @@ fn the_served_page_follows_edits_of_the_file() {
     assert!(errors.is_empty(), "the page reported errors: {errors:#?}");
     drop(b);
     drop(served);
-    std::fs::remove_dir_all(&dir).unwrap();
+    // Best effort: Chromium's helper processes may still be writing their profile under `dir`
+    // as it goes (a leftover stays in the system's temporary directory).
+    let _ = std::fs::remove_dir_all(&dir);
 }
