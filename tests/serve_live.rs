@@ -169,6 +169,33 @@ fn the_model_follows_its_file() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// An edit made as soon as the server is up, before its watcher has looked at the file even
+/// once, is a change too: the watcher starts from the file as the first model was loaded.
+#[test]
+fn an_edit_before_the_first_look_is_seen() {
+    let dir = scratch_dir("live-early");
+    let path = dir.join("pendulum.mbd");
+    std::fs::write(&path, PENDULUM).unwrap();
+    let mut o = options();
+    o.poll = Duration::from_millis(500);
+    let live = Live::start(&path, o);
+    save(
+        &path,
+        &PENDULUM.replace("param m = 3 kg", "param m = 4.5 kg"),
+    );
+    let mut events = Events::open(live.addr);
+    assert_eq!(events.next("model", WAIT).unwrap()["version"], 0);
+    assert_eq!(
+        events
+            .next("model", WAIT)
+            .expect("the edit reaches the page")["version"],
+        1
+    );
+    assert_eq!(page_default(live.addr, "m"), "4.5");
+    live.stop();
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn heartbeats_keep_coming_and_gone_clients_are_noticed() {
     let dir = scratch_dir("live-heartbeat");

@@ -50,7 +50,8 @@ fn serve(file: &Path) -> Served {
     }
 }
 
-/// An open `GET /api/events`.
+/// An open `GET /api/events`; its first `event: model` (sent on connect) is taken before the
+/// timing starts.
 struct Events {
     stream: TcpStream,
     text: String,
@@ -124,6 +125,7 @@ fn live(c: &mut Criterion) {
     std::fs::write(&file, MUDBIKE).expect("the model file");
     let served = serve(&file);
     let mut events = Events::open(&served.addr);
+    events.next_model();
     let mut mass = 70;
     let mut edit = |file: &Path| {
         mass = if mass == 70 { 71 } else { 70 };

@@ -33,6 +33,31 @@ pub fn human(file: &str, text: &str, errors: &[Diagnostic]) -> String {
     s
 }
 
+/// The errors of a served model's file as [`human`] shows them, from the renderings that the
+/// page gets: the first [`MAX_ERRORS`] (the source passes one more when there are more, since
+/// it does not count the rest).
+pub fn served(file: &str, errors: &[mbody::serve::Diagnostic]) -> String {
+    let mut s = String::new();
+    for d in errors.iter().take(MAX_ERRORS) {
+        s.push_str("error: ");
+        s.push_str(&d.rendered);
+        s.push_str("\n\n");
+    }
+    let n = errors.len();
+    if n > MAX_ERRORS {
+        s.push_str(&format!("error: {file}: and more errors\n\n"));
+        s.push_str(&format!(
+            "error: `{file}` is not a valid model: more than {MAX_ERRORS} errors"
+        ));
+    } else {
+        s.push_str(&format!(
+            "error: `{file}` is not a valid model: {n} error{}",
+            if n == 1 { "" } else { "s" }
+        ));
+    }
+    s
+}
+
 /// One error as one line of JSON: `file`, `line`, `column`, `end_line`, `end_column`,
 /// `severity` (`"error"`), `message`, `hints` (an array, empty where the compiler has none) and
 /// `rendered` (the text [`human`] shows for it).

@@ -12,7 +12,7 @@
 
 use std::path::PathBuf;
 
-use mbody::serve::{Diagnostic, ModelSource, ServeOptions, Server};
+use mbody::serve::{Diagnostic, ModelSource, ServeError, ServeOptions, Server};
 use mbody::study::StudyOptions;
 use mbody_compiler::{EvaluatedModel, line_col};
 use mbody_core::Model;
@@ -119,14 +119,15 @@ struct FileSource {
 }
 
 impl FileSource {
-    /// The evaluated model of the file's text now.
+    /// The evaluated model of the file's text now, or its first [`mbody_compiler::MAX_ERRORS`]
+    /// errors and one more when there are more.
     fn compile(&self, text: &str) -> Result<EvaluatedModel, Vec<Diagnostic>> {
         EvaluatedModel::compile(text)
             .map(|m| m.with_source(&self.file))
             .map_err(|errors| {
                 errors
                     .iter()
-                    .take(mbody_compiler::MAX_ERRORS)
+                    .take(mbody_compiler::MAX_ERRORS + 1)
                     .map(|d| {
                         let (line, column) = line_col(text, d.span.start.min(text.len()));
                         Diagnostic {
@@ -176,34 +177,28 @@ fn study(pinned: &[String]) -> StudyOptions {
 /// Serves the file until the process ends.
 pub fn run(options: &Options, out: &mut Stdout) -> Code {
     let file = options.file.to_string_lossy().into_owned();
-    let text = match input::read(&options.file) {
-        Ok(text) => text,
-        Err(e) => {
-            error_line(&format!("mbody serve: {e}"));
-            return Code::Usage;
-        }
-    };
-    let model = match EvaluatedModel::compile(&text) {
-        Ok(m) => m.with_source(&file),
-        Err(errors) => {
-            error_line(&diagnostics::human(&file, &text, &errors));
-            return Code::Failed;
-        }
-    };
+    if let Err(e) = input::read(&options.file) {
+        error_line(&format!("mbody serve: {e}"));
+        return Code::Usage;
+    }
     let mut serve = ServeOptions::new(study(&options.pinned));
     serve.port = options.port;
-    let name = model.info().name.clone();
     let source = FileSource {
         path: options.file.clone(),
         file: file.clone(),
     };
-    let server = match Server::live(model, source, serve) {
+    let server = match Server::live(source, serve) {
         Ok(s) => s,
+        Err(ServeError::Model(errors)) => {
+            error_line(&diagnostics::served(&file, &errors));
+            return Code::Failed;
+        }
         Err(e) => {
             error_line(&format!("mbody serve: {e}"));
             return Code::Failed;
         }
     };
+    let name = server.model().info().name.clone();
     let address = match server.local_addr() {
         Ok(a) => a,
         Err(e) => {

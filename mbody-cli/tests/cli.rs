@@ -475,6 +475,14 @@ fn empty_and_hostile_model_text_gets_the_compilers_errors() {
         assert_code(&o, 1);
         let first = format!("error: {}\n\n", errors[0].render(&file, &text));
         assert!(stderr(&o).starts_with(&first), "{name}: {}", stderr(&o));
+        let served = mbody(&["serve", "--port", "0", &file]);
+        assert_code(&served, 1);
+        assert_eq!(stdout(&served), "", "{name}: no address for a broken model");
+        assert_eq!(
+            stderr(&served),
+            stderr(&o),
+            "{name}: serve shows the errors as check"
+        );
     }
 }
 

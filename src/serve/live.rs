@@ -120,7 +120,7 @@ pub fn frames(sent: Option<&State>, now: &State) -> String {
 
 /// A file's fingerprint: modification time, size and content hash, or why it cannot be read.
 #[derive(Debug, Clone, PartialEq, Eq)]
-enum Print {
+pub enum Print {
     Read(Option<SystemTime>, u64, u64),
     Failed(std::io::ErrorKind),
 }
@@ -140,13 +140,18 @@ fn print(path: &Path) -> Print {
     read.unwrap_or_else(|e| Print::Failed(e.kind()))
 }
 
+/// The fingerprints of `files` now.
+pub fn fingerprints(files: &[PathBuf]) -> Vec<Print> {
+    files.iter().map(|f| print(f)).collect()
+}
+
 /// The fingerprints of `files`, read until two readings in a row agree (at most
 /// [`MAX_SETTLE_READS`] readings).
 fn settled(files: &[PathBuf]) -> Vec<Print> {
-    let mut last: Vec<Print> = files.iter().map(|f| print(f)).collect();
+    let mut last = fingerprints(files);
     for _ in 0..MAX_SETTLE_READS {
         std::thread::sleep(SETTLE);
-        let now: Vec<Print> = files.iter().map(|f| print(f)).collect();
+        let now = fingerprints(files);
         if now == last {
             break;
         }
@@ -163,9 +168,11 @@ pub struct Watcher {
 
 impl Watcher {
     /// Watches `files` every `poll` and sends [`Work::Reload`] to `work` when they have
-    /// changed and settled. The list can be replaced while it runs.
+    /// changed from `known` (their fingerprints when the current model was loaded) and
+    /// settled. The list can be replaced while it runs.
     pub fn start(
         files: Arc<Mutex<Vec<PathBuf>>>,
+        known: Vec<Print>,
         poll: Duration,
         work: mpsc::Sender<Work>,
     ) -> std::io::Result<Watcher> {
@@ -176,17 +183,16 @@ impl Watcher {
             .spawn(move || {
                 let list = || files.lock().map(|f| f.clone()).unwrap_or_default();
                 let mut watched = list();
-                let mut known: Vec<Print> = watched.iter().map(|f| print(f)).collect();
+                let mut known = known;
                 while on.load(Ordering::SeqCst) {
-                    std::thread::sleep(poll);
                     let now = list();
                     if now != watched {
                         watched = now;
-                        known = watched.iter().map(|f| print(f)).collect();
+                        known = fingerprints(&watched);
                         continue;
                     }
-                    let prints: Vec<Print> = watched.iter().map(|f| print(f)).collect();
-                    if prints == known {
+                    if fingerprints(&watched) == known {
+                        std::thread::sleep(poll);
                         continue;
                     }
                     known = settled(&watched);

@@ -66,7 +66,7 @@ use tokio::sync::{Notify, watch};
 
 use crate::study::{Study, StudyError, StudyOptions};
 use http::{HttpError, Request, Response};
-use live::{State, Watcher};
+use live::{Print, State, Watcher, fingerprints};
 use transport::{Answer, Gauge, Limits, Work};
 
 /// The port [`serve`] uses unless told otherwise.
@@ -148,6 +148,8 @@ pub enum ServeError {
     },
     /// Another I/O failure of the listening socket.
     Io(std::io::Error),
+    /// The first model of a live server's files could not be loaded: what is wrong with them.
+    Model(Vec<Diagnostic>),
 }
 
 impl std::fmt::Display for ServeError {
@@ -158,6 +160,18 @@ impl std::fmt::Display for ServeError {
                 "cannot listen on {address}: {source} (choose another port with --port N)"
             ),
             ServeError::Io(e) => write!(f, "server socket failed: {e}"),
+            ServeError::Model(diagnostics) => {
+                let n = diagnostics.len();
+                write!(
+                    f,
+                    "the model has {n} error{}",
+                    if n == 1 { "" } else { "s" }
+                )?;
+                for d in diagnostics {
+                    write!(f, "\n{}", d.rendered)?;
+                }
+                Ok(())
+            }
         }
     }
 }
@@ -167,6 +181,7 @@ impl std::error::Error for ServeError {
         match self {
             ServeError::Bind { source, .. } => Some(source),
             ServeError::Io(e) => Some(e),
+            ServeError::Model(_) => None,
         }
     }
 }
@@ -220,6 +235,8 @@ enum Models<'m, M: Model> {
     Live {
         model: M,
         source: Box<dyn ModelSource<Model = M> + 'm>,
+        /// The fingerprints of the source's files as they were when `model` was loaded.
+        prints: Vec<Print>,
     },
 }
 
@@ -254,15 +271,30 @@ impl<'m, M: Model> Server<'m, M> {
         Self::with_models(Models::Fixed(model), options)
     }
 
-    /// Binds `127.0.0.1:options.port` for `model`, which `source` replaces whenever its files
-    /// change (see the module docs).
+    /// Loads the first model from `source` and binds `127.0.0.1:options.port` for it; the
+    /// source replaces it whenever its files change (see the module docs). The files'
+    /// fingerprints are taken before that first load, so an edit made at any time after this
+    /// call begins is seen. A first load that fails is [`ServeError::Model`].
     pub fn live(
-        model: M,
-        source: impl ModelSource<Model = M> + 'm,
+        mut source: impl ModelSource<Model = M> + 'm,
         options: ServeOptions,
     ) -> Result<Self, ServeError> {
+        let before = source.files();
+        let mut prints = fingerprints(&before);
+        let model = source.load().map_err(ServeError::Model)?;
+        let after = source.files();
+        if after != before {
+            prints = fingerprints(&after);
+        }
         let source = Box::new(source);
-        Self::with_models(Models::Live { model, source }, options)
+        Self::with_models(
+            Models::Live {
+                model,
+                source,
+                prints,
+            },
+            options,
+        )
     }
 
     fn with_models(models: Models<'m, M>, options: ServeOptions) -> Result<Self, ServeError> {
@@ -289,6 +321,11 @@ impl<'m, M: Model> Server<'m, M> {
     pub fn with_compute(mut self, compute: Compute<M>) -> Self {
         self.compute = compute;
         self
+    }
+
+    /// The model served now: a live server's first model until [`run`](Self::run).
+    pub fn model(&self) -> &M {
+        self.models.model()
     }
 
     /// The bound address (the port chosen when [`ServeOptions::port`] is 0).
@@ -361,9 +398,12 @@ impl<'m, M: Model> Server<'m, M> {
         let files: Arc<Mutex<Vec<PathBuf>>> = Arc::default();
         let watcher = match &models {
             Models::Fixed(_) => None,
-            Models::Live { source, .. } => {
+            Models::Live { source, prints, .. } => {
                 *files.lock().unwrap_or_else(|e| e.into_inner()) = source.files();
-                Some(Watcher::start(files.clone(), options.poll, jobs).map_err(ServeError::Io)?)
+                Some(
+                    Watcher::start(files.clone(), prints.clone(), options.poll, jobs)
+                        .map_err(ServeError::Io)?,
+                )
             }
         };
         let mut version = 0;
@@ -374,7 +414,7 @@ impl<'m, M: Model> Server<'m, M> {
                     job.answer(|body| api.compute(body));
                 }
                 Work::Reload => {
-                    let Models::Live { model, source } = &mut models else {
+                    let Models::Live { model, source, .. } = &mut models else {
                         continue;
                     };
                     let loaded =

@@ -78,11 +78,11 @@ impl Live {
     /// Serves the model file at `path` (which must compile) with `options` on port 0.
     pub fn start(path: &Path, mut options: ServeOptions) -> Live {
         options.port = 0;
-        let mut source = FileSource(path.to_path_buf());
-        let model = source.load().expect("the first model compiles");
+        let source = FileSource(path.to_path_buf());
         let (tx, rx) = std::sync::mpsc::channel();
         let thread = std::thread::spawn(move || {
-            let server = Server::live(model, source, options).expect("binds 127.0.0.1:0");
+            let server =
+                Server::live(source, options).expect("the first model compiles; binds 127.0.0.1:0");
             tx.send((
                 server.local_addr().expect("address"),
                 server.monitor(),
