@@ -40,6 +40,7 @@ mbody::model!("models/cart_pendulum.mbd");
 mbody::model!("models/cart_pendulum_inverted.mbd");
 mbody::model!("models/ostrad_adagio.mbd");
 mbody::model!("models/radical.mbd");
+mbody::model!("models/horst_link.mbd");
 
 fn out_dir(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("mbody-study-zoo-{}-{name}", std::process::id()));
@@ -265,6 +266,42 @@ fn the_inverted_cart_pendulum_is_unstable_along_its_angle() {
         "{summary}"
     );
     assert!(first_note < summary.find("Part 1").expect("part 1"));
+}
+
+/// The Horst-link bike, a model with a closed loop, rests stable with its ring layers unwound:
+/// each rim is free on its hub but for the layer's torque 2π k r_rim r_tire sin(θ_tire − θ_rim),
+/// so at rest the two angles agree (a stable minimum) or differ by π (a maximum). The report
+/// counts the loop's two equations in the degrees of freedom.
+#[test]
+fn the_horst_link_bike_rests_stable_with_its_loop_counted() {
+    let (s, json) = whole_study(
+        &HorstLink,
+        &HorstLinkParams::default(),
+        &options(
+            Some(("front_tire", "rear_tire")),
+            Some("r_tire"),
+            "rider",
+            &["th_tF"],
+        ),
+    );
+    assert!(s.is_stable(), "{}", s.stability_sentence());
+    assert_eq!(json["stable"], true);
+    let q = |name: &str| {
+        let e = &s.equilibrium;
+        e.q[e.coordinates.iter().position(|c| c == name).expect(name)]
+    };
+    for (rim, tire) in [("th_F", "th_tF"), ("th_B", "th_tB")] {
+        let wound = q(tire) - q(rim);
+        assert!(
+            wound.sin().abs() < 1e-9 && wound.cos() > 0.0,
+            "{rim}, {tire}: the layer is wound by {wound} rad at rest"
+        );
+    }
+    let summary = s.summary();
+    assert!(
+        summary.contains("14 - 2 = 12 degrees of freedom"),
+        "{summary}"
+    );
 }
 
 /// Sends one compute request and reads the answer: (status, JSON body).

@@ -76,20 +76,33 @@ impl Study {
             1,
             "Part 1: model, kinematics, energies, equations".into(),
         )];
-        b.push(Block::Paragraph(format!(
+        let bodies = format!(
             "{} ({}). {} rigid bodies move in the plane, 3 coordinates each (x, y, angle): {} \
-             coordinates. The joints eliminate {} of them, so the model has {} - {} = {} degrees \
-             of freedom, described by the {} generalized coordinates below.",
+             coordinates. The joints eliminate {} of them",
             info.name,
             info.description,
             nb,
             3 * nb,
-            nc,
-            3 * nb,
-            nc,
-            3 * nb - nc,
-            info.dof()
-        )));
+            nc
+        );
+        b.push(Block::Paragraph(if info.loops.is_empty() {
+            format!(
+                "{bodies}, so the model has {} - {} = {} degrees of freedom, described by the {} \
+                 generalized coordinates below.",
+                3 * nb,
+                nc,
+                3 * nb - nc,
+                info.dof()
+            )
+        } else {
+            format!(
+                "{bodies}, leaving {} - {} = {} generalized coordinates, below; closed loops \
+                 tie them together (after the table).",
+                3 * nb,
+                nc,
+                info.dof()
+            )
+        }));
         let mut t = Table::new(
             "Bodies and constraints",
             &[
@@ -148,6 +161,9 @@ impl Study {
             "Every constraint is holonomic: poses, pins and sliders are relations between \
              positions{rolling}."
         )));
+        if !info.loops.is_empty() {
+            b.push(Block::Paragraph(loop_sentence(info)));
+        }
         let mut t = Table::new(
             "Generalized coordinates q",
             &["#", "name", "unit", "meaning"],
@@ -898,4 +914,49 @@ fn wrap(text: &str, width: usize) -> String {
         line += word;
     }
     out + &line
+}
+
+/// What the closed loops of `info` add to the count of part 1: each loop, its bodies and
+/// equations, and the degrees of freedom left.
+fn loop_sentence(info: &mbody_core::ModelInfo) -> String {
+    let each: Vec<String> = info
+        .loops
+        .iter()
+        .map(|l| {
+            let what = match l.kind {
+                mbody_core::LoopKind::Pin => "a pin",
+                mbody_core::LoopKind::Slider => "a slider",
+                mbody_core::LoopKind::Constraint => "a constraint",
+            };
+            format!(
+                "{} ({what} of {} equation{}, through {})",
+                l.name,
+                l.equations,
+                if l.equations == 1 { "" } else { "s" },
+                l.bodies.join(", ")
+            )
+        })
+        .collect();
+    let r = info.equation_count();
+    let independent = info.independent_constraints;
+    let dependent = if independent < r {
+        format!(", of which {independent} are independent")
+    } else {
+        String::new()
+    };
+    format!(
+        "The coordinates are not independent: {} {}, {r} equation{} \
+         Φ(q) = 0{dependent}. So the model has {} - {independent} = {} degrees of freedom; \
+         the analyses hold Φ = 0 and work on those {}.",
+        each.join(" and "),
+        if info.loops.len() == 1 {
+            "closes a kinematic loop"
+        } else {
+            "close kinematic loops"
+        },
+        if r == 1 { "" } else { "s" },
+        info.dof(),
+        info.mobility(),
+        info.mobility(),
+    )
 }
