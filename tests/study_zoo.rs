@@ -297,11 +297,8 @@ fn the_horst_link_bike_rests_stable_with_its_loop_counted() {
             "{rim}, {tire}: the layer is wound by {wound} rad at rest"
         );
     }
-    let summary = s.summary();
-    assert!(
-        summary.contains("14 - 2 = 12 degrees of freedom"),
-        "{summary}"
-    );
+    let words = s.summary().split_whitespace().collect::<Vec<_>>().join(" ");
+    assert!(words.contains("14 - 2 = 12 degrees of freedom"), "{words}");
 }
 
 /// Sends one compute request and reads the answer: (status, JSON body).
