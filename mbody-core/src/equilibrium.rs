@@ -280,6 +280,24 @@ fn sub_matrix(k: &DMatrix<f64>, idx: &[usize]) -> DMatrix<f64> {
 }
 
 /// Finds a static equilibrium `∂V/∂q = 0` of `model` (see the module docs).
+///
+/// The quarter car of the README: the tire carries both masses, the suspension the body, so
+/// `z_u = r − (m_s + m_u) g / k_t` and `z_s = z_u + L_s − m_s g / k_s`:
+///
+/// ```
+/// use mbody_compiler::EvaluatedModel;
+/// use mbody_core::{EquilibriumOptions, Model, find_equilibrium};
+///
+/// let car = EvaluatedModel::compile(include_str!("../../models/quarter_car.mbd"))
+///     .expect("the README's quarter car compiles");
+/// let p = car.params();
+/// let (m_s, m_u, k_s, k_t, l_s, r, g) = (300.0, 40.0, 20e3, 200e3, 0.3, 0.3, 9.81);
+/// let eq = find_equilibrium(&car, &p, &EquilibriumOptions::default())?;
+/// let z_u = r - (m_s + m_u) * g / k_t;
+/// let z_s = z_u + l_s - m_s * g / k_s;
+/// assert!((eq.q[0] - z_s).abs() < 1e-12 && (eq.q[1] - z_u).abs() < 1e-12);
+/// # Ok::<(), mbody_core::AnalysisError>(())
+/// ```
 pub fn find_equilibrium<M: Model>(
     model: &M,
     p: &M::Params,

@@ -268,6 +268,29 @@ fn linearize_with<M: Model>(
 
 impl Linearization {
     /// Linearizes `model` about a computed equilibrium (its `q` and inputs `u`).
+    ///
+    /// The quarter car's matrices are those of two masses on two springs:
+    /// `K = [[k_s, −k_s], [−k_s, k_s + k_t]]`, and the road enters through the tire,
+    /// `B_u = [0, k_t]ᵀ`:
+    ///
+    /// ```
+    /// use mbody_compiler::EvaluatedModel;
+    /// use mbody_core::{EquilibriumOptions, Linearization, Model, find_equilibrium};
+    ///
+    /// let car = EvaluatedModel::compile(include_str!("../../models/quarter_car.mbd"))
+    ///     .expect("the README's quarter car compiles");
+    /// let p = car.params();
+    /// let (m_s, m_u, k_s, k_t, l_s, r, g) = (300.0, 40.0, 20e3, 200e3, 0.3, 0.3, 9.81);
+    /// let eq = find_equilibrium(&car, &p, &EquilibriumOptions::default())?;
+    /// let lin = Linearization::at_equilibrium(&car, &p, &eq)?;
+    /// let k = &lin.stiffness;
+    /// assert!((k[(0, 0)] - k_s).abs() < 1e-9 && (k[(0, 1)] + k_s).abs() < 1e-9);
+    /// assert!((k[(1, 1)] - (k_s + k_t)).abs() < 1e-9);
+    /// assert!((lin.b_u[(1, 0)] - k_t).abs() < 1e-9 && lin.b_u[(0, 0)] == 0.0);
+    /// assert!((lin.mass[(0, 0)] - m_s).abs() < 1e-12 && (lin.mass[(1, 1)] - m_u).abs() < 1e-12);
+    /// # let _ = (l_s, r, g);
+    /// # Ok::<(), mbody_core::AnalysisError>(())
+    /// ```
     pub fn at_equilibrium<M: Model>(
         model: &M,
         p: &M::Params,

@@ -168,6 +168,26 @@ pub struct DampedModes {
 }
 
 /// The undamped modes with the default thresholds.
+///
+/// For the quarter car, `det(K − ω² M) = 0` gives `ω₁² ω₂² = det K / det M = k_s k_t / (m_s m_u)`
+/// and `ω₁² + ω₂² = k_s / m_s + (k_s + k_t) / m_u`:
+///
+/// ```
+/// use mbody_compiler::EvaluatedModel;
+/// use mbody_core::{EquilibriumOptions, Linearization, Model, find_equilibrium, undamped_modes};
+///
+/// let car = EvaluatedModel::compile(include_str!("../../models/quarter_car.mbd"))
+///     .expect("the README's quarter car compiles");
+/// let p = car.params();
+/// let (m_s, m_u, k_s, k_t, l_s, r, g) = (300.0, 40.0, 20e3, 200e3, 0.3, 0.3, 9.81);
+/// let eq = find_equilibrium(&car, &p, &EquilibriumOptions::default())?;
+/// let modes = undamped_modes(&Linearization::at_equilibrium(&car, &p, &eq)?)?;
+/// let w2: Vec<f64> = modes.modes.iter().map(|m| m.omega * m.omega).collect();
+/// assert!((w2[0] * w2[1] / (k_s * k_t / (m_s * m_u)) - 1.0).abs() < 1e-9);
+/// assert!(((w2[0] + w2[1]) / (k_s / m_s + (k_s + k_t) / m_u) - 1.0).abs() < 1e-9);
+/// # let _ = (l_s, r, g);
+/// # Ok::<(), mbody_core::AnalysisError>(())
+/// ```
 pub fn undamped_modes(lin: &Linearization) -> Result<UndampedModes, AnalysisError> {
     undamped_modes_with(lin, &ModeOptions::default())
 }
@@ -356,6 +376,35 @@ pub fn undamped_modes_with(
 }
 
 /// The exact damped poles with the default thresholds.
+///
+/// The poles are the roots of `det(s² M + s C + K) = 0`: their product over all four is
+/// `det K / det M` and their sum `−tr(M⁻¹ C)`. For the quarter car, with `c_s` and `c_t` on
+/// the suspension and the tire:
+///
+/// ```
+/// use mbody_compiler::EvaluatedModel;
+/// use mbody_core::{EquilibriumOptions, Linearization, Model, damped_modes, find_equilibrium};
+///
+/// let car = EvaluatedModel::compile(include_str!("../../models/quarter_car.mbd"))
+///     .expect("the README's quarter car compiles");
+/// let p = car.params();
+/// let (m_s, m_u, k_s, k_t, l_s, r, g) = (300.0, 40.0, 20e3, 200e3, 0.3, 0.3, 9.81);
+/// let (c_s, c_t) = (1.5e3, 50.0);
+/// let eq = find_equilibrium(&car, &p, &EquilibriumOptions::default())?;
+/// let poles = damped_modes(&Linearization::at_equilibrium(&car, &p, &eq)?)?;
+/// assert_eq!(poles.oscillatory.len(), 2, "body and wheel hop, both underdamped");
+/// let (mut sum, mut product) = (0.0, 1.0);
+/// for pole in &poles.oscillatory {
+///     let s = pole.eigenvalue;
+///     assert!(s.re < 0.0, "a decaying pole");
+///     sum += 2.0 * s.re;
+///     product *= s.norm_sqr();
+/// }
+/// assert!((sum / -(c_s / m_s + (c_s + c_t) / m_u) - 1.0).abs() < 1e-9);
+/// assert!((product / (k_s * k_t / (m_s * m_u)) - 1.0).abs() < 1e-9);
+/// # let _ = (l_s, r, g);
+/// # Ok::<(), mbody_core::AnalysisError>(())
+/// ```
 pub fn damped_modes(lin: &Linearization) -> Result<DampedModes, AnalysisError> {
     damped_modes_with(lin, &ModeOptions::default())
 }

@@ -475,6 +475,36 @@ fn apply_jumps<M: Model>(
 }
 
 /// Simulates `model` from `(q0, q̇0)` at `t = 0` under `road` (see the module docs).
+///
+/// The quarter car let go 1 cm above its equilibrium on a flat road: undamped it would
+/// exchange energy forever; with its dampers the motion dies out and it comes back to rest,
+/// and `T + V` never rises above its start:
+///
+/// ```
+/// use mbody_compiler::EvaluatedModel;
+/// use mbody_core::{
+///     EquilibriumOptions, Model, Profile, RoadInput, SampleGrid, SimulationOptions,
+///     find_equilibrium, simulate,
+/// };
+///
+/// let car = EvaluatedModel::compile(include_str!("../../models/quarter_car.mbd"))
+///     .expect("the README's quarter car compiles");
+/// let p = car.params();
+/// let eq = find_equilibrium(&car, &p, &EquilibriumOptions::default())?;
+/// let start = [eq.q[0] + 0.01, eq.q[1]];
+/// let flat = RoadInput::new(vec![Profile::Zero])?;
+/// let options = SimulationOptions {
+///     grid: SampleGrid { t_end: 4.0, dt: 0.01 },
+///     ..SimulationOptions::default()
+/// };
+/// let run = simulate(&car, &p, &start, &[0.0, 0.0], &flat, &options)?;
+/// let h = &run.history;
+/// let last = h.t.len() - 1;
+/// assert!((h.q[(0, last)] - eq.q[0]).abs() < 1e-5 && (h.q[(1, last)] - eq.q[1]).abs() < 1e-5);
+/// let energy = h.energy.as_ref().expect("a simulation gives T and V").total();
+/// assert!(energy.iter().all(|&e| e <= energy[0] + 1e-6));
+/// # Ok::<(), mbody_core::AnalysisError>(())
+/// ```
 pub fn simulate<M: Model>(
     model: &M,
     p: &M::Params,
