@@ -13,13 +13,17 @@ use common::modal::{envelope, modal_damping_ratios};
 use common::study::{ideal_step, mudbike_linearization, mudbike_spec};
 use mbody::cli;
 use mbody::core::{
-    ComfortOptions, Complex, PointJacobian, RoadClass, SampleGrid, Weighting, comfort,
+    ComfortOptions, Complex, Model, PointJacobian, RoadClass, SampleGrid, Weighting, comfort,
 };
 use mbody::study::steps;
+use mudbike_hand::{N, hand};
 use serde_json::Value;
 use zoo_support::{assert_poles, generalized_eigen};
 
 mbody::model!("models/mudbike.mbd");
+
+#[path = "zoo_support/mudbike_hand.rs"]
+mod mudbike_hand;
 
 #[path = "../examples/support/mudbike_study.rs"]
 mod mudbike_study;
@@ -490,32 +494,64 @@ fn report_and_figures_are_written() {
     assert_eq!(j["step_response"]["5"]["t_end"], 0.5);
 }
 
+/// `--set k_sus=2e5` against the hand derivation at that stiffness: the equilibrium the JSON
+/// gives is a root of the hand-written `∂V/∂q`, and its frequencies are those of the
+/// hand-written `M`, `K` there; the suspension mode rises.
 #[test]
-fn stiffer_suspension_raises_the_suspension_mode() {
-    let suspension_frequency = |args: &[&str]| {
-        let mut all = SHORT.to_vec();
-        all.extend_from_slice(args);
-        let j = json(&all, &temp_dir("mudbike_set"));
-        let s = j["coordinates"]
+fn set_stiffness_against_the_hand_derivation() {
+    let frequencies = |j: &Value| -> Vec<f64> {
+        j["frequencies_hz"]
             .as_array()
-            .expect("coordinates")
+            .expect("frequencies")
             .iter()
-            .position(|c| c == "s")
-            .expect("s");
-        let shares = j["modal_energy_shares"].as_array().expect("shares");
-        let (r, _) = shares
-            .iter()
-            .enumerate()
-            .filter_map(|(r, sh)| sh.as_array().and_then(|v| v.get(s)).map(|x| (r, f(x))))
-            .max_by(|a, b| a.1.total_cmp(&b.1))
-            .expect("an elastic mode");
-        f(&j["frequencies_hz"][r])
+            .map(f)
+            .collect()
     };
-    let base = suspension_frequency(&[]);
-    let stiff = suspension_frequency(&["--set", "k_sus=2e5"]);
+    let mut all = SHORT.to_vec();
+    all.extend_from_slice(&["--set", "k_sus=2e5"]);
+    let stiff = json(&all, &temp_dir("mudbike_set"));
+    let p = MudBikeParams {
+        k_sus: 2e5,
+        ..MudBikeParams::default()
+    };
+    let q: Vec<f64> = MudBike
+        .info()
+        .coordinates
+        .iter()
+        .map(|c| f(&stiff["equilibrium"][&c.name]))
+        .collect();
+    assert_eq!(q.len(), N);
+    let (gradient, [m, k, ..]) = hand(&p, &q);
+    let weight = p.g * (p.m_f + p.m_b + 2.0 * (p.m_wheel + p.m_tire));
+    for (i, g) in gradient.iter().enumerate() {
+        assert!(g.abs() <= 1e-9 * weight, "∂V/∂q[{i}] = {g:e}");
+    }
+    let (omega2, _) = generalized_eigen(&m, &k);
+    let shown = frequencies(&stiff);
+    assert_eq!(shown.len(), omega2.len());
+    for (got, w2) in shown.iter().zip(&omega2).skip(1) {
+        let want = w2.sqrt() / (2.0 * PI);
+        assert!(
+            (got - want).abs() <= 1e-9 * want,
+            "{got} Hz against {want} Hz"
+        );
+    }
+    let base = frequencies(&json(&SHORT, &temp_dir("mudbike_base")));
+    let s = MudBike
+        .info()
+        .coordinates
+        .iter()
+        .position(|c| c.name == "s")
+        .expect("s");
+    let (_, shapes) = generalized_eigen(&m, &k);
+    let suspension = (1..N)
+        .max_by(|&a, &b| shapes[(s, a)].abs().total_cmp(&shapes[(s, b)].abs()))
+        .expect("an elastic mode");
     assert!(
-        stiff > 1.05 * base,
-        "suspension mode {base} Hz -> {stiff} Hz"
+        shown[suspension] > base[suspension],
+        "the mode that moves s most: {} Hz, {} Hz before",
+        shown[suspension],
+        base[suspension]
     );
 }
 
