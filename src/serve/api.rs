@@ -20,13 +20,12 @@
 use std::time::Instant;
 
 use mbody_core::validate::check_parameter;
-use mbody_core::{AnalysisError, ModeKind, Model, Parameters, validate_parameters};
+use mbody_core::{AnalysisError, Model, Parameters, validate_parameters};
 use serde_json::{Map, Value, json};
 
 use super::animate::mode_animation;
 use super::http::Response;
 use super::{Compute, ServeOptions, WITHOUT_NONLINEAR};
-use crate::report::sig;
 pub(super) use crate::study::display_unit;
 use crate::study::{
     Nonlinear, PoleNumbers, Study, StudyError, StudyOptions, mode_frequency, mode_kind_name,
@@ -359,11 +358,7 @@ impl<'m, M: Model> Api<'m, M> {
                 "energy": energy,
                 "moves": moves,
             }));
-            let title = match m.kind {
-                ModeKind::Elastic => format!("mode {}: {} Hz", r + 1, sig(m.frequency_hz, 4)),
-                ModeKind::Rigid => format!("mode {}: rigid (0 Hz)", r + 1),
-                ModeKind::Unstable => format!("mode {}: unstable", r + 1),
-            };
+            let title = crate::study::mode_title(r, m);
             animations.push(
                 mode_animation(self.model, p, &eq.q, &m.shape, &title)
                     .map_err(|e| format!("mode {}: {e}", r + 1))?,

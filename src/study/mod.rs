@@ -204,6 +204,20 @@ fn unstable_reason(s: &StaticStability, d: &DynamicStability) -> Option<String> 
     None
 }
 
+/// The title of mode `r` (0-based) in the report's figures and on the page: its number and its
+/// frequency to 4 significant digits, or its kind where it has no frequency.
+pub fn mode_title(r: usize, m: &mbody_core::Mode) -> String {
+    match m.kind {
+        ModeKind::Elastic => format!(
+            "mode {}: {} Hz",
+            r + 1,
+            crate::report::sig(m.frequency_hz, 4)
+        ),
+        ModeKind::Rigid => format!("mode {}: rigid (0 Hz)", r + 1),
+        ModeKind::Unstable => format!("mode {}: unstable", r + 1),
+    }
+}
+
 /// Runs the study of `model` with parameters `p` (see the module docs): every analysis the
 /// options ask for, the step responses included, into one complete [`Study`].
 pub fn run<M: Model>(
@@ -311,11 +325,7 @@ pub fn run<M: Model>(
     let svg = drawing::configuration_svg(model, p, &equilibrium.q, &caption, "")?;
     figures.push(("configuration".to_string(), caption, svg));
     for (r, m) in modes.modes.iter().enumerate() {
-        let title = match m.kind {
-            ModeKind::Elastic => format!("mode {}: {:.3} Hz", r + 1, m.frequency_hz),
-            ModeKind::Rigid => format!("mode {}: rigid (0 Hz)", r + 1),
-            ModeKind::Unstable => format!("mode {}: unstable", r + 1),
-        };
+        let title = mode_title(r, m);
         let (svg, a) = drawing::mode_shape_svg(model, p, &equilibrium.q, &m.shape, &title)?;
         let caption = format!(
             "{title}; moves {}; drawn at amplitude {}",
