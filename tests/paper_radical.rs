@@ -10,8 +10,8 @@ mod zoo_support;
 
 use mbody::core::Model;
 use paper_support::checks::{
-    against_the_hand_derivation, estimates, hops_follow_the_physical_rate, motion_ratio,
-    print_tables, statics, wheel_rate_from_stiffness,
+    against_the_hand_derivation, estimates_follow_k_i, hops_follow_the_physical_rate, print_tables,
+    solved, statics, wheel_rates_are_k_i_squared,
 };
 use paper_support::{Arm, Bike, PaperWheel, Support};
 
@@ -135,52 +135,19 @@ fn static_loads_and_deflections_by_free_body_diagrams() {
 #[test]
 fn motion_ratios_and_the_physical_wheel_rate() {
     let p = RadicalParams::default();
-    let b = bike(&p);
-    let (eq, lin, _) = against_the_hand_derivation(&Radical, &p, &b);
-    for front in [true, false] {
-        let (i, _) = motion_ratio(&Radical, &p, &b, &eq.q, front);
-        let k = b.arm(front).k_spring;
-        let rate = wheel_rate_from_stiffness(&lin, &b, &eq.q, front);
-        assert!(
-            (rate - k * i * i).abs() < 1e-7 * k * i * i,
-            "mbody's wheel rate {rate} against k i² {}",
-            k * i * i
-        );
-    }
+    wheel_rates_are_k_i_squared(&Radical, &p, &bike(&p));
 }
 
 #[test]
 fn the_papers_estimates_follow_from_its_table_3_with_k_i() {
-    let b = bike(&RadicalParams::default());
-    for (w, pw) in PAPER.iter().enumerate() {
-        let front = w == 0;
-        // Table 3's "effective stiffness at the wheel" is its spring stiffness times its motion
-        // ratio, to the rounding of three printed digits each (< 1 %), not k i² (a factor i off).
-        let kw = pw.wheel_stiffness * 1e3;
-        let (k, i) = (pw.spring_stiffness, pw.motion_ratio);
-        assert!((k * i - kw).abs() < 0.01 * kw, "k i = {}", k * i);
-        assert!((k * i * i - kw).abs() > 0.4 * kw, "k i² = {}", k * i * i);
-        let [ki, ki2] = estimates(
-            &b,
-            front,
-            pw.spring_stiffness,
-            pw.motion_ratio,
-            pw.load,
-            pw.pivot_hub,
-        );
-        // The body estimates reproduce to the printed 0.1 Hz only with k i.
-        assert!((ki.0 - pw.body_hz).abs() <= 0.05, "k i: {} Hz", ki.0);
-        assert!((ki2.0 - pw.body_hz).abs() > 0.5, "k i²: {} Hz", ki2.0);
-    }
+    estimates_follow_k_i(&bike(&RadicalParams::default()), &PAPER, false);
 }
 
 #[test]
 fn the_swingarm_hops_follow_k_i_squared() {
     let p = RadicalParams::default();
     let b = bike(&p);
-    let (eq, _, modes) = against_the_hand_derivation(&Radical, &p, &b);
-    let st = statics(&Radical, &p, &b, &eq.q);
-    let ratios = [true, false].map(|front| motion_ratio(&Radical, &p, &b, &eq.q, front));
+    let (modes, st, ratios) = solved(&Radical, &p, &b);
     hops_follow_the_physical_rate(&modes, &b, &st, ratios);
 }
 
@@ -188,8 +155,6 @@ fn the_swingarm_hops_follow_k_i_squared() {
 fn tables() {
     let p = RadicalParams::default();
     let b = bike(&p);
-    let (eq, _, modes) = against_the_hand_derivation(&Radical, &p, &b);
-    let st = statics(&Radical, &p, &b, &eq.q);
-    let ratios = [true, false].map(|front| motion_ratio(&Radical, &p, &b, &eq.q, front));
+    let (modes, st, ratios) = solved(&Radical, &p, &b);
     print_tables("Radical", &b, &st, ratios, &modes, &PAPER, &PAPER_MODES);
 }

@@ -400,3 +400,54 @@ pub fn print_tables(
         );
     }
 }
+
+/// The wheel rate mbody's stiffness matrix holds is the physical `k i²` at each wheel, `i` the
+/// motion ratio of mbody's own kinematics.
+pub fn wheel_rates_are_k_i_squared<M: Model>(model: &M, p: &M::Params, b: &Bike) {
+    let (eq, lin, _) = against_the_hand_derivation(model, p, b);
+    for front in [true, false] {
+        let (i, _) = motion_ratio(model, p, b, &eq.q, front);
+        let k = b.arm(front).k_spring;
+        let rate = wheel_rate_from_stiffness(&lin, b, &eq.q, front);
+        assert!(
+            (rate - k * i * i).abs() < 1e-7 * k * i * i,
+            "mbody's wheel rate {rate} against k i² {}",
+            k * i * i
+        );
+    }
+}
+
+/// Table 3's "effective stiffness at the wheel" is its spring stiffness times its motion ratio
+/// (to the rounding of three printed digits each, < 1 %), not `k i²` (a factor `i` off); the
+/// section 3.4.1 body estimates reproduce to the printed 0.1 Hz only with `k i`, and with
+/// `check_hops` so do the swingarm hops to the printed 1 Hz, with the hop formula as read here
+/// (the swingarm about its pivot, `I + m d²`, on `(k_w + k_t) l²`).
+pub fn estimates_follow_k_i(b: &Bike, paper: &[PaperWheel; 2], check_hops: bool) {
+    for (w, pw) in paper.iter().enumerate() {
+        let front = w == 0;
+        let kw = pw.wheel_stiffness * 1e3;
+        let (k, i) = (pw.spring_stiffness, pw.motion_ratio);
+        assert!((k * i - kw).abs() < 0.01 * kw, "k i = {}", k * i);
+        assert!((k * i * i - kw).abs() > 0.4 * kw, "k i² = {}", k * i * i);
+        let [ki, ki2] = estimates(b, front, k, i, pw.load, pw.pivot_hub);
+        assert!((ki.0 - pw.body_hz).abs() <= 0.05, "k i: {} Hz", ki.0);
+        assert!((ki2.0 - pw.body_hz).abs() > 0.5, "k i²: {} Hz", ki2.0);
+        if check_hops {
+            assert!((ki.1 - pw.hop_hz).abs() <= 0.5, "k i: {} Hz", ki.1);
+            assert!((ki2.1 - pw.hop_hz).abs() > 0.5, "k i²: {} Hz", ki2.1);
+        }
+    }
+}
+
+/// mbody's equilibrium, statics and motion ratios of `model`, for the checks that need them
+/// all.
+pub fn solved<M: Model>(
+    model: &M,
+    p: &M::Params,
+    b: &Bike,
+) -> (UndampedModes, Statics, [(f64, f64); 2]) {
+    let (eq, _, modes) = against_the_hand_derivation(model, p, b);
+    let st = statics(model, p, b, &eq.q);
+    let ratios = [true, false].map(|front| motion_ratio(model, p, b, &eq.q, front));
+    (modes, st, ratios)
+}
