@@ -21,7 +21,7 @@ mod zoo_support;
 use mbody::core::Model;
 use nalgebra::DMatrix;
 use zoo_support::hyperdual::{Body, H, P2, add, distance, mass_matrix, rot, seeded, sub};
-use zoo_support::{analyse, assert_matrix, assert_modes, assert_poles, generalized_eigen};
+use zoo_support::{analyse, assert_linearization, assert_modes, assert_poles, generalized_eigen};
 
 mbody::model!("models/bicycle_suspension.mbd");
 
@@ -155,11 +155,7 @@ fn bicycle_suspension_against_a_separate_derivation() {
             "∂V/∂q[{i}] = {g:e} at mbody's equilibrium"
         );
     }
-    assert_matrix("M", &lin.mass, &m);
-    assert_matrix("K", &lin.stiffness, &k);
-    assert_matrix("C", &lin.damping, &c);
-    assert_matrix("B_u", &lin.b_u, &b_u);
-    assert_matrix("B_ud", &lin.b_ud, &b_ud);
+    assert_linearization(&lin, [&m, &k, &c, &b_u, &b_ud]);
 
     let (omega2, shapes) = generalized_eigen(&m, &k);
     assert_modes(&modes, &omega2, &shapes);

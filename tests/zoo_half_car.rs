@@ -27,8 +27,8 @@ mod zoo_support;
 use mbody::core::{Model, Parameters};
 use nalgebra::{DMatrix, dmatrix};
 use zoo_support::{
-    analyse, assert_close, assert_matrix, assert_modes, assert_near, assert_point, assert_poles,
-    closed_form_2x2,
+    analyse, assert_close, assert_linearization, assert_modes, assert_near, assert_point,
+    assert_poles, closed_form_2x2,
 };
 
 mbody::model!("models/half_car.mbd");
@@ -79,11 +79,7 @@ fn check(p: &HalfCarParams) {
             q0[0] - p.x_seat * sn + p.h_seat * cs,
         ],
     );
-    assert_matrix("M", &lin.mass, &m);
-    assert_matrix("K", &lin.stiffness, &k);
-    assert_matrix("C", &lin.damping, &c);
-    assert_matrix("B_u", &lin.b_u, &b_u);
-    assert_matrix("B_ud", &lin.b_ud, &b_ud);
+    assert_linearization(&lin, [&m, &k, &c, &b_u, &b_ud]);
     let (omega2, shapes) = closed_form_2x2(&m, &k);
     assert_modes(&modes, &omega2, &shapes);
     assert_poles(&lin, &m, &c, &k);

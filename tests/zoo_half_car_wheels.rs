@@ -28,8 +28,8 @@ mod zoo_support;
 use mbody::core::Model;
 use nalgebra::DMatrix;
 use zoo_support::{
-    analyse, assert_close, assert_matrix, assert_modes, assert_near, assert_point, assert_poles,
-    generalized_eigen,
+    analyse, assert_close, assert_linearization, assert_modes, assert_near, assert_point,
+    assert_poles, generalized_eigen,
 };
 
 mbody::model!("models/half_car_wheels.mbd");
@@ -105,11 +105,7 @@ fn half_car_with_wheels_against_the_hand_derivation() {
     );
     at("front_wheel", [-p.a, q0[2]]);
     at("rear_wheel", [p.b, q0[3]]);
-    assert_matrix("M", &lin.mass, &m);
-    assert_matrix("K", &lin.stiffness, &k);
-    assert_matrix("C", &lin.damping, &c);
-    assert_matrix("B_u", &lin.b_u, &b_u);
-    assert_matrix("B_ud", &lin.b_ud, &b_ud);
+    assert_linearization(&lin, [&m, &k, &c, &b_u, &b_ud]);
     let (omega2, shapes) = generalized_eigen(&m, &k);
     assert_modes(&modes, &omega2, &shapes);
     assert_poles(&lin, &m, &c, &k);

@@ -11,7 +11,7 @@ mod zoo_support;
 
 use mbody::core::{EquilibriumOptions, Linearization, Model, find_equilibrium, undamped_modes};
 use mudbike_hand::{N, hand};
-use zoo_support::{assert_matrix, assert_modes, assert_poles, generalized_eigen};
+use zoo_support::{assert_linearization, assert_modes, assert_poles, generalized_eigen};
 
 mbody::model!("models/mudbike.mbd");
 
@@ -36,11 +36,7 @@ fn mud_bike_against_a_separate_derivation() {
             "∂V/∂q[{i}] = {g:e} at mbody's equilibrium"
         );
     }
-    assert_matrix("M", &lin.mass, &m);
-    assert_matrix("K", &lin.stiffness, &k);
-    assert_matrix("C", &lin.damping, &c);
-    assert_matrix("B_u", &lin.b_u, &b_u);
-    assert_matrix("B_ud", &lin.b_ud, &b_ud);
+    assert_linearization(&lin, [&m, &k, &c, &b_u, &b_ud]);
 
     let (omega2, shapes) = generalized_eigen(&m, &k);
     assert_modes(&modes, &omega2, &shapes);

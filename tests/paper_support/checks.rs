@@ -10,7 +10,8 @@ use super::{
     support_deflection_from_balance, wheel_loads_from_balance,
 };
 use crate::zoo_support::{
-    TOL, analyse, assert_close, assert_matrix, assert_modes, assert_near, generalized_eigen, point,
+    TOL, analyse, assert_close, assert_linearization, assert_modes, assert_near, generalized_eigen,
+    point,
 };
 use mbody::core::{Equilibrium, Linearization, Model, UndampedModes};
 
@@ -54,11 +55,7 @@ pub fn against_the_hand_derivation<M: Model>(
             "∂V/∂q[{i}] = {g:e} at mbody's equilibrium"
         );
     }
-    assert_matrix("M", &lin.mass, &m);
-    assert_matrix("K", &lin.stiffness, &k);
-    assert_matrix("C", &lin.damping, &c);
-    assert_matrix("B_u", &lin.b_u, &b_u);
-    assert_matrix("B_ud", &lin.b_ud, &b_ud);
+    assert_linearization(&lin, [&m, &k, &c, &b_u, &b_ud]);
     let (omega2, shapes) = generalized_eigen(&m, &k);
     assert_modes(&modes, &omega2, &shapes);
     assert_eq!(modes.rigid_count(), 1, "rolling along the road");

@@ -60,6 +60,16 @@ pub fn assert_matrix(what: &str, got: &DMatrix<f64>, want: &DMatrix<f64>) {
     }
 }
 
+/// mbody's `M`, `K`, `C`, `B_u`, `B_ud` against the hand-written ones, entry by entry
+/// ([`assert_matrix`]).
+pub fn assert_linearization(lin: &Linearization, [m, k, c, b_u, b_ud]: [&DMatrix<f64>; 5]) {
+    assert_matrix("M", &lin.mass, m);
+    assert_matrix("K", &lin.stiffness, k);
+    assert_matrix("C", &lin.damping, c);
+    assert_matrix("B_u", &lin.b_u, b_u);
+    assert_matrix("B_ud", &lin.b_ud, b_ud);
+}
+
 /// The eigenvalues `ω²` of `K x = ω² M x`, ascending, and the `M`-normalized shapes (columns).
 pub fn generalized_eigen(m: &DMatrix<f64>, k: &DMatrix<f64>) -> (Vec<f64>, DMatrix<f64>) {
     let l = m.clone().cholesky().expect("M positive definite").unpack();
