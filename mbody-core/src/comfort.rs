@@ -210,6 +210,7 @@ pub fn comfort(
     points: &PointJacobian,
     options: &ComfortOptions,
 ) -> Result<Comfort, AnalysisError> {
+    lin.validate()?;
     check_band(options.band)?;
     let (f_lo, f_hi) = options.band;
     if !(options.speed > 0.0 && options.speed.is_finite()) {

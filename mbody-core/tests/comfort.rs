@@ -159,6 +159,22 @@ fn bad_options_are_errors() {
     ] {
         assert!(comfort(&lin, &points, &options).is_err(), "{options:?}");
     }
+    // An edited linearization is checked as every other analysis checks it.
+    let mut nan = lin.clone();
+    nan.damping[(0, 0)] = f64::NAN;
+    assert!(matches!(
+        comfort(&nan, &points, &base),
+        Err(mbody_core::AnalysisError::NotFinite {
+            what: "damping entry",
+            ..
+        })
+    ));
+    let mut wrong = lin;
+    wrong.b_u = DMatrix::zeros(1, 2);
+    assert!(matches!(
+        comfort(&wrong, &points, &base),
+        Err(mbody_core::AnalysisError::Size(_))
+    ));
 }
 
 #[test]
