@@ -231,6 +231,7 @@ pub mod validate;
 pub mod vibration;
 mod warnings;
 pub mod weighting;
+pub mod uncertainty;
 
 pub use comfort::{Comfort, ComfortOptions, RoadClass, Weighting, comfort, frequency_response};
 pub use constrained::{ConstrainedEquilibrium, ReducedLinearization, constrained_equilibrium};

@@ -50,6 +50,11 @@ use crate::linearize::Linearization;
 use crate::model::{SizeError, State};
 use crate::modes::{ModeKind, damped_modes, undamped_modes};
 
+mod damped;
+pub mod eigenvectors;
+
+pub use eigenvectors::ModalDampingSensitivity;
+
 /// Relative gap below which two natural frequencies count as one repeated root.
 pub const REPEATED_GAP: f64 = 1e-6;
 
