@@ -130,12 +130,7 @@ fn check<M: ParameterDerivatives>(model: &M, pins: &[&str]) {
         };
         let (a, b) = (run(v + h), run(v - h));
         let d = |x: f64, y: f64| scale * (x - y) / (2.0 * h);
-        z_exact.push(
-            modal
-                .iter()
-                .map(|m| scale * m.d_damping_ratio[k])
-                .collect(),
-        );
+        z_exact.push(modal.iter().map(|m| scale * m.d_damping_ratio[k]).collect());
         z_fd.push(a.zeta.iter().zip(&b.zeta).map(|(x, y)| d(*x, *y)).collect());
         // The shapes: every component of every mode, the perturbed ones with the base's signs.
         let mut ex = Vec::new();
@@ -187,7 +182,11 @@ fn check<M: ParameterDerivatives>(model: &M, pins: &[&str]) {
             all.iter().map(|v| v[r * n..(r + 1) * n].to_vec()).collect()
         };
         let (e, f) = (pick(&x_exact), pick(&x_fd));
-        let scale = e.iter().chain(&f).flatten().fold(0.0f64, |a, b| a.max(b.abs()));
+        let scale = e
+            .iter()
+            .chain(&f)
+            .flatten()
+            .fold(0.0f64, |a, b| a.max(b.abs()));
         for (k, (ek, fk)) in e.iter().zip(&f).enumerate() {
             for (i, (x, y)) in ek.iter().zip(fk).enumerate() {
                 assert!(

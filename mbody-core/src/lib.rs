@@ -227,11 +227,11 @@ pub mod stability;
 pub mod sweep;
 pub mod transmissibility;
 mod trbdf2;
+pub mod uncertainty;
 pub mod validate;
 pub mod vibration;
 mod warnings;
 pub mod weighting;
-pub mod uncertainty;
 
 pub use comfort::{Comfort, ComfortOptions, RoadClass, Weighting, comfort, frequency_response};
 pub use constrained::{ConstrainedEquilibrium, ReducedLinearization, constrained_equilibrium};

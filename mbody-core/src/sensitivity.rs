@@ -50,10 +50,16 @@ use crate::linearize::Linearization;
 use crate::model::{SizeError, State};
 use crate::modes::{ModeKind, damped_modes, undamped_modes};
 
+pub mod comfort;
 mod damped;
 pub mod eigenvectors;
+pub mod inputs;
+pub mod response;
 
+pub use comfort::{ComfortOutput, ComfortSensitivity, FixedNodes, comfort_sensitivity};
 pub use eigenvectors::ModalDampingSensitivity;
+pub use inputs::{InputDerivatives, input_derivatives};
+pub use response::{StepPeak, StepPeakOptions, step_peak, step_peak_value};
 
 /// Relative gap below which two natural frequencies count as one repeated root.
 pub const REPEATED_GAP: f64 = 1e-6;

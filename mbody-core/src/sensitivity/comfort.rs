@@ -1,0 +1,212 @@
+//! The derivative of the ISO 2631-1 weighted RMS acceleration `a_w` ([`crate::comfort`]) on
+//! fixed quadrature nodes, so that a finite difference of the same quadrature is comparable.
+//!
+//! **Quadrature.** The band is split at the given feature frequencies (for example
+//! [`crate::resonance_features`] of the unperturbed model), each piece into `subdivisions`
+//! equal panels in `u = ln f`, each panel integrated by `order`-point Gauss–Legendre:
+//! `∫ g(f) df = ∫ g(eᵘ) eᵘ du ≈ Σᵢ wᵢ g(fᵢ)`. The nodes do not move with the parameters.
+//!
+//! **Integrand.** With the output a fixed combination `y = cᵀ δq` of the coordinates (one
+//! coordinate, say), `A(ω) = K − ω² M + jω C`, `b(ω) = Σ_k (B_u + jω B_ud) e_k e^{−jω τ_k}` and
+//! `X = A⁻¹ b`, the acceleration per unit road height is `a = −ω² cᵀ X`, and
+//!
+//! ```text
+//! a_w² = Σᵢ wᵢ W(fᵢ)² S_u(fᵢ) ωᵢ⁴ |cᵀ X(ωᵢ)|².
+//! ```
+//!
+//! **Derivative.** `d(cᵀX) = zᵀ (db − dA X)` with the adjoint `Aᵀ z = c` (one solve per node for
+//! every parameter), `dA = dK − ω² dM + jω dC`, `db` from `dB_u`, `dB_ud`
+//! ([`super::inputs`]); `d|y|² = 2 Re(ȳ dy)` and `d a_w = d(a_w²) / (2 a_w)`.
+
+use nalgebra::{Complex, DMatrix, DVector};
+
+use super::Sensitivities;
+use super::inputs::InputDerivatives;
+use crate::comfort::{RoadClass, Weighting};
+use crate::error::AnalysisError;
+use crate::linearize::Linearization;
+
+/// Fixed quadrature nodes over a frequency band (see the module docs).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FixedNodes {
+    /// The nodes (Hz), ascending.
+    pub frequencies: Vec<f64>,
+    /// The weights (Hz): `∫ g df ≈ Σ wᵢ g(fᵢ)`.
+    pub weights: Vec<f64>,
+}
+
+/// The `order` Gauss–Legendre nodes and weights on `[−1, 1]`, by Newton's method on `P_order`.
+fn gauss_legendre(order: usize) -> Vec<(f64, f64)> {
+    (0..order)
+        .map(|i| {
+            let nf = order as f64;
+            let mut x = (std::f64::consts::PI * (i as f64 + 0.75) / (nf + 0.5)).cos();
+            let mut dp = 1.0;
+            for _ in 0..100 {
+                let (mut p0, mut p1) = (1.0, x);
+                for k in 2..=order {
+                    let kf = k as f64;
+                    let p2 = ((2.0 * kf - 1.0) * x * p1 - (kf - 1.0) * p0) / kf;
+                    (p0, p1) = (p1, p2);
+                }
+                dp = nf * (x * p1 - p0) / (x * x - 1.0);
+                let step = p1 / dp;
+                x -= step;
+                if step.abs() <= 1e-16 {
+                    break;
+                }
+            }
+            (x, 2.0 / ((1.0 - x * x) * dp * dp))
+        })
+        .collect()
+}
+
+impl FixedNodes {
+    /// `order`-point Gauss–Legendre on `subdivisions` equal panels in `ln f` of each piece of
+    /// `band` between the `features` inside it.
+    pub fn new(
+        band: (f64, f64),
+        features: &[f64],
+        subdivisions: usize,
+        order: usize,
+    ) -> Result<Self, AnalysisError> {
+        crate::quadrature::check_band(band)?;
+        if subdivisions == 0 || !(2..=64).contains(&order) {
+            return Err(AnalysisError::InvalidOption {
+                option: "quadrature",
+                value: format!("{subdivisions} panels of {order} nodes"),
+                expected: "at least 1 panel per piece and 2 to 64 nodes per panel",
+            });
+        }
+        let mut cuts: Vec<f64> = features
+            .iter()
+            .copied()
+            .filter(|f| f.is_finite() && *f > band.0 && *f < band.1)
+            .chain([band.0, band.1])
+            .map(f64::ln)
+            .collect();
+        cuts.sort_by(f64::total_cmp);
+        cuts.dedup();
+        let rule = gauss_legendre(order);
+        let (mut frequencies, mut weights) = (Vec::new(), Vec::new());
+        for w in cuts.windows(2) {
+            let width = (w[1] - w[0]) / subdivisions as f64;
+            for s in 0..subdivisions {
+                let mid = w[0] + (s as f64 + 0.5) * width;
+                for &(x, g) in rule.iter().rev() {
+                    let f = (mid + 0.5 * width * x).exp();
+                    frequencies.push(f);
+                    weights.push(0.5 * width * g * f);
+                }
+            }
+        }
+        Ok(FixedNodes {
+            frequencies,
+            weights,
+        })
+    }
+}
+
+/// The road, speed, delays, weighting and output of [`comfort_sensitivity`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ComfortOutput {
+    /// `c`, the output `y = cᵀ δq` whose acceleration is weighted, one entry per coordinate.
+    pub output: Vec<f64>,
+    /// The road.
+    pub road: RoadClass,
+    /// Speed (m/s).
+    pub speed: f64,
+    /// Delay of each input channel (s), one per input.
+    pub delays: Vec<f64>,
+    /// The weighting.
+    pub weighting: Weighting,
+}
+
+/// `a_w` on fixed nodes and its derivatives.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ComfortSensitivity {
+    /// `a_w` (m/s²) by the fixed quadrature.
+    pub weighted_rms: f64,
+    /// `d a_w / dp_k`, one per parameter.
+    pub d_weighted_rms: Vec<f64>,
+}
+
+fn complex(m: &DMatrix<f64>) -> DMatrix<Complex<f64>> {
+    m.map(|v| Complex::new(v, 0.0))
+}
+
+/// `a_w` of `out` on `nodes` and its derivative with respect to every parameter (module docs).
+pub fn comfort_sensitivity(
+    lin: &Linearization,
+    sens: &Sensitivities,
+    inputs: &InputDerivatives,
+    out: &ComfortOutput,
+    nodes: &FixedNodes,
+) -> Result<ComfortSensitivity, AnalysisError> {
+    lin.validate()?;
+    let (n, m, np) = (lin.dof(), lin.inputs.len(), sens.params.len());
+    crate::model::check_len("output", out.output.len(), n)?;
+    crate::model::check_len("delays", out.delays.len(), m)?;
+    crate::model::check_len("input derivatives", inputs.b_u.len(), np)?;
+    if !(out.speed > 0.0 && out.speed.is_finite()) {
+        return Err(AnalysisError::InvalidOption {
+            option: "speed",
+            value: out.speed.to_string(),
+            expected: "a positive speed in m/s",
+        });
+    }
+    let c = DVector::from_iterator(n, out.output.iter().map(|&v| Complex::new(v, 0.0)));
+    let (mass, damp, stiff) = (
+        complex(&lin.mass),
+        complex(&lin.damping),
+        complex(&lin.stiffness),
+    );
+    let (bu, bud) = (complex(&lin.b_u), complex(&lin.b_ud));
+    let mut total = 0.0;
+    let mut d_total = vec![0.0; np];
+    for (&f, &wq) in nodes.frequencies.iter().zip(&nodes.weights) {
+        let w = std::f64::consts::TAU * f;
+        let jw = Complex::new(0.0, w);
+        let a = &stiff - &mass * Complex::new(w * w, 0.0) + &damp * jw;
+        let lag = DVector::from_iterator(
+            m,
+            out.delays.iter().map(|&t| Complex::from_polar(1.0, -w * t)),
+        );
+        let b = (&bu + &bud * jw) * &lag;
+        let lu = a.clone().lu();
+        let singular = || AnalysisError::InvalidOption {
+            option: "frequency",
+            value: format!("{f} Hz"),
+            expected: "a frequency that is not a resonance of the undamped system",
+        };
+        let x = lu.solve(&b).ok_or_else(singular)?;
+        let z = a.transpose().lu().solve(&c).ok_or_else(singular)?;
+        let y = c.dot(&x);
+        let g =
+            wq * out.weighting.gain(f).powi(2) * out.road.time_density(f, out.speed) * w.powi(4);
+        total += g * y.norm_sqr();
+        for (k, d) in d_total.iter_mut().enumerate() {
+            let da = complex(&sens.stiffness[k])
+                - complex(&sens.mass[k]) * Complex::new(w * w, 0.0)
+                + complex(&sens.damping[k]) * jw;
+            let db = (complex(&inputs.b_u[k]) + complex(&inputs.b_ud[k]) * jw) * &lag;
+            let dy = z.dot(&(db - da * &x));
+            *d += g * 2.0 * (y.conj() * dy).re;
+        }
+    }
+    let weighted_rms = total.sqrt();
+    let d_weighted_rms = d_total
+        .iter()
+        .map(|d| {
+            if weighted_rms > 0.0 {
+                d / (2.0 * weighted_rms)
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    Ok(ComfortSensitivity {
+        weighted_rms,
+        d_weighted_rms,
+    })
+}
