@@ -284,7 +284,7 @@ fn first_order_deviations_match_a_monte_carlo_run() {
 
     let count = 4000;
     let mut rng = Normal(20_261_215);
-    let mut samples = vec![Vec::with_capacity(count); 4];
+    let mut samples: Vec<Vec<f64>> = (0..4).map(|_| Vec::with_capacity(count)).collect();
     for _ in 0..count {
         let mut q = p.clone();
         for (n, s) in names.iter().zip(&sigmas) {
