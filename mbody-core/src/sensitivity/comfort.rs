@@ -185,12 +185,20 @@ pub fn comfort_sensitivity(
         let g =
             wq * out.weighting.gain(f).powi(2) * out.road.time_density(f, out.speed) * w.powi(4);
         total += g * y.norm_sqr();
+        // zᵀ D X and zᵀ D e for a real matrix D, from the real and imaginary parts.
+        let (xr, xi) = (x.map(|v| v.re), x.map(|v| v.im));
+        let (zr, zi) = (z.map(|v| v.re), z.map(|v| v.im));
+        let bilinear = |a: &DMatrix<f64>, ur: &DVector<f64>, ui: &DVector<f64>| {
+            let (ar, ai) = (a * ur, a * ui);
+            Complex::new(zr.dot(&ar) - zi.dot(&ai), zr.dot(&ai) + zi.dot(&ar))
+        };
+        let (lr, li) = (lag.map(|v| v.re), lag.map(|v| v.im));
         for (k, d) in d_total.iter_mut().enumerate() {
-            let da = complex(&sens.stiffness[k])
-                - complex(&sens.mass[k]) * Complex::new(w * w, 0.0)
-                + complex(&sens.damping[k]) * jw;
-            let db = (complex(&inputs.b_u[k]) + complex(&inputs.b_ud[k]) * jw) * &lag;
-            let dy = z.dot(&(db - da * &x));
+            let da_x = bilinear(&sens.stiffness[k], &xr, &xi)
+                - bilinear(&sens.mass[k], &xr, &xi) * (w * w)
+                + bilinear(&sens.damping[k], &xr, &xi) * jw;
+            let db = bilinear(&inputs.b_u[k], &lr, &li) + bilinear(&inputs.b_ud[k], &lr, &li) * jw;
+            let dy = db - da_x;
             *d += g * 2.0 * (y.conj() * dy).re;
         }
     }
