@@ -227,6 +227,7 @@ pub mod stability;
 pub mod sweep;
 pub mod transmissibility;
 mod trbdf2;
+pub mod uncertainty;
 pub mod validate;
 pub mod vibration;
 mod warnings;
