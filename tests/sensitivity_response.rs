@@ -113,6 +113,17 @@ fn check_step<M: ParameterDerivatives>(model: &M, pins: &[&str], output: &str) {
         t_end: 2.0,
         samples: 400,
     };
+    for samples in [1, 1_000_001] {
+        let absurd = StepPeakOptions {
+            samples,
+            output: options.output.clone(),
+            ..options
+        };
+        assert!(
+            step_peak(&lin, &sens, &inputs, &absurd).is_err(),
+            "{samples} samples"
+        );
+    }
     let peak = step_peak(&lin, &sens, &inputs, &options).unwrap();
     assert!(
         peak.time > 0.0 && peak.time < options.t_end,
@@ -262,4 +273,6 @@ fn fixed_nodes_agree_with_the_adaptive_quadrature() {
     // Bad options are refused.
     assert!(FixedNodes::new((1.0, 0.5), &[], 8, 12).is_err());
     assert!(FixedNodes::new((0.5, 80.0), &[], 0, 12).is_err());
+    assert!(FixedNodes::new((0.5, 80.0), &[], 4097, 12).is_err());
+    assert!(FixedNodes::new((0.5, 80.0), &[], 4096, 65).is_err());
 }

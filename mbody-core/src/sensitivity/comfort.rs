@@ -61,6 +61,10 @@ fn gauss_legendre(order: usize) -> Vec<(f64, f64)> {
         .collect()
 }
 
+/// Most panels per piece of the band [`FixedNodes::new`] takes (each node costs a complex
+/// solve of the model's size; more would only run long).
+pub const MAX_PANELS: usize = 4096;
+
 impl FixedNodes {
     /// `order`-point Gauss–Legendre on `subdivisions` equal panels in `ln f` of each piece of
     /// `band` between the `features` inside it.
@@ -71,11 +75,11 @@ impl FixedNodes {
         order: usize,
     ) -> Result<Self, AnalysisError> {
         crate::quadrature::check_band(band)?;
-        if subdivisions == 0 || !(2..=64).contains(&order) {
+        if !(1..=MAX_PANELS).contains(&subdivisions) || !(2..=64).contains(&order) {
             return Err(AnalysisError::InvalidOption {
                 option: "quadrature",
                 value: format!("{subdivisions} panels of {order} nodes"),
-                expected: "at least 1 panel per piece and 2 to 64 nodes per panel",
+                expected: "1 to 4096 panels per piece and 2 to 64 nodes per panel",
             });
         }
         let mut cuts: Vec<f64> = features

@@ -36,6 +36,10 @@ use super::inputs::InputDerivatives;
 use crate::error::AnalysisError;
 use crate::linearize::Linearization;
 
+/// Most sample intervals [`StepPeakOptions::samples`] may ask for (each costs a matrix
+/// exponential's product; more would only run long).
+pub const MAX_PEAK_SAMPLES: usize = 1_000_000;
+
 /// The step, output and window of [`step_peak`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct StepPeakOptions {
@@ -94,14 +98,17 @@ fn augmented(lin: &Linearization, o: &StepPeakOptions) -> Result<Augmented, Anal
             "the index of an input",
         ));
     }
-    if !(o.t_end.is_finite() && o.t_end > 0.0) || o.samples < 2 || !o.height.is_finite() {
+    if !(o.t_end.is_finite() && o.t_end > 0.0)
+        || !(2..=MAX_PEAK_SAMPLES).contains(&o.samples)
+        || !o.height.is_finite()
+    {
         return Err(invalid(
             "window",
             format!(
                 "t_end {} s, {} samples, height {}",
                 o.t_end, o.samples, o.height
             ),
-            "a positive finite end time, at least 2 samples and a finite height",
+            "a positive finite end time, 2 to 1000000 samples and a finite height",
         ));
     }
     let ss = lin.state_space()?;
