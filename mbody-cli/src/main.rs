@@ -2,7 +2,8 @@
 //!
 //! `main` reads the subcommand's name and hands the rest of the command line to its module, one
 //! module per subcommand ([`check`], [`codegen`], [`report`], [`info`],
-//! [`linearize`]), each with its options, help text and run;
+//! [`linearize`], [`sweep`], [`sensitivity`], [`serve`]), each with its options, help text and
+//! run; [`table`] holds the files of a sweep's table;
 //! [`exit`] holds the exit codes and the output streams, [`input`] the reading of a model file,
 //! [`diagnostics`] the two forms of a model's errors, [`arrays`] the named arrays that
 //! [`npz`] and [`mat`] write for `linearize`.
@@ -19,7 +20,10 @@ mod linearize;
 mod mat;
 mod npz;
 mod report;
+mod sensitivity;
 mod serve;
+mod sweep;
+mod table;
 
 use args::{Parsed, Usage};
 use exit::{Code, Stdout};
@@ -72,6 +76,25 @@ const SUBCOMMANDS: &[Subcommand] = &[
                 linearize::HELP,
                 out,
                 linearize::run,
+            )
+        },
+    },
+    Subcommand {
+        name: "sweep",
+        summary: sweep::SUMMARY,
+        help: sweep::HELP,
+        run: |p, out| subcommand(sweep::Options::parse(p), sweep::HELP, out, sweep::run),
+    },
+    Subcommand {
+        name: "sensitivity",
+        summary: sensitivity::SUMMARY,
+        help: sensitivity::HELP,
+        run: |p, out| {
+            subcommand(
+                sensitivity::Options::parse(p),
+                sensitivity::HELP,
+                out,
+                sensitivity::run,
             )
         },
     },
@@ -190,10 +213,10 @@ fn help() -> String {
         env!("CARGO_PKG_VERSION")
     );
     for c in SUBCOMMANDS {
-        s.push_str(&format!("  {:<9} {}\n", c.name, c.summary));
+        s.push_str(&format!("  {:<11} {}\n", c.name, c.summary));
     }
     s.push_str(&format!(
-        "  {:<9} {}\n",
+        "  {:<11} {}\n",
         "help", "this text, or a subcommand's help: `mbody help check`"
     ));
     s.push_str(

@@ -1,0 +1,1028 @@
+//! `mbody sweep FILE --vary NAME[=LO:HI[:N]]... [OPTIONS]`: a design of cases over parameters of a
+//! model file, every case through the modal analyses on all cores, as one CSV table (and JSON);
+//! `--shard I/N` runs one of `N` contiguous slices of the design, `--resume` the cases a table
+//! does not hold yet, `mbody sweep --merge` joins the shards' tables.
+//!
+//! The design and each case are those of [`mbody::core::design`] and [`mbody::core::sweep`]: a
+//! case is a pure function of the design, its seed and its index, so a shard or a resumed run
+//! computes the same numbers as one run of the whole design. The table is written in chunks of
+//! cases in index order, each chunk flushed once it is done, so a run that is stopped leaves
+//! whole rows (and at most one unfinished line, which `--resume` drops). Shards are contiguous
+//! blocks of case indices in order ([`mbody::core::design::Design::shard`]), so the shards'
+//! tables, concatenated in shard order without their repeated headers, are the table of one run;
+//! `--merge` does the same for tables in any order, checking that they belong to one design and
+//! hold every case once.
+//!
+//! The columns (`--results` picks the groups): `case`, each factor `NAME [SI unit]`, `error`
+//! (empty, or why the case failed), `q0_COORD [SI unit]` (equilibrium), `mode_r_hz` (modes),
+//! `mode_r_zeta` (damping: modal damping ratios of the undamped modes), `pole_r_hz`,
+//! `pole_r_zeta` (poles: natural frequency and damping ratio of the exact damped poles), `r` up
+//! to the degrees of freedom, empty where a case has fewer. With the default results the table
+//! is that of [`mbody::core::sweep::write_csv`] byte for byte.
+
+use crate::args::{Parsed, Usage, rest};
+use crate::exit::{Code, Stdout, error_line};
+use crate::report::load;
+use crate::table::{self, Rows};
+use mbody::core::design::{Design, Factor, Sampling};
+use mbody::core::sweep::{CaseResult, SweepOptions, sweep};
+use mbody::core::{EquilibriumOptions, Model, ModelInfo, Parameters};
+use serde_json::{Map, Value, json};
+use std::io::{IsTerminal, Write};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::{Duration, Instant};
+
+/// The subcommand's line in `mbody --help`.
+pub const SUMMARY: &str =
+    "a design of cases over parameters, all cores, CSV and JSON; shards, resume, merge";
+
+const USAGE: &str = "mbody sweep FILE.mbd --vary NAME[=LO:HI[:N]]... [--sampling grid|halton|lhs|mc] \
+                     [--cases N] [--seed S] [--results LIST] [--set NAME=VALUE]... [--pin NAME]... \
+                     [--threads N] [--shard I/N] [--out FILE.csv [--resume]] [--json]\n       \
+                     mbody sweep --merge FILE.csv... [--out FILE.csv]";
+
+/// `mbody sweep --help`.
+pub const HELP: &str = "\
+Runs a design of cases over parameters of a model file: each case sets its factors' values,
+checks that they describe a physical model, and computes the static equilibrium, the
+undamped modes and their damping ratios and, with --results poles, the exact damped poles.
+A case that fails records its error and the sweep goes on. Cases run on every core; a case
+is a pure function of the design, its seed and its index.
+
+usage: mbody sweep FILE.mbd --vary NAME[=LO:HI[:N]]... [--sampling grid|halton|lhs|mc]
+                   [--cases N] [--seed S] [--results LIST] [--set NAME=VALUE]...
+                   [--pin NAME]... [--threads N] [--shard I/N] [--out FILE.csv [--resume]]
+                   [--json]
+       mbody sweep --merge FILE.csv... [--out FILE.csv]
+
+options:
+  --vary NAME=LO:HI[:N]  a factor over [LO, HI] (SI), with N levels in a grid (default 5);
+                         `--vary NAME` takes the range the model file declares (in [lo, hi])
+  --sampling S           grid (full factorial, the default), halton (the Halton sequence,
+                         extensible), lhs (Latin hypercube), mc (Monte Carlo)
+  --cases N              the number of cases of halton, lhs and mc
+  --seed S               the seed of lhs and mc (default 0)
+  --results LIST         comma-separated groups of columns: equilibrium, modes, damping,
+                         poles (default modes,damping)
+  --set NAME=VALUE       a parameter of every case, SI (a factor overrides it)
+  --pin NAME             hold a coordinate in the equilibrium search (a rolling wheel's
+                         angle), repeatable
+  --threads N            worker threads (default: one per core)
+  --shard I/N            run only shard I of N (0 <= I < N): the I-th of N contiguous blocks
+                         of case indices, for a Slurm job array or GNU parallel
+  --out FILE.csv         write the table to FILE.csv and the design, columns and units to
+                         FILE.csv.json (default: the table on standard output)
+  --resume               keep the cases FILE.csv holds already (of the same design), drop an
+                         unfinished last line, run the rest
+  --json                 print the cases as one JSON object on standard output (with --out,
+                         the table still goes to the file)
+  --merge FILE.csv...    join the tables of shards of one design (each with its .json) into
+                         the table of one run, checking that every case is there once
+  -h, --help             this text
+
+The columns: case, each factor `NAME [SI unit]`, error (empty, or why the case failed), then
+q0_COORD [SI unit] (equilibrium), mode_r_hz (modes), mode_r_zeta (damping), pole_r_hz and
+pole_r_zeta (poles), r up to the degrees of freedom, empty where a case has fewer. The
+shards' tables concatenated in shard order without their headers are the table of one run.
+A progress line goes to standard error when it is a terminal.
+
+exit codes:
+  0  done (failed cases are rows with their error)
+  1  the model has errors, a merge misses cases, or a table could not be written
+  2  the command line is wrong (an unknown option, parameter or coordinate, a range with
+     LO >= HI, N = 0, a shard that does not exist, a table of another design to resume or
+     merge), or the file cannot be read";
+
+/// A factor as the command line gives it.
+#[derive(Debug, Clone, PartialEq)]
+struct Vary {
+    name: String,
+    range: Option<(f64, f64)>,
+    levels: Option<usize>,
+}
+
+/// How the design places its cases.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    Grid,
+    Halton,
+    Lhs,
+    Mc,
+}
+
+/// The groups of columns of the table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Results {
+    equilibrium: bool,
+    modes: bool,
+    damping: bool,
+    poles: bool,
+}
+
+/// The options of one run of a design.
+#[derive(Debug)]
+pub struct Run {
+    file: PathBuf,
+    vary: Vec<Vary>,
+    kind: Kind,
+    cases: Option<usize>,
+    seed: Option<u64>,
+    results: Results,
+    set: Vec<(String, f64)>,
+    pin: Vec<String>,
+    threads: Option<usize>,
+    shard: Option<(usize, usize)>,
+    out: Option<PathBuf>,
+    resume: bool,
+    json: bool,
+}
+
+/// The options of one `mbody sweep`.
+#[derive(Debug)]
+pub enum Options {
+    /// Run a design.
+    Run(Run),
+    /// Merge tables into `out` (standard output if `None`).
+    Merge {
+        /// The tables.
+        files: Vec<PathBuf>,
+        /// Where the merged table goes.
+        out: Option<PathBuf>,
+    },
+}
+
+fn wrong(m: impl Into<String>) -> Usage {
+    Usage::new("sweep", USAGE, m)
+}
+
+/// A finite number, or an error naming `what`.
+fn number(text: &str, what: &str) -> Result<f64, Usage> {
+    match text.trim().parse::<f64>() {
+        Ok(x) if x.is_finite() => Ok(x),
+        _ => Err(wrong(format!("{what} needs a finite number, got `{text}`"))),
+    }
+}
+
+/// A count of at least 1, or an error naming `what`.
+fn count(text: &str, what: &str) -> Result<usize, Usage> {
+    match text.trim().parse::<usize>() {
+        Ok(n) if n >= 1 => Ok(n),
+        _ => Err(wrong(format!(
+            "{what} needs a whole number of at least 1, got `{text}`"
+        ))),
+    }
+}
+
+/// `NAME`, `NAME=LO:HI` or `NAME=LO:HI:N`.
+fn vary(text: &str) -> Result<Vary, Usage> {
+    let (name, spec) = match text.split_once('=') {
+        None => (text, None),
+        Some((n, s)) => (n, Some(s)),
+    };
+    let name = name.trim().to_string();
+    if name.is_empty() {
+        return Err(wrong(format!(
+            "--vary needs NAME, NAME=LO:HI or NAME=LO:HI:N, got `{text}`"
+        )));
+    }
+    let Some(spec) = spec else {
+        return Ok(Vary {
+            name,
+            range: None,
+            levels: None,
+        });
+    };
+    let parts: Vec<&str> = spec.split(':').collect();
+    let (lo, hi, levels) = match parts.as_slice() {
+        [lo, hi] => (lo, hi, None),
+        [lo, hi, n] => (lo, hi, Some(count(n, &format!("--vary {name}: N"))?)),
+        _ => {
+            return Err(wrong(format!(
+                "--vary {name} needs LO:HI or LO:HI:N after `=`, got `{spec}`"
+            )));
+        }
+    };
+    let (lo, hi) = (
+        number(lo, &format!("--vary {name}: LO"))?,
+        number(hi, &format!("--vary {name}: HI"))?,
+    );
+    if lo >= hi {
+        return Err(wrong(format!(
+            "--vary {name}: the range needs LO < HI, got [{lo}, {hi}]"
+        )));
+    }
+    Ok(Vary {
+        name,
+        range: Some((lo, hi)),
+        levels,
+    })
+}
+
+/// `I/N` with `0 <= I < N`.
+fn shard(text: &str) -> Result<(usize, usize), Usage> {
+    let bad = || {
+        wrong(format!(
+            "--shard needs I/N, shard I (from 0) of N shards with 0 <= I < N, got `{text}`"
+        ))
+    };
+    let (i, n) = text.split_once('/').ok_or_else(bad)?;
+    let (i, n) = (
+        i.trim().parse::<usize>().map_err(|_| bad())?,
+        n.trim().parse::<usize>().map_err(|_| bad())?,
+    );
+    if n == 0 || i >= n {
+        return Err(bad());
+    }
+    Ok((i, n))
+}
+
+fn results(text: &str) -> Result<Results, Usage> {
+    let mut r = Results {
+        equilibrium: false,
+        modes: false,
+        damping: false,
+        poles: false,
+    };
+    for g in text.split(',').map(str::trim) {
+        match g {
+            "equilibrium" => r.equilibrium = true,
+            "modes" => r.modes = true,
+            "damping" => r.damping = true,
+            "poles" => r.poles = true,
+            other => {
+                return Err(wrong(format!(
+                    "--results: no group `{other}`: the groups are equilibrium, modes, damping, \
+                     poles"
+                )));
+            }
+        }
+    }
+    Ok(r)
+}
+
+impl Options {
+    /// Reads the arguments after `sweep`.
+    pub fn parse(parser: &mut lexopt::Parser) -> Result<Parsed<Options>, Usage> {
+        let mut args = rest(parser, "sweep", USAGE)?.into_iter();
+        let mut files = Vec::new();
+        let (mut vary_list, mut set, mut pin) = (Vec::new(), Vec::new(), Vec::new());
+        let (mut kind, mut cases, mut seed, mut res) = (None, None, None, None);
+        let (mut threads, mut shard_spec, mut out) = (None, None, None);
+        let (mut resume, mut json, mut merge) = (false, false, false);
+        while let Some(a) = args.next() {
+            let (flag, inline) = match a.split_once('=') {
+                Some((f, v)) if f.starts_with("--") && f != "--set" && f != "--vary" => {
+                    (f.to_string(), Some(v.to_string()))
+                }
+                _ => (a.clone(), None),
+            };
+            let mut value = |name: &str| {
+                inline
+                    .clone()
+                    .or_else(|| args.next())
+                    .ok_or_else(|| wrong(format!("{name} needs a value")))
+            };
+            match flag.as_str() {
+                "-h" | "--help" => return Ok(Parsed::Help),
+                "--vary" => vary_list.push(vary(&value("--vary")?)?),
+                "--set" => {
+                    let v = value("--set")?;
+                    let (name, x) = v
+                        .split_once('=')
+                        .ok_or_else(|| wrong(format!("--set needs NAME=VALUE, got `{v}`")))?;
+                    set.push((
+                        name.trim().to_string(),
+                        number(x, &format!("--set {name}"))?,
+                    ));
+                }
+                "--pin" => pin.push(value("--pin")?),
+                "--sampling" => {
+                    kind = Some(match value("--sampling")?.as_str() {
+                        "grid" => Kind::Grid,
+                        "halton" => Kind::Halton,
+                        "lhs" => Kind::Lhs,
+                        "mc" => Kind::Mc,
+                        "sobol" => {
+                            return Err(wrong(
+                                "--sampling: the designs have no Sobol sequence; halton is the \
+                                 extensible low-discrepancy sequence, lhs the stratified sample",
+                            ));
+                        }
+                        other => {
+                            return Err(wrong(format!(
+                                "--sampling: no sampling `{other}`: the samplings are grid, \
+                                 halton, lhs and mc"
+                            )));
+                        }
+                    });
+                }
+                "--cases" => cases = Some(count(&value("--cases")?, "--cases")?),
+                "--seed" => {
+                    let v = value("--seed")?;
+                    seed = Some(v.trim().parse::<u64>().map_err(|_| {
+                        wrong(format!(
+                            "--seed needs a whole number from 0 to {}, got `{v}`",
+                            u64::MAX
+                        ))
+                    })?);
+                }
+                "--results" => res = Some(results(&value("--results")?)?),
+                "--threads" => threads = Some(count(&value("--threads")?, "--threads")?),
+                "--shard" => shard_spec = Some(shard(&value("--shard")?)?),
+                "--out" => out = Some(PathBuf::from(value("--out")?)),
+                "--resume" => resume = true,
+                "--json" => json = true,
+                "--merge" => merge = true,
+                o if o.starts_with('-') && o != "-" => {
+                    return Err(wrong(format!(
+                        "unknown option `{o}`: the options are --vary, --sampling, --cases, \
+                         --seed, --results, --set, --pin, --threads, --shard, --out, --resume, \
+                         --json, --merge, --help"
+                    )));
+                }
+                f => files.push(PathBuf::from(f)),
+            }
+        }
+        if merge {
+            let run_only = !vary_list.is_empty()
+                || !set.is_empty()
+                || !pin.is_empty()
+                || kind.is_some()
+                || cases.is_some()
+                || seed.is_some()
+                || res.is_some()
+                || threads.is_some()
+                || shard_spec.is_some()
+                || resume
+                || json;
+            if run_only {
+                return Err(wrong(
+                    "--merge takes only the tables and --out: the design is in their .json files",
+                ));
+            }
+            if files.is_empty() {
+                return Err(wrong("--merge needs the tables to merge: FILE.csv..."));
+            }
+            return Ok(Parsed::Run(Options::Merge { files, out }));
+        }
+        let file = match files.as_slice() {
+            [] => return Err(wrong("no model file given: name a `.mbd` file")),
+            [f] => f.clone(),
+            _ => return Err(wrong("one model file at a time")),
+        };
+        if vary_list.is_empty() {
+            return Err(wrong(
+                "no factor given: --vary NAME=LO:HI[:N], or --vary NAME for the range the model \
+                 file declares",
+            ));
+        }
+        let kind = kind.unwrap_or(Kind::Grid);
+        match kind {
+            Kind::Grid => {
+                if cases.is_some() {
+                    return Err(wrong(
+                        "--cases is for halton, lhs and mc: a grid has the product of its \
+                         factors' levels (--vary NAME=LO:HI:N)",
+                    ));
+                }
+            }
+            _ => {
+                if let Some(v) = vary_list.iter().find(|v| v.levels.is_some()) {
+                    return Err(wrong(format!(
+                        "--vary {}: levels (:N) are for a grid; give --cases for a sampled \
+                         design",
+                        v.name
+                    )));
+                }
+                if cases.is_none() {
+                    return Err(wrong("a sampled design needs --cases N"));
+                }
+            }
+        }
+        if seed.is_some() && !matches!(kind, Kind::Lhs | Kind::Mc) {
+            return Err(wrong(
+                "--seed is for lhs and mc: grid and halton designs are not random",
+            ));
+        }
+        if resume && out.is_none() {
+            return Err(wrong("--resume needs --out FILE.csv, the table to resume"));
+        }
+        Ok(Parsed::Run(Options::Run(Run {
+            file,
+            vary: vary_list,
+            kind,
+            cases,
+            seed,
+            results: res.unwrap_or(Results {
+                equilibrium: false,
+                modes: true,
+                damping: true,
+                poles: false,
+            }),
+            set,
+            pin,
+            threads,
+            shard: shard_spec,
+            out,
+            resume,
+            json,
+        })))
+    }
+}
+
+/// Runs the sweep or the merge.
+pub fn run(options: &Options, out: &mut Stdout) -> Code {
+    match options {
+        Options::Run(r) => run_design(r, out),
+        Options::Merge { files, out: to } => merge(files, to.as_deref(), out),
+    }
+}
+
+fn fail(code: Code, m: impl AsRef<str>) -> Code {
+    error_line(&format!("mbody sweep: {}", m.as_ref()));
+    code
+}
+
+/// The columns of the table: names (as the header writes them) and units.
+struct Columns {
+    header: Vec<String>,
+    units: Vec<String>,
+    names: Vec<String>,
+}
+
+impl Columns {
+    fn new(info: &ModelInfo, design: &Design, r: Results) -> Columns {
+        let mut c = Columns {
+            header: Vec::new(),
+            units: Vec::new(),
+            names: Vec::new(),
+        };
+        let mut push = |name: String, unit: &str, header: String| {
+            c.names.push(name);
+            c.units.push(unit.to_string());
+            c.header.push(header);
+        };
+        push("case".into(), "", "case".into());
+        for f in design.factors() {
+            let unit = info
+                .params
+                .iter()
+                .find(|s| s.name == f.name)
+                .map_or("", |s| s.si_unit.as_str());
+            push(f.name.clone(), unit, format!("{} [{unit}]", f.name));
+        }
+        push("error".into(), "", "error".into());
+        if r.equilibrium {
+            for s in &info.coordinates {
+                let name = format!("q0_{}", s.name);
+                push(name.clone(), &s.si_unit, format!("{name} [{}]", s.si_unit));
+            }
+        }
+        let n = info.dof();
+        for k in 1..=n {
+            if r.modes {
+                push(format!("mode_{k}_hz"), "Hz", format!("mode_{k}_hz"));
+            }
+            if r.damping {
+                push(format!("mode_{k}_zeta"), "1", format!("mode_{k}_zeta"));
+            }
+        }
+        if r.poles {
+            for k in 1..=n {
+                push(format!("pole_{k}_hz"), "Hz", format!("pole_{k}_hz"));
+                push(format!("pole_{k}_zeta"), "1", format!("pole_{k}_zeta"));
+            }
+        }
+        c
+    }
+
+    /// The fields of the row of `case`.
+    fn row(&self, case: &CaseResult, n: usize, r: Results) -> Vec<String> {
+        let num = |x: Option<f64>| x.map_or(String::new(), |v| v.to_string());
+        let mut row = vec![case.index.to_string()];
+        row.extend(case.values.iter().map(f64::to_string));
+        match &case.outcome {
+            Err(e) => {
+                row.push(e.clone());
+                row.resize(self.header.len(), String::new());
+            }
+            Ok(o) => {
+                row.push(String::new());
+                if r.equilibrium {
+                    row.extend((0..n).map(|k| num(o.equilibrium.get(k).copied())));
+                }
+                for k in 0..n {
+                    let m = o.modes.get(k);
+                    if r.modes {
+                        row.push(num(m.map(|m| m.frequency_hz)));
+                    }
+                    if r.damping {
+                        row.push(num(m.and_then(|m| m.damping_ratio)));
+                    }
+                }
+                if r.poles {
+                    for k in 0..n {
+                        let p = o.poles.get(k);
+                        row.push(num(p.map(|p| p.0)));
+                        row.push(num(p.map(|p| p.1)));
+                    }
+                }
+            }
+        }
+        row
+    }
+}
+
+/// The sampling of the command line.
+fn sampling(r: &Run) -> Sampling {
+    let n = r.cases.unwrap_or(0);
+    let seed = r.seed.unwrap_or(0);
+    match r.kind {
+        Kind::Grid => Sampling::Grid(r.vary.iter().map(|v| v.levels.unwrap_or(5)).collect()),
+        Kind::Halton => Sampling::Halton(n),
+        Kind::Lhs => Sampling::LatinHypercube { count: n, seed },
+        Kind::Mc => Sampling::MonteCarlo { count: n, seed },
+    }
+}
+
+/// The description of the sweep that its sidecar holds.
+fn meta(info: &ModelInfo, base: &[f64], design: &Design, run: &Run, columns: &Columns) -> Value {
+    let factors: Vec<Value> = design
+        .factors()
+        .iter()
+        .zip(&columns.units[1..])
+        .map(|(f, u)| json!({"name": f.name, "unit": u, "low": f.low, "high": f.high}))
+        .collect();
+    let sampling = match design.sampling() {
+        Sampling::Grid(levels) => json!({"kind": "grid", "levels": levels}),
+        Sampling::Halton(n) => json!({"kind": "halton", "cases": n}),
+        Sampling::LatinHypercube { count, seed } => {
+            json!({"kind": "lhs", "cases": count, "seed": seed})
+        }
+        Sampling::MonteCarlo { count, seed } => json!({"kind": "mc", "cases": count, "seed": seed}),
+    };
+    let parameters: Map<String, Value> = info
+        .params
+        .iter()
+        .zip(base)
+        .map(|(s, v)| (s.name.clone(), json!(v)))
+        .collect();
+    let columns: Vec<Value> = (0..columns.names.len())
+        .map(|k| {
+            json!({
+                "name": columns.names[k],
+                "unit": columns.units[k],
+                "header": columns.header[k],
+            })
+        })
+        .collect();
+    json!({
+        "mbody_sweep": 1,
+        "model": info.name,
+        "parameters": parameters,
+        "pinned": run.pin,
+        "factors": factors,
+        "sampling": sampling,
+        "cases": design.len(),
+        "columns": columns,
+        "shard": run.shard.map(|(i, n)| json!([i, n])),
+    })
+}
+
+/// The progress line on standard error, when it is a terminal and the sweep takes over a
+/// second: cases done of all, and cases per second.
+struct Progress {
+    on: bool,
+    total: usize,
+    start: Instant,
+    last: Mutex<Instant>,
+    done: AtomicUsize,
+    shown: std::sync::atomic::AtomicBool,
+}
+
+impl Progress {
+    fn new(total: usize) -> Progress {
+        let now = Instant::now();
+        Progress {
+            on: std::io::stderr().is_terminal(),
+            total,
+            start: now,
+            last: Mutex::new(now),
+            done: AtomicUsize::new(0),
+            shown: std::sync::atomic::AtomicBool::new(false),
+        }
+    }
+
+    fn case_done(&self) {
+        let done = self.done.fetch_add(1, Ordering::Relaxed) + 1;
+        if !self.on || self.start.elapsed() < Duration::from_secs(1) {
+            return;
+        }
+        let Ok(mut last) = self.last.try_lock() else {
+            return;
+        };
+        if last.elapsed() < Duration::from_millis(200) && done < self.total {
+            return;
+        }
+        *last = Instant::now();
+        self.shown.store(true, Ordering::Relaxed);
+        let rate = done as f64 / self.start.elapsed().as_secs_f64();
+        let _ = write!(
+            std::io::stderr().lock(),
+            "\rmbody sweep: {done}/{} cases, {rate:.0} cases/s ",
+            self.total
+        );
+    }
+
+    fn end(&self) {
+        if self.shown.load(Ordering::Relaxed) {
+            let _ = writeln!(std::io::stderr().lock());
+        }
+    }
+}
+
+/// Where the table goes: a file (appended to, flushed after each chunk) or standard output.
+enum Sink<'a> {
+    File(std::fs::File, &'a Path),
+    Stdout(&'a mut Stdout),
+}
+
+impl Sink<'_> {
+    fn write(&mut self, text: &str) -> Result<(), String> {
+        match self {
+            Sink::File(f, path) => f
+                .write_all(text.as_bytes())
+                .and_then(|()| f.flush())
+                .map_err(|e| format!("cannot write `{}`: {e}", path.display())),
+            Sink::Stdout(out) => out
+                .write_bytes(text.as_bytes())
+                .map_err(|e| format!("cannot write to standard output: {e}")),
+        }
+    }
+}
+
+/// The cases of `todo` (ascending) as contiguous ranges of at most `chunk` cases.
+fn chunks(todo: &[usize], chunk: usize) -> Vec<std::ops::Range<usize>> {
+    let mut out: Vec<std::ops::Range<usize>> = Vec::new();
+    for &i in todo {
+        match out.last_mut() {
+            Some(r) if r.end == i && r.len() < chunk => r.end += 1,
+            _ => out.push(i..i + 1),
+        }
+    }
+    out
+}
+
+fn run_design(r: &Run, out: &mut Stdout) -> Code {
+    let model = match load(&r.file, "sweep") {
+        Ok(m) => m,
+        Err(c) => return c,
+    };
+    let info = model.info();
+    let mut base = model.params();
+    if let Err(e) = mbody::cli::apply_sets(&mut base, &r.set) {
+        return fail(Code::Usage, e);
+    }
+    if let Some(name) = r.pin.iter().find(|n| info.coordinate_index(n).is_none()) {
+        return fail(
+            Code::Usage,
+            format!(
+                "--pin: no coordinate is named `{name}`; the coordinates are {}",
+                info.coordinate_names().join(", ")
+            ),
+        );
+    }
+    let mut factors = Vec::new();
+    for v in &r.vary {
+        let factor = match v.range {
+            None => Factor::declared(info, &v.name),
+            Some(_) if !info.params.iter().any(|s| s.name == v.name) => {
+                Err(mbody::core::design::DesignError::UnknownParameter {
+                    name: v.name.clone(),
+                    valid: info.params.iter().map(|s| s.name.clone()).collect(),
+                })
+            }
+            Some((lo, hi)) => Factor::new(&v.name, lo, hi),
+        };
+        match factor {
+            Ok(f) => factors.push(f),
+            Err(e) => return fail(Code::Usage, format!("--vary: {e}")),
+        }
+    }
+    let design = match Design::new(factors, sampling(r)) {
+        Ok(d) => d,
+        Err(e) => return fail(Code::Usage, format!("the design: {e}")),
+    };
+    let cases = match r.shard {
+        Some((i, n)) => match design.shard(i, n) {
+            Ok(c) => c,
+            Err(e) => return fail(Code::Usage, format!("--shard: {e}")),
+        },
+        None => 0..design.len(),
+    };
+    let columns = Columns::new(info, &design, r.results);
+    let meta = meta(info, &base.values(), &design, r, &columns);
+    let mut equilibrium = EquilibriumOptions::default();
+    for name in &r.pin {
+        equilibrium = equilibrium.pin(name);
+    }
+    let options = SweepOptions {
+        equilibrium,
+        damped: r.results.poles,
+        threads: r.threads,
+    };
+    let mut rows: Vec<(usize, Vec<String>)> = Vec::new();
+    let mut resumed = false;
+    let mut sink = match &r.out {
+        None => Sink::Stdout(out),
+        Some(path) => {
+            let existing = if r.resume && path.exists() {
+                match previous(path, &meta, &columns.header, design.len()) {
+                    Ok(p) => Some(p),
+                    Err(e) => return fail(Code::Usage, format!("--resume: {e}")),
+                }
+            } else {
+                None
+            };
+            let side = table::sidecar_path(path);
+            let text = format!("{meta:#}\n");
+            if let Err(e) = std::fs::write(&side, text) {
+                return fail(
+                    Code::Failed,
+                    format!("cannot write `{}`: {e}", side.display()),
+                );
+            }
+            let file = std::fs::OpenOptions::new()
+                .create(true)
+                .write(true)
+                .truncate(existing.is_none())
+                .open(path)
+                .and_then(|f| {
+                    if let Some(p) = &existing {
+                        f.set_len(p.complete as u64)?;
+                    }
+                    Ok(f)
+                });
+            let mut file = match file {
+                Ok(f) => f,
+                Err(e) => {
+                    return fail(
+                        Code::Failed,
+                        format!("cannot write `{}`: {e}", path.display()),
+                    );
+                }
+            };
+            if let Some(p) = existing {
+                resumed = true;
+                rows = p.rows;
+                if let Err(e) = std::io::Seek::seek(&mut file, std::io::SeekFrom::End(0)) {
+                    return fail(
+                        Code::Failed,
+                        format!("cannot write `{}`: {e}", path.display()),
+                    );
+                }
+            }
+            Sink::File(file, path)
+        }
+    };
+    if !resumed && let Err(e) = sink.write(&table::line(&columns.header)) {
+        return fail(Code::Failed, e);
+    }
+    let done: std::collections::HashSet<usize> = rows.iter().map(|(i, _)| *i).collect();
+    let todo: Vec<usize> = cases.clone().filter(|i| !done.contains(i)).collect();
+    let threads = r
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let progress = Progress::new(todo.len());
+    let n = info.dof();
+    for range in chunks(&todo, (64 * threads).max(256)) {
+        let results = match sweep(&model, &base, &design, range, &options, &|_| {
+            progress.case_done()
+        }) {
+            Ok(r) => r,
+            Err(e) => return fail(Code::Usage, e),
+        };
+        let mut text = String::new();
+        for c in &results {
+            let row = columns.row(c, n, r.results);
+            text.push_str(&table::line(&row));
+            rows.push((c.index, row));
+        }
+        if let Err(e) = sink.write(&text) {
+            progress.end();
+            return fail(Code::Failed, e);
+        }
+    }
+    progress.end();
+    drop(sink);
+    let in_shard = |i: &usize| cases.contains(i);
+    if resumed && rows.windows(2).any(|w| w[0].0 > w[1].0) {
+        rows.sort_by_key(|(i, _)| *i);
+        let path = r.out.as_deref().expect("a resumed table has a file");
+        if let Err(e) = write_table(path, &columns.header, &rows) {
+            return fail(Code::Failed, e);
+        }
+    }
+    let failed = rows
+        .iter()
+        .filter(|(i, row)| in_shard(i) && !row[design.factors().len() + 1].is_empty())
+        .count();
+    if let Some(path) = &r.out {
+        error_line(&format!(
+            "mbody sweep: {} cases ({} run now, {failed} failed) in {}",
+            rows.len(),
+            todo.len(),
+            path.display()
+        ));
+    }
+    if r.json {
+        return out.emit(&format!("{}\n", to_json(&meta, &columns, &rows)));
+    }
+    Code::Ok
+}
+
+/// The rows of a table to resume, checked against this sweep.
+fn previous(path: &Path, meta: &Value, header: &[String], cases: usize) -> Result<Rows, String> {
+    let theirs = table::read_sidecar(path)?;
+    if theirs != *meta {
+        return Err(format!(
+            "`{}` holds another sweep (its `{}` differs from this command line's design, \
+             parameters or columns): resume with the command line that began it, or write a \
+             new --out",
+            path.display(),
+            table::sidecar_path(path).display()
+        ));
+    }
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read `{}`: {e}", path.display()))?;
+    table::read_rows(path, &text, header, cases)
+}
+
+/// Writes the header and `rows` to `path` through a temporary file beside it.
+fn write_table(
+    path: &Path,
+    header: &[String],
+    rows: &[(usize, Vec<String>)],
+) -> Result<(), String> {
+    let mut text = table::line(header);
+    for (_, row) in rows {
+        text.push_str(&table::line(row));
+    }
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".tmp");
+    let tmp = PathBuf::from(tmp);
+    std::fs::write(&tmp, text)
+        .and_then(|()| std::fs::rename(&tmp, path))
+        .map_err(|e| format!("cannot write `{}`: {e}", path.display()))
+}
+
+/// The cases as one JSON object: the sweep's description and one object per case keyed by the
+/// column names (`null` for an empty field).
+fn to_json(meta: &Value, columns: &Columns, rows: &[(usize, Vec<String>)]) -> Value {
+    let cases: Vec<Value> = rows
+        .iter()
+        .map(|(_, row)| {
+            let o: Map<String, Value> = columns
+                .names
+                .iter()
+                .zip(row)
+                .map(|(name, f)| {
+                    let v = if f.is_empty() {
+                        Value::Null
+                    } else if name == "error" {
+                        json!(f)
+                    } else if name == "case" {
+                        json!(f.parse::<u64>().unwrap_or_default())
+                    } else {
+                        f.parse::<f64>().map_or_else(|_| json!(f), |x| json!(x))
+                    };
+                    (name.clone(), v)
+                })
+                .collect();
+            Value::Object(o)
+        })
+        .collect();
+    json!({ "sweep": meta, "cases": cases })
+}
+
+/// `mbody sweep --merge`.
+fn merge(files: &[PathBuf], to: Option<&Path>, out: &mut Stdout) -> Code {
+    let mut design: Option<(Value, Vec<String>, usize)> = None;
+    let mut rows: std::collections::BTreeMap<usize, Vec<String>> = Default::default();
+    for path in files {
+        let meta = match table::read_sidecar(path) {
+            Ok(m) => m,
+            Err(e) => return fail(Code::Usage, format!("--merge: {e}")),
+        };
+        let header: Vec<String> = meta["columns"]
+            .as_array()
+            .map(|c| {
+                c.iter()
+                    .map(|c| c["header"].as_str().unwrap_or_default().to_string())
+                    .collect()
+            })
+            .unwrap_or_default();
+        let cases = meta["cases"].as_u64().unwrap_or(0) as usize;
+        let this = table::design_of(&meta);
+        match &design {
+            None => design = Some((this, header.clone(), cases)),
+            Some((d, _, _)) if *d != this => {
+                return fail(
+                    Code::Usage,
+                    format!(
+                        "--merge: `{}` is of another design than `{}` (their .json files differ \
+                         beyond the shard)",
+                        path.display(),
+                        files[0].display()
+                    ),
+                );
+            }
+            Some(_) => {}
+        }
+        let text = match std::fs::read_to_string(path) {
+            Ok(t) => t,
+            Err(e) => {
+                return fail(
+                    Code::Usage,
+                    format!("--merge: cannot read `{}`: {e}", path.display()),
+                );
+            }
+        };
+        let read = match table::read_rows(path, &text, &header, cases) {
+            Ok(r) => r,
+            Err(e) => return fail(Code::Usage, format!("--merge: {e}")),
+        };
+        if read.complete != text.len() {
+            return fail(
+                Code::Failed,
+                format!(
+                    "--merge: `{}` ends in an unfinished row: finish it with --resume first",
+                    path.display()
+                ),
+            );
+        }
+        for (i, row) in read.rows {
+            if let Some(old) = rows.get(&i)
+                && *old != row
+            {
+                return fail(
+                    Code::Usage,
+                    format!(
+                        "--merge: case {i} differs between the tables (`{}` and an earlier one)",
+                        path.display()
+                    ),
+                );
+            }
+            rows.insert(i, row);
+        }
+    }
+    let Some((mut meta, header, cases)) = design else {
+        return fail(Code::Usage, "--merge needs the tables to merge");
+    };
+    if rows.len() != cases {
+        let missing: Vec<String> = (0..cases)
+            .filter(|i| !rows.contains_key(i))
+            .take(10)
+            .map(|i| i.to_string())
+            .collect();
+        return fail(
+            Code::Failed,
+            format!(
+                "--merge: the tables hold {} of the design's {cases} cases; missing {}{}: run \
+                 the shards that hold them (or --resume them)",
+                rows.len(),
+                missing.join(", "),
+                if cases - rows.len() > missing.len() {
+                    ", …"
+                } else {
+                    ""
+                }
+            ),
+        );
+    }
+    let rows: Vec<(usize, Vec<String>)> = rows.into_iter().collect();
+    match to {
+        None => {
+            let mut text = table::line(&header);
+            for (_, row) in &rows {
+                text.push_str(&table::line(row));
+            }
+            out.emit(&text)
+        }
+        Some(path) => {
+            meta["shard"] = Value::Null;
+            if let Err(e) = std::fs::write(table::sidecar_path(path), format!("{meta:#}\n")) {
+                return fail(
+                    Code::Failed,
+                    format!("cannot write the .json of `{}`: {e}", path.display()),
+                );
+            }
+            match write_table(path, &header, &rows) {
+                Ok(()) => Code::Ok,
+                Err(e) => fail(Code::Failed, e),
+            }
+        }
+    }
+}
