@@ -76,8 +76,8 @@ options:
                          FILE.csv.json (default: the table on standard output)
   --resume               keep the cases FILE.csv holds already (of the same design), drop an
                          unfinished last line, run the rest
-  --json                 print the cases as one JSON object on standard output (with --out,
-                         the table still goes to the file)
+  --json                 print the cases as one JSON object on standard output instead of
+                         the table (with --out, the table still goes to the file)
   --merge FILE.csv...    join the tables of shards of one design (each with its .json) into
                          the table of one run, checking that every case is there once
   -h, --help             this text
@@ -643,10 +643,12 @@ impl Progress {
     }
 }
 
-/// Where the table goes: a file (appended to, flushed after each chunk) or standard output.
+/// Where the table goes: a file (appended to, flushed after each chunk), standard output, or
+/// nowhere (`--json` without `--out`: the JSON alone goes to standard output).
 enum Sink<'a> {
     File(std::fs::File, &'a Path),
     Stdout(&'a mut Stdout),
+    Nowhere,
 }
 
 impl Sink<'_> {
@@ -659,6 +661,7 @@ impl Sink<'_> {
             Sink::Stdout(out) => out
                 .write_bytes(text.as_bytes())
                 .map_err(|e| format!("cannot write to standard output: {e}")),
+            Sink::Nowhere => Ok(()),
         }
     }
 }
@@ -736,6 +739,7 @@ fn run_design(r: &Run, out: &mut Stdout) -> Code {
     let mut rows: Vec<(usize, Vec<String>)> = Vec::new();
     let mut resumed = false;
     let mut sink = match &r.out {
+        None if r.json => Sink::Nowhere,
         None => Sink::Stdout(out),
         Some(path) => {
             let existing = if r.resume && path.exists() {

@@ -328,6 +328,8 @@ fn help_lists_the_subcommands_and_the_exit_codes() {
             "report",
             "info",
             "linearize",
+            "sweep",
+            "sensitivity",
             "serve",
             "help"
         ]
@@ -337,7 +339,7 @@ fn help_lists_the_subcommands_and_the_exit_codes() {
     }
     assert_eq!(stdout(&mbody(&["-h"])), help);
     assert_eq!(stdout(&mbody(&["help"])), help);
-    for sub in ["check", "codegen", "serve"] {
+    for sub in ["check", "codegen", "sweep", "sensitivity", "serve"] {
         let o = mbody(&[sub, "--help"]);
         assert_code(&o, 0);
         let text = stdout(&o);
@@ -358,7 +360,7 @@ fn a_wrong_command_line_says_what_is_wrong_and_exits_2() {
         (
             &[],
             "no subcommand given: the subcommands are `check`, `codegen`, `report`, `info`, \
-             `linearize`, `serve`",
+             `linearize`, `sweep`, `sensitivity`, `serve`",
         ),
         (&["frob"], "no subcommand `frob`"),
         (&["--frob"], "invalid option '--frob'"),
