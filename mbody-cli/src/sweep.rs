@@ -779,7 +779,8 @@ fn run_design(r: &Run, out: &mut Stdout) -> Code {
                 }
             };
             if let Some(p) = existing {
-                resumed = true;
+                // A run stopped before its header leaves an empty table: it starts afresh.
+                resumed = p.complete > 0;
                 rows = p.rows;
                 if let Err(e) = std::io::Seek::seek(&mut file, std::io::SeekFrom::End(0)) {
                     return fail(

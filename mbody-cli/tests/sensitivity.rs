@@ -83,7 +83,10 @@ fn check_parameter(file: &str, pins: &[&str], sens: &Value, k: usize, rel: f64, 
     let diff = |col: &str| (f(&hi[col]) - f(&lo[col])) / step;
     // A coordinate at rest at 0 takes the size of the others (in their mixed units) as scale.
     let coordinates = sens["coordinates"].as_array().unwrap();
-    let q_scale = coordinates.iter().map(|c| f(&c["q0"]).abs()).fold(0.0, f64::max);
+    let q_scale = coordinates
+        .iter()
+        .map(|c| f(&c["q0"]).abs())
+        .fold(0.0, f64::max);
     for (i, c) in coordinates.iter().enumerate() {
         let col = format!("q0_{}", c["name"].as_str().unwrap());
         close(

@@ -397,6 +397,11 @@ fn resume_after_a_cut_or_stopped_run_gives_the_same_file() {
     std::fs::write(dir.join("cut.csv.json"), &side).unwrap();
     ok(&run_args(&args, &["--out", "cut.csv", "--resume"], &dir));
     assert_eq!(read(&dir.join("cut.csv")), whole);
+    // A run stopped before it wrote its header.
+    std::fs::write(dir.join("empty.csv"), "").unwrap();
+    std::fs::write(dir.join("empty.csv.json"), &side).unwrap();
+    ok(&run_args(&args, &["--out", "empty.csv", "--resume"], &dir));
+    assert_eq!(read(&dir.join("empty.csv")), whole);
     // Resuming a finished table changes nothing.
     ok(&run_args(&args, &["--out", "cut.csv", "--resume"], &dir));
     assert_eq!(read(&dir.join("cut.csv")), whole);
@@ -451,8 +456,16 @@ fn resume_after_a_cut_or_stopped_run_gives_the_same_file() {
         }
         std::thread::sleep(std::time::Duration::from_millis(5));
     }
+    let running = child.try_wait().unwrap().is_none();
     let _ = child.kill();
     let _ = child.wait();
+    if running {
+        let cut = read(&dir.join("long.csv")).len();
+        assert!(
+            cut < read(&dir.join("long_whole.csv")).len(),
+            "killed before the end"
+        );
+    }
     ok(&run_args(&long, &["--out", "long.csv", "--resume"], &dir));
     assert_eq!(
         read(&dir.join("long.csv")),
