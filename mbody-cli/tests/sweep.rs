@@ -426,14 +426,15 @@ fn resume_after_a_cut_or_stopped_run_gives_the_same_file() {
     );
     assert_eq!(read(&dir.join("cut.csv")), whole);
 
-    // A run killed while it writes, then resumed.
+    // A run killed while it writes (20000 cases: a second or more after its first chunk of
+    // rows), then resumed.
     let long: Vec<String> = [
         "sweep",
         &qc,
         "--vary",
-        "k_s=1e4:3e4:60",
+        "k_s=1e4:3e4:200",
         "--vary",
-        "c_s=1e3:2e3:50",
+        "c_s=1e3:2e3:100",
         "--threads",
         "1",
     ]
