@@ -8,7 +8,7 @@ use mbody_compiler::EvaluatedModel;
 use mbody_core::Model;
 use mbody_core::design::{Design, Factor, Sampling};
 use mbody_core::sweep::{SweepOptions, sweep, write_csv};
-use mbody_core::{EquilibriumOptions, Parameters};
+use mbody_core::EquilibriumOptions;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 
