@@ -332,6 +332,9 @@ impl Options {
                 "--threads" => threads = Some(count(&value("--threads")?, "--threads")?),
                 "--shard" => shard_spec = Some(shard(&value("--shard")?)?),
                 "--out" => out = Some(PathBuf::from(value("--out")?)),
+                "--resume" | "--json" | "--merge" if inline.is_some() => {
+                    return Err(wrong(format!("{flag} takes no value")));
+                }
                 "--resume" => resume = true,
                 "--json" => json = true,
                 "--merge" => merge = true,

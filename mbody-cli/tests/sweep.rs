@@ -5,10 +5,10 @@
 //! with their error, and bad command lines end with exit 2 and a message that names the fault.
 
 use mbody_compiler::EvaluatedModel;
+use mbody_core::EquilibriumOptions;
 use mbody_core::Model;
 use mbody_core::design::{Design, Factor, Sampling};
 use mbody_core::sweep::{SweepOptions, sweep, write_csv};
-use mbody_core::EquilibriumOptions;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 
@@ -589,6 +589,10 @@ fn bad_command_lines_exit_2_with_what_is_wrong() {
         (
             &["sweep", &qc, "--vary", "k_s=1:2", "--frob"],
             "unknown option `--frob`",
+        ),
+        (
+            &["sweep", &qc, "--vary", "k_s=1:2", "--json=yes"],
+            "--json takes no value",
         ),
         (&["sweep", "--merge"], "--merge needs the tables"),
         (&["sweep", "--merge", "none.csv"], "cannot read"),
