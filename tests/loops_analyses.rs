@@ -373,27 +373,18 @@ fn a_pinned_crank_carries_the_mechanisms_gravity_torque() {
     assert!(!e.is_free_equilibrium(1e-6));
 }
 
-/// The nonlinear simulation does not integrate constraint equations yet: a loop model is
-/// refused with the loops named, never integrated with its loops open.
+/// The parameter sensitivities do not take constraint equations yet: a loop model is refused
+/// with the loops named, never differentiated with its loops open.
 #[test]
-fn the_nonlinear_simulation_refuses_a_loop_model() {
+fn the_sensitivities_refuse_a_loop_model() {
     let model = four_bar::FourBar;
     let p = model.params();
     let e = find_equilibrium(&model, &p, &EquilibriumOptions::default()).unwrap();
-    let road = RoadInput::new(Vec::new()).unwrap();
-    let qd = vec![0.0; e.q.len()];
-    let err = mbody::core::simulate(
-        &model,
-        &p,
-        &e.q,
-        &qd,
-        &road,
-        &mbody::core::SimulationOptions::default(),
-    )
-    .unwrap_err();
+    let lin = Linearization::at_equilibrium(&model, &p, &e).unwrap();
+    let err = mbody::core::sensitivity::sensitivities(&model, &p, &lin, &[]).unwrap_err();
     match &err {
         AnalysisError::ClosedLoops { analysis, loops } => {
-            assert_eq!(*analysis, "nonlinear simulation");
+            assert_eq!(*analysis, "sensitivity");
             assert_eq!(
                 loops,
                 &model

@@ -153,9 +153,10 @@ mod horst_link {
 }
 
 /// Models with closed loops go through the same study (equilibrium with the joint forces, the
-/// linearization in the independent directions, modes, damped poles, linear responses): both
-/// implementations give the same numbers, and neither runs the nonlinear simulation, which
-/// does not hold constraint equations yet and says so.
+/// linearization in the independent directions, modes, damped poles, linear responses, and for
+/// the Horst-link bike on the road the nonlinear run of the constrained equations): both
+/// implementations give the same numbers. The other loop models have no road inputs, so no
+/// step case and no nonlinear run.
 #[test]
 fn models_with_loops_agree() {
     fn loop_options<M: Model>(model: &M) -> StudyOptions {
@@ -186,20 +187,19 @@ fn models_with_loops_agree() {
                 &loop_options(&slider_crank::SliderCrank),
             ),
         ),
-        (
-            "horst_link.mbd",
-            agree(
-                &horst_link::HorstLink,
-                "horst_link.mbd",
-                &loop_options(&horst_link::HorstLink),
-            ),
-        ),
     ] {
-        assert_eq!(
-            count.nonlinear, 0,
-            "{file}: a nonlinear run of a loop model"
-        );
+        assert_eq!(count.nonlinear, 0, "{file}: a nonlinear run without inputs");
     }
+    let bike = options(
+        Some(("front_tire", "rear_tire")),
+        Some("r_tire"),
+        "rider",
+        &["th_tF"],
+    );
+    with_nonlinear(
+        "horst_link",
+        agree(&horst_link::HorstLink, "horst_link.mbd", &bike),
+    );
 }
 
 #[test]

@@ -19,14 +19,43 @@
 //! standard coordinate projection, which keeps the constraint residual at the assembly
 //! tolerance whatever the integrator's error.
 //!
-//! **Use in a simulation.** The right-hand side of the first-order system `(q, q̇)` is
-//! `(q̇, q̈)` with `q̈` from [`accelerations`]; after each accepted step the integrator calls
-//! [`project`] and continues from its result; the multipliers give the joint forces on the way
-//! ([`crate::joints`]).
+//! **Use in a simulation.** [`crate::simulate`] integrates a model with loops by this index
+//! reduction to the acceleration level with projection (Hairer and Wanner, *Solving ODEs II*,
+//! VII.2; Eich, SIAM J. Numer. Anal. 30, 1993), with the same
+//! TR-BDF2, contacts, events, warnings and divergence limits as a tree model:
+//!
+//! - The right-hand side of `x = (q, q̇)` is `(q̇, q̈)`, `q̈` from the bordered system above with
+//!   no stabilization (`α = β = 0`), taken with the independent equations of the start's
+//!   partition ([`crate::partition`]) and solved by an allocation-free LU with partial
+//!   pivoting. The integrator's stages solve `z_v − ψ_v − dh q̈(t, z_q, z_v) = 0`: its mass
+//!   matrix is the identity and its Newton matrix `I − dh J_v − (dh)² J_q` takes
+//!   `J_q = P (Q_q − G(λ))` and `J_v = P Q_q̇`, with `P` the top left `n × n` block of the
+//!   inverse bordered matrix (the inverse mass in the directions the loops leave free) and
+//!   `G(λ) = ∂²(λᵀΦ)/∂q²` the geometric stiffness; the terms of `∂M/∂q`, `∂Φ_q/∂q` and `∂γ/∂q̇`
+//!   are left out, which slows Newton a little but does not change the solution.
+//! - After every accepted step, and at every sample (the dense output between two projected
+//!   ends leaves the loops by its interpolation error), the state is projected in the metric
+//!   of `M`: Gauss–Newton steps `[M Φ_qᵀ; Φ_q 0] [Δq; μ] = [0; −Φ]`, each the correction
+//!   of least kinetic-energy norm `Δqᵀ M Δq` that closes the loops to first order, until the
+//!   row-scaled residual ([`crate::constrained::scaled_residual`]) is at most
+//!   [`PROJECTION_TOL`]; then the rates by one solve of `[M Φ_qᵀ; Φ_q 0] [Δq̇; μ] = [0; −Φ_q q̇]`
+//!   at the projected configuration, the least kinetic-energy change onto `Φ_q q̇ = 0`. The
+//!   start is assembled first ([`crate::assembly`], nothing held, minimum norm). The residual
+//!   of every sample is reported.
+//! - An ideal road step's impulse `J = ∂Q/∂u̇ e_j Y` changes the rates by
+//!   `[M Φ_qᵀ; Φ_q 0] [Δq̇; Λ] = [J; 0]`: the joints take their share of the impulse.
+//! - After every accepted step the dependent block of the start's partition is evaluated
+//!   ([`crate::assembly::Branch`]): where its determinant changes sign or vanishes (a toggle
+//!   position) the run stops with [`crate::Divergence::BranchFlip`]. The block is the start's:
+//!   a motion so large that those coordinates no longer fix the others (a pendulum's centre
+//!   height past the horizontal, say) is stopped too, and the stop names the coordinates.
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::assembly::{Assembly, assemble};
+use crate::assembly::{Assembly, Branch, TOGGLE_TOL, assemble};
+use crate::constrained::scaled_residual;
+use crate::divergence::Divergence;
+use crate::eigen::SmallLu;
 use crate::error::AnalysisError;
 use crate::model::{Model, State};
 use crate::partition::RANK_TOL;
@@ -117,4 +146,313 @@ pub fn project<M: Model>(
     qd: &[f64],
 ) -> Result<Assembly, AnalysisError> {
     assemble(model, p, q, qd, &[])
+}
+
+/// The row-scaled constraint residual (m or rad) to which [`LoopDynamics::project`] returns a
+/// configuration.
+pub const PROJECTION_TOL: f64 = 1e-12;
+
+/// The Gauss–Newton iterations of one projection before it counts as failed.
+const PROJECTION_ITERATIONS: usize = 8;
+
+/// The constrained dynamics of a simulation (see the module docs): allocation-free buffers for
+/// the bordered matrix and its LU factors, and the branch of the start.
+pub(crate) struct LoopDynamics {
+    n: usize,
+    r: usize,
+    /// The independent equations (rows of `Φ`) that the bordered matrix takes.
+    rows: Vec<usize>,
+    branch: Branch,
+    mass: Vec<f64>,
+    force: Vec<f64>,
+    phi: Vec<f64>,
+    jac: Vec<f64>,
+    gamma: Vec<f64>,
+    /// The multipliers of the last [`LoopDynamics::accelerations`], one per equation.
+    lambda: Vec<f64>,
+    square: Vec<f64>,
+    /// The bordered matrix by rows, `(n + k)²`.
+    bordered: Vec<f64>,
+    lu: SmallLu,
+    b: Vec<f64>,
+    work: Vec<f64>,
+    /// The row-scaled constraint residual after the last projection.
+    pub residual: f64,
+}
+
+impl LoopDynamics {
+    /// Assembles the start `(q0, q̇0)` ([`assemble`], nothing held) and takes its branch; returns
+    /// the assembled start with the dynamics.
+    pub(crate) fn start<M: Model>(
+        model: &M,
+        p: &M::Params,
+        q0: &[f64],
+        qd0: &[f64],
+    ) -> Result<(Assembly, Self), AnalysisError> {
+        let a = assemble(model, p, q0, qd0, &[])?;
+        let info = model.info();
+        let (n, r) = (info.coordinates.len(), info.equation_count());
+        let rows = a.branch.partition.equations.clone();
+        let size = n + rows.len();
+        let dynamics = LoopDynamics {
+            n,
+            r,
+            rows,
+            branch: a.branch.clone(),
+            mass: vec![0.0; n * n],
+            force: vec![0.0; n],
+            phi: vec![0.0; r],
+            jac: vec![0.0; r * n],
+            gamma: vec![0.0; r],
+            lambda: vec![0.0; r],
+            square: vec![0.0; n * n],
+            bordered: vec![0.0; size * size],
+            lu: SmallLu::new(size),
+            b: vec![0.0; size],
+            work: vec![0.0; size],
+            residual: a.residual,
+        };
+        Ok((a, dynamics))
+    }
+
+    /// Evaluates `M(q)` and `Φ_q(q)` and factors the bordered matrix; `Ok(false)` when an
+    /// entry is not finite or the matrix is singular.
+    fn factor<M: Model>(
+        &mut self,
+        model: &M,
+        p: &M::Params,
+        scratch: &mut M::Scratch,
+        q: &[f64],
+    ) -> Result<bool, AnalysisError> {
+        let config = State::configuration(q);
+        model.mass_matrix(p, &config, scratch, &mut self.mass)?;
+        model.constraint_jacobian(p, &config, scratch, &mut self.jac)?;
+        Ok(self.factor_evaluated())
+    }
+
+    /// Factors the bordered matrix of `self.mass` and `self.jac`.
+    fn factor_evaluated(&mut self) -> bool {
+        let (n, r) = (self.n, self.r);
+        let size = n + self.rows.len();
+        let a = &mut self.bordered;
+        a.fill(0.0);
+        for i in 0..n {
+            for j in 0..n {
+                a[i * size + j] = self.mass[i + j * n];
+            }
+        }
+        for (c, &row) in self.rows.iter().enumerate() {
+            for j in 0..n {
+                let v = self.jac[row + j * r];
+                a[(n + c) * size + j] = v;
+                a[j * size + n + c] = v;
+            }
+        }
+        a.iter().all(|v| v.is_finite()) && self.lu.factor(a)
+    }
+
+    /// Solves the factored bordered system for the right-hand side `[top; bottom]` (`bottom`
+    /// one value per independent equation, in `self.b[n..]` already); the top of the solution
+    /// into `top`.
+    fn solve(&mut self, top: &mut [f64]) -> bool {
+        let n = self.n;
+        self.b[..n].copy_from_slice(top);
+        self.lu.solve(&mut self.b, &mut self.work);
+        top.copy_from_slice(&self.b[..n]);
+        self.b.iter().all(|v| v.is_finite())
+    }
+
+    /// `q̈` of the bordered system at `s` into `qdd` (the multipliers kept for the Jacobian);
+    /// `Ok(false)` when not finite or singular.
+    pub(crate) fn accelerations<M: Model>(
+        &mut self,
+        model: &M,
+        p: &M::Params,
+        scratch: &mut M::Scratch,
+        s: &State,
+        qdd: &mut [f64],
+    ) -> Result<bool, AnalysisError> {
+        if !self.factor(model, p, scratch, s.q)? {
+            return Ok(false);
+        }
+        model.forces(p, s, scratch, qdd)?;
+        let config = State::configuration(s.q);
+        model.velocity_product(p, &State { qd: s.qd, ..config }, scratch, &mut self.gamma)?;
+        let n = self.n;
+        for (c, &row) in self.rows.iter().enumerate() {
+            self.b[n + c] = -self.gamma[row];
+        }
+        if !self.solve(qdd) {
+            return Ok(false);
+        }
+        self.lambda.fill(0.0);
+        for (c, &row) in self.rows.iter().enumerate() {
+            self.lambda[row] = self.b[n + c];
+        }
+        Ok(true)
+    }
+
+    /// The Newton matrices of the integrator (see the module docs): `mass ← I`,
+    /// `dq ← P (Q_q − G(λ))`, `dqd ← P Q_q̇`, `P` the top left block of the bordered inverse.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn jacobian<M: Model>(
+        &mut self,
+        model: &M,
+        p: &M::Params,
+        scratch: &mut M::Scratch,
+        s: &State,
+        mass: &mut [f64],
+        dq: &mut [f64],
+        dqd: &mut [f64],
+    ) -> Result<bool, AnalysisError> {
+        let n = self.n;
+        let mut qdd = std::mem::take(&mut self.force);
+        let ok = self.accelerations(model, p, scratch, s, &mut qdd)?;
+        self.force = qdd;
+        if !ok {
+            return Ok(false);
+        }
+        let config = State::configuration(s.q);
+        model.forces_dq(p, s, scratch, dq)?;
+        model.geometric_stiffness(p, &config, &self.lambda, scratch, &mut self.square)?;
+        for (d, g) in dq.iter_mut().zip(&self.square) {
+            *d -= g;
+        }
+        model.forces_dqd(p, s, scratch, dqd)?;
+        for out in [dq, dqd] {
+            for col in out.chunks_exact_mut(n) {
+                self.b[n..].fill(0.0);
+                if !self.solve(col) {
+                    return Ok(false);
+                }
+            }
+        }
+        mass.fill(0.0);
+        for i in 0..n {
+            mass[i + i * n] = 1.0;
+        }
+        Ok(true)
+    }
+
+    /// The velocity change `Δq̇ = P J` of the generalized impulse `J` (in place): the bordered
+    /// system `M Δq̇ + Φ_qᵀ Λ = J`, `Φ_q Δq̇ = 0` at `q`. `Ok(false)` when singular.
+    pub(crate) fn impulse<M: Model>(
+        &mut self,
+        model: &M,
+        p: &M::Params,
+        scratch: &mut M::Scratch,
+        q: &[f64],
+        j: &mut [f64],
+    ) -> Result<bool, AnalysisError> {
+        if !self.factor(model, p, scratch, q)? {
+            return Ok(false);
+        }
+        self.b[self.n..].fill(0.0);
+        Ok(self.solve(j))
+    }
+
+    /// Evaluates `Φ(q)` and `Φ_q(q)`: the row-scaled residual.
+    fn evaluate<M: Model>(
+        &mut self,
+        model: &M,
+        p: &M::Params,
+        scratch: &mut M::Scratch,
+        q: &[f64],
+    ) -> Result<f64, AnalysisError> {
+        let config = State::configuration(q);
+        model.constraints(p, &config, scratch, &mut self.phi)?;
+        model.constraint_jacobian(p, &config, scratch, &mut self.jac)?;
+        Ok(scaled_residual(&self.phi, &self.jac, self.r))
+    }
+
+    /// Projects the state `x = (q, q̇)` onto `Φ = 0` and `Φ_q q̇ = 0` in the metric of `M` (see
+    /// the module docs); `self.residual` is the row-scaled residual after it.
+    pub(crate) fn project<M: Model>(
+        &mut self,
+        model: &M,
+        p: &M::Params,
+        scratch: &mut M::Scratch,
+        x: &mut DVector<f64>,
+    ) -> Result<(), AnalysisError> {
+        let n = self.n;
+        let (q, v) = x.as_mut_slice().split_at_mut(n);
+        let failed = |residual: f64| AnalysisError::NotFinite {
+            what: "constraint residual after the projection onto the loops",
+            name: model.info().name.clone(),
+            index: PROJECTION_ITERATIONS,
+            value: residual,
+        };
+        let mut residual = self.evaluate(model, p, scratch, q)?;
+        let mut iterations = 0;
+        while residual > PROJECTION_TOL {
+            if iterations == PROJECTION_ITERATIONS || !residual.is_finite() {
+                return Err(failed(residual));
+            }
+            model.mass_matrix(p, &State::configuration(q), scratch, &mut self.mass)?;
+            if !self.factor_evaluated() {
+                return Err(failed(residual));
+            }
+            for (c, &row) in self.rows.iter().enumerate() {
+                self.b[n + c] = -self.phi[row];
+            }
+            let mut dq = std::mem::take(&mut self.force);
+            dq.fill(0.0);
+            let ok = self.solve(&mut dq);
+            for (q, d) in q.iter_mut().zip(&dq) {
+                *q += d;
+            }
+            self.force = dq;
+            if !ok {
+                return Err(failed(residual));
+            }
+            residual = self.evaluate(model, p, scratch, q)?;
+            iterations += 1;
+        }
+        // The rates at the projected configuration, whose Φ_q was evaluated last.
+        model.mass_matrix(p, &State::configuration(q), scratch, &mut self.mass)?;
+        if !self.factor_evaluated() {
+            return Err(failed(residual));
+        }
+        for (c, &row) in self.rows.iter().enumerate() {
+            self.b[n + c] = -(0..n)
+                .map(|j| self.jac[row + j * self.r] * v[j])
+                .sum::<f64>();
+        }
+        let mut dv = std::mem::take(&mut self.force);
+        dv.fill(0.0);
+        let ok = self.solve(&mut dv);
+        for (v, d) in v.iter_mut().zip(&dv) {
+            *v += d;
+        }
+        self.force = dv;
+        if !ok {
+            return Err(failed(residual));
+        }
+        self.residual = residual;
+        Ok(())
+    }
+
+    /// The branch check at `q`: why the run stops, where the dependent block's determinant
+    /// has left the start's sign or reached a toggle position ([`crate::assembly`]).
+    pub(crate) fn left_branch<M: Model>(
+        &mut self,
+        model: &M,
+        p: &M::Params,
+        scratch: &mut M::Scratch,
+        q: &[f64],
+    ) -> Result<Option<Divergence>, AnalysisError> {
+        model.constraint_jacobian(p, &State::configuration(q), scratch, &mut self.jac)?;
+        let determinant = self
+            .branch
+            .partition
+            .scaled_determinant(&self.jac, self.r)?;
+        let toggle = determinant.abs() <= TOGGLE_TOL;
+        Ok(
+            (toggle || determinant * self.branch.sign < 0.0).then(|| Divergence::BranchFlip {
+                determinant,
+                toggle,
+                dependent: self.branch.dependent.clone(),
+            }),
+        )
+    }
 }

@@ -49,6 +49,17 @@ pub enum Divergence {
         /// The number of attempted steps allowed.
         steps: usize,
     },
+    /// The closed loops would leave the start's assembly branch: the determinant of the
+    /// constraint Jacobian's block of the dependent coordinates ([`crate::partition`]) changed
+    /// sign, or reached a toggle position where it vanishes.
+    BranchFlip {
+        /// The row-scaled determinant at the stop.
+        determinant: f64,
+        /// Whether it is a toggle position (`|det| <=` [`crate::assembly::TOGGLE_TOL`]).
+        toggle: bool,
+        /// The dependent coordinates of the block.
+        dependent: Vec<String>,
+    },
 }
 
 impl fmt::Display for Divergence {
@@ -69,6 +80,29 @@ impl fmt::Display for Divergence {
             ),
             Divergence::StepLimit { steps } => {
                 write!(f, "the step budget of {steps} attempted steps was used up")
+            }
+            Divergence::BranchFlip {
+                determinant,
+                toggle,
+                dependent,
+            } => {
+                let block = dependent.join(", ");
+                if *toggle {
+                    write!(
+                        f,
+                        "the loops reached a toggle position: the constraint Jacobian's block \
+                         of the dependent coordinates {block} is singular (row-scaled \
+                         determinant {determinant:.2e}), and past it the motion may go on \
+                         either branch"
+                    )
+                } else {
+                    write!(
+                        f,
+                        "the loops would pass onto their other assembly branch: the \
+                         determinant of the constraint Jacobian's block of the dependent \
+                         coordinates {block} changed sign (row-scaled {determinant:.4e})"
+                    )
+                }
             }
         }
     }
@@ -92,6 +126,10 @@ impl fmt::Display for Outcome {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Outcome::Completed => write!(f, "completed"),
+            Outcome::Stopped {
+                time,
+                reason: reason @ Divergence::BranchFlip { .. },
+            } => write!(f, "stopped at t = {time:.4} s: {reason}"),
             Outcome::Stopped { time, reason } => {
                 write!(f, "diverged: stopped at t = {time:.4} s, {reason}")
             }

@@ -1,7 +1,9 @@
 //! Nonlinear simulation of `M(q) q̈ = Q(t, q, q̇, u(t), u̇(t))`.
 //!
-//! The coordinates are independent here: a model with closed loops (whose constraint
-//! equations this integrator does not hold) is refused with [`AnalysisError::ClosedLoops`].
+//! A model with closed loops is integrated in the same way, with `q̈` of the bordered system
+//! `M q̈ + Φ_qᵀ λ = Q`, `Φ_q q̈ = −γ`, and a projection onto the loops after every step and at
+//! every sample ([`crate::constrained_motion`]); its run stops with
+//! [`Divergence::BranchFlip`] where the loops would leave their assembly branch.
 //!
 //! **First-order form.** `x = (q, q̇)`, `ẋ = f(t, x) = (q̇, M(q)⁻¹ Q)`, with the Jacobian
 //! `J = [[0, I], [M⁻¹ ∂Q/∂q, M⁻¹ ∂Q/∂q̇]]` from the generated force Jacobians (the term
@@ -51,6 +53,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use crate::constrained_motion::LoopDynamics;
 use crate::eigen::SmallCholesky;
 
 use crate::divergence::Watch as DivergenceWatch;
@@ -148,8 +151,13 @@ pub struct Simulation {
     pub warnings: Vec<Warning>,
     /// Solver counters.
     pub stats: SolverStats,
-    /// Whether the run reached the end of the grid or was stopped as diverged.
+    /// Whether the run reached the end of the grid or was stopped as diverged (or, with
+    /// closed loops, where they would leave their branch).
     pub outcome: Outcome,
+    /// The row-scaled constraint residual `max_i |Φ_i| / max_j |(Φ_q)_ij|` (m or rad) of each
+    /// sample of a model with closed loops ([`crate::constrained::scaled_residual`]); empty for
+    /// a model without loops.
+    pub constraint_residual: Vec<f64>,
 }
 
 struct System<'a, M: Model> {
@@ -164,6 +172,8 @@ struct System<'a, M: Model> {
     names: Vec<String>,
     chol: SmallCholesky,
     scratch: M::Scratch,
+    /// The constrained dynamics of a model with closed loops.
+    loops: Option<LoopDynamics>,
 }
 
 impl<M: Model> System<'_, M> {
@@ -201,13 +211,20 @@ impl<M: Model> OdeSystem for System<'_, M> {
         let side = if at_end { Side::Left } else { Side::Right };
         self.road.eval_into(t, side, &mut self.u, &mut self.ud);
         let (q, v) = x.as_slice().split_at(n);
-        if !self.mass_factor(q)? {
-            return Ok(false);
+        if let Some(l) = &mut self.loops {
+            let s = State::new(t, q, v, &self.u, &self.ud);
+            if !l.accelerations(self.model, self.p, &mut self.scratch, &s, &mut self.force)? {
+                return Ok(false);
+            }
+        } else {
+            if !self.mass_factor(q)? {
+                return Ok(false);
+            }
+            let s = State::new(t, q, v, &self.u, &self.ud);
+            self.model
+                .forces(self.p, &s, &mut self.scratch, &mut self.force)?;
+            self.chol.solve(&mut self.force);
         }
-        let s = State::new(t, q, v, &self.u, &self.ud);
-        self.model
-            .forces(self.p, &s, &mut self.scratch, &mut self.force)?;
-        self.chol.solve(&mut self.force);
         let o = out.as_mut_slice();
         o[..n].copy_from_slice(v);
         o[n..].copy_from_slice(&self.force);
@@ -226,6 +243,12 @@ impl<M: Model> OdeSystem for System<'_, M> {
         let side = if at_end { Side::Left } else { Side::Right };
         self.road.eval_into(t, side, &mut self.u, &mut self.ud);
         let s = State::new(t, q, v, &self.u, &self.ud);
+        if let Some(l) = &mut self.loops {
+            // The constrained accelerations with the identity for the mass matrix.
+            mass.fill(0.0);
+            mass.iter_mut().step_by(self.n + 1).for_each(|m| *m = 1.0);
+            return l.accelerations(self.model, self.p, &mut self.scratch, &s, force);
+        }
         self.model
             .mass_matrix(self.p, &s, &mut self.scratch, mass)?;
         self.model.forces(self.p, &s, &mut self.scratch, force)?;
@@ -245,6 +268,9 @@ impl<M: Model> OdeSystem for System<'_, M> {
         let (q, v) = x.as_slice().split_at(self.n);
         let (p, scratch) = (self.p, &mut self.scratch);
         let s = State::new(t, q, v, &self.u, &self.ud);
+        if let Some(l) = &mut self.loops {
+            return l.jacobian(self.model, p, scratch, &s, mass, dq, dqd);
+        }
         self.model.mass_matrix(p, &s, scratch, mass)?;
         self.model.forces_dq(p, &s, scratch, dq)?;
         self.model.forces_dqd(p, &s, scratch, dqd)?;
@@ -345,6 +371,8 @@ struct Run {
     on: Vec<bool>,
     defl: Vec<f64>,
     points: Vec<f64>,
+    /// The row-scaled constraint residual per sample (a model with loops).
+    residual: Vec<f64>,
 }
 
 impl Run {
@@ -357,6 +385,17 @@ impl Run {
         f: &mut DVector<f64>,
     ) -> Result<(), AnalysisError> {
         let n = sys.n;
+        let on_loops;
+        let x = match &mut sys.loops {
+            Some(l) => {
+                let mut y = x.clone();
+                l.project(sys.model, sys.p, &mut sys.scratch, &mut y)?;
+                self.residual[k] = l.residual;
+                on_loops = y;
+                &on_loops
+            }
+            None => x,
+        };
         if !sys.rhs(t, false, x, f)? {
             return Err(AnalysisError::NotFinite {
                 what: "acceleration at a sample",
@@ -457,7 +496,17 @@ fn apply_jumps<M: Model>(
         let s = State::new(t, q, v, &sys.u, &sys.ud);
         sys.model
             .forces_dud(sys.p, &s, &mut sys.scratch, &mut dud)?;
-        if !sys.mass_factor(q)? {
+        let mut dv: Vec<f64> = (0..n).map(|i| dud[i + j.channel * n] * j.height).collect();
+        let solved = match &mut sys.loops {
+            Some(l) => l.impulse(sys.model, sys.p, &mut sys.scratch, q, &mut dv)?,
+            None => {
+                sys.mass_factor(q)? && {
+                    sys.chol.solve(&mut dv);
+                    true
+                }
+            }
+        };
+        if !solved {
             return Err(AnalysisError::NotFinite {
                 what: "mass matrix entry at a jump",
                 name: format!("t = {t}"),
@@ -465,8 +514,6 @@ fn apply_jumps<M: Model>(
                 value: f64::NAN,
             });
         }
-        let mut dv: Vec<f64> = (0..n).map(|i| dud[i + j.channel * n] * j.height).collect();
-        sys.chol.solve(&mut dv);
         for i in 0..n {
             x[n + i] += dv[i];
         }
@@ -484,7 +531,6 @@ pub fn simulate<M: Model>(
     options: &SimulationOptions,
 ) -> Result<Simulation, AnalysisError> {
     check_parameters(model, p)?;
-    crate::constrained::refuse_loops(model, "nonlinear simulation")?;
     let names = coordinate_names(model);
     let inputs = input_names(model);
     check_vector("q0", "start coordinate", &names, q0)?;
@@ -500,6 +546,15 @@ pub fn simulate<M: Model>(
     let info = model.info();
     let (n, m, nc) = (names.len(), inputs.len(), info.contacts.len());
     let eps = 1e-12 * t_end.max(1.0);
+    let (start, loops) = if info.loops.is_empty() {
+        (None, None)
+    } else {
+        let (a, l) = LoopDynamics::start(model, p, q0, qd0)?;
+        (Some((a.q, a.qd)), Some(l))
+    };
+    let (q0, qd0) = start
+        .as_ref()
+        .map_or((q0, qd0), |(q, qd)| (q.as_slice(), qd.as_slice()));
 
     let mut sys = System {
         model,
@@ -513,6 +568,7 @@ pub fn simulate<M: Model>(
         names: names.clone(),
         chol: SmallCholesky::new(n),
         scratch: model.scratch(),
+        loops,
     };
     let samples = times.len();
     let point_names = info.points.iter().map(|p| p.name.clone()).collect();
@@ -535,6 +591,7 @@ pub fn simulate<M: Model>(
         on: vec![true; nc],
         defl: vec![0.0; nc],
         points: vec![0.0; 2 * info.points.len()],
+        residual: vec![0.0; if info.loops.is_empty() { 0 } else { samples }],
     };
     let all_jumps: Vec<_> = road
         .jumps()
@@ -676,6 +733,9 @@ pub fn simulate<M: Model>(
             );
             x.copy_from(&xs);
         }
+        if let Some(l) = &mut sys.loops {
+            l.project(model, p, &mut sys.scratch, &mut x)?;
+        }
         let jumps_here: Vec<_> = all_jumps
             .iter()
             .copied()
@@ -719,6 +779,12 @@ pub fn simulate<M: Model>(
             outcome = Outcome::Stopped { time: t, reason };
             break;
         }
+        if let Some(l) = &mut sys.loops
+            && let Some(reason) = l.left_branch(model, p, &mut sys.scratch, q)?
+        {
+            outcome = Outcome::Stopped { time: t, reason };
+            break;
+        }
     }
     if outcome == Outcome::Completed {
         // Samples not yet written (t_end reached within eps of the last sample).
@@ -734,6 +800,7 @@ pub fn simulate<M: Model>(
         for c in &mut run.contacts {
             c.deflection.truncate(next_sample);
         }
+        run.residual.truncate(next_sample);
     }
     let c = stepper.counters;
     stats.rhs_evaluations = c.rhs;
@@ -753,6 +820,7 @@ pub fn simulate<M: Model>(
         warnings,
         stats,
         outcome,
+        constraint_residual: run.residual,
     })
 }
 
