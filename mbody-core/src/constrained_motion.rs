@@ -38,10 +38,14 @@
 //!   of `M`: Gauss–Newton steps `[M Φ_qᵀ; Φ_q 0] [Δq; μ] = [0; −Φ]`, each the correction
 //!   of least kinetic-energy norm `Δqᵀ M Δq` that closes the loops to first order, until the
 //!   row-scaled residual ([`crate::constrained::scaled_residual`]) is at most
-//!   [`PROJECTION_TOL`]; then the rates by one solve of `[M Φ_qᵀ; Φ_q 0] [Δq̇; μ] = [0; −Φ_q q̇]`
-//!   at the projected configuration, the least kinetic-energy change onto `Φ_q q̇ = 0`. The
-//!   start is assembled first ([`crate::assembly`], nothing held, minimum norm). The residual
-//!   of every sample is reported.
+//!   [`PROJECTION_TOL`]; then the rates by `[M Φ_qᵀ; Φ_q 0] [Δq̇; μ] = [0; −Φ_q q̇]` with
+//!   `Φ_q` of the projected configuration, the least kinetic-energy change onto
+//!   `Φ_q q̇ = 0`, until `|Φ_q q̇|` (row-scaled) is at most [`PROJECTION_TOL`] times the
+//!   largest rate (at least 1). The corrections are solved with the bordered matrix last
+//!   factored, at a configuration within the step (refactored where there is none or two
+//!   iterations did not suffice): the residuals are evaluated exactly, only the metric is that
+//!   of a nearby `M`. The start is assembled first ([`crate::assembly`], nothing held, minimum
+//!   norm). The residual of every sample is reported.
 //! - An ideal road step's impulse `J = ∂Q/∂u̇ e_j Y` changes the rates by
 //!   `[M Φ_qᵀ; Φ_q 0] [Δq̇; Λ] = [J; 0]`: the joints take their share of the impulse.
 //! - After every accepted step the dependent block of the start's partition is evaluated
@@ -174,6 +178,8 @@ pub(crate) struct LoopDynamics {
     /// The bordered matrix by rows, `(n + k)²`.
     bordered: Vec<f64>,
     lu: SmallLu,
+    /// Whether `lu` holds a factorization (of the last configuration factored).
+    lu_valid: bool,
     b: Vec<f64>,
     work: Vec<f64>,
     /// The row-scaled constraint residual after the last projection.
@@ -208,6 +214,7 @@ impl LoopDynamics {
             square: vec![0.0; n * n],
             bordered: vec![0.0; size * size],
             lu: SmallLu::new(size),
+            lu_valid: false,
             b: vec![0.0; size],
             work: vec![0.0; size],
             residual: a.residual,
@@ -248,7 +255,8 @@ impl LoopDynamics {
                 a[j * size + n + c] = v;
             }
         }
-        a.iter().all(|v| v.is_finite()) && self.lu.factor(a)
+        self.lu_valid = a.iter().all(|v| v.is_finite()) && self.lu.factor(a);
+        self.lu_valid
     }
 
     /// Solves the factored bordered system for the right-hand side `[top; bottom]` (`bottom`
@@ -366,7 +374,10 @@ impl LoopDynamics {
     }
 
     /// Projects the state `x = (q, q̇)` onto `Φ = 0` and `Φ_q q̇ = 0` in the metric of `M` (see
-    /// the module docs); `self.residual` is the row-scaled residual after it.
+    /// the module docs); `self.residual` is the row-scaled residual after it. The corrections
+    /// are solved with the bordered matrix last factored (within a step of `x`), refactored at
+    /// `q` where none is valid or the iteration is slow: the projection's result is exact to
+    /// the tolerance either way, only the metric is that of a nearby `M`.
     pub(crate) fn project<M: Model>(
         &mut self,
         model: &M,
@@ -382,15 +393,19 @@ impl LoopDynamics {
             index: PROJECTION_ITERATIONS,
             value: residual,
         };
+        let mut fresh = false;
         let mut residual = self.evaluate(model, p, scratch, q)?;
         let mut iterations = 0;
         while residual > PROJECTION_TOL {
             if iterations == PROJECTION_ITERATIONS || !residual.is_finite() {
                 return Err(failed(residual));
             }
-            model.mass_matrix(p, &State::configuration(q), scratch, &mut self.mass)?;
-            if !self.factor_evaluated() {
-                return Err(failed(residual));
+            if !self.lu_valid || (iterations >= 2 && !fresh) {
+                model.mass_matrix(p, &State::configuration(q), scratch, &mut self.mass)?;
+                if !self.factor_evaluated() {
+                    return Err(failed(residual));
+                }
+                fresh = true;
             }
             for (c, &row) in self.rows.iter().enumerate() {
                 self.b[n + c] = -self.phi[row];
@@ -409,27 +424,48 @@ impl LoopDynamics {
             iterations += 1;
         }
         // The rates at the projected configuration, whose Φ_q was evaluated last.
-        model.mass_matrix(p, &State::configuration(q), scratch, &mut self.mass)?;
-        if !self.factor_evaluated() {
-            return Err(failed(residual));
+        let speed = v.iter().fold(1.0_f64, |a, x| a.max(x.abs()));
+        for iteration in 0..PROJECTION_ITERATIONS {
+            for (c, &row) in self.rows.iter().enumerate() {
+                self.b[n + c] = -(0..n)
+                    .map(|j| self.jac[row + j * self.r] * v[j])
+                    .sum::<f64>();
+            }
+            let rate: f64 = (0..self.rows.len())
+                .map(|c| {
+                    let row = self.rows[c];
+                    let big = (0..n).fold(0.0_f64, |a, j| a.max(self.jac[row + j * self.r].abs()));
+                    self.b[n + c].abs() / if big > 0.0 { big } else { 1.0 }
+                })
+                .fold(0.0, f64::max);
+            if rate <= PROJECTION_TOL * speed {
+                self.residual = residual;
+                return Ok(());
+            }
+            if !self.lu_valid || (iteration >= 2 && !fresh) {
+                model.mass_matrix(p, &State::configuration(q), scratch, &mut self.mass)?;
+                if !self.factor_evaluated() {
+                    return Err(failed(residual));
+                }
+                fresh = true;
+                for (c, &row) in self.rows.iter().enumerate() {
+                    self.b[n + c] = -(0..n)
+                        .map(|j| self.jac[row + j * self.r] * v[j])
+                        .sum::<f64>();
+                }
+            }
+            let mut dv = std::mem::take(&mut self.force);
+            dv.fill(0.0);
+            let ok = self.solve(&mut dv);
+            for (v, d) in v.iter_mut().zip(&dv) {
+                *v += d;
+            }
+            self.force = dv;
+            if !ok {
+                return Err(failed(residual));
+            }
         }
-        for (c, &row) in self.rows.iter().enumerate() {
-            self.b[n + c] = -(0..n)
-                .map(|j| self.jac[row + j * self.r] * v[j])
-                .sum::<f64>();
-        }
-        let mut dv = std::mem::take(&mut self.force);
-        dv.fill(0.0);
-        let ok = self.solve(&mut dv);
-        for (v, d) in v.iter_mut().zip(&dv) {
-            *v += d;
-        }
-        self.force = dv;
-        if !ok {
-            return Err(failed(residual));
-        }
-        self.residual = residual;
-        Ok(())
+        Err(failed(residual))
     }
 
     /// The branch check at `q`: why the run stops, where the dependent block's determinant
