@@ -93,8 +93,8 @@ pub enum AnalysisError {
         /// Every valid name, in the order of the point list.
         valid: Vec<String>,
     },
-    /// The model has closed kinematic loops, and the analysis (today the nonlinear simulation
-    /// and the sensitivities) treats its coordinates as independent: its answers would ignore the constraint equations.
+    /// The model has closed kinematic loops, and the analysis (today the sensitivities) treats
+    /// its coordinates as independent: its answers would ignore the constraint equations.
     ClosedLoops {
         /// The analysis.
         analysis: &'static str,
@@ -272,7 +272,7 @@ impl fmt::Display for AnalysisError {
             ),
             AnalysisError::ClosedLoops { analysis, loops } => write!(
                 f,
-                "the {analysis} treats the coordinates as independent, but the model closes the loops {}: it does not take their constraint equations yet (the equilibrium, the linearization, the modes and the linear responses do)",
+                "the {analysis} treats the coordinates as independent, but the model closes the loops {}: it does not take their constraint equations yet (the equilibrium, the linearization, the modes, the linear responses and the nonlinear simulation do)",
                 loops.join(", ")
             ),
             AnalysisError::ComplexUndampedMode {
