@@ -628,28 +628,11 @@ fn undamped_bike_keeps_its_energy_through_lift_off_and_touchdown() {
             ..Default::default()
         };
         let s = simulate(&MudBike, &p, &q, &zero, &road, &options).expect("simulation");
-        // The generated V holds each contact's smooth energy E(δ) = k₀δ²/2 + k₂δ⁴/4 at every
-        // δ (the linearization's); a lifted contact (δ < 0) stores nothing, so take it out.
-        let lifted: Vec<f64> = (0..s.history.len())
-            .map(|k| {
-                s.contacts
-                    .iter()
-                    .map(|c| c.deflection[k])
-                    .filter(|&d| d < 0.0)
-                    .map(|d| p.k_cont0 * d * d / 2.0 + p.k_cont2 * d.powi(4) / 4.0)
-                    .sum()
-            })
-            .collect();
-        let e: Vec<f64> = s
-            .history
-            .energy
-            .as_ref()
-            .expect("energy")
-            .total()
-            .iter()
-            .zip(&lifted)
-            .map(|(e, l)| e - l)
-            .collect();
+        // The history's V stores a contact's energy only while it pushes; with no damping
+        // nothing is dissipated, so `T + V` alone is the balance.
+        let energy = s.history.energy.as_ref().expect("energy");
+        assert!(energy.dissipated.iter().all(|&w| w.abs() <= 1e-9 * scale));
+        let e = energy.total();
         let d = e.iter().map(|x| (x - e[0]).abs()).fold(0.0, f64::max) / scale;
         let switches: usize = s.contacts.iter().map(|c| c.lift_off.len()).sum();
         println!(

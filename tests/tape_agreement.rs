@@ -137,6 +137,7 @@ fn call<M: ParameterDerivatives>(
         Function::ContactDeflectionsDu => model
             .contact_deflections_du(p, s, scratch, o)
             .map(|()| None),
+        Function::ContactLaws => model.contact_laws(p, s, scratch, o).map(|()| None),
         Function::Constraints => model.constraints(p, s, scratch, o).map(|()| None),
         Function::ConstraintJacobian => model.constraint_jacobian(p, s, scratch, o).map(|()| None),
         Function::VelocityProduct => model.velocity_product(p, s, scratch, o).map(|()| None),

@@ -12,8 +12,15 @@
 //! where `a_b = Σ_k ∂v_b/∂q_k q̇_k` and `α_b = Σ_k ∂ω_b/∂q_k q̇_k` are the velocity-product parts of
 //! the accelerations: `d/dt ∂T/∂q̇ − ∂T/∂q = M q̈ + Σ_b (m_b J_bᵀ a_b + I_b j_bᵀ α_b)`.
 //! `V` holds gravity `Σ m_b g c_b,y` and the potentials; a force law `f` on a measure `x` adds
-//! `−f ∂x/∂q` (times `step(x)` for a unilateral contact) and its energy `E(x)` to `V`. The tangent
-//! stiffness is `∂²V/∂q²` with every contact closed; the Jacobians differentiate `Q` itself.
+//! `−f ∂x/∂q` to `Q` and its energy `E(x)` to `V`. A unilateral contact only pushes: its force
+//! is `step(δ) max(0, f(δ, δ̇))`, so it vanishes where the deflection `δ` is not positive and
+//! where the law would pull (its damping term dominating as the body moves away). The tangent
+//! stiffness is `∂²V/∂q²` with every contact closed (its smooth law, also where it would lift
+//! off); the Jacobians differentiate `Q` itself, so they are zero where a contact is clamped
+//! (`d max(0, f) = step(f) df`). About a loaded rest (`δ > 0`, `f > 0`) the clamp is inactive
+//! and the linearization is that of the smooth law. Per contact the outputs also give its law
+//! `f(δ, δ̇)` unclamped, its energy `E(δ)` and its damping power `(f(δ, δ̇) − f(δ, 0)) δ̇`, which
+//! the simulation needs for its events and its energy account.
 //! The deflection `δ` of a contact is its measure `x(t, q, u)`; its Jacobians `∂δ/∂q`, `∂δ/∂u`
 //! differentiate that measure on the same graph (a deflection reads no rates: its rate is
 //! `δ̇ = ∂δ/∂q q̇ + ∂δ/∂u u̇`).
@@ -24,7 +31,7 @@
 //! direction `v`): `Σ_k ∂M/∂q_k v_k`, `Σ_k ∂K/∂q_k v_k`, `Σ_k ∂C/∂q_k v_k`. With
 //! `v = dq₀/dp` they move `M`, `K`, `C` with the equilibrium.
 
-use crate::graph::{Fun, Graph, Id, Node};
+use crate::graph::{Fun, Fun2, Graph, Id, Node};
 use crate::lower::{Model, TermKind};
 
 /// Every output of the generated code, as graph nodes. Matrices are column-major.
@@ -46,6 +53,9 @@ pub struct Equations {
     /// `∂δ/∂q` (`C × n`) and `∂δ/∂u` (`C × m`) of the contact deflections.
     pub deflections_dq: Vec<Id>,
     pub deflections_du: Vec<Id>,
+    /// Per contact (`C × 3`, column-major): the law `f(δ, δ̇)` unclamped, the energy `E(δ)` and
+    /// the damping power `(f(δ, δ̇) − f(δ, 0)) δ̇`.
+    pub contact_laws: Vec<Id>,
     /// Parameter derivatives, parameter `k` slowest: `∂M/∂p_k` (entry `i + j n + k n²`),
     /// `∂Q_static/∂p_k` (`i + k n`), `∂K/∂p_k`, `∂C/∂p_k` with `C = −∂Q/∂q̇` at rest.
     pub mass_dp: Vec<Id>,
@@ -138,6 +148,7 @@ pub fn derive(m: &mut Model) -> Equations {
     // The same forces with every contact closed, for the static residual.
     let mut smooth_terms: Vec<Vec<Id>> = vec![Vec::new(); n];
     let mut deflections = Vec::new();
+    let (mut laws, mut energies, mut powers) = (Vec::new(), Vec::new(), Vec::new());
     for t in &m.terms {
         match &t.kind {
             TermKind::Potential(v) => {
@@ -153,8 +164,15 @@ pub fn derive(m: &mut Model) -> Equations {
                 d_terms.push(l.dissipation);
                 let f = if l.unilateral {
                     deflections.push(l.measure);
+                    laws.push(l.force);
+                    energies.push(l.energy);
+                    // D = ½ (f − f₀) δ̇ for a contact law: the damping power is 2 D.
+                    let two = g.num(2.0);
+                    powers.push(g.mul(two, l.dissipation));
                     let s = g.call(Fun::Step, l.measure);
-                    g.mul(s, l.force)
+                    let zero = g.num(0.0);
+                    let push = g.call2(Fun2::Max, l.force, zero);
+                    g.mul(s, push)
                 } else {
                     l.force
                 };
@@ -288,6 +306,7 @@ pub fn derive(m: &mut Model) -> Equations {
         deflections,
         deflections_dq,
         deflections_du,
+        contact_laws: laws.into_iter().chain(energies).chain(powers).collect(),
         mass_dp,
         static_forces_dp,
         stiffness_dp,

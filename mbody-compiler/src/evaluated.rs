@@ -421,6 +421,7 @@ impl Model for EvaluatedModel {
         contact_deflections => ContactDeflections,
         contact_deflections_dq => ContactDeflectionsDq,
         contact_deflections_du => ContactDeflectionsDu,
+        contact_laws => ContactLaws,
         constraints => Constraints,
         constraint_jacobian => ConstraintJacobian,
         velocity_product => VelocityProduct,

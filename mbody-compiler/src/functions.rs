@@ -7,7 +7,7 @@
 //! column-major (entry `(i, j)` of an `r × c` matrix at `i + j r`). With `n` coordinates, `m`
 //! inputs, `P` points, `C` contacts and `r` constraint equations of closed loops the output
 //! lengths are `n²` (M, ∂Q/∂q, ∂Q/∂q̇, K, the geometric stiffness), `n` (Q, Q at rest), `n m`
-//! (∂Q/∂u, ∂Q/∂u̇), `2 P` (points), `C` (contact deflections), `C n` and `C m` (their Jacobians), `r` (Φ, the velocity product),
+//! (∂Q/∂u, ∂Q/∂u̇), `2 P` (points), `C` (contact deflections), `C n` and `C m` (their Jacobians), `3 C` (the contact laws), `r` (Φ, the velocity product),
 //! `r n` (Φ_q) and 1 (the energies and the dissipation function). A tree model has `r = 0`.
 //! The parameter derivatives of the `P` parameters are `n² P` (∂M/∂p, ∂K/∂p, ∂C/∂p) and
 //! `n P` (∂Q_static/∂p), parameter slowest; the directional derivatives of M, K and C along a
@@ -80,6 +80,9 @@ pub enum Function {
     ContactDeflectionsDq,
     /// `∂δ/∂u` of the contact deflections, `C × m`.
     ContactDeflectionsDu,
+    /// Per contact, `C × 3`: its law `f(δ, δ̇)` unclamped, its energy `E(δ)` and its damping
+    /// power `(f(δ, δ̇) − f(δ, 0)) δ̇`.
+    ContactLaws,
     /// The constraint equations `Φ(q)` of the closed loops, length `r`.
     Constraints,
     /// Their Jacobian `Φ_q`, `r × n`.
@@ -120,7 +123,7 @@ const STATIC_ARGS: &[Arg] = &[Arg::T, Arg::Q, Arg::U];
 const RATE_ARGS: &[Arg] = &[Arg::T, Arg::Q, Arg::Qd, Arg::U];
 
 /// The table, in the order of [`Function::ALL`].
-const SPECS: [Spec; 26] = [
+const SPECS: [Spec; 27] = [
     Spec {
         name: "mass_matrix",
         args: &[Arg::Q],
@@ -227,6 +230,13 @@ const SPECS: [Spec; 26] = [
         derivative: false,
     },
     Spec {
+        name: "contact_laws",
+        args: ALL_ARGS,
+        scalar: false,
+        outputs: |e| &e.contact_laws,
+        derivative: false,
+    },
+    Spec {
         name: "constraints",
         args: &[Arg::Q],
         scalar: false,
@@ -307,7 +317,7 @@ const SPECS: [Spec; 26] = [
 
 impl Function {
     /// Every function, in the order of the table.
-    pub const ALL: [Function; 26] = [
+    pub const ALL: [Function; 27] = [
         Function::MassMatrix,
         Function::Forces,
         Function::StaticForces,
@@ -323,6 +333,7 @@ impl Function {
         Function::ContactDeflections,
         Function::ContactDeflectionsDq,
         Function::ContactDeflectionsDu,
+        Function::ContactLaws,
         Function::Constraints,
         Function::ConstraintJacobian,
         Function::VelocityProduct,

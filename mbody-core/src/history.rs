@@ -60,22 +60,43 @@ impl SampleGrid {
     }
 }
 
-/// Kinetic and potential energy per sample.
+/// The energy account per sample of a nonlinear simulation.
+///
+/// `potential` is the energy stored: the model's `V` without the energy `E(δ)` of each
+/// unilateral contact that does not push (lifted off, or deflected with its law clamped at zero
+/// force). Such a contact is assumed to recover its shape at once: the energy it held when it
+/// stopped pushing is booked in `dissipated`, and taken back out if it pushes again while still
+/// deflected. `dissipated` also integrates the damping power of the dampers and of the pushing
+/// contacts (`2 D`, exact for dampers and force laws, whose `D = ½ (f(x, ẋ) − f(x, 0)) ẋ`; a
+/// dissipation function written directly counts as `2 D`, exact when it is quadratic in the
+/// rates). With constant inputs `T + V + W` ([`Energies::balance`]) stays at its start value;
+/// a moving input works on the model besides (not booked here).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Energies {
     /// `T` (J).
     pub kinetic: Vec<f64>,
-    /// `V` (J).
+    /// `V` stored (J): without the energies of the contacts that do not push.
     pub potential: Vec<f64>,
+    /// `W` (J): the energy dissipated since `t = 0`.
+    pub dissipated: Vec<f64>,
 }
 
 impl Energies {
-    /// `T + V` per sample.
+    /// `T + V` per sample: the mechanical energy.
     pub fn total(&self) -> Vec<f64> {
         self.kinetic
             .iter()
             .zip(&self.potential)
             .map(|(t, v)| t + v)
+            .collect()
+    }
+
+    /// `T + V + W` per sample: constant for constant inputs (see the type docs).
+    pub fn balance(&self) -> Vec<f64> {
+        self.total()
+            .iter()
+            .zip(&self.dissipated)
+            .map(|(e, w)| e + w)
             .collect()
     }
 }
@@ -103,7 +124,8 @@ pub struct TimeHistory {
     pub ud: DMatrix<f64>,
     /// Point positions, `2 points x samples` (empty rows when no points were asked for).
     pub positions: DMatrix<f64>,
-    /// `T` and `V` per sample (the nonlinear simulation gives them; the linear response not).
+    /// `T`, `V` and the dissipated energy per sample (the nonlinear simulation gives them; the
+    /// linear response not).
     pub energy: Option<Energies>,
 }
 
@@ -151,6 +173,7 @@ impl TimeHistory {
         if let Some(e) = &mut self.energy {
             e.kinetic.truncate(k);
             e.potential.truncate(k);
+            e.dissipated.truncate(k);
         }
     }
 

@@ -11,7 +11,8 @@
 //! springs, dampers, contacts and the velocity-product (centripetal and Coriolis) inertia terms.
 //! The generated code also gives `∂Q/∂q`, `∂Q/∂q̇`, `∂Q/∂u`, `∂Q/∂u̇`, the energies `T`, `V`, the
 //! Rayleigh dissipation function `D`, the tangent stiffness `∂²V/∂q²`, and the deflections `δ`
-//! of the unilateral contacts with their Jacobians `∂δ/∂q`, `∂δ/∂u`.
+//! of the unilateral contacts with their Jacobians `∂δ/∂q`, `∂δ/∂u` and their laws. A contact
+//! only pushes: its force is `max(0, F(δ, δ̇))` while `δ > 0` and zero otherwise.
 //!
 //! A model with closed kinematic loops has `r` scleronomic constraint equations `Φ(q) = 0`
 //! besides, and the equations of motion, with the multipliers `λ` (one per equation),
@@ -590,6 +591,29 @@ pub trait Model: Send + Sync {
         scratch: &mut Self::Scratch,
         out: &mut [f64],
     ) -> Result<(), SizeError>;
+
+    /// Per unilateral contact, `contacts x 3` (column-major): its force law `F(δ, δ̇)` as
+    /// written, not clamped; its energy `E(δ)` (the smooth energy that
+    /// [`Model::potential_energy`] holds at every `δ`); and its damping power
+    /// `(F(δ, δ̇) − F(δ, 0)) δ̇`. The contact pushes with `max(0, F)` while `δ > 0` and not at
+    /// all otherwise: that is the force in [`Model::forces`]. Reads `t, q, qd, u, ud`. The
+    /// default is that of a model without contacts (no rows): a model with contacts must give
+    /// its own, else the simulation's call fails with a [`SizeError`] for `out`.
+    fn contact_laws(
+        &self,
+        p: &Self::Params,
+        s: &State,
+        scratch: &mut Self::Scratch,
+        out: &mut [f64],
+    ) -> Result<(), SizeError> {
+        let _ = (p, scratch);
+        let info = self.info();
+        check_len("q", s.q.len(), info.coordinates.len())?;
+        check_len("qd", s.qd.len(), info.coordinates.len())?;
+        check_len("u", s.u.len(), info.inputs.len())?;
+        check_len("ud", s.ud.len(), info.inputs.len())?;
+        check_len("out", out.len(), 0)
+    }
 
     /// The constraint equations `Φ(q)` of the closed loops, length `r`
     /// ([`ModelInfo::equation_count`]). Reads `q`. A tree model has none.

@@ -26,21 +26,34 @@
 //! way up the step (exact when `Q` is affine in `u̇` with a coefficient that does not change
 //! during the jump, as for a contact damper that stays in contact).
 //!
-//! **Contacts.** The generated `Q` multiplies each contact force by `H(δ)` of its deflection
-//! `δ` ([`Model::contact_deflections`]), so `f` is discontinuous where `δ` changes sign
-//! (the damper force `c δ̇` does not vanish at `δ = 0`). After every accepted step the signs of
-//! `δ` at its end are compared with the contact states; a change is located on the dense
-//! output by the Illinois method, the step is cut back to the first switch, the state there is
-//! taken from the dense output, and the integrator restarts with a fresh Jacobian. A contact is
-//! on when `δ > 0`.
+//! **Contacts.** A unilateral contact only pushes: with its deflection `δ`
+//! ([`Model::contact_deflections`]) and its law `F(δ, δ̇)` ([`Model::contact_laws`]) its force
+//! in the generated `Q` is `max(0, F)` while `δ > 0` and zero otherwise. Each contact has two
+//! switching functions: `δ` (it touches) and `min(δ, F)` (it pushes). The force has a kink
+//! where `F` reaches zero while `δ > 0` (the damping term wins as the body moves away: the
+//! contact lets go before `δ = 0`, with no sticking phase) and jumps at a touchdown with
+//! `δ̇ > 0`, where the damper's `c δ̇` acts at once; both are events, as is `δ` reaching zero.
+//! After every accepted step the signs of both functions at its end are compared with the
+//! contact states; a change is located on the dense output by the Illinois method, the step
+//! is cut back to the first switch, the state there is taken from the dense output, and the
+//! integrator restarts with a fresh Jacobian. A contact is on when `δ > 0`; it is clamped when
+//! `δ > 0` but `F ≤ 0` ([`ContactHistory::clamped`]).
+//!
+//! **Energy.** While a contact does not push, its energy `E(δ)` is not stored in the system:
+//! the contact is assumed to recover its shape at once, so the energy it held when it let go
+//! is booked as dissipated (and taken back if it pushes again while still deflected). The
+//! dissipated energy `W` integrates besides the damping power `2 D` of the dampers and of the
+//! pushing contacts over each step (three-point Gauss–Legendre on the dense output, exact for
+//! the quartic power of a linear damper on the cubic interpolant); see
+//! [`Energies`](crate::Energies): with constant inputs `T + V + W` stays at its start value.
 //!
 //! The Newton iterations of the implicit stages evaluate `M` and `Q` only (no factorization of
 //! `M`): see the crate-private `trbdf2` module. `M` is factored for `f` itself, at the start
 //! of the run, after each discontinuity and at each sample.
 //!
 //! **Output.** The same [`TimeHistory`] as the linear response, on the same sample grid, with
-//! `q̈ = f(t, x)` at each sample, the point positions [`Model::points`] and `T`, `V` per sample;
-//! the contact deflections and lift-off intervals; [`Warning`]s of
+//! `q̈ = f(t, x)` at each sample, the point positions [`Model::points`] and `T`, `V`, `W` per
+//! sample; the contact deflections, forces, lift-off and clamped intervals; [`Warning`]s of
 //! [`WarningLimits`] (lift-off, penetration, point distances, coordinate ranges); and solver
 //! counters.
 //!
@@ -111,9 +124,14 @@ pub struct ContactHistory {
     pub name: String,
     /// Deflection per sample (m, positive in contact).
     pub deflection: Vec<f64>,
-    /// Lift-off intervals `(start, end)`, located as events; `end` is `None` when still off at
-    /// the end.
+    /// Normal force per sample (N, never negative): `max(0, F(δ, δ̇))` while `δ > 0`, else 0.
+    pub force: Vec<f64>,
+    /// Lift-off intervals `(start, end)` (`δ <= 0`), located as events; `end` is `None` when
+    /// still off at the end.
     pub lift_off: Vec<(f64, Option<f64>)>,
+    /// Clamped intervals `(start, end)`: deflected (`δ > 0`) while its law would pull
+    /// (`F <= 0`), so that it carries no force; located as events, `end` as for `lift_off`.
+    pub clamped: Vec<(f64, Option<f64>)>,
 }
 
 /// Solver counters.
@@ -133,7 +151,7 @@ pub struct SolverStats {
     /// Newton iterations that did not converge (each retried with a fresh Jacobian or a
     /// smaller step).
     pub newton_failures: usize,
-    /// Contact switches located.
+    /// Contact switches located (touching and pushing, each counted).
     pub events: usize,
 }
 
@@ -338,22 +356,32 @@ struct Run {
     hist: TimeHistory,
     kinetic: Vec<f64>,
     potential: Vec<f64>,
+    dissipated: Vec<f64>,
     contacts: Vec<ContactHistory>,
     warnings: Vec<Warning>,
     watches: Watches,
     lift_off_warnings: bool,
+    /// Per contact: `δ > 0`.
     on: Vec<bool>,
+    /// Per contact: `δ > 0` and `F > 0`.
+    push: Vec<bool>,
+    /// The dissipated energy `W` at the integrator's current time.
+    account: f64,
     defl: Vec<f64>,
+    laws: Vec<f64>,
     points: Vec<f64>,
 }
 
 impl Run {
+    /// Writes sample `k` at `(t, x)` with the dissipated energy `dissipated`.
+    #[allow(clippy::too_many_arguments)]
     fn record<M: Model>(
         &mut self,
         sys: &mut System<'_, M>,
         k: usize,
         t: f64,
         x: &DVector<f64>,
+        dissipated: f64,
         f: &mut DVector<f64>,
     ) -> Result<(), AnalysisError> {
         let n = sys.n;
@@ -379,12 +407,24 @@ impl Run {
             .column_mut(k)
             .copy_from_slice(&self.points);
         self.kinetic[k] = sys.model.kinetic_energy(sys.p, &s, scratch)?;
-        self.potential[k] = sys.model.potential_energy(sys.p, &s, scratch)?;
         sys.model
             .contact_deflections(sys.p, &s, scratch, &mut self.defl)?;
+        sys.model.contact_laws(sys.p, &s, scratch, &mut self.laws)?;
+        let nc = self.defl.len();
+        let released: f64 = (0..nc)
+            .filter(|&i| !self.push[i])
+            .map(|i| self.laws[nc + i])
+            .sum();
+        self.potential[k] = sys.model.potential_energy(sys.p, &s, scratch)? - released;
+        self.dissipated[k] = dissipated;
         let w = &mut self.warnings;
         for (i, c) in self.contacts.iter_mut().enumerate() {
             c.deflection[k] = self.defl[i];
+            c.force[k] = if self.defl[i] > 0.0 {
+                self.laws[i].max(0.0)
+            } else {
+                0.0
+            };
             if self.lift_off_warnings && !self.on[i] {
                 self.watches.lift_off[i].update(w, t, -self.defl[i], -self.defl[i]);
             }
@@ -406,7 +446,29 @@ impl Run {
         Ok(())
     }
 
-    /// A contact switched at `t`.
+    /// Contact `i` starts (`push`) or stops pushing at `t`, where its energy is `energy`: the
+    /// energy leaves the stored potential for the dissipated account, or comes back.
+    fn set_push(&mut self, i: usize, push: bool, energy: f64) {
+        self.push[i] = push;
+        self.account += if push { -energy } else { energy };
+    }
+
+    /// Opens or closes contact `i`'s clamped interval at `t` after its switches there.
+    fn update_clamped(&mut self, i: usize, t: f64) {
+        let clamped = self.on[i] && !self.push[i];
+        let c = &mut self.contacts[i];
+        let open = c.clamped.last().is_some_and(|l| l.1.is_none());
+        if clamped && !open {
+            c.clamped.push((t, None));
+        } else if !clamped
+            && open
+            && let Some(last) = c.clamped.last_mut()
+        {
+            last.1 = Some(t);
+        }
+    }
+
+    /// A contact touched (`on`) or lifted off at `t`.
     fn switch(&mut self, i: usize, t: f64, on: bool) {
         self.on[i] = on;
         let c = &mut self.contacts[i];
@@ -424,20 +486,106 @@ impl Run {
     }
 }
 
-/// Contact deflections at `(t, x)`.
-fn deflections<M: Model>(
+/// Contact deflections `defl` and laws `laws` ([`Model::contact_laws`]) at `(t, x)`.
+fn contact_state<M: Model>(
     sys: &mut System<'_, M>,
     t: f64,
     side: Side,
     x: &DVector<f64>,
-    out: &mut [f64],
+    defl: &mut [f64],
+    laws: &mut [f64],
 ) -> Result<(), AnalysisError> {
     sys.road.eval_into(t, side, &mut sys.u, &mut sys.ud);
-    let q = &x.as_slice()[..sys.n];
-    let s = State::at_rest(t, q, &sys.u);
+    let (q, v) = x.as_slice().split_at(sys.n);
+    let s = State::new(t, q, v, &sys.u, &sys.ud);
     sys.model
-        .contact_deflections(sys.p, &s, &mut sys.scratch, out)?;
+        .contact_deflections(sys.p, &s, &mut sys.scratch, defl)?;
+    sys.model.contact_laws(sys.p, &s, &mut sys.scratch, laws)?;
     Ok(())
+}
+
+/// A switching function of one contact (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Event {
+    /// `δ`: the contact touches.
+    Touch(usize),
+    /// `min(δ, F)`: the contact pushes.
+    Push(usize),
+}
+
+impl Event {
+    fn value(self, defl: &[f64], laws: &[f64]) -> f64 {
+        match self {
+            Event::Touch(i) => defl[i],
+            Event::Push(i) => defl[i].min(laws[i]),
+        }
+    }
+
+    /// The contact state this function switches, in `run`.
+    fn state(self, run: &Run) -> bool {
+        match self {
+            Event::Touch(i) => run.on[i],
+            Event::Push(i) => run.push[i],
+        }
+    }
+}
+
+/// The dissipated power at `(t, x)`: `2 D` less the damping power of the contacts that do not
+/// push (`push`). `defl` and `laws` are buffers.
+fn dissipated_power<M: Model>(
+    sys: &mut System<'_, M>,
+    t: f64,
+    x: &DVector<f64>,
+    push: &[bool],
+    defl: &mut [f64],
+    laws: &mut [f64],
+) -> Result<f64, AnalysisError> {
+    contact_state(sys, t, Side::Right, x, defl, laws)?;
+    let (q, v) = x.as_slice().split_at(sys.n);
+    let s = State::new(t, q, v, &sys.u, &sys.ud);
+    let d = sys.model.dissipation(sys.p, &s, &mut sys.scratch)?;
+    let nc = push.len();
+    let idle: f64 = (0..nc)
+        .filter(|&c| !push[c])
+        .map(|c| laws[2 * nc + c])
+        .sum();
+    Ok(2.0 * d - idle)
+}
+
+/// Buffers of the dissipated energy's quadrature.
+struct Quadrature {
+    x: DVector<f64>,
+    defl: Vec<f64>,
+    laws: Vec<f64>,
+}
+
+impl Quadrature {
+    /// The energy dissipated over `[a, b]` inside the step `(t, t + h]` from `x`, by three-point
+    /// Gauss–Legendre on the dense output.
+    #[allow(clippy::too_many_arguments)]
+    fn between<M: Model>(
+        &mut self,
+        sys: &mut System<'_, M>,
+        st: &Stepper,
+        t: f64,
+        h: f64,
+        x: &DVector<f64>,
+        (a, b): (f64, f64),
+        push: &[bool],
+    ) -> Result<f64, AnalysisError> {
+        if b <= a {
+            return Ok(0.0);
+        }
+        let z = (0.6_f64).sqrt();
+        let mut sum = 0.0;
+        for (node, weight) in [(-z, 5.0 / 9.0), (0.0, 8.0 / 9.0), (z, 5.0 / 9.0)] {
+            let s = 0.5 * (a + b) + 0.5 * (b - a) * node;
+            hermite(x, &st.k1, &st.x_new, &st.k3, h, (s - t) / h, &mut self.x);
+            let p = dissipated_power(sys, s, &self.x, push, &mut self.defl, &mut self.laws)?;
+            sum += weight * p;
+        }
+        Ok(0.5 * (b - a) * sum)
+    }
 }
 
 /// Applies the ideal steps at `t` to the rates (see the module docs).
@@ -520,20 +668,26 @@ pub fn simulate<M: Model>(
         hist: TimeHistory::zeros(names.clone(), inputs, point_names, times),
         kinetic: vec![0.0; samples],
         potential: vec![0.0; samples],
+        dissipated: vec![0.0; samples],
         contacts: info
             .contacts
             .iter()
             .map(|name| ContactHistory {
                 name: name.clone(),
                 deflection: vec![0.0; samples],
+                force: vec![0.0; samples],
                 lift_off: Vec::new(),
+                clamped: Vec::new(),
             })
             .collect(),
         warnings: Vec::new(),
         watches: Watches::new(model, &options.limits)?,
         lift_off_warnings: options.limits.lift_off,
         on: vec![true; nc],
+        push: vec![true; nc],
+        account: 0.0,
         defl: vec![0.0; nc],
+        laws: vec![0.0; 3 * nc],
         points: vec![0.0; 2 * info.points.len()],
     };
     let all_jumps: Vec<_> = road
@@ -556,12 +710,20 @@ pub fn simulate<M: Model>(
         .collect();
     apply_jumps(&mut sys, &start_jumps, 0.0, &mut x)?;
     let mut d_new = vec![0.0; nc];
-    deflections(&mut sys, 0.0, Side::Right, &x, &mut d_new)?;
+    let mut l_new = vec![0.0; 3 * nc];
+    contact_state(&mut sys, 0.0, Side::Right, &x, &mut d_new, &mut l_new)?;
     for (i, &d) in d_new.iter().enumerate() {
+        run.push[i] = d.min(l_new[i]) > 0.0;
         if d <= 0.0 {
             run.switch(i, 0.0, false);
         }
+        run.update_clamped(i, 0.0);
     }
+    let mut quad = Quadrature {
+        x: DVector::zeros(2 * n),
+        defl: vec![0.0; nc],
+        laws: vec![0.0; 3 * nc],
+    };
     let tol = Tolerances {
         rtol: options.rtol,
         atol: options.atol,
@@ -569,7 +731,7 @@ pub fn simulate<M: Model>(
     let mut stepper = Stepper::new(n, tol);
     let mut f = DVector::zeros(2 * n);
     let mut xs = DVector::zeros(2 * n);
-    run.record(&mut sys, 0, 0.0, &x, &mut f)?;
+    run.record(&mut sys, 0, 0.0, &x, 0.0, &mut f)?;
     let fail = |t: f64, h: f64, reason| AnalysisError::IntegrationFailed {
         time: t,
         step: h,
@@ -632,18 +794,26 @@ pub fn simulate<M: Model>(
         stats.steps += 1;
         let t1 = t + h;
         // Contact switches in (t, t1].
-        deflections(&mut sys, t1, Side::Left, &stepper.x_new, &mut d_new)?;
+        contact_state(
+            &mut sys,
+            t1,
+            Side::Left,
+            &stepper.x_new,
+            &mut d_new,
+            &mut l_new,
+        )?;
         let mut t_next = t1;
-        let mut switched: Vec<usize> = Vec::new();
-        for (i, &d) in d_new.iter().enumerate() {
-            if (d > 0.0) != run.on[i] {
-                let ts = locate(&mut sys, &stepper, t, h, &x, i, run.on[i], &mut xs)?;
+        let mut switched: Vec<Event> = Vec::new();
+        for e in (0..nc).flat_map(|i| [Event::Touch(i), Event::Push(i)]) {
+            let state = e.state(&run);
+            if (e.value(&d_new, &l_new) > 0.0) != state {
+                let ts = locate(&mut sys, &stepper, t, h, &x, e, state, &mut xs)?;
                 if ts < t_next - eps {
                     t_next = ts;
                     switched.clear();
                 }
                 if ts <= t_next + eps {
-                    switched.push(i);
+                    switched.push(e);
                 }
             }
         }
@@ -659,9 +829,11 @@ pub fn simulate<M: Model>(
                 (ts - t) / h,
                 &mut xs,
             );
-            run.record(&mut sys, next_sample, ts, &xs, &mut f)?;
+            let w = run.account + quad.between(&mut sys, &stepper, t, h, &x, (t, ts), &run.push)?;
+            run.record(&mut sys, next_sample, ts, &xs, w, &mut f)?;
             next_sample += 1;
         }
+        run.account += quad.between(&mut sys, &stepper, t, h, &x, (t, t_next), &run.push)?;
         if switched.is_empty() {
             x.copy_from(&stepper.x_new);
         } else {
@@ -686,13 +858,28 @@ pub fn simulate<M: Model>(
             apply_jumps(&mut sys, &jumps_here, t, &mut x)?;
             let k = next_sample - 1;
             if (run.hist.t[k] - t).abs() <= eps {
-                run.record(&mut sys, k, t, &x, &mut f)?;
+                run.record(&mut sys, k, t, &x, run.account, &mut f)?;
             }
         }
-        for &i in &switched {
-            let on = !run.on[i];
-            run.switch(i, t, on);
+        if !switched.is_empty() {
+            contact_state(&mut sys, t, Side::Right, &x, &mut d_new, &mut l_new)?;
+        }
+        for &e in &switched {
+            match e {
+                Event::Touch(i) => {
+                    let on = !run.on[i];
+                    run.switch(i, t, on);
+                }
+                Event::Push(i) => {
+                    let push = !run.push[i];
+                    run.set_push(i, push, l_new[nc + i]);
+                }
+            }
             stats.events += 1;
+        }
+        for &e in &switched {
+            let (Event::Touch(i) | Event::Push(i)) = e;
+            run.update_clamped(i, t);
         }
         if !switched.is_empty() || hit {
             if !stepper.restart(&mut sys, t, &x)? {
@@ -724,15 +911,18 @@ pub fn simulate<M: Model>(
         // Samples not yet written (t_end reached within eps of the last sample).
         while next_sample < run.hist.len() {
             let ts = run.hist.t[next_sample];
-            run.record(&mut sys, next_sample, ts, &x, &mut f)?;
+            let w = run.account;
+            run.record(&mut sys, next_sample, ts, &x, w, &mut f)?;
             next_sample += 1;
         }
     } else {
         run.hist.truncate(next_sample);
         run.kinetic.truncate(next_sample);
         run.potential.truncate(next_sample);
+        run.dissipated.truncate(next_sample);
         for c in &mut run.contacts {
             c.deflection.truncate(next_sample);
+            c.force.truncate(next_sample);
         }
     }
     let c = stepper.counters;
@@ -746,6 +936,7 @@ pub fn simulate<M: Model>(
     history.energy = Some(Energies {
         kinetic: run.kinetic,
         potential: run.potential,
+        dissipated: run.dissipated,
     });
     Ok(Simulation {
         history,
@@ -756,8 +947,9 @@ pub fn simulate<M: Model>(
     })
 }
 
-/// The first time in `(t, t + h]` at which contact `i` is no longer `on` (Illinois method on
-/// the dense output); returns the end of the final bracket on the switched side.
+/// The first time in `(t, t + h]` at which the switching function `e` leaves the state `on`
+/// (Illinois method on the dense output); returns the end of the final bracket on the switched
+/// side.
 #[allow(clippy::too_many_arguments)]
 fn locate<M: Model>(
     sys: &mut System<'_, M>,
@@ -765,11 +957,12 @@ fn locate<M: Model>(
     t: f64,
     h: f64,
     x: &DVector<f64>,
-    i: usize,
+    e: Event,
     on: bool,
     xs: &mut DVector<f64>,
 ) -> Result<f64, AnalysisError> {
-    let mut d = vec![0.0; sys.model.info().contacts.len()];
+    let nc = sys.model.info().contacts.len();
+    let (mut d, mut l) = (vec![0.0; nc], vec![0.0; 3 * nc]);
     let mut g = |theta: f64, xs: &mut DVector<f64>| -> Result<f64, AnalysisError> {
         hermite(x, &st.k1, &st.x_new, &st.k3, h, theta, xs);
         let side = if theta >= 1.0 {
@@ -777,9 +970,10 @@ fn locate<M: Model>(
         } else {
             Side::Right
         };
-        deflections(sys, t + theta * h, side, xs, &mut d)?;
+        contact_state(sys, t + theta * h, side, xs, &mut d, &mut l)?;
+        let v = e.value(&d, &l);
         // Positive on the side the contact starts on.
-        Ok(if on { d[i] } else { -d[i] + f64::MIN_POSITIVE })
+        Ok(if on { v } else { -v + f64::MIN_POSITIVE })
     };
     let (mut a, mut b) = (0.0_f64, 1.0_f64);
     let (mut ga, mut gb) = (g(a, xs)?, g(b, xs)?);

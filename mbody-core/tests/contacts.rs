@@ -1,11 +1,13 @@
 //! A mass bouncing on a unilateral contact spring: events, lift-off intervals, warnings.
 //!
-//! `m ÿ = −m g + H(δ) (k δ + c δ̇)`, `δ = u − y`. Dropped from rest at `y₀ > 0` with `c = 0` it
+//! `m ÿ = −m g + H(δ) max(0, k δ + c δ̇)`, `δ = u − y`. Dropped from rest at `y₀ > 0` with `c = 0` it
 //! falls for `t₁ = sqrt(2 y₀ / g)` and touches down at `v₁ = −sqrt(2 g y₀)`; in contact
 //! `Y = y − y_s`, `y_s = −m g / k`, is `R cos(ωτ + φ)` with `ω = sqrt(k/m)`,
 //! `R = sqrt(Y₀² + (v₁/ω)²)`, `Y₀ = m g / k`, `φ = atan2(−v₁/ω, Y₀)`, so it lifts off after
 //! `τ_c = (2π − 2φ)/ω` at `+|v₁|`, flies for `2 t₁` and touches down again. The deepest
-//! deflection is `Y₀ + R`. `T + V` (with the contact energy `H(δ) k δ²/2`) is conserved.
+//! deflection is `Y₀ + R`. `T + V` is conserved: the model's `V` holds the smooth contact energy
+//! `k δ²/2` at every `δ` ([`Model::potential_energy`]), and the simulation stores it only while
+//! the contact pushes.
 
 #[macro_use]
 mod common;
@@ -50,6 +52,13 @@ struct Bouncer;
 
 fn h(d: f64) -> f64 {
     if d > 0.0 { 1.0 } else { 0.0 }
+}
+
+/// 1 while the contact pushes (`δ > 0` and `k δ + c δ̇ > 0`), else 0: the force Jacobians'
+/// switch.
+fn pushing(p: &BouncerParams, q: &[f64], qd: &[f64], u: &[f64], ud: &[f64]) -> f64 {
+    let d = u[0] - q[0];
+    h(d) * h(p.k * d + p.c * (ud[0] - qd[0]))
 }
 
 fn check(
@@ -102,7 +111,7 @@ impl Model for Bouncer {
         let ud = s.ud;
         check(q, qd, u, ud, out, 1)?;
         let d = u[0] - q[0];
-        out[0] = -p.m * p.g + h(d) * (p.k * d + p.c * (ud[0] - qd[0]));
+        out[0] = -p.m * p.g + h(d) * (p.k * d + p.c * (ud[0] - qd[0])).max(0.0);
         Ok(())
     }
     /// `Q` at rest as [`Model::forces`] gives it (the hand-coded bouncer has one contact law).
@@ -129,7 +138,7 @@ impl Model for Bouncer {
         let u = s.u;
         let ud = s.ud;
         check(q, qd, u, ud, out, 1)?;
-        out[0] = -h(u[0] - q[0]) * p.k;
+        out[0] = -pushing(p, q, qd, u, ud) * p.k;
         Ok(())
     }
     fn forces_dqd(
@@ -144,7 +153,7 @@ impl Model for Bouncer {
         let u = s.u;
         let ud = s.ud;
         check(q, qd, u, ud, out, 1)?;
-        out[0] = -h(u[0] - q[0]) * p.c;
+        out[0] = -pushing(p, q, qd, u, ud) * p.c;
         Ok(())
     }
     fn forces_du(
@@ -159,7 +168,7 @@ impl Model for Bouncer {
         let u = s.u;
         let ud = s.ud;
         check(q, qd, u, ud, out, 1)?;
-        out[0] = h(u[0] - q[0]) * p.k;
+        out[0] = pushing(p, q, qd, u, ud) * p.k;
         Ok(())
     }
     fn forces_dud(
@@ -174,7 +183,7 @@ impl Model for Bouncer {
         let u = s.u;
         let ud = s.ud;
         check(q, qd, u, ud, out, 1)?;
-        out[0] = h(u[0] - q[0]) * p.c;
+        out[0] = pushing(p, q, qd, u, ud) * p.c;
         Ok(())
     }
     fn kinetic_energy(
@@ -198,7 +207,7 @@ impl Model for Bouncer {
         let u = s.u;
         check(q, &[0.0], u, &[0.0], &[], 0)?;
         let d = u[0] - q[0];
-        Ok(p.m * p.g * q[0] + h(d) * 0.5 * p.k * d * d)
+        Ok(p.m * p.g * q[0] + 0.5 * p.k * d * d)
     }
     fn dissipation(
         &self,
@@ -274,6 +283,18 @@ impl Model for Bouncer {
         out[0] = 1.0;
         Ok(())
     }
+    fn contact_laws(
+        &self,
+        p: &Self::Params,
+        s: &State,
+        _scratch: &mut Self::Scratch,
+        out: &mut [f64],
+    ) -> Result<(), SizeError> {
+        check(s.q, s.qd, s.u, s.ud, out, 3)?;
+        let (d, dd) = (s.u[0] - s.q[0], s.ud[0] - s.qd[0]);
+        out.copy_from_slice(&[p.k * d + p.c * dd, 0.5 * p.k * d * d, p.c * dd * dd]);
+        Ok(())
+    }
 }
 
 struct Bounce {
@@ -326,7 +347,10 @@ fn lift_off_and_touchdown_are_located_and_energy_is_kept() {
         1e-7,
         "second touchdown",
     );
-    assert_eq!(s.stats.events, 3);
+    // Three switches, each of both functions: with `c = 0` the law pushes exactly while
+    // `δ > 0`, so the contact never clamps.
+    assert_eq!(s.stats.events, 6);
+    assert!(c.clamped.is_empty(), "{:?}", c.clamped);
     let e = s.history.energy.as_ref().expect("energy").total();
     let e0 = p.m * p.g * y0;
     let drift = e.iter().map(|x| (x - e0).abs()).fold(0.0, f64::max) / e0;
