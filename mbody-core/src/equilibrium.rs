@@ -168,14 +168,15 @@ impl Equilibrium {
         self.full_residual <= tol
     }
 
-    /// The contacts that have lifted off at the solution (deflection below zero): the solution
-    /// holds only with those contacts pulling, so it is no equilibrium on the ground.
+    /// The contacts that pull at the solution, lifted off (deflection below zero) or in tension
+    /// (closed with their law pulling): the solution holds only with those contacts pulling,
+    /// so it is no equilibrium on the ground.
     pub fn off_ground(&self) -> Vec<&ContactAtRest> {
-        self.contacts.iter().filter(|c| c.lifted()).collect()
+        self.contacts.iter().filter(|c| c.pulls()).collect()
     }
 
-    /// `true` when no unilateral contact has lifted off: the solution is a rest state of the
-    /// model as it is, contacts that only push included.
+    /// `true` when no unilateral contact pulls (lifted off or in tension): the solution is a
+    /// rest state of the model as it is, contacts that only push included.
     pub fn on_ground(&self) -> bool {
         self.off_ground().is_empty()
     }
@@ -190,7 +191,7 @@ impl Equilibrium {
         let list: Vec<String> = off.iter().map(|c| c.to_string()).collect();
         Some(format!(
             "the static root is not an equilibrium on the ground: it balances only with {} \
-             contact(s) lifted off and their force laws pulling ({}), and a contact can only \
+             contact(s) lifted off or in tension and their force laws pulling ({}), and a contact can only \
              push; the model as it is would leave the ground",
             off.len(),
             list.join("; ")

@@ -17,9 +17,13 @@
 //!
 //! so with `A = [∂δ_c/∂qᵀ]_{c ∈ L}` (the deflection gradients, by central differences of
 //! [`Model::contact_deflections`], exact for a deflection affine in `q`) the forces are the
-//! least-squares solution `F = −(AᵀA)⁻¹ Aᵀ (Q_static − Q)`. A closed contact (`δ > 0`) carries
-//! its force in both, which the [`Model`] interface does not separate from the model's other
-//! forces; for it the deflection is reported, its force is `None`.
+//! least-squares solution `F = −(AᵀA)⁻¹ Aᵀ (Q_static − Q)`.
+//!
+//! **A closed contact in tension.** A closed contact (`δ > 0`) carries its law `F(δ, 0)`
+//! ([`Model::contact_laws`] at rest) in the static forces; the real force is `max(0, F)`. A law
+//! that is negative there (a preload pulling, say) holds the body down with a force the ground
+//! cannot give: the contact is in tension and the static root is no equilibrium on the ground
+//! either ([`ContactAtRest::pulls`]).
 
 use std::fmt;
 
@@ -36,8 +40,9 @@ pub struct ContactAtRest {
     pub name: String,
     /// Its deflection (m, positive in contact).
     pub deflection: f64,
-    /// The force of its smooth law (N, positive pushing) where it has lifted off (`δ < 0`);
-    /// `None` for a closed contact (see the module docs).
+    /// The force of its smooth law (N, positive pushing): from the force balance where it has
+    /// lifted off (`δ < 0`), its law `F(δ, 0)` where it is closed (see the module docs); `None`
+    /// where the balance does not determine it.
     pub force: Option<f64>,
 }
 
@@ -47,16 +52,33 @@ impl ContactAtRest {
     pub fn lifted(&self) -> bool {
         self.deflection < 0.0
     }
+
+    /// `true` when the contact is closed but its law pulls (`δ >= 0`, `F < 0`).
+    pub fn in_tension(&self) -> bool {
+        !self.lifted() && self.force.is_some_and(|f| f < 0.0)
+    }
+
+    /// `true` when the equilibrium holds only with this contact pulling: lifted off or in
+    /// tension.
+    pub fn pulls(&self) -> bool {
+        self.lifted() || self.in_tension()
+    }
 }
 
 impl fmt::Display for ContactAtRest {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "`{}`: deflection {:.4e} m", self.name, self.deflection)?;
         match self.force {
+            Some(force) if force < 0.0 && !self.lifted() => {
+                write!(f, ", in contact but its law pulls with {:.4e} N", -force)
+            }
             Some(force) if force < 0.0 => {
                 write!(f, ", the ground would pull with {:.4e} N", -force)
             }
-            Some(force) => write!(f, ", its law pushes with {force:.4e} N though it is off"),
+            Some(force) if self.lifted() => {
+                write!(f, ", its law pushes with {force:.4e} N though it is off")
+            }
+            Some(force) => write!(f, ", in contact, pushing with {force:.4e} N"),
             None => write!(f, ", in contact"),
         }
     }
@@ -84,6 +106,14 @@ pub fn contacts_at_rest<M: Model>(
     let d = deflections(q, scratch)?;
     let lifted: Vec<usize> = (0..nc).filter(|&c| d[c] < 0.0).collect();
     let mut force = vec![None; nc];
+    if lifted.len() < nc {
+        let (qd, ud) = (vec![0.0; q.len()], vec![0.0; u.len()]);
+        let mut laws = vec![0.0; 3 * nc];
+        model.contact_laws(p, &State::new(0.0, q, &qd, u, &ud), scratch, &mut laws)?;
+        for c in (0..nc).filter(|&c| d[c] >= 0.0) {
+            force[c] = Some(laws[c]).filter(|v| v.is_finite());
+        }
+    }
     if !lifted.is_empty() {
         let n = q.len();
         let closed = evaluate::static_forces(model, p, &State::at_rest(0.0, q, u), scratch)?;

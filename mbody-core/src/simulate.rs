@@ -75,7 +75,9 @@ use crate::model::{Model, State, check_len};
 use crate::road::{RoadInput, Side, point_index};
 use crate::trbdf2::{Attempt, OdeSystem, Stepper, Tolerances, hermite};
 use crate::warnings::Watch;
-pub use crate::warnings::{CoordinateRange, DistanceLimit, Warning, WarningKind, WarningLimits};
+pub use crate::warnings::{
+    CoordinateRange, DistanceLimit, Warning, WarningKind, WarningLimits, rolling_note,
+};
 
 /// Options of [`simulate`].
 #[derive(Debug, Clone, PartialEq)]

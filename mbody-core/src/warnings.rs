@@ -5,8 +5,34 @@
 //! exceeded, records the worst value, and closes at the first sample where it no longer is.
 //! Lift-off intervals open and close at the located events; the other limits are checked at the
 //! sample times (so their start and end are accurate to the sample interval).
+//!
+//! A contact that lifts off leaves the model's other constraints in force: a rolling constraint
+//! (`ẋ + r θ̇ = 0`) still ties the wheel's turning to its travel in the air, as if the ground
+//! pushed sideways with no normal force. [`rolling_note`] says so, for a report to put next to
+//! the lift-offs.
 
 use std::fmt;
+
+use crate::model::{ConstraintKind, ModelInfo};
+
+/// The sentence that goes with a lift-off of a model with contacts and rolling constraints
+/// (see the module docs); `None` for a model without either.
+pub fn rolling_note(info: &ModelInfo) -> Option<String> {
+    let bodies: Vec<String> = info
+        .constraints
+        .iter()
+        .filter(|c| c.kind == ConstraintKind::Rolling)
+        .map(|c| format!("`{}`", c.body))
+        .collect();
+    if bodies.is_empty() || info.contacts.is_empty() {
+        return None;
+    }
+    Some(format!(
+        "While a contact is off the ground, the rolling constraint of {} still holds: in the air \
+         the wheel turns with its travel as if the ground pushed sideways with no normal force.",
+        bodies.join(", ")
+    ))
+}
 
 /// A limit on the distance between two named points (say a tire ring centre and its rim
 /// centre: the ring moving further from its rim than the space between them).

@@ -249,6 +249,18 @@ impl Model for Pad {
         out[0] = 1.0;
         Ok(())
     }
+    fn contact_laws(
+        &self,
+        p: &Self::Params,
+        s: &State,
+        _scratch: &mut Self::Scratch,
+        out: &mut [f64],
+    ) -> Result<(), SizeError> {
+        sizes(s.q, s.u, out.len(), 3)?;
+        let d = s.u[0] - s.q[0];
+        out.copy_from_slice(&[p.k * d, 0.5 * p.k * d * d, 0.0]);
+        Ok(())
+    }
 }
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -264,7 +276,10 @@ fn an_equilibrium_on_the_ground_is_said_to_be_one() {
     assert_eq!(eq.contacts.len(), 1);
     let c = &eq.contacts[0];
     assert!(rel(c.deflection, p.m * p.g / p.k) < 1e-9, "{c:?}");
-    assert_eq!(c.force, None);
+    // Closed: the law at rest, pushing with the weight.
+    let force = c.force.expect("the law of a closed contact");
+    assert!(rel(force, p.m * p.g) < 1e-9, "force {force}");
+    assert!(!c.in_tension());
 }
 
 #[test]

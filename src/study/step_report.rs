@@ -279,7 +279,9 @@ impl Study {
             Some(t) => {
                 let offs = nl.lift_off.len();
                 let lift = if offs > 0 {
-                    format!(" Contacts lift off {offs} time(s) in all.")
+                    let rolling = crate::core::simulate::rolling_note(&self.info)
+                        .map_or(String::new(), |n| format!(" {n}"));
+                    format!(" Contacts lift off {offs} time(s) in all.{rolling}")
                 } else {
                     String::new()
                 };
