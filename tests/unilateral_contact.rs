@@ -216,8 +216,7 @@ fn check_bounce<M: Model>(model: &M, p: &M::Params, name: &str) {
     let balance = energy.balance();
     let speed = b.v1.abs();
     let mut clamped_samples = 0;
-    for k in 0..h.len() {
-        let t = h.t[k];
+    for (k, &t) in h.t.iter().enumerate() {
         if t > b.release() + b.s1 - 1e-6 {
             break;
         }
