@@ -533,6 +533,7 @@ mod tests {
             speeds: vec![1.0],
             step_height: 0.1,
             step: crate::study::StepOptions::default(),
+            kinematics: None,
             comfort: None,
         };
         let a = parse(&s(&[

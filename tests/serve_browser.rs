@@ -163,6 +163,7 @@ fn mudbike_options() -> StudyOptions {
             tire_radius: Some("r_tire".into()),
             ..StepOptions::default()
         },
+        kinematics: None,
         comfort: Some(ComfortStudy::new(
             "rider",
             &[RoadClass::A, RoadClass::B, RoadClass::C, RoadClass::D],

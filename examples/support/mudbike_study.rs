@@ -14,6 +14,7 @@ pub fn options() -> StudyOptions {
         step_height: 0.1,
         step: step_options(),
         // The rider's ride comfort on good to poor roads at the step speeds.
+        kinematics: None,
         comfort: Some(ComfortStudy::new(
             "rider",
             &[RoadClass::A, RoadClass::B, RoadClass::C, RoadClass::D],

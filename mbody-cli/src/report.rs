@@ -95,6 +95,7 @@ pub fn defaults(file: &Path) -> Defaults {
             speeds: vec![1.0, 5.0, 10.0],
             step_height: 0.05,
             step: StepOptions::default(),
+            kinematics: None,
             comfort: None,
         },
     }

@@ -28,6 +28,7 @@ use super::http::Response;
 use super::{Compute, ServeOptions, WITHOUT_NONLINEAR};
 use crate::report::sig;
 pub(super) use crate::study::display_unit;
+use crate::study::kinematics::PLOT_SIZE as KINEMATICS_PLOT;
 use crate::study::{
     Nonlinear, PoleNumbers, Study, StudyError, StudyOptions, mode_frequency, mode_kind_name,
     step_plot,
@@ -143,6 +144,31 @@ fn comfort_json(study: &Study) -> Value {
         v[key] = json!({"title": t.title, "header": t.header, "rows": t.rows});
     }
     v
+}
+
+/// The suspension kinematics of the page: `null` when the study has none, else the reason it
+/// was not computed, or its sentences, its table as rows of text and its plots as SVG.
+fn kinematics_json(study: &Study) -> Result<Value, String> {
+    let Some(k) = &study.kinematics else {
+        return Ok(Value::Null);
+    };
+    let Some(c) = &k.curves else {
+        return Ok(json!({ "not_computed": k.not_computed }));
+    };
+    let t = c.table();
+    let mut plots = Vec::new();
+    for (_, caption, plot) in c.plots() {
+        let svg = plot
+            .to_svg(KINEMATICS_PLOT.0, KINEMATICS_PLOT.1)
+            .map_err(|e| format!("kinematic plot `{}`: {e}", plot.title))?;
+        plots.push(json!({ "svg": svg.finish(), "caption": caption }));
+    }
+    Ok(json!({
+        "not_computed": Value::Null,
+        "sentences": c.sentences(),
+        "table": {"title": t.title, "header": t.header, "rows": t.rows},
+        "plots": plots,
+    }))
 }
 
 impl<'m, M: Model> Api<'m, M> {
@@ -396,6 +422,7 @@ impl<'m, M: Model> Api<'m, M> {
             "configuration": configuration,
             "steps": self.steps_json(study, signal)?,
             "comfort": comfort_json(study),
+            "kinematics": kinematics_json(study)?,
         }))
     }
 

@@ -275,6 +275,33 @@ function significant(x, digits) {
     if (c.caveat) box.appendChild(el("p", { class: "note" }, c.caveat));
   }
 
+  // The suspension kinematics (a section only when the study asks for a sweep): what the
+  // curves say, the table over the travel and the plots against the wheel travel.
+  function renderKinematics(k) {
+    const box = document.getElementById("kinematics");
+    if (!box) return;
+    box.replaceChildren();
+    if (!k) return;
+    if (k.not_computed) {
+      box.appendChild(el("p", { class: "note" }, "Not computed: " + k.not_computed + "."));
+      return;
+    }
+    k.sentences.forEach((t) => box.appendChild(el("p", { class: "comparison" }, t)));
+    const tab = table(k.table.header, k.table.rows, k.table.header.map(() => true));
+    tab.insertBefore(el("caption", {}, k.table.title), tab.firstChild);
+    box.appendChild(tab);
+    const pictures = el("div", { class: "pictures" });
+    k.plots.forEach((p) => {
+      const fig = el("figure", { class: "kinematics-plot" });
+      const plot = el("div", { class: "step-plot" });
+      plot.innerHTML = p.svg;
+      fig.appendChild(plot);
+      fig.appendChild(el("figcaption", {}, p.caption));
+      pictures.appendChild(fig);
+    });
+    box.appendChild(pictures);
+  }
+
   function render(r) {
     last = r;
     renderEquilibrium(r.equilibrium);
@@ -282,6 +309,7 @@ function significant(x, digits) {
     renderModes(r);
     renderSteps(r.steps);
     renderComfort(r.comfort);
+    renderKinematics(r.kinematics);
   }
 
   async function compute() {

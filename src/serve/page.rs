@@ -6,7 +6,8 @@
 //! group), each with its name, SI unit, doc and default, and an error slot. When the model has
 //! inputs, a step-case group holds the step height and the speeds. The result sections are
 //! empty slots that the script fills from `POST /api/compute`; the ride-comfort section is
-//! there when the model has inputs and the study options name a comfort point. A hidden
+//! there when the model has inputs and the study options name a comfort point, the
+//! suspension-kinematics section when they ask for a kinematic sweep. A hidden
 //! section above the results holds the errors of a live model's files when it has them.
 
 use mbody_core::{ModelInfo, Symbol};
@@ -177,7 +178,7 @@ pub fn render(info: &ModelInfo, study: &StudyOptions, version: u64) -> String {
 </figure>
 </div>
 </section>
-{comfort}<section id="steps-section">
+{kinematics}{comfort}<section id="steps-section">
 <h2>Step responses</h2>
 <div class="error result-error" id="r-steps" role="alert"></div>
 <p><label for="signal-select">Signal</label> <select id="signal-select"></select></p>
@@ -194,6 +195,11 @@ pub fn render(info: &ModelInfo, study: &StudyOptions, version: u64) -> String {
         dof = info.dof(),
         coordinates = escape(&coordinates.join(", ")),
         source = escape(&info.source),
+        kinematics = if study.kinematics.is_none() {
+            ""
+        } else {
+            "<section id=\"kinematics-section\">\n<h2>Suspension kinematics</h2>\n<div id=\"kinematics\"></div>\n</section>\n"
+        },
         comfort = if info.inputs.is_empty() || study.comfort.is_none() {
             ""
         } else {

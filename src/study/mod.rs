@@ -23,6 +23,10 @@
 //! the step cases' speeds ([`comfort::compute`]): the ISO 2631-1 weighted RMS acceleration on
 //! ISO 8608 road classes, shown after the step responses.
 //!
+//! **Suspension kinematics** (when [`StudyOptions::kinematics`] names a frame, a driver and a
+//! travel) are swept once about the equilibrium by [`run`] ([`kinematics`]): axle path,
+//! leverage ratio, wheel rate, anti-squat and chain growth, shown after part 3.
+//!
 //! **What does not apply is said, not faked.** An equilibrium that holds only with a contact
 //! pulling ([`Equilibrium::ground_note`]) is no rest state on the ground: the stability
 //! sentence says so first, `stable` is false, and there are no step responses or comfort. An
@@ -33,7 +37,9 @@
 //! directly.
 
 pub mod comfort;
+mod joint_report;
 mod kinds;
+pub mod kinematics;
 mod render;
 mod stability;
 mod step_report;
@@ -51,6 +57,7 @@ use mbody_core::{
 use crate::report::{ReportError, Svg, drawing};
 pub use comfort::{ComfortAnalysis, ComfortStudy};
 pub use kinds::{PoleKind, PoleNumbers, mode_frequency, mode_kind_name};
+pub use kinematics::{ChainOptions, KinematicAnalysis, KinematicOptions, ShockSpring};
 pub use mbody_core::display::unit as display_unit;
 pub use stability::StabilityWords;
 pub use step_report::{step_plot, step_plots};
@@ -71,6 +78,9 @@ pub struct StudyOptions {
     pub step: StepOptions,
     /// The ride comfort at the step speeds ([`comfort::compute`]); `None`: not studied.
     pub comfort: Option<ComfortStudy>,
+    /// The suspension's kinematic sweep about the equilibrium ([`kinematics`]); `None`: not
+    /// studied.
+    pub kinematics: Option<KinematicOptions>,
 }
 
 /// Why a study could not be done.
@@ -176,6 +186,8 @@ pub struct Study {
     pub steps: Vec<StepCase>,
     /// The ride comfort, when [`StudyOptions::comfort`] asks for it.
     pub comfort: Option<ComfortAnalysis>,
+    /// The kinematic curves, when [`StudyOptions::kinematics`] asks for them.
+    pub kinematics: Option<KinematicAnalysis>,
     /// Figures: file stem, caption, picture.
     pub figures: Vec<(String, String, Svg)>,
 }
@@ -243,6 +255,10 @@ pub fn run<M: Model>(
         eq_options = eq_options.pin(name);
     }
     let equilibrium = find_equilibrium(model, p, &eq_options)?;
+    let kinematics = match &options.kinematics {
+        Some(k) => Some(kinematics::compute(model, p, &equilibrium.q, k)?),
+        None => None,
+    };
     let lin = Linearization::at_equilibrium(model, p, &equilibrium)?;
     let static_stability = static_stability(&lin)?;
     let dynamic_stability = dynamic_stability(&lin)?;
@@ -341,6 +357,7 @@ pub fn run<M: Model>(
         wheelbase,
         steps,
         comfort,
+        kinematics,
         figures,
     })
 }

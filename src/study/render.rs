@@ -9,6 +9,7 @@ use serde_json::{Map, Value, json};
 
 use super::comfort::{FIGURE as COMFORT_FIGURE, PLOT_SIZE as COMFORT_PLOT};
 use super::kinds::{PoleNumbers, mode_frequency, mode_kind_name};
+use super::kinematics::PLOT_SIZE as KINEMATICS_PLOT;
 use super::step_report::{PLOT_SIZE, step_plots};
 use super::{Study, StudyError};
 use crate::report::{Block, HtmlReport, Table, sig, write_figure, write_file};
@@ -709,7 +710,9 @@ impl Study {
         }
         b.extend(self.part1());
         b.extend(self.part2());
+        b.extend(self.joint_forces_part());
         b.extend(self.part3());
+        b.extend(self.kinematics_part());
         b.extend(self.step_part());
         b.extend(self.comfort_part());
         b.extend(self.symbols());
@@ -827,6 +830,12 @@ impl Study {
         if let Some(c) = &self.comfort {
             obj["comfort"] = c.to_json();
         }
+        if !self.equilibrium.joints.is_empty() {
+            obj["joint_forces"] = self.joint_forces_json();
+        }
+        if let Some(k) = &self.kinematics {
+            obj["kinematics"] = k.to_json();
+        }
         obj
     }
 
@@ -860,6 +869,14 @@ impl Study {
             let (s, p) = write_figure(dir, COMFORT_FIGURE, &svg)?;
             paths.push(s);
             paths.push(p);
+        }
+        if let Some(c) = self.kinematics.as_ref().and_then(|k| k.curves.as_ref()) {
+            for (stem, _, plot) in c.plots() {
+                let svg = plot.to_svg(KINEMATICS_PLOT.0, KINEMATICS_PLOT.1)?;
+                let (s, p) = write_figure(dir, stem, &svg)?;
+                paths.push(s);
+                paths.push(p);
+            }
         }
         let html = dir.join("report.html");
         write_file(&html, self.to_html().as_bytes())?;

@@ -34,6 +34,7 @@ pub fn zoo_options(
             tire_radius: tire_radius.map(str::to_string),
             ..StepOptions::default()
         },
+        kinematics: None,
         comfort: Some(ComfortStudy::new(
             point,
             &[RoadClass::A, RoadClass::C],
