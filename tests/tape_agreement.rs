@@ -19,6 +19,9 @@ mod bicycle_suspension {
 mod cart_pendulum {
     mbody::model!("models/cart_pendulum.mbd");
 }
+mod bicycle_suspension_linkage {
+    mbody::model!("models/bicycle_suspension_linkage.mbd");
+}
 mod cart_pendulum_inverted {
     mbody::model!("models/cart_pendulum_inverted.mbd");
 }
@@ -68,6 +71,7 @@ mod two_mass_chain {
 /// The model files this test covers.
 const COVERED: &[&str] = &[
     "bicycle_suspension.mbd",
+    "bicycle_suspension_linkage.mbd",
     "cart_pendulum.mbd",
     "cart_pendulum_inverted.mbd",
     "double_pendulum.mbd",
@@ -303,6 +307,15 @@ fn bicycle_suspension() {
         &bicycle_suspension::BicycleSuspension,
         "bicycle_suspension.mbd",
         1,
+    );
+}
+
+#[test]
+fn bicycle_suspension_linkage() {
+    agree(
+        &bicycle_suspension_linkage::BicycleSuspensionLinkage,
+        "bicycle_suspension_linkage.mbd",
+        18,
     );
 }
 
