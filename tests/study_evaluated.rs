@@ -35,6 +35,7 @@ mbody::model!("models/radical.mbd");
 /// The model files this test covers.
 const COVERED: &[&str] = &[
     "bicycle_suspension.mbd",
+    "bicycle_suspension_linkage.mbd",
     "cart_pendulum.mbd",
     "cart_pendulum_inverted.mbd",
     "double_pendulum.mbd",
@@ -152,6 +153,10 @@ mod horst_link {
     mbody::model!("models/horst_link.mbd");
 }
 
+mod bicycle_suspension_linkage {
+    mbody::model!("models/bicycle_suspension_linkage.mbd");
+}
+
 /// Models with closed loops go through the same study (equilibrium with the joint forces, the
 /// linearization in the independent directions, modes, damped poles, linear responses, and for
 /// the Horst-link bike on the road the nonlinear run of the constrained equations): both
@@ -199,6 +204,20 @@ fn models_with_loops_agree() {
     with_nonlinear(
         "horst_link",
         agree(&horst_link::HorstLink, "horst_link.mbd", &bike),
+    );
+    let linkage = options(
+        Some(("front_wheel", "rear_wheel")),
+        Some("r_w"),
+        "rider",
+        &[],
+    );
+    with_nonlinear(
+        "bicycle_suspension_linkage",
+        agree(
+            &bicycle_suspension_linkage::BicycleSuspensionLinkage,
+            "bicycle_suspension_linkage.mbd",
+            &linkage,
+        ),
     );
 }
 

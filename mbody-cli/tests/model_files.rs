@@ -149,13 +149,14 @@ fn every_model_file_is_reported_as_compiled() {
     files.sort();
     assert_eq!(
         files.len(),
-        17,
+        18,
         "a model file was added: add it below and here"
     );
     // Loop models: the study takes them (equilibrium with joint forces, the linearization in
     // the independent directions); `tests/study_evaluated.rs` compares their numbers with the
     // generated model's.
     for file in [
+        "bicycle_suspension_linkage.mbd",
         "four_bar.mbd",
         "horst_link.mbd",
         "pendulum_loop.mbd",
