@@ -98,10 +98,11 @@ fn augmented(lin: &Linearization, o: &StepPeakOptions) -> Result<Augmented, Anal
             "the index of an input",
         ));
     }
-    if !(o.t_end.is_finite() && o.t_end > 0.0)
-        || !(2..=MAX_PEAK_SAMPLES).contains(&o.samples)
-        || !o.height.is_finite()
-    {
+    let window = o.t_end.is_finite()
+        && o.t_end > 0.0
+        && (2..=MAX_PEAK_SAMPLES).contains(&o.samples)
+        && o.height.is_finite();
+    if !window {
         return Err(invalid(
             "window",
             format!(
