@@ -366,8 +366,11 @@ fn check_step_response(j: &Value) {
             assert!(
                 nl["validity"]
                     .as_str()
-                    .is_some_and(|t| t.contains("OUTSIDE its range of validity")),
-                "{key}"
+                    .is_some_and(|t| t.contains("OUTSIDE its range of validity")
+                        && t.contains("recover its shape at once")
+                        && t.contains("the rolling constraint of")),
+                "{key}: {}",
+                nl["validity"]
             );
             // And the frame pitches beyond the stated ±0.5 rad.
             assert!(

@@ -281,7 +281,11 @@ impl Study {
                 let lift = if offs > 0 {
                     let rolling = crate::core::simulate::rolling_note(&self.info)
                         .map_or(String::new(), |n| format!(" {n}"));
-                    format!(" Contacts lift off {offs} time(s) in all.{rolling}")
+                    format!(
+                        " Contacts lift off {offs} time(s) in all; a contact that lets go is taken \
+                         to recover its shape at once (the energy it held counts as \
+                         dissipated).{rolling}"
+                    )
                 } else {
                     String::new()
                 };
