@@ -47,6 +47,28 @@ impl Usage {
     }
 }
 
+/// One argument `a` as a flag and its inline value (`--out=x.csv`): the flags in `whole` keep
+/// their `=`, since their values are `NAME=VALUE` themselves (`--set k=2`).
+pub fn split_flag(a: &str, whole: &[&str]) -> (String, Option<String>) {
+    match a.split_once('=') {
+        Some((f, v)) if f.starts_with("--") && !whole.contains(&f) => {
+            (f.to_string(), Some(v.to_string()))
+        }
+        _ => (a.to_string(), None),
+    }
+}
+
+/// The `NAME=VALUE` of a `--set`, its value a finite number, or what is wrong with it.
+pub fn set_pair(v: &str) -> Result<(String, f64), String> {
+    let (name, x) = v
+        .split_once('=')
+        .ok_or_else(|| format!("--set needs NAME=VALUE, got `{v}`"))?;
+    match x.trim().parse::<f64>() {
+        Ok(x) if x.is_finite() => Ok((name.trim().to_string(), x)),
+        _ => Err(format!("--set {name} needs a finite number, got `{x}`")),
+    }
+}
+
 /// The error of lexopt as a usage error of `subcommand`.
 pub fn lexopt_error(subcommand: &'static str, usage: &'static str, e: lexopt::Error) -> Usage {
     Usage::new(subcommand, usage, e.to_string())

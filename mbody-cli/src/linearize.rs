@@ -22,14 +22,12 @@
 //! `C`, `B_u`, `B_ud` and `ss_A`, `ss_B`, `ss_C`, `ss_D` (JSON's `state_space.X` is `ss_X`),
 //! the vectors `q0`, `u0` and the text `model`.
 
-use crate::args::{Parsed, Usage, rest};
+use crate::args::{Parsed, Usage, rest, set_pair, split_flag};
 use crate::arrays::{Array, Arrays};
 use crate::exit::{Code, Stdout, error_line};
-use crate::report::load;
+use crate::report::{load, parameters, pins};
 use crate::{mat, npz};
-use mbody::core::{
-    EquilibriumOptions, Linearization, Model, find_equilibrium, validate_parameters,
-};
+use mbody::core::{EquilibriumOptions, Linearization, Model, find_equilibrium};
 use nalgebra::DMatrix;
 use serde_json::{Value, json};
 use std::fmt;
@@ -154,12 +152,7 @@ impl Options {
         let (mut file, mut set, mut pin, mut out) = (None, Vec::new(), Vec::new(), None);
         let mut format = None;
         while let Some(a) = args.next() {
-            let (flag, inline) = match a.split_once('=') {
-                Some((f, v)) if f.starts_with("--") && f != "--set" => {
-                    (f.to_string(), Some(v.to_string()))
-                }
-                _ => (a.clone(), None),
-            };
+            let (flag, inline) = split_flag(&a, &["--set"]);
             let mut value = |name: &str| {
                 inline
                     .clone()
@@ -168,20 +161,7 @@ impl Options {
             };
             match flag.as_str() {
                 "-h" | "--help" => return Ok(Parsed::Help),
-                "--set" => {
-                    let v = value("--set")?;
-                    let (name, x) = v
-                        .split_once('=')
-                        .ok_or_else(|| wrong(format!("--set needs NAME=VALUE, got `{v}`")))?;
-                    match x.trim().parse::<f64>() {
-                        Ok(x) if x.is_finite() => set.push((name.trim().to_string(), x)),
-                        _ => {
-                            return Err(wrong(format!(
-                                "--set {name} needs a finite number, got `{x}`"
-                            )));
-                        }
-                    }
-                }
+                "--set" => set.push(set_pair(&value("--set")?).map_err(wrong)?),
                 "--pin" => pin.push(value("--pin")?),
                 "--format" => {
                     let f = value("--format")?;
@@ -229,26 +209,13 @@ pub fn run(options: &Options, out: &mut Stdout) -> Code {
         error_line(&format!("mbody linearize: {m}"));
         code
     };
-    let mut p = model.params();
-    if let Err(e) = mbody::cli::apply_sets(&mut p, &options.set) {
-        return fail(Code::Usage, e);
-    }
-    if let Err(e) = validate_parameters(&model, &p) {
-        return fail(Code::Usage, format!("--set: {e}"));
-    }
+    let p = match parameters(&model, &options.set) {
+        Ok(p) => p,
+        Err(e) => return fail(Code::Usage, e),
+    };
     let info = model.info();
-    if let Some(name) = options
-        .pin
-        .iter()
-        .find(|n| info.coordinate_index(n).is_none())
-    {
-        return fail(
-            Code::Usage,
-            format!(
-                "--pin: no coordinate is named `{name}`; the coordinates are {}",
-                info.coordinate_names().join(", ")
-            ),
-        );
+    if let Err(e) = pins(info, &options.pin) {
+        return fail(Code::Usage, e);
     }
     let mut eq_options = EquilibriumOptions::default();
     for name in &options.pin {

@@ -13,6 +13,7 @@ use crate::exit::{Code, Stdout, error_line};
 use crate::input;
 use mbody::cli::Defaults;
 use mbody::study::{StepOptions, StudyOptions};
+use mbody_core::{Model, ModelInfo, validate_parameters};
 use std::path::{Path, PathBuf};
 
 /// The subcommand's line in `mbody --help`.
@@ -117,6 +118,34 @@ pub fn load(path: &Path, subcommand: &str) -> Result<mbody_compiler::EvaluatedMo
             Err(Code::Failed)
         }
     }
+}
+
+/// The model's parameters with the `--set` values applied and checked as a physical model's,
+/// or what is wrong with them (the message a usage error shows).
+pub fn parameters(
+    model: &mbody_compiler::EvaluatedModel,
+    set: &[(String, f64)],
+) -> Result<<mbody_compiler::EvaluatedModel as Model>::Params, String> {
+    let mut p = model.params();
+    mbody::cli::apply_sets(&mut p, set)?;
+    validate_parameters(model, &p).map_err(|e| format!("--set: {e}"))?;
+    Ok(p)
+}
+
+/// The indices of the `--pin` coordinates, in the order named, or the message for a name that
+/// is no coordinate.
+pub fn pins(info: &ModelInfo, names: &[String]) -> Result<Vec<usize>, String> {
+    names
+        .iter()
+        .map(|name| {
+            info.coordinate_index(name).ok_or_else(|| {
+                format!(
+                    "--pin: no coordinate is named `{name}`; the coordinates are {}",
+                    info.coordinate_names().join(", ")
+                )
+            })
+        })
+        .collect()
 }
 
 /// The exit code of the examples' command line.

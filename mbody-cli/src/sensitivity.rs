@@ -18,13 +18,13 @@
 //! [`mbody::core::sensitivity::REPEATED_GAP`]) have no derivative and are marked; rigid modes
 //! are left out.
 
-use crate::args::{Parsed, Usage, rest};
+use crate::args::{Parsed, Usage, rest, set_pair, split_flag};
 use crate::exit::{Code, Stdout, error_line};
-use crate::report::load;
+use crate::report::{load, parameters, pins};
 use mbody::core::sensitivity::{FrequencySensitivity, PoleSensitivity, sensitivities};
 use mbody::core::{
     EquilibriumOptions, Linearization, ModeKind, Model, Parameters, find_equilibrium,
-    undamped_modes, validate_parameters,
+    undamped_modes,
 };
 use serde_json::{Value, json};
 use std::path::PathBuf;
@@ -79,12 +79,7 @@ impl Options {
         let mut args = rest(parser, "sensitivity", USAGE)?.into_iter();
         let (mut file, mut set, mut pin, mut json) = (None, Vec::new(), Vec::new(), false);
         while let Some(a) = args.next() {
-            let (flag, inline) = match a.split_once('=') {
-                Some((f, v)) if f.starts_with("--") && f != "--set" => {
-                    (f.to_string(), Some(v.to_string()))
-                }
-                _ => (a.clone(), None),
-            };
+            let (flag, inline) = split_flag(&a, &["--set"]);
             let mut value = |name: &str| {
                 inline
                     .clone()
@@ -93,20 +88,7 @@ impl Options {
             };
             match flag.as_str() {
                 "-h" | "--help" => return Ok(Parsed::Help),
-                "--set" => {
-                    let v = value("--set")?;
-                    let (name, x) = v
-                        .split_once('=')
-                        .ok_or_else(|| wrong(format!("--set needs NAME=VALUE, got `{v}`")))?;
-                    match x.trim().parse::<f64>() {
-                        Ok(x) if x.is_finite() => set.push((name.trim().to_string(), x)),
-                        _ => {
-                            return Err(wrong(format!(
-                                "--set {name} needs a finite number, got `{x}`"
-                            )));
-                        }
-                    }
-                }
+                "--set" => set.push(set_pair(&value("--set")?).map_err(wrong)?),
                 "--pin" => pin.push(value("--pin")?),
                 "--json" if inline.is_none() => json = true,
                 o if o.starts_with('-') => {
@@ -148,29 +130,17 @@ pub fn run(options: &Options, out: &mut Stdout) -> Code {
         error_line(&format!("mbody sensitivity: {m}"));
         code
     };
-    let mut p = model.params();
-    if let Err(e) = mbody::cli::apply_sets(&mut p, &options.set) {
-        return fail(Code::Usage, e);
-    }
-    if let Err(e) = validate_parameters(&model, &p) {
-        return fail(Code::Usage, format!("--set: {e}"));
-    }
+    let p = match parameters(&model, &options.set) {
+        Ok(p) => p,
+        Err(e) => return fail(Code::Usage, e),
+    };
     let info = model.info();
-    let mut pinned = Vec::new();
+    let pinned = match pins(info, &options.pin) {
+        Ok(k) => k,
+        Err(e) => return fail(Code::Usage, e),
+    };
     let mut eq_options = EquilibriumOptions::default();
     for name in &options.pin {
-        match info.coordinate_index(name) {
-            Some(k) => pinned.push(k),
-            None => {
-                return fail(
-                    Code::Usage,
-                    format!(
-                        "--pin: no coordinate is named `{name}`; the coordinates are {}",
-                        info.coordinate_names().join(", ")
-                    ),
-                );
-            }
-        }
         eq_options = eq_options.pin(name);
     }
     let computed = find_equilibrium(&model, &p, &eq_options)

@@ -20,9 +20,9 @@
 //! to the degrees of freedom, empty where a case has fewer. With the default results the table
 //! is that of [`mbody::core::sweep::write_csv`] byte for byte.
 
-use crate::args::{Parsed, Usage, rest};
+use crate::args::{Parsed, Usage, rest, set_pair, split_flag};
 use crate::exit::{Code, Stdout, error_line};
-use crate::report::load;
+use crate::report::{load, pins};
 use crate::table::{self, Rows};
 use mbody::core::design::{Design, Factor, Sampling};
 use mbody::core::sweep::{CaseResult, SweepOptions, sweep};
@@ -272,12 +272,7 @@ impl Options {
         let (mut threads, mut shard_spec, mut out) = (None, None, None);
         let (mut resume, mut json, mut merge) = (false, false, false);
         while let Some(a) = args.next() {
-            let (flag, inline) = match a.split_once('=') {
-                Some((f, v)) if f.starts_with("--") && f != "--set" && f != "--vary" => {
-                    (f.to_string(), Some(v.to_string()))
-                }
-                _ => (a.clone(), None),
-            };
+            let (flag, inline) = split_flag(&a, &["--set", "--vary"]);
             let mut value = |name: &str| {
                 inline
                     .clone()
@@ -287,16 +282,7 @@ impl Options {
             match flag.as_str() {
                 "-h" | "--help" => return Ok(Parsed::Help),
                 "--vary" => vary_list.push(vary(&value("--vary")?)?),
-                "--set" => {
-                    let v = value("--set")?;
-                    let (name, x) = v
-                        .split_once('=')
-                        .ok_or_else(|| wrong(format!("--set needs NAME=VALUE, got `{v}`")))?;
-                    set.push((
-                        name.trim().to_string(),
-                        number(x, &format!("--set {name}"))?,
-                    ));
-                }
+                "--set" => set.push(set_pair(&value("--set")?).map_err(wrong)?),
                 "--pin" => pin.push(value("--pin")?),
                 "--sampling" => {
                     kind = Some(match value("--sampling")?.as_str() {
@@ -691,14 +677,8 @@ fn run_design(r: &Run, out: &mut Stdout) -> Code {
     if let Err(e) = mbody::cli::apply_sets(&mut base, &r.set) {
         return fail(Code::Usage, e);
     }
-    if let Some(name) = r.pin.iter().find(|n| info.coordinate_index(n).is_none()) {
-        return fail(
-            Code::Usage,
-            format!(
-                "--pin: no coordinate is named `{name}`; the coordinates are {}",
-                info.coordinate_names().join(", ")
-            ),
-        );
+    if let Err(e) = pins(info, &r.pin) {
+        return fail(Code::Usage, e);
     }
     let mut factors = Vec::new();
     for v in &r.vary {
