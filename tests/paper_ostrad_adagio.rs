@@ -13,7 +13,8 @@ use paper_support::checks::{
     against_the_hand_derivation, estimates_follow_k_i, hops_follow_the_physical_rate, print_tables,
     solved, statics, wheel_rates_are_k_i_squared,
 };
-use paper_support::{Arm, Bike, PaperWheel, Support};
+use paper_support::paper::OSTRAD_ADAGIO;
+use paper_support::{Arm, Bike, Support};
 
 mbody::model!("models/ostrad_adagio.mbd");
 
@@ -69,41 +70,6 @@ fn bike(p: &OstradAdagioParams) -> Bike {
     }
 }
 
-/// Table 3 and the section 3.4.1 estimates as the paper prints them (front, rear).
-const PAPER: [PaperWheel; 2] = [
-    PaperWheel {
-        spring_deflection_mm: 4.65,
-        spring_stiffness: 248e3,
-        motion_ratio: 0.232,
-        wheel_stiffness: 57.4,
-        load: 241.0,
-        pivot_hub: 0.141,
-        body_hz: 6.8,
-        hop_hz: 57.0,
-    },
-    PaperWheel {
-        spring_deflection_mm: 59.8,
-        spring_stiffness: 74.6e3,
-        motion_ratio: 0.285,
-        wheel_stiffness: 21.2,
-        load: 895.0,
-        pivot_hub: 0.500,
-        body_hz: 2.3,
-        hop_hz: 35.0,
-    },
-];
-
-/// Table 4: frequency (Hz) and mode vector (z_r, β_r, x_cf, z_cf, θ_cf, φ_fs, φ_rs).
-const PAPER_MODES: [(f64, [f64; 7]); 7] = [
-    (0.15, [-0.00, -0.00, -1.00, 0.00, -0.00, 0.01, 0.01]),
-    (1.30, [-0.10, -0.16, 0.66, -0.35, 0.20, 1.00, -0.94]),
-    (5.00, [-0.04, -0.08, -0.19, -0.02, -0.14, 1.00, 0.12]),
-    (10.56, [0.13, -0.00, -0.01, -0.13, -0.02, 1.00, -0.20]),
-    (51.18, [-0.03, 0.08, -0.02, 0.01, -0.08, -1.00, 0.62]),
-    (55.69, [0.03, -0.01, -0.00, -0.04, 0.00, 0.10, -1.00]),
-    (2603.0, [-0.04, 0.12, -0.06, -0.01, -0.18, 1.00, -0.18]),
-];
-
 #[test]
 fn structure() {
     let info = OstradAdagio.info();
@@ -140,7 +106,7 @@ fn motion_ratios_and_the_physical_wheel_rate() {
 
 #[test]
 fn the_papers_estimates_follow_from_its_table_3_with_k_i() {
-    estimates_follow_k_i(&bike(&OstradAdagioParams::default()), &PAPER, true);
+    estimates_follow_k_i(&bike(&OstradAdagioParams::default()), &OSTRAD_ADAGIO.wheels, true);
 }
 
 #[test]
@@ -162,7 +128,7 @@ fn tables() {
         &st,
         ratios,
         &modes,
-        &PAPER,
-        &PAPER_MODES,
+        &OSTRAD_ADAGIO.wheels,
+        &OSTRAD_ADAGIO.modes,
     );
 }

@@ -13,7 +13,8 @@ use paper_support::checks::{
     against_the_hand_derivation, estimates_follow_k_i, hops_follow_the_physical_rate, print_tables,
     solved, statics, wheel_rates_are_k_i_squared,
 };
-use paper_support::{Arm, Bike, PaperWheel, Support};
+use paper_support::paper::RADICAL;
+use paper_support::{Arm, Bike, Support};
 
 mbody::model!("models/radical.mbd");
 
@@ -69,41 +70,6 @@ fn bike(p: &RadicalParams) -> Bike {
     }
 }
 
-/// Table 3 and the section 3.4.1 estimates as the paper prints them (front, rear).
-const PAPER: [PaperWheel; 2] = [
-    PaperWheel {
-        spring_deflection_mm: 6.96,
-        spring_stiffness: 111e3,
-        motion_ratio: 0.457,
-        wheel_stiffness: 50.6,
-        load: 424.0,
-        pivot_hub: 0.148,
-        body_hz: 4.6,
-        hop_hz: 56.0,
-    },
-    PaperWheel {
-        spring_deflection_mm: 13.2,
-        spring_stiffness: 70.4e3,
-        motion_ratio: 0.437,
-        wheel_stiffness: 30.8,
-        load: 667.0,
-        pivot_hub: 0.382,
-        body_hz: 3.1,
-        hop_hz: 34.0,
-    },
-];
-
-/// Table 4: frequency (Hz) and mode vector (z_r, β_r, x_cf, z_cf, θ_cf, φ_fs, φ_rs).
-const PAPER_MODES: [(f64, [f64; 7]); 7] = [
-    (0.19, [-0.00, 0.00, 1.00, -0.00, 0.01, -0.04, -0.02]),
-    (1.91, [0.04, 0.16, 0.25, 0.06, 0.33, 1.00, 0.44]),
-    (1.91, [0.04, 0.16, 0.25, 0.06, 0.33, 1.00, 0.44]),
-    (16.06, [-0.18, 0.00, 0.01, 0.16, 0.01, -1.00, 0.35]),
-    (38.59, [0.00, -0.07, 0.04, 0.03, 0.08, -0.37, 1.00]),
-    (45.72, [-0.02, 0.07, -0.04, -0.01, -0.07, 1.00, -0.33]),
-    (3374.0, [0.06, -0.26, 0.14, 0.05, 0.27, -1.00, 0.35]),
-];
-
 #[test]
 fn structure() {
     let info = Radical.info();
@@ -140,7 +106,7 @@ fn motion_ratios_and_the_physical_wheel_rate() {
 
 #[test]
 fn the_papers_estimates_follow_from_its_table_3_with_k_i() {
-    estimates_follow_k_i(&bike(&RadicalParams::default()), &PAPER, false);
+    estimates_follow_k_i(&bike(&RadicalParams::default()), &RADICAL.wheels, false);
 }
 
 #[test]
@@ -156,5 +122,5 @@ fn tables() {
     let p = RadicalParams::default();
     let b = bike(&p);
     let (modes, st, ratios) = solved(&Radical, &p, &b);
-    print_tables("Radical", &b, &st, ratios, &modes, &PAPER, &PAPER_MODES);
+    print_tables("Radical", &b, &st, ratios, &modes, &RADICAL.wheels, &RADICAL.modes);
 }

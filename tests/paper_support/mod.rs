@@ -21,10 +21,13 @@
 #![allow(dead_code)]
 
 pub mod checks;
+#[path = "../../examples/support/bicycle_paper.rs"]
+pub mod paper;
+
+pub use paper::{PaperWheel, body_frequency};
 
 use crate::zoo_support::hyperdual::{Body, H, P2, add, distance, mass_matrix, rot, seeded, sub};
 use nalgebra::DMatrix;
-use std::f64::consts::PI;
 
 /// The coordinates, in the models' (and the paper's) order.
 pub const N: usize = 7;
@@ -390,26 +393,8 @@ pub fn motion_ratio_by_hand(k: &Kinematics, front: bool) -> (f64, f64) {
     (-dl / dy, dy)
 }
 
-/// Section 3.4.1: the half bicycle as a point mass `W / g` on `k_w` in series with `k_t`.
-pub fn body_frequency(k_w: f64, k_t: f64, load: f64, g: f64) -> f64 {
-    (k_w * k_t / (k_w + k_t) * g / load).sqrt() / (2.0 * PI)
-}
-
 /// Section 3.4.1: the swingarm turning about its pivot between the tire and the suspension.
 pub fn hop_frequency(k_w: f64, k_t: f64, l: f64, arm: &Arm) -> f64 {
     let inertia = arm.i + arm.m * (arm.cg[0] * arm.cg[0] + arm.cg[1] * arm.cg[1]);
-    ((k_w + k_t) * l * l / inertia).sqrt() / (2.0 * PI)
-}
-
-/// Table 3's suspension rows and the section 3.4.1 estimates as the paper prints them, for one
-/// wheel.
-pub struct PaperWheel {
-    pub spring_deflection_mm: f64,
-    pub spring_stiffness: f64,
-    pub motion_ratio: f64,
-    pub wheel_stiffness: f64,
-    pub load: f64,
-    pub pivot_hub: f64,
-    pub body_hz: f64,
-    pub hop_hz: f64,
+    paper::hop_frequency(k_w, k_t, l, inertia)
 }
