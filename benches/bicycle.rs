@@ -5,7 +5,9 @@
 //! 16.7 ms per run. The number of contact switches of the run is printed with the setup.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use mbody::core::{EquilibriumOptions, Model, SimulationOptions, Surface, find_equilibrium, simulate};
+use mbody::core::{
+    EquilibriumOptions, Model, SimulationOptions, Surface, find_equilibrium, simulate,
+};
 use std::hint::black_box;
 
 // The bench drives the rides' road and grid only.
@@ -24,8 +26,9 @@ fn nonlinear_ride(c: &mut Criterion) {
     let road = Road::new(Surface::Cobblestones, 6.0, 20.0, 2002, 1.0).expect("road");
     let mut grid = Grid::of(&road);
     grid.samples = grid.per_period;
-    let wheelbase = mbody::core::horizontal_distance(&Radical, &p, &eq.q, "front_wheel", "rear_wheel")
-        .expect("wheelbase");
+    let wheelbase =
+        mbody::core::horizontal_distance(&Radical, &p, &eq.q, "front_wheel", "rear_wheel")
+            .expect("wheelbase");
     let input = road_input(&road, &grid, wheelbase).expect("road input");
     let options = SimulationOptions {
         grid: grid.sample_grid(),

@@ -126,7 +126,10 @@ fn radical_on_old_asphalt_statics_and_the_tie_between_time_and_frequency_domain(
         &["--bike", "radical", "--surface", "old_asphalt"],
         "bicycle_radical",
     );
-    assert!(j.get("ostrad_adagio").is_none(), "only the bicycle asked for");
+    assert!(
+        j.get("ostrad_adagio").is_none(),
+        "only the bicycle asked for"
+    );
     let b = &j["radical"];
     assert_eq!(b["name"], "Radical");
     loads_balance(&Radical, b);
@@ -136,7 +139,12 @@ fn radical_on_old_asphalt_statics_and_the_tie_between_time_and_frequency_domain(
         .iter()
         .map(|v| v.as_str().unwrap())
         .collect();
-    for name in ["report.html", "summary.txt", "study.json", "radical_wheel_loads.svg"] {
+    for name in [
+        "report.html",
+        "summary.txt",
+        "study.json",
+        "radical_wheel_loads.svg",
+    ] {
         let file = files
             .iter()
             .find(|f| f.ends_with(name))
@@ -199,9 +207,14 @@ fn radical_on_old_asphalt_statics_and_the_tie_between_time_and_frequency_domain(
         rel < 1e-3,
         "linear time domain {time} against the digital line sum {digital}: {rel:e}"
     );
-    eprintln!("saddle a_w: time domain {time}, digital line sum {digital} ({rel:e}), analog {analog}");
+    eprintln!(
+        "saddle a_w: time domain {time}, digital line sum {digital} ({rel:e}), analog {analog}"
+    );
     let printed = f(&ride["frequency_domain"]["saddle_wk_lines"]);
-    assert!((printed - analog).abs() < 1e-9 * analog, "{printed} {analog}");
+    assert!(
+        (printed - analog).abs() < 1e-9 * analog,
+        "{printed} {analog}"
+    );
     let bound = filter.max_error() + (2.0 * PI * 2.83 * v * t_road).powi(2) / 12.0 + 1e-3;
     assert!(
         (time - printed).abs() / printed < bound,

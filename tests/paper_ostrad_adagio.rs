@@ -106,7 +106,11 @@ fn motion_ratios_and_the_physical_wheel_rate() {
 
 #[test]
 fn the_papers_estimates_follow_from_its_table_3_with_k_i() {
-    estimates_follow_k_i(&bike(&OstradAdagioParams::default()), &OSTRAD_ADAGIO.wheels, true);
+    estimates_follow_k_i(
+        &bike(&OstradAdagioParams::default()),
+        &OSTRAD_ADAGIO.wheels,
+        true,
+    );
 }
 
 #[test]

@@ -122,5 +122,13 @@ fn tables() {
     let p = RadicalParams::default();
     let b = bike(&p);
     let (modes, st, ratios) = solved(&Radical, &p, &b);
-    print_tables("Radical", &b, &st, ratios, &modes, &RADICAL.wheels, &RADICAL.modes);
+    print_tables(
+        "Radical",
+        &b,
+        &st,
+        ratios,
+        &modes,
+        &RADICAL.wheels,
+        &RADICAL.modes,
+    );
 }

@@ -295,10 +295,7 @@ pub fn main<O: Model, R: Model>(
     for st in &studies {
         j.insert(st.bike.key.into(), to_json(st));
     }
-    j.insert(
-        "notes".into(),
-        json!(super::bicycle_report::NOTES.to_vec()),
-    );
+    j.insert("notes".into(), json!(super::bicycle_report::NOTES.to_vec()));
     let mut j = Value::Object(j);
     let dir = a
         .out

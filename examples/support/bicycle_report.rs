@@ -61,13 +61,7 @@ fn s4(x: f64) -> String {
 fn table3(st: &BikeStudy) -> Table {
     let mut t = Table::new(
         &format!("{}: Table 3 (static load)", st.bike.name),
-        &[
-            "",
-            "paper front",
-            "model front",
-            "paper rear",
-            "model rear",
-        ],
+        &["", "paper front", "model front", "paper rear", "model rear"],
     );
     let p = &st.bike.paper.wheels;
     let w = &st.wheels;
@@ -114,7 +108,12 @@ fn table3(st: &BikeStudy) -> Table {
         ),
         (
             "horizontal distance pivot-hub (m)",
-            [p[0].pivot_hub, w[0].pivot_hub, p[1].pivot_hub, w[1].pivot_hub],
+            [
+                p[0].pivot_hub,
+                w[0].pivot_hub,
+                p[1].pivot_hub,
+                w[1].pivot_hub,
+            ],
         ),
     ];
     for (label, v) in rows {
@@ -176,9 +175,13 @@ fn modes(st: &BikeStudy) -> Table {
         &["paper (Hz)", "paper shape", "model (Hz)", "model shape"],
     );
     for (r, (pf, ps)) in st.bike.paper.modes.iter().enumerate() {
-        let (mf, msh) = st.modes.modes.get(r).map_or((String::new(), String::new()), |m| {
-            (sig(m.frequency_hz, 4), shape(&m.shape_unit_max))
-        });
+        let (mf, msh) = st
+            .modes
+            .modes
+            .get(r)
+            .map_or((String::new(), String::new()), |m| {
+                (sig(m.frequency_hz, 4), shape(&m.shape_unit_max))
+            });
         t.row([sig(*pf, 4), shape(ps), mf, msh]);
     }
     t
@@ -505,7 +508,10 @@ fn figures(st: &BikeStudy) -> Result<Vec<(String, String, String)>, String> {
         out.push((
             format!("{}_{key}_handlebar", st.bike.key),
             figure(&plot)?,
-            format!("Handlebar: weighted acceleration spectra on the {}", r.road.surface.name()),
+            format!(
+                "Handlebar: weighted acceleration spectra on the {}",
+                r.road.surface.name()
+            ),
         ));
     }
     if let Some(r) = st.rides.last() {
@@ -568,7 +574,11 @@ fn figures(st: &BikeStudy) -> Result<Vec<(String, String, String)>, String> {
 
 /// Writes `report.html`, `summary.txt`, `study.json` and the SVG figures to `dir`; returns
 /// the paths.
-pub fn write_files(studies: &[BikeStudy], json: &Value, dir: &Path) -> Result<Vec<PathBuf>, String> {
+pub fn write_files(
+    studies: &[BikeStudy],
+    json: &Value,
+    dir: &Path,
+) -> Result<Vec<PathBuf>, String> {
     let io = |e: mbody::report::ReportError| e.to_string();
     let mut files = Vec::new();
     let mut html = HtmlReport::new("The 2002 paper's bicycles: ride comfort and wheel loads");

@@ -37,11 +37,11 @@
 use std::f64::consts::PI;
 
 use mbody::core::{
-    Comfort, ComfortOptions, Complex, CosineSum, Linearization, Model, Outcome, Parameters, PointJacobian, Profile,
-    RandomRoadOptions, ResponseOptions, RoadClass, RoadInput, SampleGrid, SensorAxes,
-    SimulationOptions, Spectrum, State, Surface, TimeHistory, VibrationMeasures, Weighting,
-    comfort, frequency_response, linear_response, linear_specific_force, random_road, simulate,
-    specific_force, vibration_measures, welch,
+    Comfort, ComfortOptions, Complex, CosineSum, Linearization, Model, Outcome, Parameters,
+    PointJacobian, Profile, RandomRoadOptions, ResponseOptions, RoadClass, RoadInput, SampleGrid,
+    SensorAxes, SimulationOptions, Spectrum, State, Surface, TimeHistory, VibrationMeasures,
+    Weighting, comfort, frequency_response, linear_response, linear_specific_force, random_road,
+    simulate, specific_force, vibration_measures, welch,
 };
 use mbody::core::{FrequencyWeighting, WeightingFilter};
 
@@ -185,11 +185,7 @@ impl WheelLoad {
     fn of(force: &[f64], static_load: f64, lift_off_time: f64, clamped_time: f64) -> WheelLoad {
         let n = force.len() as f64;
         let mean = force.iter().sum::<f64>() / n;
-        let var = force
-            .iter()
-            .map(|f| (f - static_load).powi(2))
-            .sum::<f64>()
-            / n;
+        let var = force.iter().map(|f| (f - static_load).powi(2)).sum::<f64>() / n;
         WheelLoad {
             static_load,
             mean,

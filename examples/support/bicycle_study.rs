@@ -67,10 +67,7 @@ pub struct BikeStudy {
 
 /// The speed the ride on `surface` is run at: the middle of the paper's range, to 0.01 m/s.
 pub fn speed(paper: &PaperBike, surface: Surface) -> f64 {
-    let i = Surface::ALL
-        .iter()
-        .position(|s| *s == surface)
-        .unwrap_or(0);
+    let i = Surface::ALL.iter().position(|s| *s == surface).unwrap_or(0);
     let (lo, hi) = paper.speeds[i];
     (50.0 * (lo + hi)).round() / 100.0
 }
@@ -195,12 +192,7 @@ fn wheel<M: Model>(
         motion_ratio,
         pivot_hub,
         model_estimates: estimates(k, motion_ratio, load, pivot_hub),
-        table_estimates: estimates(
-            pw.spring_stiffness,
-            pw.motion_ratio,
-            pw.load,
-            pw.pivot_hub,
-        ),
+        table_estimates: estimates(pw.spring_stiffness, pw.motion_ratio, pw.load, pw.pivot_hub),
     })
 }
 
