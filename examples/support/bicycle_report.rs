@@ -15,7 +15,7 @@ use super::bicycle_ride::{Response, Ride, WheelLoad};
 use super::bicycle_study::BikeStudy;
 
 /// What every reader of the numbers should know.
-pub const NOTES: [&str; 5] = [
+pub const NOTES: [&str; 6] = [
     "Weighted accelerations are ISO 2631-1:1997 Wk (saddle, vertical) and ISO 5349-1 Wh \
      (handlebar, vertical and fore-aft, a_hv their vector sum), in the ground's axes, gravity \
      removed. The paper's K-values (ISO 2631:1985, VDI 2057:1987 weightings) are not reproduced: \
@@ -37,6 +37,10 @@ pub const NOTES: [&str; 5] = [
      cosines (equal to the linear time domain up to the road's 1 ms interpolation and the \
      digital filters); 'spectrum' integrates the class's continuous ISO 8608 density over the \
      same band (the 20 m road's lines stand for it only coarsely below 0.05 cycles/m).",
+    "'Start transient left' is e^(-σ t) at the start of the measured pass, σ the decay rate of \
+     the linear model's slowest motion: where it is not small (the Ostrad Adagio, whose \
+     suspension has no damper here: the elastomers' friction is not modelled), the time-domain \
+     values still hold part of the start, and differ from the frequency domain by about that.",
 ];
 
 /// The key of a surface on the command line and in the JSON.
@@ -255,6 +259,8 @@ fn doses(st: &BikeStudy) -> Table {
             "R",
             "min load F (N) nonlin",
             "R",
+            "other contacts off / clamped (s)",
+            "start transient left",
         ],
     );
     for r in &st.rides {
@@ -268,9 +274,19 @@ fn doses(st: &BikeStudy) -> Table {
             s3(r.linear.wheels[1].lift_off_time),
             s4(n.wheels[0].min),
             s4(n.wheels[1].min),
+            others(r),
+            s3(st.transient_left(r.grid.first() as f64 * r.grid.dt)),
         ]);
     }
     t
+}
+
+fn others(r: &Ride) -> String {
+    r.other_contacts
+        .iter()
+        .map(|(name, off, clamped)| format!("{name} {} / {}", s3(*off), s3(*clamped)))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 fn tables(st: &BikeStudy) -> Vec<Table> {
@@ -284,11 +300,15 @@ fn tables(st: &BikeStudy) -> Vec<Table> {
 
 fn headline(st: &BikeStudy) -> String {
     format!(
-        "{}: weight {} N (tire loads add up to {} N), wheelbase {} m",
+        "{}: weight {} N (tire loads add up to {} N), wheelbase {} m; slowest linear motion: \
+         {} Hz, damping ratio {}, decay rate {} 1/s",
         st.bike.name,
         sig(st.weight, 6),
         sig(st.wheels[0].load + st.wheels[1].load, 6),
-        sig(st.wheelbase, 4)
+        sig(st.wheelbase, 4),
+        sig(st.slowest.1, 3),
+        sig(st.slowest.2, 3),
+        sig(st.slowest.0, 3)
     )
 }
 
@@ -341,7 +361,7 @@ fn response(r: &Response) -> Value {
     })
 }
 
-fn ride(r: &Ride) -> Value {
+fn ride(st: &BikeStudy, r: &Ride) -> Value {
     json!({
         "surface": surface_key(r.road.surface),
         "name": r.road.surface.name(),
@@ -365,7 +385,11 @@ fn ride(r: &Ride) -> Value {
             "saddle_wk_spectrum": r.frequency.saddle_continuous.weighted_rms,
         },
         "contact_events": r.events,
+        "other_contacts": r.other_contacts.iter().map(|(name, off, clamped)| {
+            (name.clone(), json!({"lift_off_s": off, "clamped_s": clamped}))
+        }).collect::<serde_json::Map<String, Value>>(),
         "warnings": r.warnings,
+        "start_transient_left": st.transient_left(r.grid.first() as f64 * r.grid.dt),
     })
 }
 
@@ -418,7 +442,12 @@ pub fn to_json(st: &BikeStudy) -> Value {
             "frequency_hz": f,
             "shape": s,
         })).collect::<Vec<_>>(),
-        "rides": st.rides.iter().map(ride).collect::<Vec<_>>(),
+        "slowest_motion": {
+            "decay_rate_per_s": st.slowest.0,
+            "natural_frequency_hz": st.slowest.1,
+            "damping_ratio": st.slowest.2,
+        },
+        "rides": st.rides.iter().map(|r| ride(st, r)).collect::<Vec<_>>(),
     })
 }
 

@@ -232,6 +232,9 @@ pub struct Ride {
     pub frequency: FrequencyDomain,
     /// The nonlinear run's lift-off intervals in the window, per tire, for the plots.
     pub lift_off: [Vec<(f64, f64)>; 2],
+    /// The other contacts (a backrest) of the nonlinear run: name, time off and time clamped in
+    /// the window (s).
+    pub other_contacts: Vec<(String, f64, f64)>,
     /// Contact switches located in the nonlinear run.
     pub events: usize,
     /// The nonlinear run's warnings, as text.
@@ -467,6 +470,18 @@ pub fn ride<M: Model>(
             .filter(|(a, b)| b > a)
             .collect()
     });
+    let other_contacts = run
+        .contacts
+        .iter()
+        .filter(|c| !TIRES.contains(&c.name.as_str()))
+        .map(|c| {
+            (
+                c.name.clone(),
+                covered(&c.lift_off, t0, t1),
+                covered(&c.clamped, t0, t1),
+            )
+        })
+        .collect();
     let nonlinear = response(
         &minus_gravity(&saddle.y, g),
         (&bar.x, &minus_gravity(&bar.y, g)),
@@ -525,6 +540,7 @@ pub fn ride<M: Model>(
             saddle_continuous,
         },
         lift_off,
+        other_contacts,
         events: run.stats.events,
         warnings: run.warnings.iter().map(|w| w.to_string()).collect(),
         road,

@@ -16,7 +16,7 @@
 
 use mbody::core::{
     Equilibrium, EquilibriumOptions, Linearization, Model, Parameters, PointJacobian, State,
-    Surface, UndampedModes, find_equilibrium, horizontal_distance, undamped_modes,
+    Surface, UndampedModes, damped_modes, find_equilibrium, horizontal_distance, undamped_modes,
 };
 
 use super::bicycle_paper::{PaperBike, body_frequency, hop_frequency};
@@ -61,8 +61,18 @@ pub struct BikeStudy {
     pub coordinates: Vec<String>,
     pub wheels: [WheelStatics; 2],
     pub modes: UndampedModes,
+    /// The linear model's slowest decaying motion: its decay rate `σ = −Re λ` (1/s) and, for an
+    /// oscillatory pair, its natural frequency (Hz) and damping ratio (0 Hz, 1 for a real pole).
+    pub slowest: (f64, f64, f64),
     pub wheelbase: f64,
     pub rides: Vec<Ride>,
+}
+
+impl BikeStudy {
+    /// The fraction of a start transient in the slowest motion left at `t` (s): `e^(−σ t)`.
+    pub fn transient_left(&self, t: f64) -> f64 {
+        (-self.slowest.0 * t).exp()
+    }
 }
 
 /// The speed the ride on `surface` is run at: the middle of the paper's range, to 0.01 m/s.
@@ -216,6 +226,16 @@ pub fn study<M: Model>(
     let q = equilibrium.q.clone();
     let lin = Linearization::at_equilibrium(model, &p, &equilibrium).map_err(err("linearize"))?;
     let modes = undamped_modes(&lin).map_err(err("modes"))?;
+    let damped = damped_modes(&lin).map_err(err("damped modes"))?;
+    let slowest = damped
+        .oscillatory
+        .iter()
+        .map(|m| (-m.eigenvalue.re, m.natural_frequency_hz, m.damping_ratio))
+        .chain(damped.overdamped.iter().map(|&l| (-l, 0.0, 1.0)))
+        .fold(
+            (f64::INFINITY, 0.0, 0.0),
+            |a, b| if b.0 < a.0 { b } else { a },
+        );
     let jacobian = PointJacobian::of(model, &p, &q).map_err(err("point Jacobian"))?;
     let loads = tire_loads(model, &p, &q)?;
     let wheels = [
@@ -257,6 +277,7 @@ pub fn study<M: Model>(
         equilibrium,
         wheels,
         modes,
+        slowest,
         wheelbase,
         rides,
     })
