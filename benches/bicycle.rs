@@ -2,7 +2,9 @@
 //! paper's cobblestone pavement (ISO 8608 class D, the study's seed) at 6 m/s, 3.33 s of ride
 //! sampled as the study samples it (about 8 kHz, the road every 1 ms), with its tires leaving
 //! the ground and touching down again: at least 200 times faster than real time, i.e. at most
-//! 16.7 ms per run. The number of contact switches of the run is printed with the setup.
+//! 16.7 ms per run. The number of contact switches of the run is printed with the setup. The
+//! road is the rides' piecewise-linear input, whose kink every 1 ms ends a step and restarts the
+//! integrator; the same run sampled at 1 kHz shows what the 8 kHz samples cost.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use mbody::core::{
@@ -48,6 +50,20 @@ fn nonlinear_ride(c: &mut Criterion) {
     c.bench_function("Radical nonlinear, 20 m of cobblestones at 6 m/s", |b| {
         b.iter(|| simulate(&Radical, &p, black_box(&eq.q), &qd, &input, &options).expect("runs"))
     });
+    // The same run sampled at the road's 1 kHz: what the 8 kHz samples cost.
+    let coarse = SimulationOptions {
+        grid: mbody::core::SampleGrid {
+            t_end: options.grid.t_end,
+            dt: options.grid.dt * bicycle_ride::ROAD_EVERY as f64,
+        },
+        ..SimulationOptions::default()
+    };
+    c.bench_function(
+        "Radical nonlinear, 20 m of cobblestones at 6 m/s, sampled at 1 kHz",
+        |b| {
+            b.iter(|| simulate(&Radical, &p, black_box(&eq.q), &qd, &input, &coarse).expect("runs"))
+        },
+    );
 }
 
 criterion_group!(benches, nonlinear_ride);
