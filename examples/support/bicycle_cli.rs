@@ -274,19 +274,19 @@ pub fn main<O: Model, R: Model>(
         scale: a.scale,
     };
     let mut studies: Vec<BikeStudy> = Vec::new();
-    for i in 0..BIKES.len() {
+    for (i, bike) in BIKES.iter().enumerate() {
         if a.bike.is_some_and(|b| b != i) {
             continue;
         }
         let result = if i == 0 {
-            study(ostrad, &BIKES[0], &choice)
+            study(ostrad, bike, &choice)
         } else {
-            study(radical, &BIKES[1], &choice)
+            study(radical, bike, &choice)
         };
         match result {
             Ok(s) => studies.push(s),
             Err(e) => {
-                let _ = writeln!(err, "error: {}: {e}", BIKES[i].name);
+                let _ = writeln!(err, "error: {}: {e}", bike.name);
                 return 1;
             }
         }
