@@ -41,6 +41,12 @@ pub static BIKES: [Bike; 2] = [
 pub const LENGTH: f64 = 20.0;
 /// The longest road accepted (m): the runs' time grows with it.
 pub const MAX_LENGTH: f64 = 1000.0;
+/// The largest road scale accepted: ISO 8608's classes step by 2 in height, so the
+/// cobblestones' class D times 4 is class F (very poor), beyond any bicycle path.
+pub const MAX_SCALE: f64 = 4.0;
+/// The shortest road accepted (m): a pass at the paper's highest speed, 7.5 m/s, must last
+/// longer than the running RMS's 1 s and hold a Welch segment of 8192 samples at 8 kHz.
+pub const MIN_LENGTH: f64 = 10.0;
 /// The road's default seed.
 pub const SEED: u64 = 2002;
 
@@ -70,9 +76,9 @@ pub fn usage() -> String {
          options:\n\
          \x20 --bike NAME      only this bicycle: {bikes}\n\
          \x20 --surface NAME   a surface, repeatable (default all four): {surfaces}\n\
-         \x20 --length M       road length in m, at most {MAX_LENGTH} (default {LENGTH}, the paper's profiles)\n\
+         \x20 --length M       road length in m, {MIN_LENGTH} to {MAX_LENGTH} (default {LENGTH}, the paper's profiles)\n\
          \x20 --seed N         the road's seed, a whole number (default {SEED})\n\
-         \x20 --scale F        road heights times F >= 0 (default 1)\n\
+         \x20 --scale F        road heights times F, 0 to {MAX_SCALE} (default 1)\n\
          \x20 --out DIR        where the report goes (default target/bicycle_suspension)\n\
          \x20 --json           print one JSON object (a key per bicycle) instead of the summary\n\
          \x20 --help           this text\n\n\
@@ -145,9 +151,9 @@ pub fn parse(args: &[String]) -> Result<Args, String> {
             "--surface" => a.surfaces.push(surface(&value()?)?),
             "--length" => {
                 let v = value()?;
-                let what = format!("a length in m, more than 0 and at most {MAX_LENGTH}");
+                let what = format!("a length in m from {MIN_LENGTH} to {MAX_LENGTH}");
                 let l = number(flag, &v, &what)?;
-                if !(l > 0.0 && l <= MAX_LENGTH) {
+                if !(MIN_LENGTH..=MAX_LENGTH).contains(&l) {
                     return Err(format!("--length: {l} m; expected {what}"));
                 }
                 a.length = l;
@@ -160,9 +166,10 @@ pub fn parse(args: &[String]) -> Result<Args, String> {
             }
             "--scale" => {
                 let v = value()?;
-                let s = number(flag, &v, "a factor >= 0")?;
-                if s < 0.0 {
-                    return Err(format!("--scale: {s}; expected a factor >= 0"));
+                let what = format!("a factor from 0 to {MAX_SCALE}");
+                let s = number(flag, &v, &what)?;
+                if !(0.0..=MAX_SCALE).contains(&s) {
+                    return Err(format!("--scale: {s}; expected {what}"));
                 }
                 a.scale = s;
             }
