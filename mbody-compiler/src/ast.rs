@@ -103,6 +103,38 @@ pub enum Law {
     Linear(Expr),
     /// A force law in `defl` (and `defl_rate` for contacts), with its potential energy in `defl`.
     Nonlinear { force: Expr, energy: Expr },
+    /// The interpolant of a table in the deflection, its integral the potential.
+    Table(Ident),
+}
+
+/// How a damper's force follows its rate.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Damping {
+    /// Linear, with this coefficient.
+    Linear(Expr),
+    /// The interpolant of a table in the rate.
+    Table(Ident),
+}
+
+/// Where the points of a table come from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TableData {
+    /// Written in the model file: each point `(x, y)` in the declared units, with its span.
+    Points(Vec<(f64, f64, Span)>),
+    /// A CSV file named relative to the model file, and where the name is written.
+    File(String, Span),
+}
+
+/// `table name [x unit] -> [y unit] "doc" { x y, ... }` or `... from "file.csv"`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TableDecl {
+    pub name: Ident,
+    pub x_unit: Unit,
+    pub y_unit: Unit,
+    pub doc: String,
+    pub data: TableData,
+    /// The whole declaration.
+    pub span: Span,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -120,7 +152,7 @@ pub enum ElementKind {
     },
     Damper {
         measure: Measure,
-        c: Expr,
+        law: Damping,
     },
     Ring {
         a: Ident,
@@ -188,6 +220,8 @@ pub struct File {
     pub coords: Vec<Quantity>,
     pub inputs: Vec<Quantity>,
     pub lets: Vec<(Ident, Expr)>,
+    /// Tabulated laws.
+    pub tables: Vec<TableDecl>,
     pub bodies: Vec<Body>,
     pub elements: Vec<Element>,
     pub draws: Vec<(Draw, Span)>,

@@ -7,6 +7,7 @@ use crate::evaluated::EvaluatedModel;
 use crate::generate::{Source, generate};
 use crate::{ast, checks, equations, lower, syntax};
 use proc_macro2::TokenStream;
+use std::path::{Path, PathBuf};
 
 /// Words that cannot name a generated Rust item or field.
 const RUST_KEYWORDS: &[&str] = &[
@@ -20,6 +21,8 @@ const RUST_KEYWORDS: &[&str] = &[
 /// A parsed model file: the syntax tree, not yet checked.
 pub struct Syntax {
     file: ast::File,
+    /// The model file's directory, where `table ... from "file.csv"` is read.
+    dir: Option<PathBuf>,
 }
 
 /// A checked model: names resolved, dimensions and structure checked, equations derived on one
@@ -29,9 +32,20 @@ pub struct Checked {
     equations: equations::Equations,
 }
 
-/// Parses model text. Syntax errors are reported several at a time, each located.
+/// Parses model text. Syntax errors are reported several at a time, each located. A model
+/// parsed so has no directory: a table read from a file is an error at [`check`]; see
+/// [`parse_in`].
 pub fn parse(text: &str) -> Result<Syntax> {
-    syntax::parse(text).map(|file| Syntax { file })
+    syntax::parse(text).map(|file| Syntax { file, dir: None })
+}
+
+/// Parses model text whose tables are read from files named relative to `dir`, the model file's
+/// directory (at [`check`]).
+pub fn parse_in(text: &str, dir: &Path) -> Result<Syntax> {
+    syntax::parse(text).map(|file| Syntax {
+        file,
+        dir: Some(dir.to_path_buf()),
+    })
 }
 
 /// Resolves names, checks units and structure, and derives the equations of motion of a parsed
@@ -56,7 +70,7 @@ pub fn check(text: &str, syntax: &Syntax) -> Result<Checked> {
             ));
         }
     }
-    let mut model = match lower::lower(text, file) {
+    let mut model = match lower::lower(text, file, syntax.dir.as_deref()) {
         Ok(m) => m,
         Err(mut e) => {
             errors.append(&mut e);
@@ -93,8 +107,13 @@ impl Checked {
     }
 }
 
-/// Compiles model text into Rust items: [`parse`], [`check`], [`Checked::tokens`].
+/// Compiles model text into Rust items: [`parse`], [`check`], [`Checked::tokens`]. Tables are
+/// read from files next to `source.path`, if the model has a file.
 pub fn compile(text: &str, source: &Source) -> Result<TokenStream> {
-    let syntax = parse(text)?;
+    let dir = source.path.and_then(|p| Path::new(p).parent());
+    let syntax = match dir {
+        Some(dir) => parse_in(text, dir)?,
+        None => parse(text)?,
+    };
     Ok(check(text, &syntax)?.tokens(source))
 }

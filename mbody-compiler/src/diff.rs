@@ -5,7 +5,9 @@
 //! `d sin x = cos x dx`, `d cos x = −sin x dx`, `d tan x = (1 + tan² x) dx`, `d √x = dx / (2√x)`,
 //! `d eˣ = eˣ dx`, `d ln x = dx / x`, `d|x| = sign(x) dx`, `d atan2(y, x) = (x dy − y dx)/(x² + y²)`,
 //! `d min(a, b) = step(b − a) da + step(a − b) db` (the max likewise); `sign` and `step` are piecewise
-//! constant, their derivative is 0.
+//! constant, their derivative is 0. A table's interpolant gives its next part,
+//! `d T⁽ᵏ⁾(x) = T⁽ᵏ⁺¹⁾(x) dx` and `d ∫T = T dx`, down to the piecewise constant `T'''`, whose
+//! derivative is 0 between knots.
 
 use crate::graph::{Fun, Fun2, Graph, Id, Node};
 use std::collections::HashMap;
@@ -152,6 +154,16 @@ impl Differentiator {
                         let s = g.add(t1, t2);
                         g.mul(n, s)
                     }
+                }
+            }
+            Node::Table(t, part, a) => {
+                let da = d(self, a);
+                match part.derivative() {
+                    Some(next) if !g.is_zero(da) => {
+                        let outer = g.table(t, next, a);
+                        g.mul(outer, da)
+                    }
+                    _ => g.num(0.0),
                 }
             }
         }

@@ -18,6 +18,8 @@ pub struct Leaves<'a> {
     pub inputs: usize,
     /// Constraint equations: the placeholder `Local(i)` is the multiplier `lambda_i`.
     pub equations: usize,
+    /// The knots of each table, as an expression of type `&[[f64; 4]]`.
+    pub tables: &'a [TokenStream],
 }
 
 /// The statements computing `outputs` and an expression for each, plus the operation count.
@@ -238,6 +240,12 @@ impl Emitter<'_> {
                 };
                 (t, dx.max(dy) + 1)
             }
+            Node::Table(k, part, a) => {
+                let (x, dx) = self.arg(a);
+                let knots = &self.leaves.tables[k as usize];
+                let f = format_ident!("{}", part.runtime_name());
+                (quote! { ::mbody::core::table::#f(#knots, #x) }, dx + 1)
+            }
         }
     }
 }
@@ -258,6 +266,7 @@ mod tests {
             coords: 2,
             inputs: 0,
             equations: 0,
+            tables: &[],
         }
     }
 

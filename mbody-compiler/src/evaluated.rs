@@ -12,13 +12,14 @@
 //! ([`Model::scratch`]): its first use with a model sizes it, and then evaluation allocates
 //! nothing.
 
-use crate::compile::{check, parse};
+use crate::compile::{check, parse, parse_in};
 use crate::diag::Diagnostic;
 use crate::equations::Equations;
 use crate::functions::{Arg, Function};
 use crate::info::Info;
 use crate::loops;
 use crate::lower::{self, Model as Lowered};
+use crate::pchip::Knot;
 use crate::tape::{Leaves, Tape, collect_constants};
 use mbody_core::derivatives::ParameterDerivatives;
 use mbody_core::validate::ParamKind;
@@ -97,6 +98,8 @@ pub struct EvaluatedModel {
     /// One tape per function, in the order of [`Function::ALL`].
     tapes: Vec<Tape>,
     slots: usize,
+    /// The knots of the model's tables.
+    tables: Arc<[Vec<Knot>]>,
 }
 
 /// The description of `info.rs` as the `ModelInfo` that the analyses read.
@@ -230,6 +233,16 @@ impl EvaluatedModel {
         Ok(check(text, &syntax)?.evaluated())
     }
 
+    /// [`EvaluatedModel::compile`] for the text of a model file in `dir`, from which its
+    /// tables' files are read.
+    pub fn compile_in(
+        text: &str,
+        dir: &std::path::Path,
+    ) -> Result<EvaluatedModel, Vec<Diagnostic>> {
+        let syntax = parse_in(text, dir)?;
+        Ok(check(text, &syntax)?.evaluated())
+    }
+
     pub(crate) fn new(m: &Lowered, eq: &Equations) -> EvaluatedModel {
         let mut leaves = Leaves::new(
             m.params.len(),
@@ -258,6 +271,7 @@ impl EvaluatedModel {
             leaves,
             tapes,
             slots,
+            tables: m.graph.tables().into(),
         }
     }
 
@@ -347,7 +361,7 @@ impl EvaluatedModel {
             };
             slots[start..start + v.len()].copy_from_slice(v);
         }
-        tape.run(slots, out);
+        tape.run(slots, &self.tables, out);
         Ok(())
     }
 

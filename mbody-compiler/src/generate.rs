@@ -303,11 +303,48 @@ pub fn generate(m: &Model, eq: &Equations, source: &Source) -> TokenStream {
         .iter()
         .map(|p| format_ident!("{}", p.name))
         .collect();
+    // Each table's knots: an associated constant of the model type, read by the generated code
+    // through `mbody::core::table`; a table read from a file makes cargo track that file.
+    let table_consts: Vec<syn::Ident> = (0..m.tables.len())
+        .map(|k| format_ident!("TABLE_{}", k))
+        .collect();
+    let table_paths: Vec<TokenStream> = table_consts.iter().map(|c| quote! { #ty::#c }).collect();
+    let table_items: Vec<TokenStream> = m
+        .tables
+        .iter()
+        .zip(&table_consts)
+        .zip(m.graph.tables())
+        .map(|((t, c), knots)| {
+            let doc = format!(
+                " The knots `[x, T, T', ∫T]` of table `{}` ({} points, SI units).",
+                t.name,
+                knots.len()
+            );
+            let rows = knots.iter().map(|k| {
+                let v = k.iter().map(|&x| float(x));
+                quote! { [#(#v),*] }
+            });
+            quote! { #[doc = #doc] pub const #c: &'static [[f64; 4]] = &[#(#rows),*]; }
+        })
+        .collect();
+    let table_impl = (!table_items.is_empty()).then(|| {
+        quote! {
+            #[allow(clippy::all, clippy::pedantic)]
+            impl #ty {
+                #(#table_items)*
+            }
+        }
+    });
+    let table_track = m.tables.iter().filter_map(|t| t.file.as_ref()).map(|f| {
+        let f = s(f);
+        quote! { const _: &[u8] = include_bytes!(#f); }
+    });
     let leaves = Leaves {
         params: &fields,
         coords: n,
         inputs: ni,
         equations: r,
+        tables: &table_paths,
     };
     let mut counts = Vec::new();
     let (mut methods, mut derivatives) = (Vec::new(), Vec::new());
@@ -413,6 +450,8 @@ pub fn generate(m: &Model, eq: &Equations, source: &Source) -> TokenStream {
         }
 
         #track
+        #(#table_track)*
+        #table_impl
 
         #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables, non_snake_case)]
         impl ::mbody::core::Model for #ty {

@@ -5,7 +5,11 @@
 //! operands are finite: constant folding, `x + 0 = x`, `x·1 = x`, `x·0 = 0`, `−(−x) = x`,
 //! `x^0 = 1`, `x^1 = x`, `0/x = 0`. Operands of `+` and `·` are put in a canonical order, so `a + b`
 //! and `b + a` are one node.
+//!
+//! The graph also holds the knots of the model's tables ([`crate::pchip`]): a node
+//! `Table(t, part, x)` is the interpolant of table `t`, its derivatives or its integral at `x`.
 
+use crate::pchip::{self, Knot, Part};
 use std::collections::HashMap;
 
 /// A node of the graph.
@@ -60,6 +64,8 @@ pub enum Node {
     PowI(Id, i32),
     Call(Fun, Id),
     Call2(Fun2, Id, Id),
+    /// A part of the interpolant of the graph's table number `.0`.
+    Table(u16, Part, Id),
 }
 
 impl Node {
@@ -69,7 +75,9 @@ impl Node {
             Node::Add(a, b) | Node::Mul(a, b) | Node::Div(a, b) | Node::Call2(_, a, b) => {
                 (Some(a), Some(b))
             }
-            Node::Neg(a) | Node::PowI(a, _) | Node::Call(_, a) => (Some(a), None),
+            Node::Neg(a) | Node::PowI(a, _) | Node::Call(_, a) | Node::Table(_, _, a) => {
+                (Some(a), None)
+            }
             _ => (None, None),
         };
         a.into_iter().chain(b)
@@ -86,6 +94,7 @@ impl Node {
 pub struct Graph {
     nodes: Vec<Node>,
     index: HashMap<Node, Id>,
+    tables: Vec<Vec<Knot>>,
 }
 
 /// Values of the leaves, for evaluating a graph at compile time.
@@ -261,6 +270,25 @@ impl Graph {
         self.intern(Node::Call2(f, a, b))
     }
 
+    /// Adds a table's knots; its number for [`Graph::table`].
+    pub fn add_table(&mut self, knots: Vec<Knot>) -> u16 {
+        self.tables.push(knots);
+        (self.tables.len() - 1) as u16
+    }
+
+    /// The knots of every table, by number.
+    pub fn tables(&self) -> &[Vec<Knot>] {
+        &self.tables
+    }
+
+    /// A part of table `t`'s interpolant at `a`.
+    pub fn table(&mut self, t: u16, part: Part, a: Id) -> Id {
+        if let Some(x) = self.constant(a) {
+            return self.num(pchip::eval(&self.tables[t as usize], part, x));
+        }
+        self.intern(Node::Table(t, part, a))
+    }
+
     /// Sum of many terms.
     pub fn sum(&mut self, terms: impl IntoIterator<Item = Id>) -> Id {
         let zero = self.num(0.0);
@@ -294,6 +322,7 @@ impl Graph {
                 Node::PowI(a, k) => self.powi(m(a), k),
                 Node::Call(f, a) => self.call(f, m(a)),
                 Node::Call2(f, a, b) => self.call2(f, m(a), m(b)),
+                Node::Table(t, part, a) => self.table(t, part, m(a)),
                 leaf => self.intern(leaf),
             };
             memo.insert(n, r);
@@ -326,6 +355,7 @@ impl Graph {
                 Node::PowI(a, n) => x(a, &v).powi(n),
                 Node::Call(f, a) => apply(f, x(a, &v)),
                 Node::Call2(f, a, b) => apply2(f, x(a, &v), x(b, &v)),
+                Node::Table(t, part, a) => pchip::eval(&self.tables[t as usize], part, x(a, &v)),
             };
         }
         outputs.iter().map(|id| v[id.0 as usize]).collect()

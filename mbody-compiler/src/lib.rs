@@ -51,15 +51,17 @@ mod graph;
 mod info;
 mod loops;
 mod lower;
+mod pchip;
 mod svd;
 mod syntax;
+mod tables;
 #[cfg(feature = "model")]
 mod tape;
 #[cfg(test)]
 mod tests;
 mod units;
 
-pub use compile::{Checked, Syntax, check, compile, parse};
+pub use compile::{Checked, Syntax, check, compile, parse, parse_in};
 pub use diag::{Diagnostic, Result, Span, line_col};
 #[cfg(feature = "model")]
 pub use evaluated::{EvaluatedModel, FOREIGN_PARAMS, Params, Scratch};
@@ -85,8 +87,8 @@ pub fn expand(input: proc_macro2::TokenStream) -> proc_macro2::TokenStream {
     };
     let value = lit.value();
     let is_path = !value.contains('\n') && value.trim_end().ends_with(".mbd");
+    let dir = std::env::var("CARGO_MANIFEST_DIR").unwrap_or_else(|_| ".".into());
     let (text, name, path) = if is_path {
-        let dir = std::env::var("CARGO_MANIFEST_DIR").unwrap_or_else(|_| ".".into());
         let full = std::path::Path::new(&dir).join(value.trim());
         match std::fs::read_to_string(&full) {
             Ok(t) => (t, value.clone(), Some(full.display().to_string())),
@@ -102,7 +104,13 @@ pub fn expand(input: proc_macro2::TokenStream) -> proc_macro2::TokenStream {
         name: &name,
         path: path.as_deref(),
     };
-    match compile(&text, &source) {
+    // Model text inside the macro reads its tables' files relative to the crate's manifest.
+    let compiled = match path {
+        Some(_) => compile(&text, &source),
+        None => parse_in(&text, std::path::Path::new(&dir))
+            .and_then(|syntax| Ok(check(&text, &syntax)?.tokens(&source))),
+    };
+    match compiled {
         Ok(t) => t,
         Err(errors) => {
             let track = path

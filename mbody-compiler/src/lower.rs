@@ -21,13 +21,21 @@
 //! Force elements become terms: potentials `V`, dissipation functions `D`, force laws
 //! `f(x, ẋ)` acting on a measure `x(q, u, t)` (generalized force `−f ∂x/∂q`, potential `E(x)`),
 //! and generalized forces.
+//!
+//! A table ([`crate::tables`], [`crate::pchip`]) is a function `T` of one quantity. As a spring's
+//! law, `spring s ... table T`, its force is `T(δ)` and its potential the interpolant's exact
+//! integral from the rest length, `V = ∫₀^δ T`; as a damper's law, `damper d ... table T`, its
+//! force is `T(ẋ)` and its Rayleigh function `D = ∫₀^ẋ T`, so that `∂D/∂ẋ = T(ẋ)`. `T(x)` is
+//! also an expression.
 
-use crate::ast::{self, BinOp, Draw, ElementKind, Expr, ExprKind, Law, Measure, Pose};
+use crate::ast::{self, BinOp, Damping, Draw, ElementKind, Expr, ExprKind, Law, Measure, Pose};
 use crate::diag::{Diagnostic, Result, Span};
 use crate::diff::Differentiator;
 use crate::graph::{Env, Fun, Fun2, Graph, Id, Node};
 use crate::loops::{self, Loops};
+use crate::pchip::Part;
 use crate::units::{self, Dim};
+use crate::{pchip, tables};
 use std::collections::HashMap;
 
 /// A declared parameter, coordinate or input, values SI.
@@ -118,6 +126,14 @@ pub enum Drawing {
     },
 }
 
+/// A table of the model: its knots are the graph's table of the same number.
+#[derive(Debug, Clone)]
+pub struct Table {
+    pub name: String,
+    /// The absolute path of the file it was read from.
+    pub file: Option<String>,
+}
+
 /// The model, resolved and checked, as expressions on one graph.
 pub struct Model {
     pub name: String,
@@ -139,6 +155,8 @@ pub struct Model {
     pub loops: Loops,
     /// What each parameter is, by index, where its use fixes its sign ([`Lowerer::mark`]).
     pub quantities: Vec<Option<Quantity>>,
+    /// The tables, by graph table number.
+    pub tables: Vec<Table>,
 }
 
 impl Model {
@@ -195,6 +213,13 @@ enum State<T> {
 struct Lowerer<'a> {
     text: &'a str,
     file: &'a ast::File,
+    /// The model file's directory, where tables are read from.
+    dir: Option<&'a std::path::Path>,
+    /// Each declared table's graph number and the dimensions of its argument and value;
+    /// `None` where its declaration failed (and was reported).
+    tables: Vec<Option<(u16, Dim, Dim)>>,
+    /// The tables added to the graph.
+    table_info: Vec<Table>,
     g: Graph,
     d: Differentiator,
     errors: Vec<Diagnostic>,
@@ -229,6 +254,7 @@ enum Name {
     Input(usize),
     Let(usize),
     Body(usize),
+    Table(usize),
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -362,10 +388,13 @@ fn dim_str(d: Option<Dim>) -> String {
 }
 
 /// Resolves, checks and lowers a parsed model file.
-pub fn lower(text: &str, file: &ast::File) -> Result<Model> {
+pub fn lower(text: &str, file: &ast::File, dir: Option<&std::path::Path>) -> Result<Model> {
     let mut l = Lowerer {
         text,
         file,
+        dir,
+        tables: Vec::new(),
+        table_info: Vec::new(),
         g: Graph::new(),
         d: Differentiator::new(),
         errors: Vec::new(),
@@ -555,6 +584,11 @@ impl<'a> Lowerer<'a> {
         for (i, b) in file.bodies.iter().enumerate() {
             self.define(&b.name, Name::Body(i));
         }
+        for (i, t) in file.tables.iter().enumerate() {
+            self.define(&t.name, Name::Table(i));
+            let table = self.table(t);
+            self.tables.push(table);
+        }
         for (kw, sp) in &file.repeated {
             self.err(*sp, format!("`{kw}` is given twice; a model has one"));
         }
@@ -571,6 +605,74 @@ impl<'a> Lowerer<'a> {
                 );
             }
         }
+    }
+
+    /// A table's points, read and checked, as the graph's next table.
+    fn table(&mut self, t: &ast::TableDecl) -> Option<(u16, Dim, Dim)> {
+        let mut resolve = |u: &ast::Unit| match units::resolve(u) {
+            Ok(r) => Some(r),
+            Err(d) => {
+                self.errors.push(d);
+                None
+            }
+        };
+        let (x, y) = (resolve(&t.x_unit), resolve(&t.y_unit));
+        let ((dx, fx), (dy, fy)) = (x?, y?);
+        if self.table_info.len() > u16::MAX as usize {
+            self.err(t.name.span, "too many tables: a model has at most 65536");
+            return None;
+        }
+        let points = match tables::points(t, self.dir, fx, fy) {
+            Ok(p) => p,
+            Err(d) => {
+                self.errors.push(d);
+                return None;
+            }
+        };
+        let Some(knots) = pchip::knots(&points.points) else {
+            self.err(
+                t.span,
+                format!(
+                    "the numbers of table `{}` are too large for its interpolant: a slope or its integral overflows",
+                    t.name.name
+                ),
+            );
+            return None;
+        };
+        let k = self.g.add_table(knots);
+        self.table_info.push(Table {
+            name: t.name.name.clone(),
+            file: points.file.map(|f| f.display().to_string()),
+        });
+        Some((k, dx, dy))
+    }
+
+    /// The declared table `t` of a law, with the dimensions its argument and value must have.
+    fn table_law(&mut self, t: &ast::Ident, x: Dim, y: Dim, what: &str) -> Option<u16> {
+        let Some(Name::Table(i)) = self.names.get(&t.name).copied() else {
+            let mut d = Diagnostic::new(t.span, format!("unknown table `{}`", t.name));
+            if self.names.contains_key(&t.name) {
+                d = d.with_hint(format!("`{}` is not a table", t.name));
+            } else if let Some(close) = self.closest(&t.name) {
+                d = d.with_hint(format!("did you mean `{close}`?"));
+            } else {
+                d = d.with_hint("declare it: `table name [m] -> [N] { 0 0, 0.01 800 }`");
+            }
+            self.errors.push(d);
+            return None;
+        };
+        let (k, dx, dy) = self.tables[i]?;
+        if dx != x || dy != y {
+            self.err(
+                t.span,
+                format!(
+                    "unit mismatch: {what} needs a table from {x} to {y}, `{}` is from {dx} to {dy}",
+                    t.name
+                ),
+            );
+            return None;
+        }
+        Some(k)
     }
 
     fn build(&mut self) -> Model {
@@ -667,6 +769,7 @@ impl<'a> Lowerer<'a> {
             quantities: (0..n_params)
                 .map(|k| self.quantities.get(&k).copied())
                 .collect(),
+            tables: std::mem::take(&mut self.table_info),
         }
     }
 
@@ -1541,6 +1644,27 @@ impl<'a> Lowerer<'a> {
                             }),
                         )
                     }
+                    Law::Table(t) => {
+                        let k = self.table_law(t, dim, Dim::ENERGY.div(dim), "a spring")?;
+                        let force = self.g.table(k, Part::Value, defl);
+                        let at = self.g.table(k, Part::Integral, defl);
+                        let zero = self.g.num(0.0);
+                        let at_rest = self.g.table(k, Part::Integral, zero);
+                        let energy = self.g.sub(at, at_rest);
+                        (
+                            format!(
+                                "V = ∫₀^δ {} with δ = {text}{rest_text}; force {}(δ)",
+                                t.name, t.name
+                            ),
+                            TermKind::Law(LawTerm {
+                                measure: x,
+                                force,
+                                energy,
+                                dissipation: zero,
+                                unilateral: false,
+                            }),
+                        )
+                    }
                     Law::Nonlinear { force, energy } => {
                         let (f, en) = self.law(defl, None, dim, force, energy)?;
                         let zero = self.g.num(0.0);
@@ -1596,7 +1720,35 @@ impl<'a> Lowerer<'a> {
                     }),
                 )
             }
-            ElementKind::Damper { measure, c } => {
+            ElementKind::Damper {
+                measure,
+                law: Damping::Table(t),
+            } => {
+                let (x, dim, text) = self.measure(measure)?;
+                let k = self.table_law(t, dim.div(Dim::TIME), Dim::ENERGY.div(dim), "a damper")?;
+                let xd = rate(
+                    &mut self.g,
+                    &mut self.d,
+                    x,
+                    self.coords.len(),
+                    self.inputs.len(),
+                );
+                let at = self.g.table(k, Part::Integral, xd);
+                let zero = self.g.num(0.0);
+                let at_rest = self.g.table(k, Part::Integral, zero);
+                let d = self.g.sub(at, at_rest);
+                (
+                    format!(
+                        "D = ∫₀^v {} with v = d/dt {text}; force {}(v)",
+                        t.name, t.name
+                    ),
+                    TermKind::Dissipation(d),
+                )
+            }
+            ElementKind::Damper {
+                measure,
+                law: Damping::Linear(c),
+            } => {
                 let (x, dim, text) = self.measure(measure)?;
                 let c_id = self.check(
                     c,
@@ -1980,6 +2132,16 @@ impl<'a> Lowerer<'a> {
             }
             Some(Name::Let(i)) => self.let_value(i),
             Some(Name::Body(i)) => Val::Body(i),
+            Some(Name::Table(_)) => {
+                self.errors.push(
+                    Diagnostic::new(span, format!("`{n}` is a table, not a value")).with_hint(
+                        format!(
+                            "evaluate it as `{n}(x)`, or make it a law: `spring s ... table {n}`"
+                        ),
+                    ),
+                );
+                Val::Err
+            }
             None => {
                 self.unknown += 1;
                 if self.unknown > MAX_UNKNOWN_NAMES {
@@ -2187,10 +2349,39 @@ impl<'a> Lowerer<'a> {
         Val::Err
     }
 
+    /// `T(x)` for the declared table number `i`.
+    fn table_call(
+        &mut self,
+        i: usize,
+        f: &ast::Ident,
+        vals: &[Val],
+        args: &[Expr],
+        span: Span,
+    ) -> Val {
+        let [v] = vals else {
+            self.err(
+                span,
+                format!("table `{}` takes 1 argument, got {}", f.name, vals.len()),
+            );
+            return Val::Err;
+        };
+        let Some((k, dx, dy)) = self.tables[i] else {
+            return Val::Err;
+        };
+        let what = format!("the argument of table `{}`", f.name);
+        match self.scalar_of(*v, dx, args[0].span, &what) {
+            Some(x) => Val::S(self.g.table(k, Part::Value, x), Some(dy)),
+            None => Val::Err,
+        }
+    }
+
     fn call(&mut self, f: &ast::Ident, args: &[Expr], span: Span) -> Val {
         let vals: Vec<Val> = args.iter().map(|a| self.expr(a)).collect();
         if vals.iter().any(|v| matches!(v, Val::Err)) {
             return Val::Err;
+        }
+        if let Some(Name::Table(i)) = self.names.get(&f.name).copied() {
+            return self.table_call(i, f, &vals, args, span);
         }
         let arity = match f.name.as_str() {
             "sin" | "cos" | "tan" | "sqrt" | "exp" | "ln" | "abs" | "norm" | "rate" => 1,

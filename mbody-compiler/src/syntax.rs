@@ -125,6 +125,10 @@ fn rule_name(r: Rule) -> String {
         Rule::range => "a range `in [lo, hi]`".into(),
         Rule::join_to | Rule::join_along => "`to` or `along`".into(),
         Rule::unit_annot => "a unit `[...]`".into(),
+        Rule::table_law => "`table`".into(),
+        Rule::table_points => "points `{ x y, ... }`".into(),
+        Rule::table_point => "a point `x y`".into(),
+        Rule::table_file => "`from`".into(),
         _ => {
             let s = s.trim_end_matches("_decl").trim_end_matches("_stmt");
             let s = s.strip_prefix("pose_").unwrap_or(s);
@@ -148,6 +152,7 @@ const STATEMENTS: &[Rule] = &[
     Rule::kw_damper,
     Rule::kw_ring,
     Rule::kw_contact,
+    Rule::kw_table,
     Rule::kw_potential,
     Rule::kw_dissipation,
     Rule::kw_generalized,
@@ -251,6 +256,7 @@ const STATEMENT_WORDS: &[&str] = &[
     "damper",
     "ring",
     "contact",
+    "table",
     "potential",
     "dissipation",
     "generalized",
@@ -421,6 +427,11 @@ impl Builder {
                 };
                 f.draws.push((draw, sp));
             }
+            Rule::table_decl => {
+                if let Some(t) = self.table(it.collect(), sp) {
+                    f.tables.push(t);
+                }
+            }
             Rule::join_decl | Rule::constraint_decl => {
                 if let Some(l) = self.loop_decl(rule, it.collect(), sp) {
                     f.loops.push(l);
@@ -566,6 +577,7 @@ impl Builder {
         let mut exprs = Vec::new();
         let mut measure = None;
         let (mut k, mut c, mut rest, mut force, mut energy) = (None, None, None, None, None);
+        let mut table = None;
         for p in children {
             match p.as_rule() {
                 Rule::ident if name.is_none() => name = Some(ident(p)),
@@ -592,6 +604,7 @@ impl Builder {
                     };
                     *slot = parts(p).pop().map(|e| self.expr(e));
                 }
+                Rule::table_law => table = parts(p).pop().map(ident),
                 _ => {}
             }
         }
@@ -600,9 +613,10 @@ impl Builder {
         let kind = match rule {
             Rule::spring_decl => ElementKind::Spring {
                 measure: measure?,
-                law: match (k, force, energy) {
-                    (Some(k), _, _) => Law::Linear(k),
-                    (None, Some(force), Some(energy)) => Law::Nonlinear { force, energy },
+                law: match (k, force, energy, table) {
+                    (Some(k), _, _, _) => Law::Linear(k),
+                    (None, Some(force), Some(energy), _) => Law::Nonlinear { force, energy },
+                    (None, _, _, Some(t)) => Law::Table(t),
                     _ => return None,
                 },
                 rest,
@@ -618,7 +632,11 @@ impl Builder {
             }
             Rule::damper_decl => ElementKind::Damper {
                 measure: measure?,
-                c: c?,
+                law: match (c, table) {
+                    (Some(c), _) => Damping::Linear(c),
+                    (None, Some(t)) => Damping::Table(t),
+                    _ => return None,
+                },
             },
             Rule::ring_decl => {
                 let mut ids = idents.into_iter();
@@ -646,6 +664,50 @@ impl Builder {
         Some(Element {
             name,
             kind,
+            span: sp,
+        })
+    }
+
+    /// A `table` declaration: its name, units, description and points or file.
+    fn table(&mut self, children: Vec<Pair<Rule>>, sp: Span) -> Option<TableDecl> {
+        let mut name = None;
+        let mut units = Vec::new();
+        let mut doc = String::new();
+        let mut data = None;
+        for p in children {
+            match p.as_rule() {
+                Rule::ident => name = Some(ident(p)),
+                Rule::unit_annot => {
+                    if let Some(u) = p.into_inner().find(|u| u.as_rule() == Rule::unit) {
+                        units.push(self.unit(u));
+                    }
+                }
+                Rule::string => doc = string(p),
+                Rule::table_points => {
+                    let mut points = Vec::new();
+                    for point in p.into_inner() {
+                        let at = span(&point);
+                        let xy: Vec<Pair<Rule>> = point.into_inner().collect();
+                        if let [x, y] = xy.as_slice() {
+                            points.push((self.number(x), self.number(y), at));
+                        }
+                    }
+                    data = Some(TableData::Points(points));
+                }
+                Rule::table_file => {
+                    let f = parts(p).pop()?;
+                    data = Some(TableData::File(string(f.clone()), span(&f)));
+                }
+                _ => {}
+            }
+        }
+        let mut units = units.into_iter();
+        Some(TableDecl {
+            name: name?,
+            x_unit: units.next()?,
+            y_unit: units.next()?,
+            doc,
+            data: data?,
             span: sp,
         })
     }

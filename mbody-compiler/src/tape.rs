@@ -13,6 +13,8 @@
 
 use crate::functions::Arg;
 use crate::graph::{Fun, Fun2, Graph, Id, Node, apply, apply2};
+use crate::pchip::{Knot, Part};
+use mbody_core::table;
 use std::collections::HashMap;
 
 /// One operation; its operands are slot numbers, its result goes to the next slot.
@@ -25,6 +27,7 @@ enum Op {
     PowI(u32, i32),
     Call(Fun, u32),
     Call2(Fun2, u32, u32),
+    Table(u16, Part, u32),
 }
 
 /// Where the leaves of a model live among the slots, and the constants its tapes read.
@@ -164,6 +167,7 @@ impl Tape {
                 Node::PowI(a, n) => Op::PowI(s(a), n),
                 Node::Call(f, a) => Op::Call(f, s(a)),
                 Node::Call2(f, a, b) => Op::Call2(f, s(a), s(b)),
+                Node::Table(t, part, a) => Op::Table(t, part, s(a)),
                 Node::Const(_)
                 | Node::Param(_)
                 | Node::Coord(_)
@@ -204,9 +208,10 @@ impl Tape {
         self.ops.len()
     }
 
-    /// Runs the tape on `slots` (at least [`Tape::slots`] long, leaves written) and writes its
-    /// outputs into `out` (exactly [`Tape::len`] long).
-    pub fn run(&self, slots: &mut [f64], out: &mut [f64]) {
+    /// Runs the tape on `slots` (at least [`Tape::slots`] long, leaves written) with the knots
+    /// of the graph's tables and writes its outputs into `out` (exactly [`Tape::len`] long).
+    /// Tables are evaluated by `mbody_core::table`, as in the generated code.
+    pub fn run(&self, slots: &mut [f64], tables: &[Vec<Knot>], out: &mut [f64]) {
         let base = self.base as usize;
         let slots = &mut slots[..base + self.ops.len()];
         for (k, op) in self.ops.iter().enumerate() {
@@ -219,6 +224,16 @@ impl Tape {
                 Op::PowI(a, n) => x(a).powi(n),
                 Op::Call(f, a) => apply(f, x(a)),
                 Op::Call2(f, a, b) => apply2(f, x(a), x(b)),
+                Op::Table(t, part, a) => {
+                    let k = &tables[t as usize];
+                    match part {
+                        Part::Integral => table::integral(k, x(a)),
+                        Part::Value => table::value(k, x(a)),
+                        Part::Slope => table::slope(k, x(a)),
+                        Part::Curvature => table::curvature(k, x(a)),
+                        Part::Third => table::third(k, x(a)),
+                    }
+                }
             };
         }
         for (o, &s) in out.iter_mut().zip(&self.outputs) {
@@ -282,7 +297,7 @@ mod tests {
         slots[leaves.start(Arg::U)] = env.inputs[0];
         slots[leaves.start(Arg::Ud)] = env.input_rates[0];
         let mut got = vec![f64::NAN; tape.len()];
-        tape.run(&mut slots, &mut got);
+        tape.run(&mut slots, g.tables(), &mut got);
         assert_eq!(got, want);
     }
 
@@ -300,7 +315,7 @@ mod tests {
         leaves.write_constants(&mut slots);
         slots[leaves.start(Arg::Q)] = 1.5;
         let mut out = [0.0];
-        tape.run(&mut slots, &mut out);
+        tape.run(&mut slots, g.tables(), &mut out);
         assert_eq!(out, [1.5]);
     }
 }

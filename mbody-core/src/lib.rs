@@ -225,6 +225,7 @@ pub mod specific_force;
 pub mod spectrum;
 pub mod stability;
 pub mod sweep;
+pub mod table;
 pub mod transmissibility;
 mod trbdf2;
 pub mod uncertainty;
