@@ -301,6 +301,40 @@ mod tests {
         assert_eq!(got, want);
     }
 
+    /// Every part of a table's interpolant, run by `mbody_core::table` on the tape and by the
+    /// compiler's own copy in the graph: inside, on the knots and beyond both ends.
+    #[test]
+    fn table_parts_agree_with_the_graphs_evaluation() {
+        let mut g = Graph::new();
+        let pts = [(-1.0, -3.0), (0.0, 0.0), (0.3, 0.2), (1.0, 4.0), (2.5, 4.5)];
+        let t = g.add_table(crate::pchip::knots(&pts).expect("finite"));
+        let x = g.leaf(Node::Coord(0));
+        let parts = [
+            Part::Integral,
+            Part::Value,
+            Part::Slope,
+            Part::Curvature,
+            Part::Third,
+        ];
+        let outputs: Vec<Id> = parts.iter().map(|&p| g.table(t, p, x)).collect();
+        let mut leaves = Leaves::new(0, 1, 0, 0);
+        collect_constants(&g, &outputs, &mut leaves);
+        let tape = Tape::build(&g, &outputs, &[Arg::Q], &mut leaves);
+        for q in [-2.0, -1.0, -0.4, 0.0, 0.1, 0.3, 0.99, 1.0, 2.0, 2.5, 3.0] {
+            let env = Env {
+                coords: vec![q],
+                ..Env::default()
+            };
+            let want = g.eval(&outputs, &env);
+            let mut slots = vec![f64::NAN; tape.slots()];
+            leaves.write_constants(&mut slots);
+            slots[leaves.start(Arg::Q)] = q;
+            let mut got = vec![f64::NAN; tape.len()];
+            tape.run(&mut slots, g.tables(), &mut got);
+            assert_eq!(got, want, "at {q}");
+        }
+    }
+
     /// A variable that a function does not take reads zero, like a placeholder in the emitter.
     #[test]
     fn variables_outside_the_arguments_read_zero() {

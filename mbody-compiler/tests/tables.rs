@@ -4,7 +4,7 @@
 
 mod support;
 
-use mbody_compiler::{Diagnostic, check, line_col, parse, parse_in};
+use mbody_compiler::{Diagnostic, Source, check, compile, line_col, parse, parse_in};
 use std::path::{Path, PathBuf};
 use support::{Outcome, run};
 
@@ -80,6 +80,26 @@ fn a_table_spring_compiles_from_points_and_from_a_file() {
         es.len() == 1 && es[0].message.contains("does not belong to the force law"),
         "{es:#?}"
     );
+}
+
+/// The generated code of a model file makes cargo track the table files it read, by their
+/// absolute path, as it tracks the model file.
+#[test]
+fn the_generated_code_tracks_the_table_file() {
+    let d = dir("track");
+    std::fs::write(d.join("t.csv"), "0, 0\n1, 5\n").unwrap();
+    let text = model("table t [m] -> [N] from \"t.csv\"", "table t");
+    let file = d.join("osc.mbd").display().to_string();
+    let source = Source {
+        name: "osc.mbd",
+        path: Some(&file),
+    };
+    let tokens = compile(&text, &source).expect("compiles").to_string();
+    let csv = format!(
+        "include_bytes ! ({:?})",
+        d.join("t.csv").display().to_string()
+    );
+    assert!(tokens.contains(&csv), "{csv} in {tokens}");
 }
 
 #[test]
