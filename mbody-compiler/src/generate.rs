@@ -315,8 +315,13 @@ pub fn generate(m: &Model, eq: &Equations, source: &Source) -> TokenStream {
         .zip(&table_consts)
         .zip(m.graph.tables())
         .map(|((t, c), knots)| {
+            let what = if t.doc.is_empty() {
+                String::new()
+            } else {
+                format!(", {}", t.doc)
+            };
             let doc = format!(
-                " The knots `[x, T, T', ∫T]` of table `{}` ({} points, SI units).",
+                " The knots `[x, T, T', ∫T]` of table `{}`{what} ({} points, SI units).",
                 t.name,
                 knots.len()
             );

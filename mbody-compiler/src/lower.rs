@@ -130,6 +130,8 @@ pub enum Drawing {
 #[derive(Debug, Clone)]
 pub struct Table {
     pub name: String,
+    /// Its description.
+    pub doc: String,
     /// The absolute path of the file it was read from.
     pub file: Option<String>,
 }
@@ -642,6 +644,7 @@ impl<'a> Lowerer<'a> {
         let k = self.g.add_table(knots);
         self.table_info.push(Table {
             name: t.name.name.clone(),
+            doc: t.doc.clone(),
             file: points.file.map(|f| f.display().to_string()),
         });
         Some((k, dx, dy))

@@ -130,10 +130,18 @@ fn check<P: Place>(
     Ok(out)
 }
 
-/// The text of a table file, refusing a file too large or not UTF-8.
+/// The text of a table file, refusing anything but a regular file (a pipe or a device could
+/// block the build), a file too large, or one not UTF-8.
 fn read(path: &Path) -> Result<String, String> {
     use std::io::Read;
     let shown = path.display();
+    let meta =
+        std::fs::metadata(path).map_err(|e| format!("cannot read table file `{shown}`: {e}"))?;
+    if !meta.is_file() {
+        return Err(format!(
+            "cannot read table file `{shown}`: it is not a regular file"
+        ));
+    }
     let file =
         std::fs::File::open(path).map_err(|e| format!("cannot read table file `{shown}`: {e}"))?;
     let mut bytes = Vec::new();
@@ -156,8 +164,11 @@ fn read(path: &Path) -> Result<String, String> {
     })
 }
 
+/// A point of a file: its line number, `x` and `y`.
+type Line = (usize, f64, f64);
+
 /// The points of a CSV text with their line numbers, or the first bad line and what is wrong.
-fn csv(text: &str) -> Result<Vec<(usize, f64, f64)>, (usize, String)> {
+fn csv(text: &str) -> Result<Vec<Line>, (usize, String)> {
     let mut out = Vec::new();
     let mut first = true;
     for (i, line) in text.lines().enumerate() {

@@ -384,6 +384,20 @@ fn random_text_never_panics() {
     never_panics(&base(), 400);
 }
 
+/// The same for a model with tables, as points and as a law, a damper and a call.
+#[test]
+fn random_edits_of_tables_never_panic() {
+    let text = with(
+        "spring s on x k k\ndamper d on x c c\n",
+        "table t [mm] -> [kN] { -30 -2.0, -10 -0.5, 0 0, 4 0.09, 20 0.9 }\n\
+         table v [m/s] -> [N] { -1 -50, 0 0, 1 80 }\n\
+         spring s on x table t rest x0\ndamper d on x table v\n\
+         potential e t(x) * 1 [m]\n",
+    );
+    assert!(errors(&text).is_empty(), "{:?}", errors(&text));
+    never_panics(&text, 400);
+}
+
 /// `rounds` random edits of `text`, each compiled without a panic.
 fn never_panics(text: &str, rounds: usize) {
     let bytes: Vec<char> = text.chars().collect();

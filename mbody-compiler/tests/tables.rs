@@ -241,7 +241,14 @@ fn table_files_say_what_is_wrong_and_on_which_line() {
     let huge = vec![b'\n'; (8 << 20) + 1];
     case("huge.csv", Some(&huge), &["larger than 8 MiB"]);
     std::fs::create_dir_all(d.join("folder.csv")).unwrap();
-    case("folder.csv", None, &["cannot read table file"]);
+    case("folder.csv", None, &["not a regular file"]);
+    // A device would never end, or block: refused before it is read.
+    fails_at(
+        &model("table t [m] -> [N] from \"/dev/zero\"", "table t"),
+        Some(&d),
+        &["not a regular file"],
+        "\"/dev/zero\"",
+    );
     // Model text with no file has nowhere to read a table from.
     fails_at(
         &text("t.csv"),
