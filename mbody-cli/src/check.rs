@@ -8,7 +8,7 @@ use crate::diagnostics;
 use crate::exit::{Code, Stdout, error_line};
 use crate::input;
 use mbody_core::Model;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// The subcommand's line in `mbody --help`.
 pub const SUMMARY: &str = "check model files: their errors located as the build prints them";
@@ -106,17 +106,17 @@ pub fn run(options: &Options, out: &mut Stdout) -> Code {
                 error_line(&format!("mbody check: {e}"));
                 Code::Usage
             }
-            Ok(text) => check_text(&file, &text, options.format, out),
+            Ok(text) => check_text(&file, input::directory(path), &text, options.format, out),
         };
         code = code.max(file_code);
     }
     code
 }
 
-/// Checks the model `text` of `file`.
-fn check_text(file: &str, text: &str, format: Format, out: &mut Stdout) -> Code {
-    let checked =
-        mbody_compiler::parse(text).and_then(|syntax| mbody_compiler::check(text, &syntax));
+/// Checks the model `text` of `file`, whose tables' files are read from `dir`.
+fn check_text(file: &str, dir: &Path, text: &str, format: Format, out: &mut Stdout) -> Code {
+    let checked = mbody_compiler::parse_in(text, dir)
+        .and_then(|syntax| mbody_compiler::check(text, &syntax));
     match checked {
         Ok(model) => {
             let line = summary(file, &model.evaluated());

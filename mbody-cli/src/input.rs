@@ -80,6 +80,15 @@ impl fmt::Display for InputError {
     }
 }
 
+/// The directory a model file's data files are named relative to: the file's own (`.` for a
+/// bare file name).
+pub fn directory(path: &Path) -> &Path {
+    match path.parent() {
+        Some(dir) if !dir.as_os_str().is_empty() => dir,
+        _ => Path::new("."),
+    }
+}
+
 /// The text of the model file at `path`.
 pub fn read(path: &Path) -> Result<String, InputError> {
     let io = |e: io::Error| match e.kind() {

@@ -111,7 +111,7 @@ pub fn load(path: &Path, subcommand: &str) -> Result<mbody_compiler::EvaluatedMo
         error_line(&format!("mbody {subcommand}: {e}"));
         Code::Usage
     })?;
-    match mbody_compiler::EvaluatedModel::compile(&text) {
+    match mbody_compiler::EvaluatedModel::compile_in(&text, input::directory(path)) {
         Ok(m) => Ok(m.with_source(&file)),
         Err(errors) => {
             error_line(&diagnostics::human(&file, &text, &errors));

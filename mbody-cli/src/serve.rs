@@ -122,7 +122,7 @@ impl FileSource {
     /// The evaluated model of the file's text now, or its first [`mbody_compiler::MAX_ERRORS`]
     /// errors and one more when there are more.
     fn compile(&self, text: &str) -> Result<EvaluatedModel, Vec<Diagnostic>> {
-        EvaluatedModel::compile(text)
+        EvaluatedModel::compile_in(text, input::directory(&self.path))
             .map(|m| m.with_source(&self.file))
             .map_err(|errors| {
                 errors
@@ -159,8 +159,15 @@ impl ModelSource for FileSource {
         }
     }
 
+    /// The model file and the data files its text names now (a text that does not parse names
+    /// none: its errors are on the page until it does).
     fn files(&self) -> Vec<PathBuf> {
-        vec![self.path.clone()]
+        let data = input::read(&self.path)
+            .ok()
+            .and_then(|text| mbody_compiler::parse_in(&text, input::directory(&self.path)).ok())
+            .map(|syntax| syntax.data_files())
+            .unwrap_or_default();
+        std::iter::once(self.path.clone()).chain(data).collect()
     }
 }
 

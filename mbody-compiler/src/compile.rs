@@ -25,6 +25,25 @@ pub struct Syntax {
     dir: Option<PathBuf>,
 }
 
+impl Syntax {
+    /// The data files the model reads (its tables' CSV files), named relative to the model
+    /// file's directory, in the order declared; none for text parsed without a directory. A
+    /// page that follows the model file watches these too.
+    pub fn data_files(&self) -> Vec<PathBuf> {
+        let Some(dir) = &self.dir else {
+            return Vec::new();
+        };
+        self.file
+            .tables
+            .iter()
+            .filter_map(|t| match &t.data {
+                ast::TableData::File(f, _) => Some(dir.join(f)),
+                ast::TableData::Points(_) => None,
+            })
+            .collect()
+    }
+}
+
 /// A checked model: names resolved, dimensions and structure checked, equations derived on one
 /// expression graph. All that is left is to write it out.
 pub struct Checked {
