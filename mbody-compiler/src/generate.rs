@@ -434,6 +434,9 @@ pub fn generate(m: &Model, eq: &Equations, source: &Source) -> TokenStream {
                 }
             }
 
+            // With no parameters every name is unknown and the lines after the first match
+            // are unreachable.
+            #[allow(unreachable_code)]
             fn set(&mut self, name: &str, value: f64) -> ::core::result::Result<(), ::mbody::core::ParamError> {
                 #[allow(unreachable_patterns)]
                 let known: &'static str = match name {
