@@ -54,6 +54,104 @@ fn halton_points_are_radical_inverses_of_the_index() {
     }
 }
 
+/// Hickernell's centred L2 discrepancy squared of points in the unit cube (closed form).
+fn centred_discrepancy2(points: &[Vec<f64>]) -> f64 {
+    let (n, d) = (points.len() as f64, points[0].len() as i32);
+    let a = |x: f64| (x - 0.5).abs();
+    let single: f64 = points
+        .iter()
+        .map(|p| {
+            p.iter()
+                .map(|&x| 1.0 + 0.5 * a(x) - 0.5 * a(x) * a(x))
+                .product::<f64>()
+        })
+        .sum();
+    let mut pairs = 0.0;
+    for p in points {
+        for q in points {
+            pairs += p
+                .iter()
+                .zip(q)
+                .map(|(&x, &y)| 1.0 + 0.5 * a(x) + 0.5 * a(y) - 0.5 * (x - y).abs())
+                .product::<f64>();
+        }
+    }
+    (13.0f64 / 12.0).powi(d) - 2.0 / n * single + pairs / (n * n)
+}
+
+#[test]
+fn sobol_points_are_nets_of_low_discrepancy_addressable_by_index() {
+    let (m, d) = (10, 4);
+    let n = 1 << m;
+    let sobol = |count, seed| Design::new(factors(d), Sampling::Sobol { count, seed }).unwrap();
+    let s = sobol(n, 5);
+    let points: Vec<Vec<f64>> = (0..n).map(|i| s.unit_point(i).unwrap()).collect();
+    // A (t, m, d)-net: every one-dimensional projection has one point in each of the 2^m
+    // intervals, and the first two coordinates (a (0, 2)-sequence) one point in every
+    // elementary box of area 2^-m, whatever its shape 2^-a by 2^-(m-a).
+    for j in 0..d {
+        let mut cells: Vec<usize> = points.iter().map(|p| (p[j] * n as f64) as usize).collect();
+        cells.sort_unstable();
+        assert_eq!(cells, (0..n).collect::<Vec<_>>(), "coordinate {j}");
+    }
+    for a in 0..=m {
+        let mut boxes: Vec<usize> = points
+            .iter()
+            .map(|p| {
+                let (u, v) = (
+                    (p[0] * (1 << a) as f64) as usize,
+                    (p[1] * (1 << (m - a)) as f64) as usize,
+                );
+                u * (1 << (m - a)) + v
+            })
+            .collect();
+        boxes.sort_unstable();
+        assert_eq!(
+            boxes,
+            (0..n).collect::<Vec<_>>(),
+            "boxes 2^-{a} by 2^-{}",
+            m - a
+        );
+    }
+    // Discrepancy: Monte Carlo's expected centred L2 discrepancy squared is
+    // ((5/4)^d − (13/12)^d) / N; a seeded Monte Carlo design has about that, the Sobol design
+    // (the net's error falls nearly as 1/N) far less.
+    let expected_mc = (1.25f64.powi(d as i32) - (13.0f64 / 12.0).powi(d as i32)) / n as f64;
+    let mc = Design::new(factors(d), Sampling::MonteCarlo { count: n, seed: 5 }).unwrap();
+    let mc_points: Vec<Vec<f64>> = (0..n).map(|i| mc.unit_point(i).unwrap()).collect();
+    let mc_d2 = centred_discrepancy2(&mc_points);
+    assert!(
+        mc_d2 > expected_mc / 3.0 && mc_d2 < 3.0 * expected_mc,
+        "Monte Carlo {mc_d2} against its expectation {expected_mc}"
+    );
+    let sobol_d2 = centred_discrepancy2(&points);
+    assert!(
+        sobol_d2 < expected_mc / 20.0,
+        "Sobol {sobol_d2} against Monte Carlo's {expected_mc}"
+    );
+    // The error of integrating Π (π/2) sin(π x_j), whose integral is 1: Monte Carlo's standard
+    // error is σ/√N with σ² = (π²/8)^d − 1; the net's is far below it.
+    let f = |p: &Vec<f64>| {
+        p.iter()
+            .map(|&x| std::f64::consts::FRAC_PI_2 * (std::f64::consts::PI * x).sin())
+            .product::<f64>()
+    };
+    let sigma = ((std::f64::consts::PI.powi(2) / 8.0).powi(d as i32) - 1.0).sqrt();
+    let mc_error = sigma / (n as f64).sqrt();
+    let sobol_error = (points.iter().map(f).sum::<f64>() / n as f64 - 1.0).abs();
+    assert!(
+        sobol_error < mc_error / 10.0,
+        "Sobol error {sobol_error} against Monte Carlo's {mc_error}"
+    );
+    // Extensible and addressable by index: a case of a short design is that of a long one, and
+    // a case alone is the case of a whole design; another seed is another sequence.
+    let short = sobol(3, 5);
+    for i in 0..3 {
+        assert_eq!(short.case(i).unwrap(), s.case(i).unwrap());
+    }
+    assert_ne!(sobol(n, 6).unit_point(0).unwrap(), points[0]);
+}
+
 #[test]
 fn a_latin_hypercube_puts_one_case_in_every_stratum() {
     let n = 257;
@@ -154,6 +252,34 @@ fn bad_designs_are_typed_errors() {
     assert!(matches!(
         Design::new(twice, Sampling::Halton(3)),
         Err(DesignError::DuplicateFactor(_))
+    ));
+    assert_eq!(
+        Design::new(
+            factors(1),
+            Sampling::Sobol {
+                count: 65537,
+                seed: 0
+            }
+        ),
+        Err(DesignError::TooManySobolCases(65537))
+    );
+    assert_eq!(
+        Design::new(
+            factors(1),
+            Sampling::Sobol {
+                count: 2,
+                seed: 1 << 32
+            }
+        ),
+        Err(DesignError::SobolSeed(1 << 32))
+    );
+    assert!(matches!(
+        Design::new(factors(257), Sampling::Sobol { count: 2, seed: 0 }),
+        Err(DesignError::TooManyFactors {
+            sampling: "Sobol",
+            max: 256,
+            found: 257
+        })
     ));
     let d = Design::new(factors(1), Sampling::Halton(3)).unwrap();
     assert!(matches!(
@@ -272,42 +398,37 @@ fn a_failing_case_records_its_error_and_the_sweep_goes_on() {
 
 #[test]
 fn threads_and_shards_change_nothing() {
-    let design = Design::new(
-        vec![
-            Factor::new("k_s", 10e3, 40e3).unwrap(),
-            Factor::new("c_s", 500.0, 3000.0).unwrap(),
-        ],
+    let factors = vec![
+        Factor::new("k_s", 10e3, 40e3).unwrap(),
+        Factor::new("c_s", 500.0, 3000.0).unwrap(),
+    ];
+    let samplings = [
         Sampling::LatinHypercube { count: 40, seed: 3 },
-    )
-    .unwrap();
+        Sampling::Sobol { count: 40, seed: 3 },
+    ];
     let base = QuarterCar.params();
-    let run = |threads, cases| {
+    for sampling in samplings {
+        let design = Design::new(factors.clone(), sampling).unwrap();
+        let run = |threads, cases| {
+            let options = SweepOptions {
+                damped: true,
+                threads: Some(threads),
+                ..SweepOptions::default()
+            };
+            sweep(&QuarterCar, &base, &design, cases, &options, &|_| {}).unwrap()
+        };
+        let one = run(1, 0..40);
+        assert_eq!(run(2, 0..40), one);
+        let mut sharded = Vec::new();
+        for i in 0..3 {
+            sharded.extend(run(2, design.shard(i, 3).unwrap()));
+        }
+        assert_eq!(sharded, one);
+        // A case alone is the same case.
         let options = SweepOptions {
             damped: true,
-            threads: Some(threads),
             ..SweepOptions::default()
         };
-        sweep(&QuarterCar, &base, &design, cases, &options, &|_| {}).unwrap()
-    };
-    let one = run(1, 0..40);
-    assert_eq!(run(2, 0..40), one);
-    let mut sharded = Vec::new();
-    for i in 0..3 {
-        sharded.extend(run(2, design.shard(i, 3).unwrap()));
+        assert_eq!(run_case(&QuarterCar, &base, &design, 17, &options), one[17]);
     }
-    assert_eq!(sharded, one);
-    // A case alone is the same case.
-    assert_eq!(
-        run_case(
-            &QuarterCar,
-            &base,
-            &design,
-            17,
-            &SweepOptions {
-                damped: true,
-                ..SweepOptions::default()
-            }
-        ),
-        one[17]
-    );
 }

@@ -14,6 +14,14 @@
 //!   `j`-th prime. Unscrambled, so it needs no seed; index 0 is skipped (it is the origin). Its
 //!   projections onto pairs of high bases correlate; for more than about ten factors prefer the
 //!   Latin hypercube.
+//! - **Sobol sequence**, extensible and addressable by index, Owen-scrambled from a seed:
+//!   `x_j = S_j(i)`, the `j`-th coordinate of point `i` of the Sobol sequence with Joe and Kuo's
+//!   direction numbers, index-shuffled and nested-uniform (Owen) scrambled by hashing (Burley,
+//!   "Practical hash-based Owen scrambling", JCGT 2020; the `sobol_burley` crate). Its first `2^m`
+//!   points are a `(t, m, d)`-net: every one-dimensional projection puts one point in each of
+//!   the `2^m` equal intervals, and the points' discrepancy falls nearly as `1/N`, where Monte
+//!   Carlo's falls as `1/√N`. Up to 2¹⁶ cases and 256 factors, seeds below 2³², each coordinate
+//!   of 24 bits (the crate's `f32`), far finer than the `2^{−16}` spacing of its points.
 //! - **Latin hypercube** of `N` cases: each factor's range is cut into `N` equal strata and
 //!   every stratum holds exactly one case: `x_j = (π_j(i) + U_ij) / N` with `π_j` a random
 //!   permutation of `0..N` and `U_ij` uniform in `[0, 1)`.
@@ -61,13 +69,19 @@ pub enum DesignError {
         /// The level counts given.
         levels: Vec<usize>,
     },
-    /// More factors than a Halton design has bases.
+    /// More factors than a Halton design has bases, or a Sobol design dimensions.
     TooManyFactors {
+        /// The sampling (`Halton`, `Sobol`).
+        sampling: &'static str,
         /// The most the sampling takes.
         max: usize,
         /// The number given.
         found: usize,
     },
+    /// More cases than a Sobol design has points ([`MAX_SOBOL_CASES`]).
+    TooManySobolCases(usize),
+    /// A Sobol seed of more than 32 bits.
+    SobolSeed(u64),
     /// No cases, or more than [`MAX_CASES`].
     CaseCount(u128),
     /// A case index outside the design.
@@ -115,9 +129,24 @@ impl std::fmt::Display for DesignError {
                 "a grid needs one level count of at least 1 per factor: {factors} factors, levels \
                  {levels:?}"
             ),
-            DesignError::TooManyFactors { max, found } => write!(
+            DesignError::TooManyFactors {
+                sampling,
+                max,
+                found,
+            } => write!(
                 f,
-                "a Halton design takes at most {max} factors, got {found}; use a Latin hypercube"
+                "a {sampling} design takes at most {max} factors, got {found}; use a Latin \
+                 hypercube"
+            ),
+            DesignError::TooManySobolCases(n) => write!(
+                f,
+                "a Sobol design has at most {MAX_SOBOL_CASES} cases, got {n}; use a Halton design \
+                 or a Latin hypercube for more"
+            ),
+            DesignError::SobolSeed(seed) => write!(
+                f,
+                "the seed of a Sobol design is from 0 to {}, got {seed}",
+                u32::MAX
             ),
             DesignError::CaseCount(n) => write!(
                 f,
@@ -190,6 +219,13 @@ pub enum Sampling {
     Grid(Vec<usize>),
     /// The first `count` points of the Halton sequence.
     Halton(usize),
+    /// The first `count` points of the Sobol sequence scrambled by a seed.
+    Sobol {
+        /// Number of cases, at most [`MAX_SOBOL_CASES`].
+        count: usize,
+        /// The seed of the scrambling, below 2³².
+        seed: u64,
+    },
     /// A Latin hypercube of `count` cases from a seed.
     LatinHypercube {
         /// Number of cases.
@@ -208,6 +244,9 @@ pub enum Sampling {
 
 /// The most cases a design may have.
 pub const MAX_CASES: usize = u32::MAX as usize;
+
+/// The most cases a Sobol design may have: the length of the scrambled sequence.
+pub const MAX_SOBOL_CASES: usize = 1 << 16;
 
 /// The first 64 primes, the Halton bases.
 const PRIMES: [u64; 64] = [
@@ -282,9 +321,27 @@ impl Design {
             Sampling::Halton(count) => {
                 if d > PRIMES.len() {
                     return Err(DesignError::TooManyFactors {
+                        sampling: "Halton",
                         max: PRIMES.len(),
                         found: d,
                     });
+                }
+                *count as u128
+            }
+            Sampling::Sobol { count, seed } => {
+                let max = sobol_burley::NUM_DIMENSIONS as usize;
+                if d > max {
+                    return Err(DesignError::TooManyFactors {
+                        sampling: "Sobol",
+                        max,
+                        found: d,
+                    });
+                }
+                if *count > MAX_SOBOL_CASES {
+                    return Err(DesignError::TooManySobolCases(*count));
+                }
+                if u32::try_from(*seed).is_err() {
+                    return Err(DesignError::SobolSeed(*seed));
                 }
                 *count as u128
             }
@@ -365,6 +422,10 @@ impl Design {
             }
             Sampling::Halton(_) => (0..d)
                 .map(|j| radical_inverse(index as u64 + 1, PRIMES[j]))
+                .collect(),
+            // The bounds were checked by `Design::new`: index < 2¹⁶, d ≤ 256, seed < 2³².
+            Sampling::Sobol { seed, .. } => (0..d)
+                .map(|j| f64::from(sobol_burley::sample(index as u32, j as u32, *seed as u32)))
                 .collect(),
             Sampling::LatinHypercube { seed, .. } => (0..d)
                 .map(|j| {
