@@ -1,9 +1,14 @@
 //! Designs of experiments and sweeps: the designs' defining properties, and a sweep of the
-//! quarter car checked case by case against its two-mass closed form.
+//! quarter car checked case by case against its two-mass closed form, and its step peaks and
+//! ride comfort against the library's analyses run directly on each case.
 
 use mbody::core::design::{Design, DesignError, Factor, Sampling};
-use mbody::core::sweep::{SweepOptions, run_case, sweep, write_csv};
-use mbody::core::{ModeKind, Model};
+use mbody::core::sensitivity::response::{StepPeakOptions, step_peak_value};
+use mbody::core::sweep::{SweepComfort, SweepOptions, SweepStep, run_case, sweep, write_csv};
+use mbody::core::{
+    ComfortOptions, EquilibriumOptions, Linearization, ModeKind, Model, Parameters, PointJacobian,
+    RoadClass, comfort, find_equilibrium,
+};
 
 mbody::model!("models/quarter_car.mbd");
 
@@ -349,6 +354,111 @@ fn a_sweep_of_the_quarter_car_matches_its_closed_form_case_by_case() {
         // its static deflection m_s g / k_s.
         let sag = m_s * base.g / k_s;
         assert!(((o.equilibrium[0] - o.equilibrium[1]) - (base.L_s - sag)).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn step_peaks_and_comfort_of_a_sweep_are_those_of_each_case_run_directly() {
+    let design = Design::new(
+        vec![
+            Factor::new("c_s", 800.0, 3000.0).unwrap(),
+            Factor::new("k_s", 15e3, 30e3).unwrap(),
+        ],
+        Sampling::Sobol { count: 4, seed: 1 },
+    )
+    .unwrap();
+    let base = QuarterCar.params();
+    let step = SweepStep {
+        input: 0,
+        height: 0.05,
+        t_end: 3.0,
+        samples: 3000,
+    };
+    let ride = |road| ComfortOptions {
+        point: "chassis".into(),
+        road,
+        speed: 10.0,
+        delays: vec![0.0],
+        samples: 2,
+        ..ComfortOptions::default()
+    };
+    let options = |road| SweepOptions {
+        step: Some(step.clone()),
+        comfort: Some(SweepComfort {
+            options: ride(road),
+            wheelbase: None,
+        }),
+        ..SweepOptions::default()
+    };
+    let b = sweep(
+        &QuarterCar,
+        &base,
+        &design,
+        0..4,
+        &options(RoadClass::B),
+        &|_| {},
+    )
+    .unwrap();
+    let c = sweep(
+        &QuarterCar,
+        &base,
+        &design,
+        0..4,
+        &options(RoadClass::C),
+        &|_| {},
+    )
+    .unwrap();
+    for (rb, rc) in b.iter().zip(&c) {
+        let (ob, oc) = (rb.outcome.as_ref().unwrap(), rc.outcome.as_ref().unwrap());
+        let mut p = base.clone();
+        p.set("c_s", rb.values[0]).unwrap();
+        p.set("k_s", rb.values[1]).unwrap();
+        let eq = find_equilibrium(&QuarterCar, &p, &EquilibriumOptions::default()).unwrap();
+        let lin = Linearization::at_equilibrium(&QuarterCar, &p, &eq).unwrap();
+        assert_eq!(ob.step_peaks.len(), 2);
+        for (k, peak) in ob.step_peaks.iter().enumerate() {
+            let mut output = vec![0.0; 2];
+            output[k] = 1.0;
+            let direct = step_peak_value(
+                &lin,
+                &StepPeakOptions {
+                    input: 0,
+                    height: step.height,
+                    output,
+                    t_end: step.t_end,
+                    samples: step.samples,
+                },
+            )
+            .unwrap();
+            assert_eq!((peak.value, peak.time), (direct.value, direct.time));
+            // Both masses settle a step height up; the underdamped body mode overshoots.
+            assert!(peak.value > step.height && peak.time > 0.0, "{peak:?}");
+        }
+        let points = PointJacobian::of(&QuarterCar, &p, &eq.q).unwrap();
+        let direct = comfort(&lin, &points, &ride(RoadClass::B)).unwrap();
+        let cb = ob.comfort.unwrap();
+        assert_eq!((cb.weighted_rms, cb.rms), (direct.weighted_rms, direct.rms));
+        // ISO 8608: class C has four times class B's spectrum, so twice its RMS values.
+        let cc = oc.comfort.unwrap();
+        assert!((cc.weighted_rms / cb.weighted_rms - 2.0).abs() < 1e-6);
+        assert!((cc.rms / cb.rms - 2.0).abs() < 1e-6);
+    }
+    // A wheelbase needs two inputs; the quarter car has one: every case says so, and the sweep
+    // goes on.
+    let wrong = SweepOptions {
+        comfort: Some(SweepComfort {
+            options: ride(RoadClass::B),
+            wheelbase: Some(("chassis".into(), "wheel".into())),
+        }),
+        ..SweepOptions::default()
+    };
+    let results = sweep(&QuarterCar, &base, &design, 0..4, &wrong, &|_| {}).unwrap();
+    for r in &results {
+        let e = r.outcome.as_ref().unwrap_err();
+        assert!(
+            e.contains("the ride comfort") && e.contains("two inputs"),
+            "{e}"
+        );
     }
 }
 

@@ -17,16 +17,20 @@
 //! (empty, or why the case failed), `q0_COORD [SI unit]` (equilibrium), `mode_r_hz` (modes),
 //! `mode_r_zeta` (damping: modal damping ratios of the undamped modes), `pole_r_hz`,
 //! `pole_r_zeta` (poles: natural frequency and damping ratio of the exact damped poles), `r` up
-//! to the degrees of freedom, empty where a case has fewer. With the default results the table
-//! is that of [`mbody::core::sweep::write_csv`] byte for byte.
+//! to the degrees of freedom, empty where a case has fewer, `step_peak_COORD [SI unit]`,
+//! `step_time_COORD [s]` (steps: the signed peak of each coordinate's ideal-step response and its
+//! time), `a_w [m/s^2]`, `rms [m/s^2]` (comfort: ISO 2631-1 weighted and unweighted RMS
+//! acceleration of a point on an ISO 8608 road). With the default results the table is that of
+//! [`mbody::core::sweep::write_csv`] byte for byte. The sidecar records the SHA-256 of the model
+//! file's bytes, so a table is never resumed or merged from another model text.
 
 use crate::args::{Parsed, Usage, rest, set_pair, split_flag};
 use crate::exit::{Code, Stdout, error_line};
 use crate::report::{load, pins};
 use crate::table::{self, Rows};
 use mbody::core::design::{Design, Factor, Sampling};
-use mbody::core::sweep::{CaseResult, SweepOptions, sweep};
-use mbody::core::{EquilibriumOptions, Model, ModelInfo, Parameters};
+use mbody::core::sweep::{CaseResult, SweepComfort, SweepOptions, SweepStep, sweep};
+use mbody::core::{ComfortOptions, EquilibriumOptions, Model, ModelInfo, Parameters, RoadClass};
 use serde_json::{Map, Value, json};
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
@@ -38,22 +42,25 @@ use std::time::{Duration, Instant};
 pub const SUMMARY: &str =
     "a design of cases over parameters, all cores, CSV and JSON; shards, resume, merge";
 
-const USAGE: &str = "mbody sweep FILE.mbd --vary NAME[=LO:HI[:N]]... [--sampling grid|halton|lhs|mc] \
-                     [--cases N] [--seed S] [--results LIST] [--set NAME=VALUE]... [--pin NAME]... \
-                     [--threads N] [--shard I/N] [--out FILE.csv [--resume]] [--json]\n       \
+const USAGE: &str = "mbody sweep FILE.mbd --vary NAME[=LO:HI[:N]]... [--sampling grid|halton|sobol|lhs|mc] \
+                     [--cases N] [--seed S] [--results LIST] [--step INPUT=HEIGHT] [--t-end T] \
+                     [--comfort POINT [--road X] [--speed V] [--wheelbase F,R]] \
+                     [--set NAME=VALUE]... [--pin NAME]... [--threads N] [--shard I/N] [--out FILE.csv [--resume]] [--json]\n       \
                      mbody sweep --merge FILE.csv... [--out FILE.csv]";
 
 /// `mbody sweep --help`.
 pub const HELP: &str = "\
 Runs a design of cases over parameters of a model file: each case sets its factors' values,
 checks that they describe a physical model, and computes the static equilibrium, the
-undamped modes and their damping ratios and, with --results poles, the exact damped poles.
+undamped modes and their damping ratios and, with --results, the exact damped poles, the
+peaks of a step response and the ride comfort.
 A case that fails records its error and the sweep goes on. Cases run on every core; a case
 is a pure function of the design, its seed and its index.
 
-usage: mbody sweep FILE.mbd --vary NAME[=LO:HI[:N]]... [--sampling grid|halton|lhs|mc]
-                   [--cases N] [--seed S] [--results LIST] [--set NAME=VALUE]...
-                   [--pin NAME]... [--threads N] [--shard I/N] [--out FILE.csv [--resume]]
+usage: mbody sweep FILE.mbd --vary NAME[=LO:HI[:N]]... [--sampling grid|halton|sobol|lhs|mc]
+                   [--cases N] [--seed S] [--results LIST] [--step INPUT=HEIGHT]
+                   [--t-end T] [--comfort POINT [--road X] [--speed V] [--wheelbase F,R]]
+                   [--set NAME=VALUE]... [--pin NAME]... [--threads N] [--shard I/N] [--out FILE.csv [--resume]]
                    [--json]
        mbody sweep --merge FILE.csv... [--out FILE.csv]
 
@@ -61,11 +68,22 @@ options:
   --vary NAME=LO:HI[:N]  a factor over [LO, HI] (SI), with N levels in a grid (default 5);
                          `--vary NAME` takes the range the model file declares (in [lo, hi])
   --sampling S           grid (full factorial, the default), halton (the Halton sequence,
-                         extensible), lhs (Latin hypercube), mc (Monte Carlo)
-  --cases N              the number of cases of halton, lhs and mc
-  --seed S               the seed of lhs and mc (default 0)
+                         extensible), sobol (the Owen-scrambled Sobol sequence, extensible,
+                         up to 65536 cases and 256 factors), lhs (Latin hypercube), mc
+                         (Monte Carlo)
+  --cases N              the number of cases of halton, sobol, lhs and mc
+  --seed S               the seed of sobol (below 2^32), lhs and mc (default 0)
   --results LIST         comma-separated groups of columns: equilibrium, modes, damping,
-                         poles (default modes,damping)
+                         poles, steps, comfort (default modes,damping)
+  --step INPUT=HEIGHT    steps: the input that steps and its height, SI (default the first
+                         input, 0.1)
+  --t-end T              steps: the window of the step response, s (default 3)
+  --comfort POINT        comfort: the point whose vertical acceleration is weighted (ISO
+                         2631-1 Wk, 0.5 to 80 Hz); needed for comfort
+  --road X               comfort: the ISO 8608 road class, A to E (default B)
+  --speed V              comfort: the speed, m/s (default 5)
+  --wheelbase F,R        comfort: the front and rear points whose horizontal distance at each
+                         case's equilibrium delays the second of two inputs
   --set NAME=VALUE       a parameter of every case, SI (a factor overrides it)
   --pin NAME             hold a coordinate in the equilibrium search (a rolling wheel's
                          angle), repeatable
@@ -84,7 +102,11 @@ options:
 
 The columns: case, each factor `NAME [SI unit]`, error (empty, or why the case failed), then
 q0_COORD [SI unit] (equilibrium), mode_r_hz (modes), mode_r_zeta (damping), pole_r_hz and
-pole_r_zeta (poles), r up to the degrees of freedom, empty where a case has fewer. The
+pole_r_zeta (poles), r up to the degrees of freedom, empty where a case has fewer, then
+step_peak_COORD [SI unit] and step_time_COORD [s] (steps: the signed largest deviation of each
+coordinate after an ideal step and its time), a_w [m/s^2] and rms [m/s^2] (comfort: the
+weighted and the unweighted RMS acceleration). The .json beside a table records the model
+file's SHA-256; --resume and --merge refuse a table of another model text. The
 shards' tables concatenated in shard order without their headers are the table of one run.
 A progress line goes to standard error when it is a terminal.
 
@@ -108,6 +130,7 @@ struct Vary {
 enum Kind {
     Grid,
     Halton,
+    Sobol,
     Lhs,
     Mc,
 }
@@ -119,7 +142,34 @@ struct Results {
     modes: bool,
     damping: bool,
     poles: bool,
+    steps: bool,
+    comfort: bool,
 }
+
+/// The step response and the ride comfort of `--results steps,comfort`.
+#[derive(Debug, Clone, PartialEq)]
+struct Response {
+    /// `--step NAME=HEIGHT`: the input and its step height (SI); `None`: the first input.
+    step: Option<(String, f64)>,
+    /// `--t-end T` (s).
+    t_end: f64,
+    /// `--comfort POINT`.
+    point: Option<String>,
+    /// `--road X`.
+    road: RoadClass,
+    /// `--speed V` (m/s).
+    speed: f64,
+    /// `--wheelbase FRONT,REAR`.
+    wheelbase: Option<(String, String)>,
+}
+
+/// The step height without `--step` (m, the study's), and the window without `--t-end` (s).
+const STEP_HEIGHT: f64 = 0.1;
+const T_END: f64 = 3.0;
+
+/// Sample intervals per second of the step window, where each peak is located before Newton's
+/// refinement.
+const PEAK_SAMPLES_PER_S: f64 = 1000.0;
 
 /// The options of one run of a design.
 #[derive(Debug)]
@@ -130,6 +180,7 @@ pub struct Run {
     cases: Option<usize>,
     seed: Option<u64>,
     results: Results,
+    response: Response,
     set: Vec<(String, f64)>,
     pin: Vec<String>,
     threads: Option<usize>,
@@ -244,6 +295,8 @@ fn results(text: &str) -> Result<Results, Usage> {
         modes: false,
         damping: false,
         poles: false,
+        steps: false,
+        comfort: false,
     };
     for g in text.split(',').map(str::trim) {
         match g {
@@ -251,10 +304,12 @@ fn results(text: &str) -> Result<Results, Usage> {
             "modes" => r.modes = true,
             "damping" => r.damping = true,
             "poles" => r.poles = true,
+            "steps" => r.steps = true,
+            "comfort" => r.comfort = true,
             other => {
                 return Err(wrong(format!(
                     "--results: no group `{other}`: the groups are equilibrium, modes, damping, \
-                     poles"
+                     poles, steps, comfort"
                 )));
             }
         }
@@ -271,6 +326,8 @@ impl Options {
         let (mut kind, mut cases, mut seed, mut res) = (None, None, None, None);
         let (mut threads, mut shard_spec, mut out) = (None, None, None);
         let (mut resume, mut json, mut merge) = (false, false, false);
+        let (mut step, mut t_end, mut point, mut road, mut speed, mut wheelbase) =
+            (None, None, None, None, None, None);
         while let Some(a) = args.next() {
             let (flag, inline) = split_flag(&a, &["--set", "--vary"]);
             let mut value = |name: &str| {
@@ -290,16 +347,11 @@ impl Options {
                         "halton" => Kind::Halton,
                         "lhs" => Kind::Lhs,
                         "mc" => Kind::Mc,
-                        "sobol" => {
-                            return Err(wrong(
-                                "--sampling: the designs have no Sobol sequence; halton is the \
-                                 extensible low-discrepancy sequence, lhs the stratified sample",
-                            ));
-                        }
+                        "sobol" => Kind::Sobol,
                         other => {
                             return Err(wrong(format!(
                                 "--sampling: no sampling `{other}`: the samplings are grid, \
-                                 halton, lhs and mc"
+                                 halton, sobol, lhs and mc"
                             )));
                         }
                     });
@@ -318,6 +370,54 @@ impl Options {
                 "--threads" => threads = Some(count(&value("--threads")?, "--threads")?),
                 "--shard" => shard_spec = Some(shard(&value("--shard")?)?),
                 "--out" => out = Some(PathBuf::from(value("--out")?)),
+                "--step" => {
+                    let v = value("--step")?;
+                    let (name, h) = set_pair(&v)
+                        .map_err(|_| wrong(format!("--step needs INPUT=HEIGHT, got `{v}`")))?;
+                    step = Some((name, h));
+                }
+                "--t-end" => {
+                    let t = number(&value("--t-end")?, "--t-end")?;
+                    if t <= 0.0 {
+                        return Err(wrong(format!("--t-end needs a positive time, got {t}")));
+                    }
+                    t_end = Some(t);
+                }
+                "--comfort" => point = Some(value("--comfort")?),
+                "--road" => {
+                    road = Some(match value("--road")?.trim() {
+                        "A" => RoadClass::A,
+                        "B" => RoadClass::B,
+                        "C" => RoadClass::C,
+                        "D" => RoadClass::D,
+                        "E" => RoadClass::E,
+                        other => {
+                            return Err(wrong(format!(
+                                "--road: `{other}` is no ISO 8608 road class: use a letter A to E"
+                            )));
+                        }
+                    });
+                }
+                "--speed" => {
+                    let v = number(&value("--speed")?, "--speed")?;
+                    if v <= 0.0 {
+                        return Err(wrong(format!("--speed needs a positive speed, got {v}")));
+                    }
+                    speed = Some(v);
+                }
+                "--wheelbase" => {
+                    let v = value("--wheelbase")?;
+                    match v.split_once(',') {
+                        Some((f, r)) if !f.trim().is_empty() && !r.trim().is_empty() => {
+                            wheelbase = Some((f.trim().to_string(), r.trim().to_string()));
+                        }
+                        _ => {
+                            return Err(wrong(format!(
+                                "--wheelbase needs FRONT,REAR, two point names, got `{v}`"
+                            )));
+                        }
+                    }
+                }
                 "--resume" | "--json" | "--merge" if inline.is_some() => {
                     return Err(wrong(format!("{flag} takes no value")));
                 }
@@ -327,8 +427,9 @@ impl Options {
                 o if o.starts_with('-') && o != "-" => {
                     return Err(wrong(format!(
                         "unknown option `{o}`: the options are --vary, --sampling, --cases, \
-                         --seed, --results, --set, --pin, --threads, --shard, --out, --resume, \
-                         --json, --merge, --help"
+                         --seed, --results, --step, --t-end, --comfort, --road, --speed, \
+                         --wheelbase, --set, --pin, --threads, --shard, --out, --resume, --json, \
+                         --merge, --help"
                     )));
                 }
                 f => files.push(PathBuf::from(f)),
@@ -342,6 +443,12 @@ impl Options {
                 || cases.is_some()
                 || seed.is_some()
                 || res.is_some()
+                || step.is_some()
+                || t_end.is_some()
+                || point.is_some()
+                || road.is_some()
+                || speed.is_some()
+                || wheelbase.is_some()
                 || threads.is_some()
                 || shard_spec.is_some()
                 || resume
@@ -372,7 +479,7 @@ impl Options {
             Kind::Grid => {
                 if cases.is_some() {
                     return Err(wrong(
-                        "--cases is for halton, lhs and mc: a grid has the product of its \
+                        "--cases is for halton, sobol, lhs and mc: a grid has the product of its \
                          factors' levels (--vary NAME=LO:HI:N)",
                     ));
                 }
@@ -390,9 +497,35 @@ impl Options {
                 }
             }
         }
-        if seed.is_some() && !matches!(kind, Kind::Lhs | Kind::Mc) {
+        if seed.is_some() && !matches!(kind, Kind::Sobol | Kind::Lhs | Kind::Mc) {
             return Err(wrong(
-                "--seed is for lhs and mc: grid and halton designs are not random",
+                "--seed is for sobol, lhs and mc: grid and halton designs are not random",
+            ));
+        }
+        let results = res.unwrap_or(Results {
+            equilibrium: false,
+            modes: true,
+            damping: true,
+            poles: false,
+            steps: false,
+            comfort: false,
+        });
+        if !results.steps && (step.is_some() || t_end.is_some()) {
+            return Err(wrong(
+                "--step and --t-end are for the step peaks: add steps to --results",
+            ));
+        }
+        if !results.comfort
+            && (point.is_some() || road.is_some() || speed.is_some() || wheelbase.is_some())
+        {
+            return Err(wrong(
+                "--comfort, --road, --speed and --wheelbase are for the ride comfort: add \
+                 comfort to --results",
+            ));
+        }
+        if results.comfort && point.is_none() {
+            return Err(wrong(
+                "--results comfort needs --comfort POINT, the point whose acceleration is weighted",
             ));
         }
         if resume && out.is_none() {
@@ -404,12 +537,15 @@ impl Options {
             kind,
             cases,
             seed,
-            results: res.unwrap_or(Results {
-                equilibrium: false,
-                modes: true,
-                damping: true,
-                poles: false,
-            }),
+            results,
+            response: Response {
+                step,
+                t_end: t_end.unwrap_or(T_END),
+                point,
+                road: road.unwrap_or(RoadClass::B),
+                speed: speed.unwrap_or(5.0),
+                wheelbase,
+            },
             set,
             pin,
             threads,
@@ -484,6 +620,18 @@ impl Columns {
                 push(format!("pole_{k}_zeta"), "1", format!("pole_{k}_zeta"));
             }
         }
+        if r.steps {
+            for s in &info.coordinates {
+                let peak = format!("step_peak_{}", s.name);
+                push(peak.clone(), &s.si_unit, format!("{peak} [{}]", s.si_unit));
+                let time = format!("step_time_{}", s.name);
+                push(time.clone(), "s", format!("{time} [s]"));
+            }
+        }
+        if r.comfort {
+            push("a_w".into(), "m/s^2", "a_w [m/s^2]".into());
+            push("rms".into(), "m/s^2", "rms [m/s^2]".into());
+        }
         c
     }
 
@@ -518,10 +666,98 @@ impl Columns {
                         row.push(num(p.map(|p| p.1)));
                     }
                 }
+                if r.steps {
+                    for k in 0..n {
+                        let p = o.step_peaks.get(k);
+                        row.push(num(p.map(|p| p.value)));
+                        row.push(num(p.map(|p| p.time)));
+                    }
+                }
+                if r.comfort {
+                    row.push(num(o.comfort.map(|c| c.weighted_rms)));
+                    row.push(num(o.comfort.map(|c| c.rms)));
+                }
             }
         }
         row
     }
+}
+
+/// The step and comfort options of the sweep, their names checked against the model.
+fn responses(
+    info: &ModelInfo,
+    r: &Run,
+) -> Result<(Option<SweepStep>, Option<SweepComfort>), String> {
+    let rs = &r.response;
+    let names = |v: &[String]| v.join(", ");
+    let step = if r.results.steps {
+        let inputs: Vec<String> = info.inputs.iter().map(|s| s.name.clone()).collect();
+        let (input, height) = match &rs.step {
+            None if inputs.is_empty() => {
+                return Err("--results steps: the model has no inputs to step".into());
+            }
+            None => (0, STEP_HEIGHT),
+            Some((name, h)) => match inputs.iter().position(|i| i == name) {
+                Some(k) => (k, *h),
+                None => {
+                    return Err(format!(
+                        "--step: no input is named `{name}`; the inputs are: {}",
+                        names(&inputs)
+                    ));
+                }
+            },
+        };
+        Some(SweepStep {
+            input,
+            height,
+            t_end: rs.t_end,
+            samples: ((rs.t_end * PEAK_SAMPLES_PER_S).ceil() as usize).max(2),
+        })
+    } else {
+        None
+    };
+    let comfort = match (&rs.point, r.results.comfort) {
+        (Some(point), true) => {
+            let points: Vec<String> = info.points.iter().map(|p| p.name.clone()).collect();
+            for p in std::iter::once(point).chain(rs.wheelbase.iter().flat_map(|(f, b)| [f, b])) {
+                if !points.contains(p) {
+                    return Err(format!(
+                        "no point is named `{p}`; the points are: {}",
+                        names(&points)
+                    ));
+                }
+            }
+            let delays = match (info.inputs.len(), &rs.wheelbase) {
+                (1, None) => vec![0.0],
+                (1 | 2, Some(_)) => Vec::new(),
+                (m, None) => {
+                    return Err(format!(
+                        "--results comfort: the model has {m} inputs; for two (front and rear \
+                         road) give --wheelbase FRONT,REAR, the points whose horizontal distance \
+                         delays the rear"
+                    ));
+                }
+                (m, Some(_)) => {
+                    return Err(format!(
+                        "--wheelbase delays the second of two inputs; the model has {m}"
+                    ));
+                }
+            };
+            Some(SweepComfort {
+                options: ComfortOptions {
+                    point: point.clone(),
+                    road: rs.road,
+                    speed: rs.speed,
+                    delays,
+                    samples: 2,
+                    ..ComfortOptions::default()
+                },
+                wheelbase: rs.wheelbase.clone(),
+            })
+        }
+        _ => None,
+    };
+    Ok((step, comfort))
 }
 
 /// The sampling of the command line.
@@ -531,6 +767,7 @@ fn sampling(r: &Run) -> Sampling {
     match r.kind {
         Kind::Grid => Sampling::Grid(r.vary.iter().map(|v| v.levels.unwrap_or(5)).collect()),
         Kind::Halton => Sampling::Halton(n),
+        Kind::Sobol => Sampling::Sobol { count: n, seed },
         Kind::Lhs => Sampling::LatinHypercube { count: n, seed },
         Kind::Mc => Sampling::MonteCarlo { count: n, seed },
     }
@@ -547,6 +784,9 @@ fn meta(info: &ModelInfo, base: &[f64], design: &Design, run: &Run, columns: &Co
     let sampling = match design.sampling() {
         Sampling::Grid(levels) => json!({"kind": "grid", "levels": levels}),
         Sampling::Halton(n) => json!({"kind": "halton", "cases": n}),
+        Sampling::Sobol { count, seed } => {
+            json!({"kind": "sobol", "cases": count, "seed": seed})
+        }
         Sampling::LatinHypercube { count, seed } => {
             json!({"kind": "lhs", "cases": count, "seed": seed})
         }
@@ -567,7 +807,7 @@ fn meta(info: &ModelInfo, base: &[f64], design: &Design, run: &Run, columns: &Co
             })
         })
         .collect();
-    json!({
+    let mut meta = json!({
         "mbody_sweep": 1,
         "model": info.name,
         "parameters": parameters,
@@ -577,7 +817,27 @@ fn meta(info: &ModelInfo, base: &[f64], design: &Design, run: &Run, columns: &Co
         "cases": design.len(),
         "columns": columns,
         "shard": run.shard.map(|(i, n)| json!([i, n])),
-    })
+    });
+    let rs = &run.response;
+    if run.results.steps {
+        meta["step"] = json!({
+            "input": rs.step.as_ref().map_or_else(
+                || info.inputs.first().map(|s| s.name.clone()),
+                |s| Some(s.0.clone()),
+            ),
+            "height": rs.step.as_ref().map_or(STEP_HEIGHT, |s| s.1),
+            "t_end": rs.t_end,
+        });
+    }
+    if run.results.comfort {
+        meta["comfort"] = json!({
+            "point": rs.point,
+            "road": format!("{:?}", rs.road),
+            "speed": rs.speed,
+            "wheelbase": rs.wheelbase.as_ref().map(|(f, b)| json!([f, b])),
+        });
+    }
+    meta
 }
 
 /// The progress line on standard error, when it is a terminal and the sweep takes over a
@@ -709,15 +969,31 @@ fn run_design(r: &Run, out: &mut Stdout) -> Code {
         None => 0..design.len(),
     };
     let columns = Columns::new(info, &design, r.results);
-    let meta = meta(info, &base.values(), &design, r, &columns);
+    let text = match std::fs::read(&r.file) {
+        Ok(t) => t,
+        Err(e) => {
+            return fail(
+                Code::Usage,
+                format!("cannot read `{}`: {e}", r.file.display()),
+            );
+        }
+    };
+    let mut meta = meta(info, &base.values(), &design, r, &columns);
+    meta["model_sha256"] = json!(sha256(&text));
     let mut equilibrium = EquilibriumOptions::default();
     for name in &r.pin {
         equilibrium = equilibrium.pin(name);
     }
+    let (step, comfort) = match responses(info, r) {
+        Ok(s) => s,
+        Err(e) => return fail(Code::Usage, e),
+    };
     let options = SweepOptions {
         equilibrium,
         damped: r.results.poles,
         threads: r.threads,
+        step,
+        comfort,
     };
     let mut rows: Vec<(usize, Vec<String>)> = Vec::new();
     let mut resumed = false;
@@ -831,9 +1107,37 @@ fn run_design(r: &Run, out: &mut Stdout) -> Code {
     Code::Ok
 }
 
+/// The SHA-256 of a model file's bytes in hexadecimal, as `sha256sum` prints it.
+fn sha256(bytes: &[u8]) -> String {
+    use sha2::Digest;
+    sha2::Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+/// Why the sidecar `theirs` of `path` is of another model text than `ours` (of `what`), if it
+/// is.
+fn other_model(path: &Path, theirs: &Value, ours: &Value, what: &str) -> Option<String> {
+    let key = "model_sha256";
+    (theirs[key] != ours[key]).then(|| {
+        format!(
+            "`{}` was written from another model text than {what}: SHA-256 {}, not {}",
+            path.display(),
+            theirs[key].as_str().unwrap_or("not recorded"),
+            ours[key].as_str().unwrap_or("not recorded"),
+        )
+    })
+}
+
 /// The rows of a table to resume, checked against this sweep.
 fn previous(path: &Path, meta: &Value, header: &[String], cases: usize) -> Result<Rows, String> {
     let theirs = table::read_sidecar(path)?;
+    if let Some(e) = other_model(path, &theirs, meta, "this model file") {
+        return Err(format!(
+            "{e}: resume with the model file that began it, or write a new --out"
+        ));
+    }
     if theirs != *meta {
         return Err(format!(
             "`{}` holds another sweep (its `{}` differs from this command line's design, \
@@ -914,6 +1218,11 @@ fn merge(files: &[PathBuf], to: Option<&Path>, out: &mut Stdout) -> Code {
             .unwrap_or_default();
         let cases = meta["cases"].as_u64().unwrap_or(0) as usize;
         let this = table::design_of(&meta);
+        if let Some((d, _, _)) = &design
+            && let Some(e) = other_model(path, &meta, d, &format!("`{}`", files[0].display()))
+        {
+            return fail(Code::Usage, format!("--merge: {e}"));
+        }
         match &design {
             None => design = Some((this, header.clone(), cases)),
             Some((d, _, _)) if *d != this => {

@@ -5,10 +5,13 @@
 //! with their error, and bad command lines end with exit 2 and a message that names the fault.
 
 use mbody_compiler::EvaluatedModel;
-use mbody_core::EquilibriumOptions;
-use mbody_core::Model;
 use mbody_core::design::{Design, Factor, Sampling};
+use mbody_core::sensitivity::response::{StepPeakOptions, step_peak_value};
 use mbody_core::sweep::{SweepOptions, sweep, write_csv};
+use mbody_core::{
+    ComfortOptions, EquilibriumOptions, Linearization, Model, Parameters, PointJacobian, RoadClass,
+    comfort, find_equilibrium,
+};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 
@@ -72,8 +75,7 @@ fn library_csv(model: &EvaluatedModel, design: &Design, pins: &[&str]) -> String
     }
     let options = SweepOptions {
         equilibrium,
-        damped: false,
-        threads: None,
+        ..SweepOptions::default()
     };
     let results = sweep(
         model,
@@ -144,6 +146,33 @@ fn the_table_is_the_library_sweep_of_the_same_design() {
         &dir,
     ));
     assert_eq!(cli, library_csv(&model, &lhs, &[]));
+
+    let sobol = Design::new(
+        vec![
+            Factor::new("m_s", 200.0, 400.0).unwrap(),
+            Factor::new("c_s", 1e3, 2e3).unwrap(),
+        ],
+        Sampling::Sobol { count: 8, seed: 3 },
+    )
+    .unwrap();
+    let cli = ok(&mbody(
+        &[
+            "sweep",
+            &qc,
+            "--vary",
+            "m_s=200:400",
+            "--vary",
+            "c_s=1e3:2e3",
+            "--sampling",
+            "sobol",
+            "--cases",
+            "8",
+            "--seed",
+            "3",
+        ],
+        &dir,
+    ));
+    assert_eq!(cli, library_csv(&model, &sobol, &[]));
 
     // The mud bike rolls: its front tire's angle is pinned in each case's equilibrium.
     let mb = model_file("mudbike.mbd");
@@ -241,6 +270,143 @@ fn the_results_groups_hold_the_library_numbers() {
         units.contains(&("pole_2_hz".into(), "Hz".into())),
         "{units:?}"
     );
+}
+
+#[test]
+fn step_peaks_and_comfort_of_the_mud_bike_are_those_of_a_case_run_directly() {
+    let dir = scratch("responses");
+    let mb = model_file("mudbike.mbd");
+    let bike = evaluated(&mb);
+    let o = mbody(
+        &[
+            "sweep",
+            &mb,
+            "--vary",
+            "c_sus=2e3:8e3:2",
+            "--results",
+            "modes,steps,comfort",
+            "--step",
+            "u_F=0.05",
+            "--t-end",
+            "2",
+            "--comfort",
+            "rider",
+            "--road",
+            "C",
+            "--speed",
+            "4",
+            "--wheelbase",
+            "front_tire,rear_tire",
+            "--pin",
+            "th_tF",
+            "--json",
+        ],
+        &dir,
+    );
+    let json: serde_json::Value = serde_json::from_str(&ok(&o)).expect("JSON");
+    let info = bike.info();
+    let headers: Vec<&str> = json["sweep"]["columns"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["header"].as_str().unwrap())
+        .collect();
+    assert!(headers.contains(&"step_peak_beta [1]"), "{headers:?}");
+    assert!(headers.contains(&"step_peak_y_tF [m]"), "{headers:?}");
+    assert!(headers.contains(&"a_w [m/s^2]"), "{headers:?}");
+    let cases = json["cases"].as_array().unwrap();
+    assert_eq!(cases.len(), 2);
+    for c in cases {
+        assert!(c["error"].is_null(), "{c}");
+        // The same case, run directly through the library's analyses.
+        let mut p = bike.params();
+        p.set("c_sus", c["c_sus"].as_f64().unwrap()).unwrap();
+        let eq = find_equilibrium(&bike, &p, &EquilibriumOptions::default().pin("th_tF")).unwrap();
+        let lin = Linearization::at_equilibrium(&bike, &p, &eq).unwrap();
+        let n = info.dof();
+        for (k, coord) in info.coordinates.iter().enumerate() {
+            let mut output = vec![0.0; n];
+            output[k] = 1.0;
+            let peak = step_peak_value(
+                &lin,
+                &StepPeakOptions {
+                    input: 0,
+                    height: 0.05,
+                    output,
+                    t_end: 2.0,
+                    samples: 2000,
+                },
+            )
+            .unwrap();
+            let name = &coord.name;
+            assert_eq!(c[format!("step_peak_{name}")].as_f64(), Some(peak.value));
+            assert_eq!(c[format!("step_time_{name}")].as_f64(), Some(peak.time));
+        }
+        let points = PointJacobian::of(&bike, &p, &eq.q).unwrap();
+        let x = |name: &str| points.p0[2 * points.points.iter().position(|q| q == name).unwrap()];
+        let wheelbase = (x("front_tire") - x("rear_tire")).abs();
+        assert!(
+            wheelbase > 0.8 && wheelbase < 1.5,
+            "a bicycle's wheelbase: {wheelbase} m"
+        );
+        let ride = comfort(
+            &lin,
+            &points,
+            &ComfortOptions {
+                point: "rider".into(),
+                road: RoadClass::C,
+                speed: 4.0,
+                delays: vec![0.0, wheelbase / 4.0],
+                samples: 2,
+                ..ComfortOptions::default()
+            },
+        )
+        .unwrap();
+        assert_eq!(c["a_w"].as_f64(), Some(ride.weighted_rms));
+        assert_eq!(c["rms"].as_f64(), Some(ride.rms));
+    }
+    // The factor reaches the comfort: the two dampers give two values.
+    assert_ne!(cases[0]["a_w"], cases[1]["a_w"]);
+}
+
+#[test]
+fn a_table_of_another_model_text_is_neither_resumed_nor_merged() {
+    let dir = scratch("model-hash");
+    let model = dir.join("qc.mbd");
+    std::fs::copy(model_file("quarter_car.mbd"), &model).unwrap();
+    let qc = model.to_string_lossy().into_owned();
+    let args = design_args(&qc);
+    ok(&run_args(
+        &args,
+        &["--out", "a.csv", "--shard", "0/2"],
+        &dir,
+    ));
+    // The sidecar's hash is what `sha256sum` says of the file.
+    let side: serde_json::Value =
+        serde_json::from_str(&read(&dir.join("a.csv.json"))).expect("JSON");
+    if let Ok(o) = Command::new("sha256sum").arg(&model).output() {
+        let sum = text(&o.stdout);
+        let sum = sum.split_whitespace().next().expect("a digest");
+        assert_eq!(side["model_sha256"].as_str(), Some(sum));
+    }
+    // The same model with a comment more is another text.
+    let mut changed = read(&model);
+    changed.push_str("# a comment\n");
+    std::fs::write(&model, changed).unwrap();
+    let o = run_args(&args, &["--out", "a.csv", "--resume"], &dir);
+    let err = text(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("another model text"), "{err}");
+    ok(&run_args(
+        &args,
+        &["--out", "b.csv", "--shard", "1/2"],
+        &dir,
+    ));
+    let o = mbody(&["sweep", "--merge", "a.csv", "b.csv"], &dir);
+    let err = text(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("another model text"), "{err}");
+    assert!(o.stdout.is_empty());
 }
 
 /// The command line of a 10-case Halton design of the quarter car.
@@ -562,12 +728,89 @@ fn bad_command_lines_exit_2_with_what_is_wrong() {
         ),
         (&["sweep", &qc], "no factor given"),
         (
+            &["sweep", &qc, "--vary", "k_s=1:2", "--results", "comfort"],
+            "needs --comfort POINT",
+        ),
+        (
+            &["sweep", &qc, "--vary", "k_s=1:2", "--comfort", "chassis"],
+            "add comfort to --results",
+        ),
+        (
+            &[
+                "sweep",
+                &qc,
+                "--vary",
+                "k_s=1:2",
+                "--results",
+                "comfort",
+                "--comfort",
+                "nowhere",
+            ],
+            "no point is named `nowhere`",
+        ),
+        (
+            &[
+                "sweep",
+                &qc,
+                "--vary",
+                "k_s=1:2",
+                "--results",
+                "steps",
+                "--step",
+                "zz=0.1",
+            ],
+            "no input is named `zz`",
+        ),
+        (
+            &[
+                "sweep",
+                &qc,
+                "--vary",
+                "k_s=1:2",
+                "--results",
+                "comfort",
+                "--comfort",
+                "chassis",
+                "--road",
+                "F",
+            ],
+            "no ISO 8608 road class",
+        ),
+        (
             &["sweep", &qc, "--vary", "k_s=1:2", "--sampling", "lhs"],
             "--cases N",
         ),
         (
             &["sweep", &qc, "--vary", "k_s=1:2", "--sampling", "sobol"],
-            "Sobol",
+            "--cases N",
+        ),
+        (
+            &[
+                "sweep",
+                &qc,
+                "--vary",
+                "k_s=1:2",
+                "--sampling",
+                "sobol",
+                "--cases",
+                "65537",
+            ],
+            "at most 65536 cases, got 65537",
+        ),
+        (
+            &[
+                "sweep",
+                &qc,
+                "--vary",
+                "k_s=1:2",
+                "--sampling",
+                "sobol",
+                "--cases",
+                "8",
+                "--seed",
+                "4294967296",
+            ],
+            "from 0 to 4294967295, got 4294967296",
         ),
         (
             &["sweep", &qc, "--vary", "k_s=1:2", "--sampling", "x"],

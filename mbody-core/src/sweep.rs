@@ -5,7 +5,13 @@
 //! masses, positive definite `M`), and computes the static equilibrium, the linearization about
 //! it, the undamped modes (frequencies `ω_r/2π`, modal damping ratios `ζ_r = x_rᵀCx_r / 2ω_r` of
 //! the mass-normalized shapes) and the exact damped poles (natural frequencies `|λ|/2π` and
-//! damping ratios `−Re λ/|λ|` of the oscillatory pairs). A case that fails records its error and
+//! damping ratios `−Re λ/|λ|` of the oscillatory pairs), and on request the peaks of an ideal
+//! step response ([`step_peak_value`]: the signed largest deviation of every coordinate after a
+//! step of one input, located on a sample grid and refined by Newton's method, and its time) and
+//! the ISO 2631-1 ride comfort on an ISO 8608 road ([`comfort()`]: the weighted RMS acceleration
+//! `a_w` of a point and its unweighted RMS), the second input delayed by the wheelbase over the
+//! speed where the wheelbase is the horizontal distance of two points at the case's equilibrium.
+//! A case that fails records its error and
 //! the sweep goes on. Cases run in parallel on a rayon thread pool; each is a pure function of the
 //! design, its index and the base parameters, so a sweep gives the same numbers on one thread or
 //! many, and a shard ([`Design::shard`]) the same as the whole design restricted to it.
@@ -19,11 +25,14 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rayon::prelude::*;
 
+use crate::comfort::{ComfortOptions, comfort};
 use crate::design::Design;
 use crate::equilibrium::{EquilibriumOptions, find_equilibrium};
 use crate::linearize::Linearization;
 use crate::model::{Model, Parameters};
 use crate::modes::{ModeKind, damped_modes, undamped_modes};
+use crate::response::PointJacobian;
+use crate::sensitivity::response::{StepPeakOptions, step_peak_value};
 use crate::validate::validate_parameters;
 
 /// What a sweep computes, beyond the equilibrium and the undamped modes.
@@ -35,6 +44,53 @@ pub struct SweepOptions {
     pub damped: bool,
     /// Worker threads; `None`: one per core.
     pub threads: Option<usize>,
+    /// Also the peaks of a step response of every coordinate.
+    pub step: Option<SweepStep>,
+    /// Also the ride comfort.
+    pub comfort: Option<SweepComfort>,
+}
+
+/// The step response of [`SweepOptions::step`]: an ideal step of one input, followed over a
+/// window.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepStep {
+    /// The input that steps (its index).
+    pub input: usize,
+    /// The step height (the input's SI unit).
+    pub height: f64,
+    /// The end of the window (s).
+    pub t_end: f64,
+    /// Sample intervals over the window for locating each peak.
+    pub samples: usize,
+}
+
+/// The ride comfort of [`SweepOptions::comfort`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepComfort {
+    /// The point, road, speed, weighting and band; its delays are used as they are unless
+    /// `wheelbase` is given.
+    pub options: ComfortOptions,
+    /// The front and rear points whose horizontal distance `L` at the case's equilibrium makes
+    /// the delays `[0, L / v]` of a model with two inputs (front and rear road).
+    pub wheelbase: Option<(String, String)>,
+}
+
+/// The peak of one coordinate's step response.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CasePeak {
+    /// The time of the peak (s).
+    pub time: f64,
+    /// The signed deviation from equilibrium at the peak (SI).
+    pub value: f64,
+}
+
+/// The ride comfort of a case.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CaseComfort {
+    /// The ISO 2631-1 weighted RMS acceleration `a_w` (m/s²).
+    pub weighted_rms: f64,
+    /// The unweighted RMS acceleration over the band (m/s²).
+    pub rms: f64,
 }
 
 /// One undamped mode of a case.
@@ -58,6 +114,10 @@ pub struct CaseOutputs {
     /// The oscillatory damped poles as (natural frequency Hz, damping ratio), ascending; empty
     /// unless [`SweepOptions::damped`].
     pub poles: Vec<(f64, f64)>,
+    /// The step-response peak of every coordinate; empty unless [`SweepOptions::step`].
+    pub step_peaks: Vec<CasePeak>,
+    /// The ride comfort, if [`SweepOptions::comfort`].
+    pub comfort: Option<CaseComfort>,
 }
 
 /// One case: its index, its factor values (SI) and its results or why there are none.
@@ -100,6 +160,32 @@ pub fn run_case<M: Model>(
         } else {
             Vec::new()
         };
+        let step_peaks = match &options.step {
+            None => Vec::new(),
+            Some(st) => (0..lin.dof())
+                .map(|k| {
+                    let mut output = vec![0.0; lin.dof()];
+                    output[k] = 1.0;
+                    let o = StepPeakOptions {
+                        input: st.input,
+                        height: st.height,
+                        output,
+                        t_end: st.t_end,
+                        samples: st.samples,
+                    };
+                    step_peak_value(&lin, &o)
+                        .map(|p| CasePeak {
+                            time: p.time,
+                            value: p.value,
+                        })
+                        .map_err(|e| format!("the step response: {e}"))
+                })
+                .collect::<Result<_, _>>()?,
+        };
+        let comfort = match &options.comfort {
+            None => None,
+            Some(c) => Some(case_comfort(model, &p, &lin, c)?),
+        };
         Ok(CaseOutputs {
             equilibrium: eq.q.clone(),
             modes: modes
@@ -112,6 +198,8 @@ pub fn run_case<M: Model>(
                 })
                 .collect(),
             poles,
+            step_peaks,
+            comfort,
         })
     })();
     CaseResult {
@@ -119,6 +207,46 @@ pub fn run_case<M: Model>(
         values,
         outcome,
     }
+}
+
+/// The ride comfort of one case at its linearization (see the module docs).
+fn case_comfort<M: Model>(
+    model: &M,
+    p: &M::Params,
+    lin: &Linearization,
+    c: &SweepComfort,
+) -> Result<CaseComfort, String> {
+    let fail = |e: String| format!("the ride comfort: {e}");
+    let points = PointJacobian::of(model, p, lin.q0.as_slice()).map_err(|e| fail(e.to_string()))?;
+    let mut options = c.options.clone();
+    if let Some((front, rear)) = &c.wheelbase {
+        let x = |name: &String| {
+            points
+                .points
+                .iter()
+                .position(|q| q == name)
+                .map(|k| points.p0[2 * k])
+                .ok_or_else(|| {
+                    fail(format!(
+                        "no point is named `{name}` (the wheelbase's); the points are: {}",
+                        points.points.join(", ")
+                    ))
+                })
+        };
+        if lin.inputs.len() != 2 {
+            return Err(fail(format!(
+                "a wheelbase delays the second of two inputs (front, rear); this model has {}",
+                lin.inputs.len()
+            )));
+        }
+        let wheelbase = (x(front)? - x(rear)?).abs();
+        options.delays = vec![0.0, wheelbase / options.speed];
+    }
+    let r = comfort(lin, &points, &options).map_err(|e| fail(e.to_string()))?;
+    Ok(CaseComfort {
+        weighted_rms: r.weighted_rms,
+        rms: r.rms,
+    })
 }
 
 /// Runs the cases `cases` of `design` in parallel, in index order; `progress` is called with
