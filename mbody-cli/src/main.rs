@@ -19,6 +19,8 @@ mod input;
 mod linearize;
 mod mat;
 mod npz;
+#[cfg(feature = "parquet")]
+mod parquet_table;
 mod report;
 mod sensitivity;
 mod serve;

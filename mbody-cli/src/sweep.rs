@@ -45,7 +45,8 @@ pub const SUMMARY: &str =
 const USAGE: &str = "mbody sweep FILE.mbd --vary NAME[=LO:HI[:N]]... [--sampling grid|halton|sobol|lhs|mc] \
                      [--cases N] [--seed S] [--results LIST] [--step INPUT=HEIGHT] [--t-end T] \
                      [--comfort POINT [--road X] [--speed V] [--wheelbase F,R]] \
-                     [--set NAME=VALUE]... [--pin NAME]... [--threads N] [--shard I/N] [--out FILE.csv [--resume]] [--json]\n       \
+                     [--set NAME=VALUE]... [--pin NAME]... [--threads N] [--shard I/N] \
+                     [--out FILE.csv [--resume]] [--parquet FILE] [--json]\n       \
                      mbody sweep --merge FILE.csv... [--out FILE.csv]";
 
 /// `mbody sweep --help`.
@@ -60,8 +61,8 @@ is a pure function of the design, its seed and its index.
 usage: mbody sweep FILE.mbd --vary NAME[=LO:HI[:N]]... [--sampling grid|halton|sobol|lhs|mc]
                    [--cases N] [--seed S] [--results LIST] [--step INPUT=HEIGHT]
                    [--t-end T] [--comfort POINT [--road X] [--speed V] [--wheelbase F,R]]
-                   [--set NAME=VALUE]... [--pin NAME]... [--threads N] [--shard I/N] [--out FILE.csv [--resume]]
-                   [--json]
+                   [--set NAME=VALUE]... [--pin NAME]... [--threads N] [--shard I/N]
+                   [--out FILE.csv [--resume]] [--parquet FILE] [--json]
        mbody sweep --merge FILE.csv... [--out FILE.csv]
 
 options:
@@ -92,6 +93,9 @@ options:
                          of case indices, for a Slurm job array or GNU parallel
   --out FILE.csv         write the table to FILE.csv and the design, columns and units to
                          FILE.csv.json (default: the table on standard output)
+  --parquet FILE         also write the table as an Apache Parquet file: typed columns named
+                         as the header without units, the units and the sweep's .json in its
+                         key-value metadata; the shards' files are one dataset
   --resume               keep the cases FILE.csv holds already (of the same design), drop an
                          unfinished last line, run the rest
   --json                 print the cases as one JSON object on standard output instead of
@@ -186,6 +190,7 @@ pub struct Run {
     threads: Option<usize>,
     shard: Option<(usize, usize)>,
     out: Option<PathBuf>,
+    parquet: Option<PathBuf>,
     resume: bool,
     json: bool,
 }
@@ -324,7 +329,7 @@ impl Options {
         let mut files = Vec::new();
         let (mut vary_list, mut set, mut pin) = (Vec::new(), Vec::new(), Vec::new());
         let (mut kind, mut cases, mut seed, mut res) = (None, None, None, None);
-        let (mut threads, mut shard_spec, mut out) = (None, None, None);
+        let (mut threads, mut shard_spec, mut out, mut parquet) = (None, None, None, None);
         let (mut resume, mut json, mut merge) = (false, false, false);
         let (mut step, mut t_end, mut point, mut road, mut speed, mut wheelbase) =
             (None, None, None, None, None, None);
@@ -370,6 +375,16 @@ impl Options {
                 "--threads" => threads = Some(count(&value("--threads")?, "--threads")?),
                 "--shard" => shard_spec = Some(shard(&value("--shard")?)?),
                 "--out" => out = Some(PathBuf::from(value("--out")?)),
+                "--parquet" => {
+                    let path = PathBuf::from(value("--parquet")?);
+                    if !cfg!(feature = "parquet") {
+                        return Err(wrong(
+                            "--parquet: this mbody was built without its `parquet` feature; \
+                             write the CSV table with --out",
+                        ));
+                    }
+                    parquet = Some(path);
+                }
                 "--step" => {
                     let v = value("--step")?;
                     let (name, h) = set_pair(&v)
@@ -428,8 +443,8 @@ impl Options {
                     return Err(wrong(format!(
                         "unknown option `{o}`: the options are --vary, --sampling, --cases, \
                          --seed, --results, --step, --t-end, --comfort, --road, --speed, \
-                         --wheelbase, --set, --pin, --threads, --shard, --out, --resume, --json, \
-                         --merge, --help"
+                         --wheelbase, --set, --pin, --threads, --shard, --out, --parquet, \
+                         --resume, --json, --merge, --help"
                     )));
                 }
                 f => files.push(PathBuf::from(f)),
@@ -451,6 +466,7 @@ impl Options {
                 || wheelbase.is_some()
                 || threads.is_some()
                 || shard_spec.is_some()
+                || parquet.is_some()
                 || resume
                 || json;
             if run_only {
@@ -551,6 +567,7 @@ impl Options {
             threads,
             shard: shard_spec,
             out,
+            parquet,
             resume,
             json,
         })))
@@ -1086,6 +1103,23 @@ fn run_design(r: &Run, out: &mut Stdout) -> Code {
         rows.sort_by_key(|(i, _)| *i);
         let path = r.out.as_deref().expect("a resumed table has a file");
         if let Err(e) = write_table(path, &columns.header, &rows) {
+            return fail(Code::Failed, e);
+        }
+    }
+    #[cfg(feature = "parquet")]
+    if let Some(path) = &r.parquet {
+        let mut sorted = rows.clone();
+        sorted.sort_by_key(|(i, _)| *i);
+        let factors = design.factors().len();
+        let written = crate::parquet_table::write(
+            path,
+            &columns.names,
+            &columns.units,
+            factors,
+            &sorted,
+            &meta,
+        );
+        if let Err(e) = written {
             return fail(Code::Failed, e);
         }
     }
