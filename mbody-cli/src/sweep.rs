@@ -175,6 +175,10 @@ const T_END: f64 = 3.0;
 /// refinement.
 const PEAK_SAMPLES_PER_S: f64 = 1000.0;
 
+/// The longest step window (s): its sample grid stays within
+/// [`mbody::core::sensitivity::response::MAX_PEAK_SAMPLES`].
+const MAX_T_END: f64 = 1000.0;
+
 /// The options of one run of a design.
 #[derive(Debug)]
 pub struct Run {
@@ -393,8 +397,11 @@ impl Options {
                 }
                 "--t-end" => {
                     let t = number(&value("--t-end")?, "--t-end")?;
-                    if t <= 0.0 {
-                        return Err(wrong(format!("--t-end needs a positive time, got {t}")));
+                    if t <= 0.0 || t > MAX_T_END {
+                        return Err(wrong(format!(
+                            "--t-end needs a time above 0 and at most {MAX_T_END} s (the peaks \
+                             are located on a 1 ms grid), got {t}"
+                        )));
                     }
                     t_end = Some(t);
                 }
@@ -745,8 +752,13 @@ fn responses(
                 }
             }
             let delays = match (info.inputs.len(), &rs.wheelbase) {
+                (0, _) => {
+                    return Err(
+                        "--results comfort: the model has no inputs, no road to ride".into(),
+                    );
+                }
                 (1, None) => vec![0.0],
-                (1 | 2, Some(_)) => Vec::new(),
+                (2, Some(_)) => Vec::new(),
                 (m, None) => {
                     return Err(format!(
                         "--results comfort: the model has {m} inputs; for two (front and rear \
