@@ -203,7 +203,7 @@ pub struct Run {
 #[derive(Debug)]
 pub enum Options {
     /// Run a design.
-    Run(Run),
+    Run(Box<Run>),
     /// Merge tables into `out` (standard output if `None`).
     Merge {
         /// The tables.
@@ -554,7 +554,7 @@ impl Options {
         if resume && out.is_none() {
             return Err(wrong("--resume needs --out FILE.csv, the table to resume"));
         }
-        Ok(Parsed::Run(Options::Run(Run {
+        Ok(Parsed::Run(Options::Run(Box::new(Run {
             file,
             vary: vary_list,
             kind,
@@ -577,7 +577,7 @@ impl Options {
             parquet,
             resume,
             json,
-        })))
+        }))))
     }
 }
 
