@@ -54,9 +54,9 @@ pub const HELP: &str = "\
 Runs a design of cases over parameters of a model file: each case sets its factors' values,
 checks that they describe a physical model, and computes the static equilibrium, the
 undamped modes and their damping ratios and, with --results, the exact damped poles, the
-peaks of a step response and the ride comfort.
-A case that fails records its error and the sweep goes on. Cases run on every core; a case
-is a pure function of the design, its seed and its index.
+peaks of a step response and the ride comfort. A case that fails records its error and the
+sweep goes on. Cases run on every core; a case is a pure function of the design, its seed
+and its index.
 
 usage: mbody sweep FILE.mbd --vary NAME[=LO:HI[:N]]... [--sampling grid|halton|sobol|lhs|mc]
                    [--cases N] [--seed S] [--results LIST] [--step INPUT=HEIGHT]
@@ -118,8 +118,8 @@ exit codes:
   0  done (failed cases are rows with their error)
   1  the model has errors, a merge misses cases, or a table could not be written
   2  the command line is wrong (an unknown option, parameter or coordinate, a range with
-     LO >= HI, N = 0, a shard that does not exist, a table of another design to resume or
-     merge), or the file cannot be read";
+     LO >= HI, N = 0, a shard that does not exist, a table of another design or model text
+     to resume or merge), or the file cannot be read";
 
 /// A factor as the command line gives it.
 #[derive(Debug, Clone, PartialEq)]
