@@ -194,6 +194,9 @@ pub struct Run {
     threads: Option<usize>,
     shard: Option<(usize, usize)>,
     out: Option<PathBuf>,
+    /// `--parquet FILE`; always `None` without the `parquet` feature, whose absence the parser
+    /// reports.
+    #[cfg_attr(not(feature = "parquet"), allow(dead_code))]
     parquet: Option<PathBuf>,
     resume: bool,
     json: bool,
