@@ -289,3 +289,45 @@ fn with_the_default_design_the_rest_moves_with_the_links_weight() {
         "the links' weight moves the rest: {largest}"
     );
 }
+
+/// Links three times shorter (both links and their pivots' distances from the swingarm's pivot):
+/// the same design, the links still pointing at the pivot at the design angle, so the loop
+/// closes at the same reference angles. The bordered Newton matrix then mixes the short links'
+/// small lever arms (m) with stiffnesses of 10⁵ N/m and unit rotations: a genuine singular value
+/// far below 1e-9 of the largest, which a rank cut-off on the unscaled matrix drops (the step
+/// then misses the loop and Newton stalls). The rest must be found, the loop closed to the
+/// constraint tolerance, and the balance of forces checked independently of the solver.
+#[test]
+fn with_links_three_times_shorter_the_rest_is_found() {
+    let mut p = Linkage.params();
+    for name in ["a_lo", "l_lo", "a_up", "l_up"] {
+        let v = p.get(name).unwrap();
+        p.set(name, v / 3.0).unwrap();
+    }
+    let eq = find_equilibrium(&Linkage, &p, &EquilibriumOptions::default())
+        .expect("the short-link linkage's equilibrium");
+    assert!(eq.constraint_residual < 1e-9, "{}", eq.constraint_residual);
+    // Independent check of the balance: Q_static = Φ_qᵀ λ by the model's own functions.
+    let n = eq.q.len();
+    let r = Linkage.info().equation_count();
+    let mut s = Linkage.scratch();
+    let mut qs = vec![0.0; n];
+    let u = vec![0.0; Linkage.info().inputs.len()];
+    Linkage
+        .static_forces(&p, &State::at_rest(0.0, &eq.q, &u), &mut s, &mut qs)
+        .unwrap();
+    let mut jac = vec![0.0; r * n];
+    Linkage
+        .constraint_jacobian(&p, &State::configuration(&eq.q), &mut s, &mut jac)
+        .unwrap();
+    let lambda = &eq.lambda;
+    for i in 0..n {
+        let joint: f64 = (0..r).map(|k| jac[k + i * r] * lambda[k]).sum();
+        assert!(
+            (qs[i] - joint).abs() < 1e-6 * (1.0 + qs[i].abs()),
+            "coordinate {i}: {} vs {}",
+            qs[i],
+            joint
+        );
+    }
+}

@@ -115,11 +115,21 @@ pub struct Assembly {
 }
 
 /// The minimum-norm solution of `A x = b` (SVD, singular values below `RANK_TOL` of the
-/// largest dropped).
-fn min_norm(a: DMatrix<f64>, b: &DVector<f64>) -> Option<DVector<f64>> {
+/// largest dropped), each equation (row of `A` and `b`) first scaled to a largest entry of 1:
+/// metres and radians made comparable for the rank decision, the solution of a consistent
+/// system unchanged.
+fn min_norm(mut a: DMatrix<f64>, b: &DVector<f64>) -> Option<DVector<f64>> {
+    let mut b = b.clone();
+    for (i, mut row) in a.row_iter_mut().enumerate() {
+        let big = row.amax();
+        if big > 0.0 {
+            row /= big;
+            b[i] /= big;
+        }
+    }
     let svd = a.svd(true, true);
     let eps = RANK_TOL * svd.singular_values.max();
-    svd.solve(b, eps).ok()
+    svd.solve(&b, eps).ok()
 }
 
 /// Assembles `q` and `qd` (given values, every coordinate) with the coordinates `held` at their

@@ -12,8 +12,8 @@
 //!
 //! with `Q_static` every static generalized force (not only `−∂V/∂q`), `Q_q = ∂Q/∂q` at rest and
 //! `G(λ) = ∂²(λᵀΦ)/∂q²` the geometric stiffness. The step solves `J Δ = −R` by least squares
-//! (SVD), which also takes a redundant constraint (a rank-deficient `Φ_q`) with the minimum-norm
-//! multipliers.
+//! (SVD of the equilibrated matrix, below), which also takes a redundant constraint (a
+//! rank-deficient `Φ_q`) with the minimum-norm multipliers.
 //!
 //! [`find_equilibrium`](crate::find_equilibrium) takes this iteration for every model with loops
 //! ([`bordered_newton`], with pins); [`Linearization`](crate::Linearization) reduces by
@@ -32,6 +32,20 @@
 //! coordinate. `K_r` is symmetric when every static force is a potential; otherwise
 //! [`ReducedLinearization::asymmetry`] says by how much, and [`ReducedLinearization::frequencies`]
 //! takes the general eigenproblem of `M_r⁻¹ K_r`.
+//!
+//! **Scaling before a rank decision.** A bordered matrix mixes units: stiffnesses (N/m, N m/rad),
+//! masses and inertias, and constraint rows in metres or radians with lever arms of any length.
+//! Its singular values then spread by the square of those ratios (a border of size `b` beside a
+//! block of size `k` has singular values near `b²/k`), so a cut-off relative to the largest
+//! singular value of the unscaled matrix drops genuine directions of a stiff model with short
+//! links. [`scaled_min_norm_solve`] first equilibrates the matrix, `A → D_r A D_c` with positive
+//! diagonal `D_r`, `D_c` that bring the largest entry of every row and column to 1 (Ruiz's
+//! iteration, *A scaling algorithm to equilibrate both rows and columns norms in matrices*,
+//! RAL-TR-2001-034), and only then cuts singular values below [`RANK_TOL`] of the largest. The
+//! solution `x = D_c y` of `(D_r A D_c) y = D_r b` is the same for a regular matrix; for a
+//! singular one it is the least-squares solution of least `|D_c⁻¹ x|`, the norm of the
+//! equilibrated unknowns (equal constraint rows keep equal scalings, so a duplicated joint still
+//! shares its multipliers evenly).
 
 use crate::error::AnalysisError;
 use crate::model::{Model, State};
@@ -40,6 +54,53 @@ use nalgebra::{DMatrix, DVector};
 /// Singular values of the scaled constraint Jacobian below this fraction of the largest count
 /// as zero: the constraint equations they belong to are dependent.
 const RANK_TOL: f64 = 1e-9;
+
+/// The sweeps of Ruiz's equilibration at most; each halves the logarithm of every row's and
+/// column's distance from a largest entry of 1, so a few suffice.
+const EQUILIBRATION_SWEEPS: usize = 20;
+
+/// `D_r` and `D_c` (module docs): after them every nonzero row and column of `D_r A D_c` has a
+/// largest entry within 1e-3 of 1 (or the sweeps ran out); a zero row or column keeps 1.
+fn equilibrate(a: &DMatrix<f64>) -> (DVector<f64>, DVector<f64>) {
+    let (m, n) = a.shape();
+    let (mut dr, mut dc) = (DVector::from_element(m, 1.0), DVector::from_element(n, 1.0));
+    for _ in 0..EQUILIBRATION_SWEEPS {
+        let (mut row, mut col) = (vec![0.0_f64; m], vec![0.0_f64; n]);
+        for j in 0..n {
+            for i in 0..m {
+                let v = (dr[i] * a[(i, j)] * dc[j]).abs();
+                row[i] = row[i].max(v);
+                col[j] = col[j].max(v);
+            }
+        }
+        let off = |v: &f64| *v > 0.0 && (v - 1.0).abs() > 1e-3;
+        if !row.iter().any(off) && !col.iter().any(off) {
+            break;
+        }
+        for (d, v) in dr.iter_mut().zip(&row) {
+            if *v > 0.0 {
+                *d /= v.sqrt();
+            }
+        }
+        for (d, v) in dc.iter_mut().zip(&col) {
+            if *v > 0.0 {
+                *d /= v.sqrt();
+            }
+        }
+    }
+    (dr, dc)
+}
+
+/// The least-squares solution of `A x = b` of least equilibrated norm, the rank decided on the
+/// equilibrated matrix (module docs); `None` when the SVD does not converge or `A` is zero.
+pub(crate) fn scaled_min_norm_solve(a: &DMatrix<f64>, b: &DVector<f64>) -> Option<DVector<f64>> {
+    let (dr, dc) = equilibrate(a);
+    let scaled = DMatrix::from_fn(a.nrows(), a.ncols(), |i, j| dr[i] * a[(i, j)] * dc[j]);
+    let svd = scaled.svd(true, true);
+    let eps = RANK_TOL * svd.singular_values.max();
+    let y = svd.solve(&b.component_mul(&dr), eps).ok()?;
+    Some(y.component_mul(&dc))
+}
 
 /// Refuses a model with closed loops for an `analysis` that treats the coordinates as
 /// independent ([`AnalysisError::ClosedLoops`]).
@@ -255,9 +316,7 @@ pub fn bordered_newton<M: Model>(
         for k in 0..r {
             rhs[nf + k] = -res.phi[k];
         }
-        let svd = a.svd(true, true);
-        let eps = RANK_TOL * svd.singular_values.max();
-        let step = svd.solve(&rhs, eps).map_err(|_| stuck())?;
+        let step = scaled_min_norm_solve(&a, &rhs).ok_or_else(stuck)?;
         let phi0 = merit(&res);
         let mut alpha = 1.0;
         let mut accepted = None;
@@ -310,9 +369,17 @@ pub fn null_space(jac: &[f64], r: usize, n: usize) -> DMatrix<f64> {
         return DMatrix::identity(n, n);
     }
     // The SVD of the n × n matrix Jᵀ J would square the condition; pad J to n rows instead.
+    // Each row scaled to a largest entry of 1 (metres and radians made comparable) leaves the
+    // null space as it is and puts the rank decision on comparable rows.
     let mut a = DMatrix::zeros(r.max(n), n);
     a.view_mut((0, 0), (r, n))
         .copy_from(&DMatrix::from_column_slice(r, n, jac));
+    for mut row in a.row_iter_mut() {
+        let big = row.amax();
+        if big > 0.0 {
+            row /= big;
+        }
+    }
     let svd = a.svd(false, true);
     let v_t = svd.v_t.expect("asked for");
     let largest = svd.singular_values.max();

@@ -11,8 +11,9 @@
 //! whose last terms are Baumgarte's stabilization: the constraint error obeys
 //! `Φ̈ + 2α Φ̇ + β² Φ = 0` instead of `Φ̈ = 0`, so drift decays (critically damped for
 //! `α = β`) rather than growing linearly; `α = β = 0` is the plain index-1 system. The system is
-//! solved by SVD, so a redundant constraint (a rank-deficient `Φ_q`) gives the minimum-norm
-//! multipliers.
+//! solved by SVD after equilibration ([`crate::constrained`]: the rank decided on comparable
+//! rows and columns, not on masses beside lever arms), so a redundant constraint (a
+//! rank-deficient `Φ_q`) gives the minimum-norm multipliers.
 //!
 //! **Projection.** After a step, [`project`] returns the configuration to `Φ = 0` and the rates
 //! to `Φ_q q̇ = 0` by the minimum-norm corrections of [`crate::assembly`] (nothing held): the
@@ -57,12 +58,11 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::assembly::{Assembly, Branch, TOGGLE_TOL, assemble};
-use crate::constrained::scaled_residual;
+use crate::constrained::{scaled_min_norm_solve, scaled_residual};
 use crate::divergence::Divergence;
 use crate::eigen::SmallLu;
 use crate::error::AnalysisError;
 use crate::model::{Model, State};
-use crate::partition::RANK_TOL;
 
 /// Baumgarte's stabilization rates (1/s): `Φ̈ + 2α Φ̇ + β² Φ = 0`.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -120,14 +120,10 @@ pub fn accelerations<M: Model>(
     for i in 0..r {
         rhs[n + i] = -gamma[i] - 2.0 * stab.alpha * rate[i] - stab.beta * stab.beta * phi[i];
     }
-    let svd = a.svd(true, true);
-    let eps = RANK_TOL * svd.singular_values.max();
-    let x = svd
-        .solve(&rhs, eps)
-        .map_err(|_| AnalysisError::EigenNoConvergence {
-            matrix: "bordered mass matrix",
-            size: n + r,
-        })?;
+    let x = scaled_min_norm_solve(&a, &rhs).ok_or(AnalysisError::EigenNoConvergence {
+        matrix: "bordered mass matrix",
+        size: n + r,
+    })?;
     if let Some((i, &v)) = x.iter().enumerate().find(|(_, v)| !v.is_finite()) {
         return Err(AnalysisError::NotFinite {
             what: "constrained acceleration",

@@ -167,7 +167,17 @@ fn balancing_multipliers<M: Model>(
     let qs = evaluate::static_forces(model, p, &State::at_rest(0.0, q0, u0), scratch)?;
     let mut jac = vec![0.0; r * n];
     model.constraint_jacobian(p, &State::configuration(q0), scratch, &mut jac)?;
-    let jt = DMatrix::from_column_slice(r, n, &jac).transpose();
+    // Each constraint row scaled to a largest entry of 1 (its multiplier by the inverse), so
+    // that the rank decision compares equations in metres with equations in radians.
+    let mut jt = DMatrix::from_column_slice(r, n, &jac).transpose();
+    let mut scale = vec![1.0; r];
+    for (k, mut col) in jt.column_iter_mut().enumerate() {
+        let big = col.amax();
+        if big > 0.0 {
+            col /= big;
+            scale[k] = big;
+        }
+    }
     let svd = jt.svd(true, true);
     let eps = crate::partition::RANK_TOL * svd.singular_values.max();
     let l = svd
@@ -176,7 +186,7 @@ fn balancing_multipliers<M: Model>(
             matrix: "transposed constraint Jacobian",
             size: n,
         })?;
-    Ok(l.iter().copied().collect())
+    Ok(l.iter().zip(&scale).map(|(l, s)| l / s).collect())
 }
 
 /// [`linearize`] with the multipliers of the loops given (`None`: those that balance the
