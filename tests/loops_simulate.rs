@@ -303,38 +303,100 @@ fn the_horst_link_bike_over_a_step_agrees_between_back_ends() {
     assert!(row.max() - row.min() > 0.01, "{}", row.max() - row.min());
 }
 
-/// A point mass held on a circle by a general constraint `x² + y² = l²`: its centre height `y`
-/// is the dependent coordinate, and a swing past the horizontal would take `y` onto its other
-/// branch `+√(l² − x²)`, so the run stops there, names `y`, and keeps the samples before.
+/// A point mass held on a circle by a general constraint `x² + y² = l²`: at the start its
+/// centre height `y` is the dependent coordinate, and near the horizontal `y` no longer fixes
+/// `x` (`∂Φ/∂y = 2y → 0`) while the constraint stays regular (`∂Φ/∂x = 2x`). The run goes on
+/// with `x` dependent: the mass climbs past the horizontal to the height its energy allows,
+/// `y_max = y_0 + v_0² / (2g)`, swings back down past the horizontal again, keeps its energy
+/// `m v²/2 + m g y` and stays on the circle, and the run completes.
 #[test]
-fn a_run_that_would_leave_the_branch_stops_and_says_so() {
-    let text = "model Circle \"a point mass on a circle\"\n\
-        param m = 1 kg\nparam l = 0.5 m\nparam g = 9.81 m/s^2\n\
-        coord x = 0.3 m\ncoord y = -0.4 m\ngravity g\n\
-        body bob {\n  mass m\n  inertia 0 [kg*m^2]\n  pose free(x, y)\n  angle 0\n}\n\
-        constraint rod x^2 + y^2 = l^2\n";
+fn a_pendulum_as_a_loop_swings_past_the_horizontal_on_another_partition() {
+    let model = circle();
+    let p = model.params();
+    let g = p.get("g").unwrap();
+    let road = RoadInput::new(Vec::new()).unwrap();
+    // 4 m/s along the circle: enough to climb past the horizontal (v² > 2 g 0.4), not over the
+    // top (v² < 2 g 0.9).
+    let options = tight(2.0, 1e-3);
+    let s = simulate(&model, &p, &[0.3, -0.4], &[3.2, 2.4], &road, &options).unwrap();
+    assert_eq!(s.outcome, Outcome::Completed, "{}", s.outcome);
+    let y = s.history.q.row(1);
+    let y_max = -0.4 + 16.0 / (2.0 * g);
+    assert!((y.max() - y_max).abs() < 1e-4, "{} vs {y_max}", y.max());
+    // Down past the horizontal again after the first climb.
+    let top = y.iter().position(|&v| v == y.max()).unwrap();
+    assert!(y.iter().skip(top).any(|&v| v < -0.1));
+    for k in 0..s.history.len() {
+        let (xd, yd) = (s.history.qd[(0, k)], s.history.qd[(1, k)]);
+        let energy = 0.5 * (xd * xd + yd * yd) + g * s.history.q[(1, k)];
+        let start = 0.5 * 16.0 - g * 0.4;
+        assert!(
+            (energy - start).abs() < 1e-6 * start.abs(),
+            "sample {k}: {energy} vs {start}"
+        );
+    }
+    loops_closed(&model, &p, &s);
+}
+
+/// A bead on two crossing wires, `x² − y² = 0`, sliding along `y = x` through the crossing:
+/// there `Φ_q = (2x, −2y)` vanishes, the two branches `y = x` and `y = −x` meet, and no choice
+/// of the dependent coordinate is regular. The run stops there as having left its branch,
+/// names the dependent coordinate and keeps the samples up to the step that crossed.
+#[test]
+fn a_run_through_a_crossing_of_branches_stops_and_says_so() {
+    let text = "model Crossing \"a bead on two crossing wires\"\n\
+        param m = 1 kg\n\
+        coord x = -0.1 m\ncoord y = -0.1 m\n\
+        body bead {\n  mass m\n  inertia 0 [kg*m^2]\n  pose free(x, y)\n  angle 0\n}\n\
+        constraint wires x^2 - y^2 = 0\n";
     let model = EvaluatedModel::compile(text).unwrap_or_else(|e| panic!("{:?}", e[0]));
     let p = model.params();
     let road = RoadInput::new(Vec::new()).unwrap();
-    // 4 m/s along the circle: enough to climb past the horizontal (v² > 2 g 0.4).
-    let options = tight(2.0, 1e-3);
-    let s = simulate(&model, &p, &[0.3, -0.4], &[3.2, 2.4], &road, &options).unwrap();
+    let s = simulate(
+        &model,
+        &p,
+        &[-0.1, -0.1],
+        &[1.0, 1.0],
+        &road,
+        &tight(0.2, 1e-3),
+    )
+    .unwrap();
     let Outcome::Stopped { time, reason } = &s.outcome else {
         panic!("{:?}", s.outcome)
     };
     let Divergence::BranchFlip { dependent, .. } = reason else {
         panic!("{reason:?}")
     };
-    assert_eq!(dependent, &["y".to_string()]);
+    assert_eq!(dependent.len(), 1);
     assert!(
         s.outcome.to_string().contains("other assembly branch"),
         "{}",
         s.outcome
     );
-    let y = s.history.q.row(1);
-    assert!(y.max() < 0.0 && y.max() > -0.01, "{}", y.max());
-    assert!(*time > 0.0 && *time < 0.5, "{time}");
+    // The crossing is at t = 0.1 s (no force: the bead keeps its speed).
+    assert!((*time - 0.1).abs() < 0.02, "{time}");
+    // The samples stop at the step that crossed, each on the wire it travelled, `y = x`.
+    let last = s.history.len() - 1;
+    assert!(
+        s.history.t[last] <= *time + 1e-12,
+        "{} vs {time}",
+        s.history.t[last]
+    );
+    for k in 0..=last {
+        let (x, y) = (s.history.q[(0, k)], s.history.q[(1, k)]);
+        assert!((x - y).abs() < 1e-9, "sample {k}: {x}, {y}");
+    }
     loops_closed(&model, &p, &s);
+}
+
+/// The point mass on a circle of `a_pendulum_as_a_loop_swings_past_the_horizontal_on_another_partition`.
+fn circle() -> EvaluatedModel {
+    let text = "model Circle \"a point mass on a circle\"\n\
+        param m = 1 kg\nparam l = 0.5 m\nparam g = 9.81 m/s^2\n\
+        coord x = 0.3 m\ncoord y = -0.4 m\ngravity g\n\
+        body bob {\n  mass m\n  inertia 0 [kg*m^2]\n  pose free(x, y)\n  angle 0\n}\n\
+        constraint rod x^2 + y^2 = l^2\n";
+    EvaluatedModel::compile(text).unwrap_or_else(|e| panic!("{:?}", e[0]))
 }
 
 /// A start that the loops cannot take is refused with the assembly's error, never integrated.

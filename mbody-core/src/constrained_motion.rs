@@ -49,11 +49,20 @@
 //!   norm). The residual of every sample is reported.
 //! - An ideal road step's impulse `J = ∂Q/∂u̇ e_j Y` changes the rates by
 //!   `[M Φ_qᵀ; Φ_q 0] [Δq̇; Λ] = [J; 0]`: the joints take their share of the impulse.
-//! - After every accepted step the dependent block of the start's partition is evaluated
+//! - After every accepted step the dependent block of the current partition is evaluated
 //!   ([`crate::assembly::Branch`]): where its determinant changes sign or vanishes (a toggle
-//!   position) the run stops with [`crate::Divergence::BranchFlip`]. The block is the start's:
-//!   a motion so large that those coordinates no longer fix the others (a pendulum's centre
-//!   height past the horizontal, say) is stopped too, and the stop names the coordinates.
+//!   position) the run stops with [`crate::Divergence::BranchFlip`], naming the dependent
+//!   coordinates. The partition starts as the start's and is chosen anew ([`crate::partition`])
+//!   where its row-scaled determinant has fallen below [`REPARTITION_BELOW`] and the new one's is
+//!   at least twice as large: a motion so large that the start's dependent coordinates no longer
+//!   fix the others (a pendulum's centre height near the horizontal, say) goes on with others,
+//!   the new block's sign taken at that configuration, where both blocks are regular and so on
+//!   the same branch. A real change of branch passes a configuration where `Φ_q` loses rank;
+//!   there every block's determinant vanishes, so none is twice as large, the block in use keeps
+//!   being checked, and its change of sign still stops the run. The test is on accepted steps:
+//!   a step that crosses from one block's good region past its singularity in one go (a
+//!   determinant from above [`REPARTITION_BELOW`] to the other sign) is stopped as a flip,
+//!   conservatively.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -63,6 +72,7 @@ use crate::divergence::Divergence;
 use crate::eigen::SmallLu;
 use crate::error::AnalysisError;
 use crate::model::{Model, State};
+use crate::partition::Partition;
 
 /// Baumgarte's stabilization rates (1/s): `Φ̈ + 2α Φ̇ + β² Φ = 0`.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -151,6 +161,10 @@ pub fn project<M: Model>(
 /// The row-scaled constraint residual (m or rad) to which [`LoopDynamics::project`] returns a
 /// configuration.
 pub const PROJECTION_TOL: f64 = 1e-12;
+
+/// The row-scaled determinant of the dependent block below which the simulation looks for a
+/// better partition (module docs); a well-chosen block has one near 1.
+pub const REPARTITION_BELOW: f64 = 0.5;
 
 /// The Gauss–Newton iterations of one projection before it counts as failed.
 const PROJECTION_ITERATIONS: usize = 8;
@@ -465,7 +479,8 @@ impl LoopDynamics {
     }
 
     /// The branch check at `q`: why the run stops, where the dependent block's determinant
-    /// has left the start's sign or reached a toggle position ([`crate::assembly`]).
+    /// has left the branch's sign or reached a toggle position ([`crate::assembly`]); where it
+    /// has not but is small, the partition is chosen anew (module docs).
     pub(crate) fn left_branch<M: Model>(
         &mut self,
         model: &M,
@@ -479,12 +494,45 @@ impl LoopDynamics {
             .partition
             .scaled_determinant(&self.jac, self.r)?;
         let toggle = determinant.abs() <= TOGGLE_TOL;
-        Ok(
-            (toggle || determinant * self.branch.sign < 0.0).then(|| Divergence::BranchFlip {
+        if toggle || determinant * self.branch.sign < 0.0 {
+            return Ok(Some(Divergence::BranchFlip {
                 determinant,
                 toggle,
                 dependent: self.branch.dependent.clone(),
-            }),
-        )
+            }));
+        }
+        if determinant.abs() < REPARTITION_BELOW {
+            self.repartition(model, determinant.abs())?;
+        }
+        Ok(None)
+    }
+
+    /// Takes the partition of `self.jac` where its block's row-scaled determinant is at least
+    /// twice `current` and it has as many independent equations (module docs).
+    fn repartition<M: Model>(&mut self, model: &M, current: f64) -> Result<(), AnalysisError> {
+        let names = model.info().coordinate_names();
+        let Ok(partition) = Partition::of(&self.jac, self.r, &names, &[]) else {
+            return Ok(());
+        };
+        if partition.equations.len() != self.rows.len()
+            || partition.dependent == self.branch.partition.dependent
+        {
+            return Ok(());
+        }
+        let determinant = partition.scaled_determinant(&self.jac, self.r)?;
+        if determinant.abs() >= 2.0 * current {
+            self.rows = partition.equations.clone();
+            self.lu_valid = false;
+            self.branch = Branch {
+                dependent: partition
+                    .dependent
+                    .iter()
+                    .map(|&i| names[i].clone())
+                    .collect(),
+                partition,
+                sign: determinant.signum(),
+            };
+        }
+        Ok(())
     }
 }
