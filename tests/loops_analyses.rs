@@ -3,12 +3,14 @@
 //! mechanism as a tree and against hand derivations.
 
 use mbody::core::assembly::{BranchCheck, assemble};
+use mbody::core::constrained::{ReducedLinearization, constrained_equilibrium};
 use mbody::core::stability::StaticVerdict;
 use mbody::core::{
     AnalysisError, EquilibriumOptions, Linearization, Model, Parameters, Profile, ResponseOptions,
     RoadInput, SampleGrid, SettledState, State, damped_modes, find_equilibrium, linear_response,
     settled_state, static_stability, undamped_modes,
 };
+use mbody_compiler::EvaluatedModel;
 
 mod pendulum {
     mbody::model!("models/pendulum.mbd");
@@ -402,4 +404,77 @@ fn the_sensitivities_refuse_a_loop_model() {
             .contains("does not take their constraint equations"),
         "{err}"
     );
+}
+
+/// A double pendulum of two point masses written as loops (`x₁² + y₁² = l²` and
+/// `(x₂ − x₁)² + (y₂ − y₁)² = l²`) with a generalized force `Q_x₂ = −k x₁` on the lower mass,
+/// pushed by the upper one's sideways position: a static force that is no potential, so the
+/// reduced stiffness is not symmetric and the modes take the general eigenproblem. Hand
+/// derivation in the angles `θ₁, θ₂` of the rods from the vertical, hanging straight down
+/// (`δx₁ = l δθ₁`, `δx₂ = l (δθ₁ + δθ₂)`, `δy = 0`):
+///
+/// ```text
+/// M = m l² [2 1; 1 1],   K = [2 m g l + k l²  0; k l²  m g l]
+/// ```
+///
+/// (the force's virtual work `−k x₁ δx₂ = −k l² θ₁ (δθ₁ + δθ₂)`), so `ω²` solves
+/// `ω⁴ m² l⁴ − (K₁₁ + 2 K₂₂ − K₂₁) m l² ω² + K₁₁ K₂₂ = 0` and the shape has
+/// `θ₂ / θ₁ = (K₁₁ − 2 m l² ω²) / (m l² ω²)`. Both the partitioned linearization's modes and
+/// the orthonormal reduction's eigenvalues agree, and the symmetric part of `K` alone would not.
+#[test]
+fn a_follower_force_on_a_loop_model_takes_the_general_eigenproblem() {
+    let text = "model Follower \"a double pendulum of point masses on rods, pushed sideways\"\n\
+        param m = 1 kg\nparam l = 1 m\nparam g = 9.81 m/s^2\nparam k = 5 N/m\n\
+        coord x1 = 0 m\ncoord y1 = -1 m\ncoord x2 = 0 m\ncoord y2 = -2 m\ngravity g\n\
+        body upper {\n  mass m\n  inertia 0 [kg*m^2]\n  pose free(x1, y1)\n  angle 0\n}\n\
+        body lower {\n  mass m\n  inertia 0 [kg*m^2]\n  pose free(x2, y2)\n  angle 0\n}\n\
+        constraint rod1 x1^2 + y1^2 = l^2\n\
+        constraint rod2 (x2 - x1)^2 + (y2 - y1)^2 = l^2\n\
+        generalized push on x2 -k * x1\n";
+    let model = EvaluatedModel::compile(text).unwrap_or_else(|e| panic!("{:?}", e[0]));
+    let p = model.params();
+    let (m, l, g, k) = (1.0, 1.0, 9.81, 5.0);
+    let (k11, k21, k22) = (2.0 * m * g * l + k * l * l, k * l * l, m * g * l);
+    let roots = |k21: f64, k12: f64| {
+        // det(K − w M) with M = m l² [2 1; 1 1]: (K₁₁ − 2a)(K₂₂ − a) − (K₁₂ − a)(K₂₁ − a), a = m l² w.
+        let (b, c) = (k11 + 2.0 * k22 - k21 - k12, k11 * k22 - k12 * k21);
+        let d = (b * b - 4.0 * c).sqrt();
+        let a = m * l * l;
+        [(b - d) / (2.0 * a), (b + d) / (2.0 * a)]
+    };
+    let exact = roots(k21, 0.0);
+    let symmetric = roots(k21 / 2.0, k21 / 2.0);
+    assert!((exact[0] - symmetric[0]).abs() > 1e-2 * exact[0]);
+
+    let e = find_equilibrium(&model, &p, &EquilibriumOptions::default()).unwrap();
+    assert!(
+        e.q.iter()
+            .zip([0.0, -1.0, 0.0, -2.0])
+            .all(|(a, b)| (a - b).abs() < 1e-10)
+    );
+    let lin = Linearization::at_equilibrium(&model, &p, &e).unwrap();
+    let map = lin.loops.as_ref().expect("a loop model");
+    assert!(map.asymmetry > 0.01, "{}", map.asymmetry);
+    let modes = undamped_modes(&lin).unwrap();
+    assert_eq!(modes.modes.len(), 2);
+    for (mode, w) in modes.modes.iter().zip(exact) {
+        assert!(
+            close(mode.omega_squared, w, 1e-9),
+            "{} vs {w}",
+            mode.omega_squared
+        );
+        let (x1, x2) = (mode.shape[0], mode.shape[2]);
+        let ratio = (x2 - x1) / x1;
+        let expected = (k11 - 2.0 * m * l * l * w) / (m * l * l * w);
+        assert!(close(ratio, expected, 1e-7), "{ratio} vs {expected}");
+        assert!(constraint_rate(&model, &p, &e.q, &mode.shape) < 1e-12);
+    }
+
+    let ce = constrained_equilibrium(&model, &p, &e.q, &[], 1e-10, 50).unwrap();
+    let red = ReducedLinearization::at(&model, &p, &ce, &[]).unwrap();
+    assert!(red.asymmetry() > 0.01);
+    let w = red.eigenvalues().unwrap();
+    for (a, b) in w.iter().zip(exact) {
+        assert!(close(*a, b, 1e-9), "{a} vs {b}");
+    }
 }
