@@ -12,7 +12,8 @@ use crate::diagnostics;
 use crate::exit::{Code, Stdout, error_line};
 use crate::input;
 use mbody::cli::Defaults;
-use mbody::study::{StepOptions, StudyOptions};
+use mbody::study::{KinematicOptions, ShockSpring, StepOptions, StudyOptions};
+use mbody_core::kinematics::Travel;
 use mbody_core::{Model, ModelInfo, validate_parameters};
 use std::path::{Path, PathBuf};
 
@@ -28,6 +29,14 @@ stability, undamped and damped modes, step responses (and the nonlinear run with
 and PNG) and the step histories (CSV), and prints a summary or, with --json, one JSON object.
 
 usage: mbody report FILE.mbd [OPTIONS]
+
+--kinematics frame=BODY,driver=COORDINATE,travel=FROM:TO:POSITIONS,axle=POINT,shock=EYE:EYE,
+             rate=PARAMETER,free-length=PARAMETER
+    the suspension's kinematic sweep about the equilibrium: BODY held as the bench's ground,
+    COORDINATE driven from FROM to TO (SI) in POSITIONS positions, the axle's path and wheel
+    travel, the shock's length between its eyes, motion and leverage ratios and the wheel
+    rate of its coil (rate N/m, free length m: parameters of the model); the drivetrain's
+    curves (anti-squat, chain growth) are for a study written in Rust
 
 `mbody report FILE.mbd --help` lists the options with that model's parameters. Defaults for a
 model file: steps of 0.05 m at 1, 5 and 10 m/s over 3 s at 1 ms, no pinned coordinate, no
@@ -48,8 +57,144 @@ exit codes:
 pub struct Options {
     /// The model file.
     file: PathBuf,
-    /// The arguments after the file, for [`mbody::cli::report`].
+    /// The arguments after the file but `--kinematics`, for [`mbody::cli::report`].
     args: Vec<String>,
+    /// The suspension's kinematic sweep of `--kinematics`.
+    kinematics: Option<KinematicOptions>,
+}
+
+/// The form of `--kinematics`, for its messages.
+const KINEMATICS_FORM: &str = "frame=BODY,driver=COORDINATE,travel=FROM:TO:POSITIONS,\
+axle=POINT,shock=EYE:EYE,rate=PARAMETER,free-length=PARAMETER";
+
+/// The keys of `--kinematics`, in the order of [`KINEMATICS_FORM`].
+const KINEMATICS_KEYS: [&str; 7] = [
+    "frame",
+    "driver",
+    "travel",
+    "axle",
+    "shock",
+    "rate",
+    "free-length",
+];
+
+/// The sweep of a `--kinematics` value (see [`HELP`]), or what is wrong with its form. The
+/// names are checked against the model by the study, which says which ones it has.
+pub fn kinematics(value: &str) -> Result<KinematicOptions, String> {
+    let mut found: [Option<&str>; 7] = [None; 7];
+    for part in value.split(',').map(str::trim) {
+        let Some((key, v)) = part.split_once('=') else {
+            return Err(format!(
+                "--kinematics: `{part}` is no KEY=VALUE; the form is {KINEMATICS_FORM}"
+            ));
+        };
+        let (key, v) = (key.trim(), v.trim());
+        let Some(k) = KINEMATICS_KEYS.iter().position(|x| *x == key) else {
+            return Err(format!(
+                "--kinematics: unknown key `{key}`; the keys are {}",
+                KINEMATICS_KEYS.join(", ")
+            ));
+        };
+        if v.is_empty() {
+            return Err(format!("--kinematics: `{key}` has no value"));
+        }
+        if found[k].replace(v).is_some() {
+            return Err(format!("--kinematics: `{key}` is given twice"));
+        }
+    }
+    let missing: Vec<&str> = KINEMATICS_KEYS
+        .iter()
+        .zip(&found)
+        .filter(|(_, v)| v.is_none())
+        .map(|(k, _)| *k)
+        .collect();
+    let [
+        Some(frame),
+        Some(driver),
+        Some(travel),
+        Some(axle),
+        Some(shock),
+        Some(rate),
+        Some(free),
+    ] = found
+    else {
+        return Err(format!(
+            "--kinematics: {} missing; the form is {KINEMATICS_FORM}",
+            missing.join(", ")
+        ));
+    };
+    let t: Vec<&str> = travel.split(':').map(str::trim).collect();
+    let number = |x: &str| x.parse::<f64>().ok().filter(|v| v.is_finite());
+    let travel = match t.as_slice() {
+        [from, to, positions] => match (number(from), number(to), positions.parse::<usize>()) {
+            (Some(from), Some(to), Ok(positions)) => Travel {
+                from,
+                to,
+                positions,
+            },
+            _ => {
+                return Err(format!(
+                    "--kinematics: travel needs FROM:TO:POSITIONS (the driver's first and last \
+                     values, SI, and a whole number of positions), got `{travel}`"
+                ));
+            }
+        },
+        _ => {
+            return Err(format!(
+                "--kinematics: travel needs FROM:TO:POSITIONS, got `{travel}`"
+            ));
+        }
+    };
+    let eyes = match shock
+        .split(':')
+        .map(str::trim)
+        .collect::<Vec<_>>()
+        .as_slice()
+    {
+        [a, b] if !a.is_empty() && !b.is_empty() => (a.to_string(), b.to_string()),
+        _ => {
+            return Err(format!(
+                "--kinematics: shock needs EYE:EYE (two point names), got `{shock}`"
+            ));
+        }
+    };
+    Ok(KinematicOptions {
+        frame: frame.to_string(),
+        driver: driver.to_string(),
+        travel,
+        axle: axle.to_string(),
+        shock: ShockSpring {
+            eyes,
+            rate: rate.to_string(),
+            free_length: free.to_string(),
+        },
+        chain: None,
+    })
+}
+
+/// Takes `--kinematics VALUE` (or `--kinematics=VALUE`) out of `args`: its sweep, or what is
+/// wrong (no value, given twice, a bad form).
+fn take_kinematics(args: &mut Vec<String>) -> Result<Option<KinematicOptions>, String> {
+    let mut out = None;
+    let mut i = 0;
+    while i < args.len() {
+        let (flag, inline) = crate::args::split_flag(&args[i], &["--set"]);
+        if flag != "--kinematics" {
+            // A `--set NAME=VALUE` pair is one option: its value is no flag.
+            i += if flag == "--set" { 2 } else { 1 };
+            continue;
+        }
+        args.remove(i);
+        let value = match inline {
+            Some(v) => v,
+            None if i < args.len() => args.remove(i),
+            None => return Err(format!("--kinematics needs {KINEMATICS_FORM}")),
+        };
+        if out.replace(kinematics(&value)?).is_some() {
+            return Err("--kinematics is given twice: one sweep per report".into());
+        }
+    }
+    Ok(out)
 }
 
 const USAGE: &str = "mbody report FILE.mbd [OPTIONS]";
@@ -76,7 +221,13 @@ impl Options {
             )),
             Some(_) => {
                 let file = PathBuf::from(args.remove(0));
-                Ok(crate::args::Parsed::Run(Options { file, args }))
+                let kinematics = take_kinematics(&mut args)
+                    .map_err(|m| crate::args::Usage::new("report", USAGE, m))?;
+                Ok(crate::args::Parsed::Run(Options {
+                    file,
+                    args,
+                    kinematics,
+                }))
             }
         }
     }
@@ -165,13 +316,9 @@ pub fn run(options: &Options, out: &mut Stdout) -> Code {
         Err(c) => return c,
     };
     let (mut text, mut errors) = (Vec::new(), Vec::new());
-    let c = mbody::cli::report(
-        &model,
-        &defaults(path),
-        &options.args,
-        &mut text,
-        &mut errors,
-    );
+    let mut defaults = defaults(path);
+    defaults.options.kinematics = options.kinematics.clone();
+    let c = mbody::cli::report(&model, &defaults, &options.args, &mut text, &mut errors);
     if !errors.is_empty() {
         error_line(String::from_utf8_lossy(&errors).trim_end());
     }
