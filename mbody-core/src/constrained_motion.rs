@@ -252,11 +252,9 @@ impl LoopDynamics {
         let (n, r) = (self.n, self.r);
         let size = n + self.rows.len();
         let a = &mut self.bordered;
-        a.fill(0.0);
-        for i in 0..n {
-            for j in 0..n {
-                a[i * size + j] = self.mass[i + j * n];
-            }
+        // M is symmetric: its column i (contiguous, column-major) is its row i.
+        for (i, column) in self.mass.chunks_exact(n).enumerate() {
+            a[i * size..i * size + n].copy_from_slice(column);
         }
         for (c, &row) in self.rows.iter().enumerate() {
             for j in 0..n {
@@ -264,6 +262,7 @@ impl LoopDynamics {
                 a[(n + c) * size + j] = v;
                 a[j * size + n + c] = v;
             }
+            a[(n + c) * size + n..(n + c + 1) * size].fill(0.0);
         }
         self.lu_valid = a.iter().all(|v| v.is_finite()) && self.lu.factor(a);
         self.lu_valid
