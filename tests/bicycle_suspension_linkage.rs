@@ -310,15 +310,24 @@ fn with_links_three_times_shorter_the_rest_is_found() {
     // Independent check of the balance: Q_static = Φ_qᵀ λ by the model's own functions.
     let n = eq.q.len();
     let r = Linkage.info().equation_count();
-    let mut s = Linkage.scratch();
     let mut qs = vec![0.0; n];
     let u = vec![0.0; Linkage.info().inputs.len()];
     Linkage
-        .static_forces(&p, &State::at_rest(0.0, &eq.q, &u), &mut s, &mut qs)
+        .static_forces(
+            &p,
+            &State::at_rest(0.0, &eq.q, &u),
+            &mut Linkage.scratch(),
+            &mut qs,
+        )
         .unwrap();
     let mut jac = vec![0.0; r * n];
     Linkage
-        .constraint_jacobian(&p, &State::configuration(&eq.q), &mut s, &mut jac)
+        .constraint_jacobian(
+            &p,
+            &State::configuration(&eq.q),
+            &mut Linkage.scratch(),
+            &mut jac,
+        )
         .unwrap();
     let lambda = &eq.lambda;
     for i in 0..n {
