@@ -10,7 +10,7 @@ mbody::model!(
     "model Fixed \"a mass on a fixed spring, every value written out\"
 coord y = 0.1 m \"height\"
 gravity 9.81 [m/s^2]
-body mass {
+body block {
   mass 2 [kg]
   inertia 0.01 [kg*m^2]
   pose free(0, y)
