@@ -25,6 +25,7 @@ use mbody_core::{
 };
 
 use crate::study::{ComfortStudy, StudyError, StudyOptions, run};
+use mbody_core::derivatives::ParameterDerivatives;
 
 /// What the example fixes: its name, the default output directory and the study options.
 #[derive(Debug, Clone, PartialEq)]
@@ -313,7 +314,7 @@ pub fn apply_sets<P: Parameters>(p: &mut P, sets: &[(String, f64)]) -> Result<()
 }
 
 /// Runs the example's command line (see the module docs); returns the exit code.
-pub fn main<M: Model>(
+pub fn main<M: ParameterDerivatives>(
     model: &M,
     defaults: &Defaults,
     args: &[String],
@@ -381,7 +382,7 @@ pub fn study_options(defaults: &StudyOptions, parsed: &Args) -> StudyOptions {
 }
 
 /// Runs the study's command line without `serve` (see the module docs); returns the exit code.
-pub fn report<M: Model>(
+pub fn report<M: ParameterDerivatives>(
     model: &M,
     defaults: &Defaults,
     args: &[String],

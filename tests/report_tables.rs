@@ -38,7 +38,7 @@ mbody::model!("models/cart_pendulum_inverted.mbd");
 mbody::model!("models/mudbike.mbd");
 
 /// The study with its step responses, its summary, its HTML report and its JSON.
-fn outputs<M: mbody::core::Model>(
+fn outputs<M: mbody::core::derivatives::ParameterDerivatives>(
     model: &M,
     p: &M::Params,
     options: &StudyOptions,

@@ -55,7 +55,11 @@ const COVERED: &[&str] = &[
 ];
 
 /// The generated `model` and the evaluated model of `file` through the same study.
-fn agree<M: Model>(model: &M, file: &str, options: &StudyOptions) -> Count {
+fn agree<M: mbody::core::derivatives::ParameterDerivatives>(
+    model: &M,
+    file: &str,
+    options: &StudyOptions,
+) -> Count {
     assert!(COVERED.contains(&file), "{file} is not in COVERED");
     let path = format!("{}/models/{file}", env!("CARGO_MANIFEST_DIR"));
     let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));

@@ -18,6 +18,7 @@ use std::time::Duration;
 
 use common::study::{SPEEDS, Y, zoo_options as options};
 use mbody::cli;
+use mbody::core::derivatives::ParameterDerivatives;
 use mbody::core::{AnalysisError, Model, Parameters};
 use mbody::serve::ServeOptions;
 use mbody::study::steps::NO_INPUTS;
@@ -50,7 +51,11 @@ fn out_dir(name: &str) -> PathBuf {
 
 /// The whole study of `model` with the command line's steps: run, step responses, files,
 /// JSON and summary, with the checks that hold for every model.
-fn whole_study<M: Model>(model: &M, p: &M::Params, options: &StudyOptions) -> (Study, Value) {
+fn whole_study<M: ParameterDerivatives>(
+    model: &M,
+    p: &M::Params,
+    options: &StudyOptions,
+) -> (Study, Value) {
     let name = &model.info().name;
     let study = run(model, p, options).unwrap_or_else(|e| panic!("{name}: {e}"));
     let dir = out_dir(name);
@@ -327,7 +332,7 @@ fn post(addr: SocketAddr, body: &str) -> (u16, Value) {
 
 /// The page of `model` answers a recomputation with its defaults and with `extra`
 /// parameters: 200, the same verdict as the study, every step case computed or with notes.
-fn page<M: Model + Sync + 'static>(
+fn page<M: ParameterDerivatives + Sync + 'static>(
     model: &'static M,
     options: StudyOptions,
     requests: &[&str],
@@ -667,7 +672,10 @@ const OTHER_MODELS_WORDS: [&str; 8] = [
 
 /// The report, the summary, the JSON and the page's answer of `model`, none with a word of
 /// [`OTHER_MODELS_WORDS`].
-fn says_only_its_own_names<M: Model + Sync + 'static>(model: &'static M, options: StudyOptions) {
+fn says_only_its_own_names<M: ParameterDerivatives + Sync + 'static>(
+    model: &'static M,
+    options: StudyOptions,
+) {
     let name = &model.info().name;
     let (s, json) = whole_study(model, &model.params(), &options);
     let (status, page) = post_once(model, options);
@@ -696,7 +704,10 @@ fn says_only_its_own_names<M: Model + Sync + 'static>(model: &'static M, options
 }
 
 /// The page's answer to one compute request with the defaults of `options`.
-fn post_once<M: Model + Sync + 'static>(model: &'static M, options: StudyOptions) -> (u16, Value) {
+fn post_once<M: ParameterDerivatives + Sync + 'static>(
+    model: &'static M,
+    options: StudyOptions,
+) -> (u16, Value) {
     let server = serve_support::start(model, ServeOptions::new(options), None);
     let answer = post(server.addr, "{}");
     server.stop();
@@ -746,7 +757,7 @@ fn the_report_the_json_and_the_page_say_the_same_stability_words_and_units() {
 }
 
 /// The page's HTML (`GET /`) of `model`.
-fn serve_page<M: Model + Sync + 'static>(model: &'static M) -> String {
+fn serve_page<M: ParameterDerivatives + Sync + 'static>(model: &'static M) -> String {
     let server = serve_support::start(model, ServeOptions::new(StudyOptions::default()), None);
     let mut s = TcpStream::connect(server.addr).expect("connects");
     write!(s, "GET / HTTP/1.1\r\nHost: {}\r\n\r\n", server.addr).expect("sent");

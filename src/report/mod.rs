@@ -9,6 +9,7 @@
 //!   scaled mode in colour) rendered from a scene;
 //! * [`plot`]: time-history plots with several series, event markers and shaded intervals;
 //! * [`table`]: tables as aligned terminal text or HTML;
+//! * [`tornado`]: tornado charts of the parameters that move a result most;
 //! * [`html`]: a self-contained HTML report (inline SVG and style sheet).
 //!
 //! [`write_figure`] writes one picture as `NAME.svg` and `NAME.png`; [`sig`] formats a number to
@@ -23,12 +24,14 @@ pub mod plot;
 pub mod scene;
 pub mod svg;
 pub mod table;
+pub mod tornado;
 
 pub use drawing::{Configuration, configuration, configuration_svg, mode_shape_svg};
 pub use html::{Block, HtmlReport};
 pub use plot::{Interval, Marker, Series, TimePlot};
 pub use svg::{Svg, svg_to_png};
 pub use table::Table;
+pub use tornado::{Bar, Tornado};
 
 /// Why a report part could not be made.
 #[derive(Debug, Clone, PartialEq, Eq)]

@@ -28,6 +28,7 @@ use super::http::Response;
 use super::{Compute, ServeOptions, WITHOUT_NONLINEAR};
 pub(super) use crate::study::display_unit;
 use crate::study::kinematics::PLOT_SIZE as KINEMATICS_PLOT;
+use crate::study::sensitivity::CHART_WIDTH as SENSITIVITY_CHART;
 use crate::study::{
     Nonlinear, PoleNumbers, Study, StudyError, StudyOptions, mode_frequency, mode_kind_name,
     step_plot,
@@ -143,6 +144,27 @@ fn comfort_json(study: &Study) -> Value {
         v[key] = json!({"title": t.title, "header": t.header, "rows": t.rows});
     }
     v
+}
+
+/// The parameter sensitivities of the page: the study's `sensitivities` JSON (the same values)
+/// with each ranking's tornado chart as SVG (`chart`, `null` for a ranking of no parameter).
+fn sensitivities_json(study: &Study) -> Result<Value, String> {
+    let s = &study.sensitivities;
+    let mut v = s.to_json(&study.info, &study.parameters, &study.modes);
+    if let Some(rankings) = v["rankings"].as_array_mut() {
+        for (json, r) in rankings.iter_mut().zip(&s.rankings) {
+            let title = s.title(&study.modes, r);
+            json["chart"] = match s.chart(&study.info, &title, r) {
+                Some(c) => Value::String(
+                    c.to_svg(SENSITIVITY_CHART)
+                        .map_err(|e| format!("sensitivity chart `{title}`: {e}"))?
+                        .finish(),
+                ),
+                None => Value::Null,
+            };
+        }
+    }
+    Ok(v)
 }
 
 /// The suspension kinematics of the page: `null` when the study has none, else the reason it
@@ -418,6 +440,7 @@ impl<'m, M: Model> Api<'m, M> {
             "steps": self.steps_json(study, signal)?,
             "comfort": comfort_json(study),
             "kinematics": kinematics_json(study)?,
+            "sensitivities": sensitivities_json(study)?,
         }))
     }
 

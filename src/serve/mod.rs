@@ -62,6 +62,7 @@ use std::sync::{Arc, Mutex, RwLock};
 use std::time::Duration;
 
 use mbody_core::Model;
+use mbody_core::derivatives::ParameterDerivatives;
 use tokio::sync::{Notify, watch};
 
 use crate::study::{Study, StudyError, StudyOptions};
@@ -265,7 +266,7 @@ struct Site {
     port: u16,
 }
 
-impl<'m, M: Model> Server<'m, M> {
+impl<'m, M: ParameterDerivatives> Server<'m, M> {
     /// Binds `127.0.0.1:options.port` for `model`.
     pub fn bind(model: &'m M, options: ServeOptions) -> Result<Self, ServeError> {
         Self::with_models(Models::Fixed(model), options)
@@ -523,7 +524,7 @@ fn route(request: &Request, site: &Site) -> Result<Answer, HttpError> {
 
 /// Serves `model` on `127.0.0.1:options.port` until the process ends, after printing the
 /// address to standard output: the one line a model needs for its page.
-pub fn serve<M: Model>(model: &M, options: ServeOptions) -> Result<(), ServeError> {
+pub fn serve<M: ParameterDerivatives>(model: &M, options: ServeOptions) -> Result<(), ServeError> {
     let server = Server::bind(model, options)?;
     println!(
         "serving {} at http://{}/ (Ctrl-C stops)",
@@ -548,7 +549,7 @@ fn usage() -> String {
 /// The `serve [--port N]` subcommand of an example (arguments after `serve`): serves `model`
 /// with the default `study`. Returns the exit code: 2 for a bad command line, 1 when the port
 /// cannot be bound; it does not return while serving.
-pub fn main<M: Model>(
+pub fn main<M: ParameterDerivatives>(
     model: &M,
     study: &StudyOptions,
     args: &[String],

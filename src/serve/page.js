@@ -302,6 +302,55 @@ function significant(x, digits) {
     box.appendChild(pictures);
   }
 
+  // The parameter sensitivities: how the ranges were taken, then per mode (and per comfort
+  // speed) a select of the rankings with the chosen one's tornado chart and table.
+  let selectedRanking = 0;
+  function renderSensitivities(s) {
+    const box = document.getElementById("sensitivities");
+    if (!box) return;
+    box.replaceChildren();
+    if (!s) return;
+    if (s.not_computed) {
+      s.sentences.forEach((t) => box.appendChild(el("p", { class: "note" }, t)));
+      return;
+    }
+    s.sentences.forEach((t) => box.appendChild(el("p", { class: "comparison" }, t)));
+    if (s.rankings.length === 0) return;
+    if (selectedRanking >= s.rankings.length) selectedRanking = 0;
+    const label = el("label", { for: "sensitivity-select" }, "Result");
+    const select = el("select", { id: "sensitivity-select" });
+    s.rankings.forEach((r, i) => {
+      const o = el("option", { value: String(i) }, r.title);
+      if (i === selectedRanking) o.selected = true;
+      select.appendChild(o);
+    });
+    const p = el("p");
+    p.appendChild(label);
+    p.appendChild(document.createTextNode(" "));
+    p.appendChild(select);
+    box.appendChild(p);
+    const shown = el("div", { id: "sensitivity-ranking" });
+    box.appendChild(shown);
+    function show(i) {
+      selectedRanking = i;
+      const r = s.rankings[i];
+      shown.replaceChildren();
+      if (r.chart) {
+        const fig = el("figure", { class: "sensitivity-chart" });
+        const plot = el("div", { class: "step-plot" });
+        plot.innerHTML = r.chart;
+        fig.appendChild(plot);
+        shown.appendChild(fig);
+      }
+      const t = r.table;
+      const tab = table(t.header, t.rows, t.header.map((_, j) => j === 0 || j >= 4));
+      tab.insertBefore(el("caption", {}, t.title), tab.firstChild);
+      shown.appendChild(tab);
+    }
+    select.addEventListener("change", () => show(Number(select.value)));
+    show(selectedRanking);
+  }
+
   function render(r) {
     last = r;
     renderEquilibrium(r.equilibrium);
@@ -310,6 +359,7 @@ function significant(x, digits) {
     renderSteps(r.steps);
     renderComfort(r.comfort);
     renderKinematics(r.kinematics);
+    renderSensitivities(r.sensitivities);
   }
 
   async function compute() {

@@ -7,7 +7,8 @@
 //! inputs, a step-case group holds the step height and the speeds. The result sections are
 //! empty slots that the script fills from `POST /api/compute`; the ride-comfort section is
 //! there when the model has inputs and the study options name a comfort point, the
-//! suspension-kinematics section when they ask for a kinematic sweep. A hidden
+//! suspension-kinematics section when they ask for a kinematic sweep; the parameter-sensitivity
+//! section is always there (the study always ranks them, or says why not). A hidden
 //! section above the results holds the errors of a live model's files when it has them.
 
 use mbody_core::{ModelInfo, Symbol};
@@ -178,7 +179,11 @@ pub fn render(info: &ModelInfo, study: &StudyOptions, version: u64) -> String {
 </figure>
 </div>
 </section>
-{kinematics}{comfort}<section id="steps-section">
+{kinematics}{comfort}<section id="sensitivities-section">
+<h2>Parameter sensitivities</h2>
+<div id="sensitivities"></div>
+</section>
+<section id="steps-section">
 <h2>Step responses</h2>
 <div class="error result-error" id="r-steps" role="alert"></div>
 <p><label for="signal-select">Signal</label> <select id="signal-select"></select></p>

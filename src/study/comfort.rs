@@ -67,11 +67,15 @@ pub struct ComfortStudy {
     pub tolerance: f64,
     /// Frequencies of the plotted spectrum.
     pub samples: usize,
+    /// Also the derivatives of `a_w` by every parameter, ranked ([`super::sensitivity`]; costs
+    /// a complex solve and its adjoint per quadrature node and speed).
+    pub sensitivities: bool,
 }
 
 impl ComfortStudy {
     /// The comfort of `point` on the road `classes` with `weighting`, over the default band,
-    /// accuracy and plot grid of [`ComfortOptions`] (0.5 to 80 Hz, 1e-9, 801 frequencies).
+    /// accuracy and plot grid of [`ComfortOptions`] (0.5 to 80 Hz, 1e-9, 801 frequencies),
+    /// without the `a_w` sensitivities.
     pub fn new(point: &str, classes: &[RoadClass], weighting: Weighting) -> Self {
         let d = ComfortOptions::default();
         ComfortStudy {
@@ -81,7 +85,14 @@ impl ComfortStudy {
             band: d.band,
             tolerance: d.tolerance,
             samples: d.samples,
+            sensitivities: false,
         }
+    }
+
+    /// These options with the `a_w` sensitivities ([`ComfortStudy::sensitivities`]).
+    pub fn with_sensitivities(mut self) -> Self {
+        self.sensitivities = true;
+        self
     }
 
     /// The class whose spectrum is plotted: B (a good road) when it is studied, else the first.

@@ -23,6 +23,13 @@
 //! the step cases' speeds ([`comfort::compute`]): the ISO 2631-1 weighted RMS acceleration on
 //! ISO 8608 road classes, shown after the step responses.
 //!
+//! **Parameter sensitivities** ([`sensitivity`]) are computed by [`run`] for every study: the
+//! exact derivatives of each elastic mode's frequency and modal damping ratio (and of `a_w`
+//! when [`ComfortStudy::sensitivities`] asks) by every parameter, normalized by each
+//! parameter's range and ranked, shown after part 3 (or after the ride comfort) as tables and
+//! tornado charts. A model the sensitivities do not take (closed loops) gets one sentence
+//! saying so.
+//!
 //! **Suspension kinematics** (when [`StudyOptions::kinematics`] names a frame, a driver and a
 //! travel) are swept once about the equilibrium by [`run`] ([`kinematics`]): axle path,
 //! leverage ratio, wheel rate, anti-squat and chain growth, shown after part 3.
@@ -41,14 +48,16 @@ mod joint_report;
 mod kinds;
 pub mod kinematics;
 mod render;
+pub mod sensitivity;
 mod stability;
 mod step_report;
 pub mod steps;
 
 pub use mbody_core::DamperContribution;
+use mbody_core::derivatives::ParameterDerivatives;
 use mbody_core::{
     AnalysisError, DampedModes, DampedShapes, DynamicStability, DynamicVerdict, Equilibrium,
-    EquilibriumOptions, Linearization, ModeKind, Model, ModelInfo, Parameters, StaticStability,
+    EquilibriumOptions, Linearization, ModeKind, ModelInfo, Parameters, StaticStability,
     StaticVerdict, UndampedModes, damped_mode_shapes, damped_modes, damper_contributions,
     dynamic_stability, energy_shares, find_equilibrium, static_stability, undamped_modes,
     validate_parameters,
@@ -59,6 +68,7 @@ pub use comfort::{ComfortAnalysis, ComfortStudy};
 pub use kinds::{PoleKind, PoleNumbers, mode_frequency, mode_kind_name};
 pub use kinematics::{ChainOptions, KinematicAnalysis, KinematicOptions, ShockSpring};
 pub use mbody_core::display::unit as display_unit;
+pub use sensitivity::SensitivityAnalysis;
 pub use stability::StabilityWords;
 pub use step_report::{step_plot, step_plots};
 pub use steps::{Nonlinear, StepAnalysis, StepOptions};
@@ -188,6 +198,9 @@ pub struct Study {
     pub comfort: Option<ComfortAnalysis>,
     /// The kinematic curves, when [`StudyOptions::kinematics`] asks for them.
     pub kinematics: Option<KinematicAnalysis>,
+    /// The range-normalized parameter sensitivities of the modes (and of `a_w` when
+    /// [`ComfortStudy::sensitivities`] asks), ranked ([`sensitivity`]).
+    pub sensitivities: SensitivityAnalysis,
     /// Figures: file stem, caption, picture.
     pub figures: Vec<(String, String, Svg)>,
 }
@@ -232,7 +245,7 @@ pub fn mode_title(r: usize, m: &mbody_core::Mode) -> String {
 
 /// Runs the study of `model` with parameters `p` (see the module docs): every analysis the
 /// options ask for, the step responses included, into one complete [`Study`].
-pub fn run<M: Model>(
+pub fn run<M: ParameterDerivatives>(
     model: &M,
     p: &M::Params,
     options: &StudyOptions,
@@ -335,6 +348,8 @@ pub fn run<M: Model>(
         )?),
         None => None,
     };
+    let sensitivities =
+        sensitivity::compute(model, p, &lin, &modes, &options.pinned, comfort.as_ref());
 
     let mut figures = Vec::new();
     let caption = format!("{} at its static equilibrium", info.name);
@@ -368,6 +383,7 @@ pub fn run<M: Model>(
         steps,
         comfort,
         kinematics,
+        sensitivities,
         figures,
     })
 }

@@ -10,6 +10,7 @@ use serde_json::{Map, Value, json};
 use super::comfort::{FIGURE as COMFORT_FIGURE, PLOT_SIZE as COMFORT_PLOT};
 use super::kinds::{PoleNumbers, mode_frequency, mode_kind_name};
 use super::kinematics::PLOT_SIZE as KINEMATICS_PLOT;
+use super::sensitivity::CHART_WIDTH as SENSITIVITY_CHART;
 use super::step_report::{PLOT_SIZE, step_plots};
 use super::{Study, StudyError};
 use crate::report::{Block, HtmlReport, Table, sig, write_figure, write_file};
@@ -715,6 +716,10 @@ impl Study {
         b.extend(self.kinematics_part());
         b.extend(self.step_part());
         b.extend(self.comfort_part());
+        b.extend(
+            self.sensitivities
+                .blocks(&self.info, &self.parameters, &self.modes),
+        );
         b.extend(self.symbols());
         b
     }
@@ -836,6 +841,9 @@ impl Study {
         if let Some(k) = &self.kinematics {
             obj["kinematics"] = k.to_json();
         }
+        obj["sensitivities"] =
+            self.sensitivities
+                .to_json(&self.info, &self.parameters, &self.modes);
         obj
     }
 
@@ -877,6 +885,11 @@ impl Study {
                 paths.push(s);
                 paths.push(p);
             }
+        }
+        for (stem, chart) in self.sensitivities.charts(&self.info, &self.modes) {
+            let (s, p) = write_figure(dir, &stem, &chart.to_svg(SENSITIVITY_CHART)?)?;
+            paths.push(s);
+            paths.push(p);
         }
         let html = dir.join("report.html");
         write_file(&html, self.to_html().as_bytes())?;

@@ -2,12 +2,12 @@
 //! booleans identical, numbers equal to 1e-12 relative, or 1e-12 absolute where both are that
 //! close to zero; and the study's JSON of a model ([`study_json`]).
 
-use mbody::core::Model;
+use mbody::core::derivatives::ParameterDerivatives;
 use mbody::study::{StudyOptions, run};
 use serde_json::Value;
 
 /// The study's JSON: `study::run`, then every step case with its nonlinear run.
-pub fn study_json<M: Model>(model: &M, options: &StudyOptions) -> Value {
+pub fn study_json<M: ParameterDerivatives>(model: &M, options: &StudyOptions) -> Value {
     let p = model.params();
     let name = &model.info().name;
     let study = run(model, &p, options).unwrap_or_else(|e| panic!("{name}: {e}"));

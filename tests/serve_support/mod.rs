@@ -3,7 +3,7 @@
 use std::net::SocketAddr;
 use std::time::Duration;
 
-use mbody::core::Model;
+use mbody::core::derivatives::ParameterDerivatives;
 use mbody::serve::{Compute, Monitor, ServeOptions, Server, Stopper};
 
 /// A running server: its address, its load, its stopper and its thread.
@@ -34,7 +34,7 @@ impl Running {
 
 /// Serves `model` with `options` (its port replaced by 0) in a thread, each request's study
 /// computed by `compute` in place of `study::run` when one is given.
-pub fn start<M: Model + Sync + 'static>(
+pub fn start<M: ParameterDerivatives + Sync + 'static>(
     model: &'static M,
     mut options: ServeOptions,
     compute: Option<Compute<M>>,
