@@ -8,8 +8,9 @@
 //! case (height, speeds) when the model has inputs. Each change posts the form to
 //! `POST /api/compute`, which runs the [`Study`] and answers with JSON: equilibrium, stability
 //! verdict, modes with modal and exact damping ratios, one animated picture per mode (SVG with
-//! SMIL animation, drawn from the drawing hints), the equilibrium picture and the step-response
-//! plots (SVG), and the server time it took. Wrong values come back as `422` with a message per
+//! SMIL animation, drawn from the drawing hints), the equilibrium picture, the step-response
+//! plots (SVG), the parameter sensitivities (the study's rankings with their tables and tornado
+//! charts, one shown at a time), and the server time it took. Wrong values come back as `422` with a message per
 //! field or per result; the page shows them there and keeps the last good results.
 //!
 //! Nothing here knows a particular model, and nothing here computes physics: each request's
