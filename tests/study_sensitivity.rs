@@ -32,6 +32,9 @@ mod mudbike {
 mod horst {
     mbody::model!("models/horst_link.mbd");
 }
+mod pendulum {
+    mbody::model!("models/pendulum.mbd");
+}
 #[path = "../examples/support/full_suspension_study.rs"]
 mod full_suspension_study;
 
@@ -388,4 +391,61 @@ fn closed_loops_are_said_in_one_sentence_and_the_study_goes_on() {
     let json = study.to_json();
     assert_eq!(json["sensitivities"]["not_computed"].as_str(), Some(why));
     assert!(!study.modes.modes.is_empty(), "the modes are still there");
+}
+
+/// One coordinate (Nelson's method strikes out the only row): the compound pendulum's
+/// `f = √(g l / (r_g² + l²)) / 2π` differentiated by hand, and no damper, so `ζ = 0` and every
+/// `dζ/dp = 0`.
+#[test]
+fn the_pendulum_against_its_closed_form() {
+    let model = pendulum::Pendulum;
+    let study = run(&model, &model.params(), &StudyOptions::default()).expect("study");
+    let s = &study.sensitivities;
+    assert!(s.not_computed.is_none(), "{:?}", s.not_computed);
+    assert_eq!(s.rankings.len(), 2);
+    let (m, r_g, l, g): (f64, f64, f64, f64) = (3.0, 0.2, 0.5, 9.81);
+    let f = (g * l / (r_g * r_g + l * l)).sqrt() / std::f64::consts::TAU;
+    let d2 = r_g * r_g + l * l;
+    // d ln f = ½ (d ln g + d ln l − d ln(r_g² + l²)).
+    let expected = [0.0, -f * r_g / d2, f * (0.5 / l - l / d2), f / (2.0 * g)];
+    let names: Vec<&str> = model
+        .info()
+        .params
+        .iter()
+        .map(|p| p.name.as_str())
+        .collect();
+    assert_eq!(names, ["m", "r_g", "l", "g"]);
+    assert!((study.parameters[0] - m).abs() < 1e-15);
+    let r = &s.rankings[0];
+    assert_eq!(r.quantity, Quantity::Frequency { mode: 0 });
+    assert!((r.value - f).abs() <= 1e-12 * f);
+    for (k, (d, e)) in r.derivatives.iter().zip(expected).enumerate() {
+        assert!(
+            (d - e).abs() <= 1e-9 * f,
+            "{}: exact {d:e}, closed form {e:e}",
+            names[k]
+        );
+    }
+    let z = &s.rankings[1];
+    assert_eq!(z.quantity, Quantity::DampingRatio { mode: 0 });
+    assert_eq!(z.value, 0.0);
+    assert!(
+        z.derivatives.iter().all(|d| *d == 0.0),
+        "{:?}",
+        z.derivatives
+    );
+}
+
+/// A rolling direction that is not pinned leaves the equilibrium's shift undetermined: one
+/// sentence that says to pin it, and the study goes on.
+#[test]
+fn an_unpinned_rolling_direction_is_said() {
+    let model = mudbike::MudBike;
+    let study = run(&model, &model.params(), &StudyOptions::default()).expect("study");
+    let s = &study.sensitivities;
+    let why = s.not_computed.as_deref().expect("a reason");
+    assert!(why.contains("pin that coordinate"), "{why}");
+    assert!(why.contains("th_tF"), "{why}");
+    assert!(s.rankings.is_empty());
+    assert_eq!(s.sentences(model.info()).len(), 1);
 }

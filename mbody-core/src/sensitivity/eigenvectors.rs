@@ -97,10 +97,15 @@ impl Sensitivities {
                 let d_lambda = phi.dot(&((&dk - dm * lambda) * &phi));
                 let f = -((&dk - dm * lambda - m * d_lambda) * &phi);
                 let rhs = DVector::from_fn(n - 1, |i, _| f[keep[i]]);
-                let w = lu.solve(&rhs).ok_or(AnalysisError::EigenNoConvergence {
-                    matrix: "K − ω² M with one row and column struck out",
-                    size: n - 1,
-                })?;
+                // One coordinate: nothing is left once the pivot is struck out, `v = 0`.
+                let w = if keep.is_empty() {
+                    rhs
+                } else {
+                    lu.solve(&rhs).ok_or(AnalysisError::EigenNoConvergence {
+                        matrix: "K − ω² M with one row and column struck out",
+                        size: n - 1,
+                    })?
+                };
                 let mut v = DVector::zeros(n);
                 for (i, &row) in keep.iter().enumerate() {
                     v[row] = w[i];
