@@ -177,6 +177,42 @@ fn check_ranking(
     }
 }
 
+/// The `a_w` ranking `r` of `study` against central differences of the study's own adaptive
+/// `a_w` (`h = 1e-3` of each range: see the module docs), to `1e-4` of the largest change.
+fn check_comfort<M: ParameterDerivatives>(
+    model: &M,
+    options: &StudyOptions,
+    study: &Study,
+    r: &Ranking,
+) {
+    // Differences of a_w only: the study's other rankings are checked elsewhere.
+    let only = Study {
+        sensitivities: mbody::study::SensitivityAnalysis {
+            rankings: vec![r.clone()],
+            ..study.sensitivities.clone()
+        },
+        ..study.clone()
+    };
+    let fd = differences(model, options, &only, 1e-3);
+    let info = model.info();
+    let values = &study.parameters;
+    let changes: Vec<f64> = (0..values.len())
+        .map(|k| fd[0][k] * width(info, values, k))
+        .collect();
+    let scale = changes.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+    assert!(scale > 0.0, "{}: nothing moves a_w", info.name);
+    for (k, &c) in changes.iter().enumerate() {
+        let e = r.derivatives[k] * width(info, values, k);
+        assert!(
+            (e - c).abs() <= 1e-4 * scale,
+            "{}: a_w, {}: exact change {e:e}, central differences {c:e} (largest {scale:e})",
+            info.name,
+            info.params[k].name
+        );
+    }
+    check_ranking(info, values, r, &changes, 1e-4 * scale, "a_w");
+}
+
 fn ranged_options(comfort: bool) -> StudyOptions {
     StudyOptions {
         speeds: if comfort { vec![5.0] } else { Vec::new() },
@@ -281,31 +317,7 @@ fn quarter_car_comfort_against_differences_of_the_study() {
         "fixed nodes {}, adaptive {adaptive}",
         comfort[0].value
     );
-    // Differences of a_w only: the study's other rankings are checked above.
-    let only = Study {
-        sensitivities: mbody::study::SensitivityAnalysis {
-            rankings: comfort.iter().map(|r| (*r).clone()).collect(),
-            ..s.clone()
-        },
-        ..study.clone()
-    };
-    let fd = differences(&model, &options, &only, 1e-3);
-    let info = model.info();
-    let values = &study.parameters;
-    let r = comfort[0];
-    let changes: Vec<f64> = (0..values.len())
-        .map(|k| fd[0][k] * width(info, values, k))
-        .collect();
-    let scale = changes.iter().fold(0.0f64, |a, b| a.max(b.abs()));
-    for (k, &c) in changes.iter().enumerate() {
-        let e = r.derivatives[k] * width(info, values, k);
-        assert!(
-            (e - c).abs() <= 1e-4 * scale,
-            "a_w, {}: exact change {e:e}, central differences {c:e} (largest {scale:e})",
-            info.params[k].name
-        );
-    }
-    check_ranking(info, values, r, &changes, 1e-4 * scale, "a_w");
+    check_comfort(&model, &options, &study, comfort[0]);
     // Without the option, no a_w ranking.
     let plain = ranged_options(true);
     let plain = StudyOptions {
@@ -316,6 +328,10 @@ fn quarter_car_comfort_against_differences_of_the_study() {
         ..plain
     };
     let without = run(&model, &model.params(), &plain).expect("study");
+    assert_eq!(
+        without.sensitivities.comfort_note.as_deref(),
+        Some(mbody::study::sensitivity::NOT_ASKED)
+    );
     assert!(
         without
             .sensitivities
@@ -448,4 +464,53 @@ fn an_unpinned_rolling_direction_is_said() {
     assert!(why.contains("th_tF"), "{why}");
     assert!(s.rankings.is_empty());
     assert_eq!(s.sentences(model.info()).len(), 1);
+}
+
+/// The rider's `a_w` on the mud bike (both wheels' inputs, the rear one delayed by the
+/// wheelbase): the fixed nodes' `a_w` against the study's adaptive one at 1, 5 and 10 m/s (the
+/// figures the README gives), and the derivatives at 5 m/s against central differences.
+#[test]
+fn mudbike_comfort_against_differences_of_the_study() {
+    let model = mudbike::MudBike;
+    let mut options = StudyOptions {
+        wheelbase_points: Some(("front_tire".into(), "rear_tire".into())),
+        speeds: vec![1.0, 5.0, 10.0],
+        step_height: 0.1,
+        comfort: Some({
+            let mut c =
+                ComfortStudy::new("rider", &[RoadClass::B], Weighting::Wk).with_sensitivities();
+            c.tolerance = 1e-12;
+            c
+        }),
+        ..mudbike_options()
+    };
+    options.step.grid.t_end = 0.05;
+    options.step.settling_horizon = 0.05;
+    let study = run(&model, &model.params(), &options).expect("study");
+    let s = &study.sensitivities;
+    assert!(s.comfort_note.is_none(), "{:?}", s.comfort_note);
+    let comfort: Vec<&Ranking> = s
+        .rankings
+        .iter()
+        .filter(|r| matches!(r.quantity, Quantity::Comfort { .. }))
+        .collect();
+    assert_eq!(comfort.len(), 3);
+    for (r, bound) in comfort.iter().zip([2e-5, 1e-7, 1e-7]) {
+        let adaptive = result(&study, r.quantity);
+        assert!(
+            (r.value - adaptive).abs() <= bound * adaptive,
+            "{:?}: fixed nodes {}, adaptive {adaptive}",
+            r.quantity,
+            r.value
+        );
+    }
+    options.speeds = vec![5.0];
+    let study = run(&model, &model.params(), &options).expect("study");
+    let r = study
+        .sensitivities
+        .rankings
+        .iter()
+        .find(|r| matches!(r.quantity, Quantity::Comfort { .. }))
+        .expect("a_w");
+    check_comfort(&model, &options, &study, r);
 }

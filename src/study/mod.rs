@@ -348,8 +348,15 @@ pub fn run<M: ParameterDerivatives>(
         )?),
         None => None,
     };
-    let sensitivities =
-        sensitivity::compute(model, p, &lin, &modes, &options.pinned, comfort.as_ref());
+    let sensitivities = sensitivity::compute(
+        model,
+        p,
+        &lin,
+        &modes,
+        &options.pinned,
+        comfort.as_ref(),
+        options.wheelbase_points.as_ref(),
+    );
 
     let mut figures = Vec::new();
     let caption = format!("{} at its static equilibrium", info.name);

@@ -12,7 +12,12 @@
 //!   point at every comfort speed on the road class of the spectrum plot
 //!   ([`ComfortStudy::plot_class`]), on fixed quadrature nodes
 //!   ([`mbody_core::sensitivity::comfort_sensitivity`]: [`COMFORT_PANELS`] panels of
-//!   [`COMFORT_ORDER`] Gauss–Legendre nodes between the resonance features).
+//!   [`COMFORT_ORDER`] Gauss–Legendre nodes between the resonance features). The point's
+//!   vertical acceleration is `cᵀ δq̈` with `c` the point Jacobian's row at the equilibrium, and
+//!   `c` moves with the parameter and the equilibrium too: with `y = cᵀ X` on each node,
+//!   `d|y|² = 2 Re(ȳ (cᵀ dX + dcᵀ X))`; the library gives the first part, the study adds the
+//!   second, `dc/dp` by Richardson-extrapolated central differences of the point Jacobian along
+//!   `(e_k, dq0/dp_k)`.
 //!
 //! Rigid and unstable modes have no frequency or damping ratio and are left out; a repeated root
 //! has no derivative of one member and is listed as repeated.
@@ -54,6 +59,7 @@ use mbody_core::{
     AnalysisError, Linearization, ModeKind, ModelInfo, PointJacobian, RoadClass, UndampedModes,
     resonance_features,
 };
+use nalgebra::Complex;
 use serde_json::{Value, json};
 
 use super::comfort::{ComfortAnalysis, class_name};
@@ -73,6 +79,11 @@ pub const COMFORT_PANELS: usize = 4;
 
 /// Gauss–Legendre nodes per panel of the `a_w` derivatives' fixed quadrature.
 pub const COMFORT_ORDER: usize = 8;
+
+/// Why the `a_w` sensitivities of a comfort study that does not ask for them are left out.
+pub const NOT_ASKED: &str = "they cost a complex solve and its adjoint per quadrature node and \
+                             speed, so the comfort study computes them only when its \
+                             `sensitivities` option asks";
 
 /// Width of the tornado charts (px).
 pub const CHART_WIDTH: f64 = 620.0;
@@ -164,7 +175,8 @@ pub struct SensitivityAnalysis {
     pub repeated: Vec<usize>,
     /// Why nothing was computed (closed loops, an unpinned zero-stiffness direction).
     pub not_computed: Option<String>,
-    /// Why the `a_w` sensitivities were not computed although the comfort study asks for them.
+    /// Why there are no `a_w` sensitivities although comfort is studied ([`NOT_ASKED`] when the
+    /// comfort study does not ask for them).
     pub comfort_note: Option<String>,
 }
 
@@ -224,7 +236,8 @@ pub fn rank(
 
 /// The sensitivities of the study of `model` at `p` about `lin` (module docs), with the
 /// coordinates `pinned` held in the equilibrium's shift; the `a_w` sensitivities at the cases of
-/// `comfort` when its options ask for them.
+/// `comfort` when its options ask for them, the rear input delayed by the wheelbase between the
+/// points `wheelbase`.
 pub(super) fn compute<M: ParameterDerivatives>(
     model: &M,
     p: &M::Params,
@@ -232,6 +245,7 @@ pub(super) fn compute<M: ParameterDerivatives>(
     modes: &UndampedModes,
     pinned: &[String],
     comfort: Option<&ComfortAnalysis>,
+    wheelbase: Option<&(String, String)>,
 ) -> SensitivityAnalysis {
     let info = model.info();
     let values = mbody_core::Parameters::values(p);
@@ -259,12 +273,16 @@ pub(super) fn compute<M: ParameterDerivatives>(
         out.not_computed = Some(reason(&e));
         return out;
     }
-    if let Some(c) = comfort.filter(|c| c.options.sensitivities) {
-        match comfort_rankings(model, p, lin, &sens, c, &values, &out.ranges) {
-            Ok(Ok(r)) => out.rankings.extend(r),
-            Ok(Err(why)) => out.comfort_note = Some(why),
-            Err(e) => out.comfort_note = Some(e.to_string()),
+    match comfort {
+        Some(c) if c.options.sensitivities => {
+            match comfort_rankings(model, p, lin, &sens, c, wheelbase, &values, &out.ranges) {
+                Ok(Ok(r)) => out.rankings.extend(r),
+                Ok(Err(why)) => out.comfort_note = Some(why),
+                Err(e) => out.comfort_note = Some(e.to_string()),
+            }
         }
+        Some(_) => out.comfort_note = Some(NOT_ASKED.into()),
+        None => {}
     }
     out
 }
@@ -340,6 +358,7 @@ fn comfort_rankings<M: ParameterDerivatives>(
     lin: &Linearization,
     sens: &Sensitivities,
     analysis: &ComfortAnalysis,
+    wheelbase: Option<&(String, String)>,
     values: &[f64],
     ranges: &[Option<ParameterRange>],
 ) -> Result<Result<Vec<Ranking>, String>, AnalysisError> {
@@ -358,6 +377,20 @@ fn comfort_rankings<M: ParameterDerivatives>(
         });
     };
     let output: Vec<f64> = points.jacobian.row(2 * k + 1).iter().copied().collect();
+    let moving = output_derivatives(model, p, lin, sens, k, ranges)?;
+    let d_output: Vec<Vec<f64>> = moving.iter().map(|m| m.0.clone()).collect();
+    // The wheelbase |x_rear − x_front| at the equilibrium moves the rear input's delay.
+    let d_wheelbase: Option<Vec<f64>> = wheelbase.and_then(|(front, rear)| {
+        let at = |name: &str| points.points.iter().position(|n| n == name);
+        let (i, j) = (at(front)?, at(rear)?);
+        let sign = (points.p0[2 * j] - points.p0[2 * i]).signum();
+        Some(
+            moving
+                .iter()
+                .map(|m| sign * (m.1[2 * j] - m.1[2 * i]))
+                .collect(),
+        )
+    });
     let inputs = input_derivatives(model, p, lin, sens)?;
     let nodes = FixedNodes::new(
         o.band,
@@ -380,18 +413,166 @@ fn comfort_rankings<M: ParameterDerivatives>(
             },
             &nodes,
         )?;
+        // dτ/dp_k of each input: the second one's is d(wheelbase)/dp_k / v.
+        let d_delays: Vec<Vec<f64>> = (0..values.len())
+            .map(|k| {
+                (0..case.delays.len())
+                    .map(|i| match (&d_wheelbase, i) {
+                        (Some(d), 1) => d[k] / case.speed,
+                        _ => 0.0,
+                    })
+                    .collect()
+            })
+            .collect();
+        let moved = output_term(
+            lin,
+            &output,
+            &d_output,
+            &d_delays,
+            case,
+            class,
+            o.weighting,
+            &nodes,
+        )?;
+        let d: Vec<f64> = c
+            .d_weighted_rms
+            .iter()
+            .zip(&moved)
+            .map(|(d, m)| {
+                if c.weighted_rms > 0.0 {
+                    d + m / (2.0 * c.weighted_rms)
+                } else {
+                    *d
+                }
+            })
+            .collect();
         out.push(rank(
             Quantity::Comfort {
                 speed: case.speed,
                 class,
             },
             c.weighted_rms,
-            c.d_weighted_rms,
+            d,
             values,
             ranges,
         ));
     }
     Ok(Ok(out))
+}
+
+/// `dc/dp_k` of the comfort point's vertical row `c` of the point Jacobian (row `2 point + 1`),
+/// and the derivatives of every point's position (`x, y` pairs), moving with the parameter and
+/// with the equilibrium's shift `dq0/dp_k`: Richardson's
+/// extrapolation of central differences, `(4 D(h/2) − D(h)) / 3`, along `(e_k, dq0/dp_k)` with
+/// `h` a thousandth of the parameter's range (of 1 for a parameter without one).
+fn output_derivatives<M: ParameterDerivatives>(
+    model: &M,
+    p: &M::Params,
+    lin: &Linearization,
+    sens: &Sensitivities,
+    point: usize,
+    ranges: &[Option<ParameterRange>],
+) -> Result<Vec<(Vec<f64>, Vec<f64>)>, AnalysisError> {
+    let values = mbody_core::Parameters::values(p);
+    let names = &model.info().params;
+    let row = |k: usize, t: f64| -> Result<Vec<f64>, AnalysisError> {
+        // The row, then the points' positions.
+        let mut pp = p.clone();
+        mbody_core::Parameters::set(&mut pp, &names[k].name, values[k] + t).map_err(|e| {
+            AnalysisError::InvalidOption {
+                option: "parameter",
+                value: e.to_string(),
+                expected: "a parameter the model has",
+            }
+        })?;
+        let q: Vec<f64> = lin
+            .q0
+            .iter()
+            .enumerate()
+            .map(|(i, q)| q + t * sens.equilibrium[(i, k)])
+            .collect();
+        let j = PointJacobian::of(model, &pp, &q)?;
+        Ok(j.jacobian
+            .row(2 * point + 1)
+            .iter()
+            .chain(j.p0.iter())
+            .copied()
+            .collect())
+    };
+    let n = lin.q0.len();
+    (0..names.len())
+        .map(|k| {
+            let h = 1e-3 * ranges[k].map_or(1.0, |r| r.hi - r.lo);
+            let central = |h: f64| -> Result<Vec<f64>, AnalysisError> {
+                let (a, b) = (row(k, h)?, row(k, -h)?);
+                Ok(a.iter().zip(&b).map(|(a, b)| (a - b) / (2.0 * h)).collect())
+            };
+            let (coarse, fine) = (central(h)?, central(h / 2.0)?);
+            let mut d: Vec<f64> = fine
+                .iter()
+                .zip(&coarse)
+                .map(|(f, c)| (4.0 * f - c) / 3.0)
+                .collect();
+            let positions = d.split_off(n);
+            Ok((d, positions))
+        })
+        .collect()
+}
+
+/// `d(a_w²)/dp_k` from the output's own change `dc/dp_k` and the inputs' delays' `dτ/dp_k` on
+/// the fixed nodes (the parts that [`comfort_sensitivity`], whose output and delays are fixed,
+/// leaves out): with `X_u = A⁻¹ (B_u + jω B_ud)`, `X = X_u e^{−jωτ}` and `y = cᵀ X`,
+/// `Σᵢ wᵢ W(fᵢ)² S_u(fᵢ) ωᵢ⁴ 2 Re(ȳ (dcᵀ X − jω Σ_m cᵀ X_u,m e^{−jωτ_m} dτ_m))`.
+#[allow(clippy::too_many_arguments)]
+fn output_term(
+    lin: &Linearization,
+    c: &[f64],
+    dc: &[Vec<f64>],
+    d_delays: &[Vec<f64>],
+    case: &super::comfort::ComfortCase,
+    class: RoadClass,
+    weighting: mbody_core::Weighting,
+    nodes: &FixedNodes,
+) -> Result<Vec<f64>, AnalysisError> {
+    let re = |m: &nalgebra::DMatrix<f64>| m.map(|v| Complex::new(v, 0.0));
+    let (mass, damp, stiff) = (re(&lin.mass), re(&lin.damping), re(&lin.stiffness));
+    let (bu, bud) = (re(&lin.b_u), re(&lin.b_ud));
+    let mut out = vec![0.0; dc.len()];
+    for (&f, &wq) in nodes.frequencies.iter().zip(&nodes.weights) {
+        let w = std::f64::consts::TAU * f;
+        let jw = Complex::new(0.0, w);
+        let a = &stiff - &mass * Complex::new(w * w, 0.0) + &damp * jw;
+        let lag = nalgebra::DVector::from_iterator(
+            case.delays.len(),
+            case.delays
+                .iter()
+                .map(|&t| Complex::from_polar(1.0, -w * t)),
+        );
+        let xu = a
+            .lu()
+            .solve(&(&bu + &bud * jw))
+            .ok_or(AnalysisError::InvalidOption {
+                option: "frequency",
+                value: format!("{f} Hz"),
+                expected: "a frequency that is not a resonance of the undamped system",
+            })?;
+        let x = &xu * &lag;
+        let dot = |v: &[f64]| -> Complex<f64> { v.iter().zip(x.iter()).map(|(v, x)| x * *v).sum() };
+        let y = dot(c);
+        // cᵀ X_u,m e^{−jωτ_m} (−jω): y's change per unit delay of input m.
+        let per_delay: Vec<Complex<f64>> = (0..lag.len())
+            .map(|m| {
+                let cx: Complex<f64> = c.iter().zip(xu.column(m).iter()).map(|(c, x)| x * *c).sum();
+                cx * lag[m] * (-jw)
+            })
+            .collect();
+        let g = wq * weighting.gain(f).powi(2) * class.time_density(f, case.speed) * w.powi(4);
+        for ((o, d), dt) in out.iter_mut().zip(dc).zip(d_delays) {
+            let delay: Complex<f64> = per_delay.iter().zip(dt).map(|(p, t)| p * *t).sum();
+            *o += g * 2.0 * (y.conj() * (dot(d) + delay)).re;
+        }
+    }
+    Ok(out)
 }
 
 /// The unit of a quantity's changes.
