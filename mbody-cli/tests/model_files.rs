@@ -86,7 +86,7 @@ fn zoo_args(
 
 /// `mbody report ../models/FILE --json ARGS` against the study of the generated `model` with
 /// `options`.
-fn report_agrees<M: Model>(
+fn report_agrees<M: mbody::core::derivatives::ParameterDerivatives>(
     model: &M,
     file: &str,
     args: &[String],
@@ -122,7 +122,7 @@ fn report_agrees<M: Model>(
 }
 
 /// A zoo model through `report_agrees` with the zoo's options.
-fn zoo<M: Model>(
+fn zoo<M: mbody::core::derivatives::ParameterDerivatives>(
     model: &M,
     file: &str,
     wheelbase: Option<(&str, &str)>,

@@ -275,7 +275,7 @@ pub(super) fn compute<M: ParameterDerivatives>(
     }
     match comfort {
         Some(c) if c.options.sensitivities => {
-            match comfort_rankings(model, p, lin, &sens, c, wheelbase, &values, &out.ranges) {
+            match comfort_rankings(model, p, lin, &sens, c, wheelbase, &out.ranges) {
                 Ok(Ok(r)) => out.rankings.extend(r),
                 Ok(Err(why)) => out.comfort_note = Some(why),
                 Err(e) => out.comfort_note = Some(e.to_string()),
@@ -303,7 +303,7 @@ fn reason(e: &AnalysisError) -> String {
                 })
                 .collect();
             format!(
-                "the stiffness has no stiffness along {} (a free rolling or rigid direction), so \
+                "K has no stiffness along {} (a free rolling or rigid direction), so \
                  the equilibrium's shift with the parameters is undetermined: pin that coordinate",
                 dirs.join(" and ")
             )
@@ -359,9 +359,9 @@ fn comfort_rankings<M: ParameterDerivatives>(
     sens: &Sensitivities,
     analysis: &ComfortAnalysis,
     wheelbase: Option<&(String, String)>,
-    values: &[f64],
     ranges: &[Option<ParameterRange>],
 ) -> Result<Result<Vec<Ranking>, String>, AnalysisError> {
+    let values = &mbody_core::Parameters::values(p);
     let o = &analysis.options;
     if let Some(why) = &analysis.not_computed {
         return Ok(Err(format!("the ride comfort is not computed ({why})")));
@@ -378,7 +378,7 @@ fn comfort_rankings<M: ParameterDerivatives>(
     };
     let output: Vec<f64> = points.jacobian.row(2 * k + 1).iter().copied().collect();
     let moving = output_derivatives(model, p, lin, sens, k, ranges)?;
-    let d_output: Vec<Vec<f64>> = moving.iter().map(|m| m.0.clone()).collect();
+    let d_output: Vec<Vec<f64>> = moving.iter().map(|m| m.row.clone()).collect();
     // The wheelbase |x_rear − x_front| at the equilibrium moves the rear input's delay.
     let d_wheelbase: Option<Vec<f64>> = wheelbase.and_then(|(front, rear)| {
         let at = |name: &str| points.points.iter().position(|n| n == name);
@@ -387,7 +387,7 @@ fn comfort_rankings<M: ParameterDerivatives>(
         Some(
             moving
                 .iter()
-                .map(|m| sign * (m.1[2 * j] - m.1[2 * i]))
+                .map(|m| sign * (m.positions[2 * j] - m.positions[2 * i]))
                 .collect(),
         )
     });
@@ -400,19 +400,14 @@ fn comfort_rankings<M: ParameterDerivatives>(
     )?;
     let mut out = Vec::new();
     for case in &analysis.cases {
-        let c = comfort_sensitivity(
-            lin,
-            sens,
-            &inputs,
-            &ComfortOutput {
-                output: output.clone(),
-                road: class,
-                speed: case.speed,
-                delays: case.delays.clone(),
-                weighting: o.weighting,
-            },
-            &nodes,
-        )?;
+        let out_case = ComfortOutput {
+            output: output.clone(),
+            road: class,
+            speed: case.speed,
+            delays: case.delays.clone(),
+            weighting: o.weighting,
+        };
+        let c = comfort_sensitivity(lin, sens, &inputs, &out_case, &nodes)?;
         // dτ/dp_k of each input: the second one's is d(wheelbase)/dp_k / v.
         let d_delays: Vec<Vec<f64>> = (0..values.len())
             .map(|k| {
@@ -424,16 +419,7 @@ fn comfort_rankings<M: ParameterDerivatives>(
                     .collect()
             })
             .collect();
-        let moved = output_term(
-            lin,
-            &output,
-            &d_output,
-            &d_delays,
-            case,
-            class,
-            o.weighting,
-            &nodes,
-        )?;
+        let moved = output_term(lin, &out_case, &d_output, &d_delays, &nodes)?;
         let d: Vec<f64> = c
             .d_weighted_rms
             .iter()
@@ -460,6 +446,15 @@ fn comfort_rankings<M: ParameterDerivatives>(
     Ok(Ok(out))
 }
 
+/// The derivatives by one parameter of the comfort point's row of the point Jacobian and of the
+/// points' positions ([`output_derivatives`]).
+struct Moving {
+    /// `dc/dp_k`, one per coordinate.
+    row: Vec<f64>,
+    /// The points' positions' derivatives, `x, y` pairs.
+    positions: Vec<f64>,
+}
+
 /// `dc/dp_k` of the comfort point's vertical row `c` of the point Jacobian (row `2 point + 1`),
 /// and the derivatives of every point's position (`x, y` pairs), moving with the parameter and
 /// with the equilibrium's shift `dq0/dp_k`: Richardson's
@@ -472,7 +467,7 @@ fn output_derivatives<M: ParameterDerivatives>(
     sens: &Sensitivities,
     point: usize,
     ranges: &[Option<ParameterRange>],
-) -> Result<Vec<(Vec<f64>, Vec<f64>)>, AnalysisError> {
+) -> Result<Vec<Moving>, AnalysisError> {
     let values = mbody_core::Parameters::values(p);
     let names = &model.info().params;
     let row = |k: usize, t: f64| -> Result<Vec<f64>, AnalysisError> {
@@ -514,7 +509,7 @@ fn output_derivatives<M: ParameterDerivatives>(
                 .map(|(f, c)| (4.0 * f - c) / 3.0)
                 .collect();
             let positions = d.split_off(n);
-            Ok((d, positions))
+            Ok(Moving { row: d, positions })
         })
         .collect()
 }
@@ -523,17 +518,14 @@ fn output_derivatives<M: ParameterDerivatives>(
 /// the fixed nodes (the parts that [`comfort_sensitivity`], whose output and delays are fixed,
 /// leaves out): with `X_u = A⁻¹ (B_u + jω B_ud)`, `X = X_u e^{−jωτ}` and `y = cᵀ X`,
 /// `Σᵢ wᵢ W(fᵢ)² S_u(fᵢ) ωᵢ⁴ 2 Re(ȳ (dcᵀ X − jω Σ_m cᵀ X_u,m e^{−jωτ_m} dτ_m))`.
-#[allow(clippy::too_many_arguments)]
 fn output_term(
     lin: &Linearization,
-    c: &[f64],
+    out_case: &ComfortOutput,
     dc: &[Vec<f64>],
     d_delays: &[Vec<f64>],
-    case: &super::comfort::ComfortCase,
-    class: RoadClass,
-    weighting: mbody_core::Weighting,
     nodes: &FixedNodes,
 ) -> Result<Vec<f64>, AnalysisError> {
+    let c = &out_case.output;
     let re = |m: &nalgebra::DMatrix<f64>| m.map(|v| Complex::new(v, 0.0));
     let (mass, damp, stiff) = (re(&lin.mass), re(&lin.damping), re(&lin.stiffness));
     let (bu, bud) = (re(&lin.b_u), re(&lin.b_ud));
@@ -543,8 +535,9 @@ fn output_term(
         let jw = Complex::new(0.0, w);
         let a = &stiff - &mass * Complex::new(w * w, 0.0) + &damp * jw;
         let lag = nalgebra::DVector::from_iterator(
-            case.delays.len(),
-            case.delays
+            out_case.delays.len(),
+            out_case
+                .delays
                 .iter()
                 .map(|&t| Complex::from_polar(1.0, -w * t)),
         );
@@ -566,7 +559,10 @@ fn output_term(
                 cx * lag[m] * (-jw)
             })
             .collect();
-        let g = wq * weighting.gain(f).powi(2) * class.time_density(f, case.speed) * w.powi(4);
+        let g = wq
+            * out_case.weighting.gain(f).powi(2)
+            * out_case.road.time_density(f, out_case.speed)
+            * w.powi(4);
         for ((o, d), dt) in out.iter_mut().zip(dc).zip(d_delays) {
             let delay: Complex<f64> = per_delay.iter().zip(dt).map(|(p, t)| p * *t).sum();
             *o += g * 2.0 * (y.conj() * (dot(d) + delay)).re;
