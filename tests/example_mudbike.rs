@@ -487,10 +487,14 @@ fn report_and_figures_are_written() {
         assert!(png.len() > 2000);
     }
     let files = j["files"].as_array().expect("files");
+    let charts = j["sensitivities"]["rankings"]
+        .as_array()
+        .expect("rankings")
+        .len();
     assert_eq!(
         files.len(),
-        2 * (12 + 11 + 1) + 1 + 1,
-        "figures (the comfort spectrum too), the CSV, the report"
+        2 * (12 + 11 + 1 + charts) + 1 + 1,
+        "figures (the comfort spectrum and the sensitivity charts too), the CSV, the report"
     );
     let c = &j["comfort"]["by_speed"]["5"];
     assert!(f(&c["B"]["weighted_rms"]) > 0.0 && f(&c["D"]["rms"]) > 0.0);
