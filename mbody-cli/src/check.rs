@@ -115,8 +115,8 @@ pub fn run(options: &Options, out: &mut Stdout) -> Code {
 
 /// Checks the model `text` of `file`, whose tables' files are read from `dir`.
 fn check_text(file: &str, dir: &Path, text: &str, format: Format, out: &mut Stdout) -> Code {
-    let checked = mbody_compiler::parse_in(text, dir)
-        .and_then(|syntax| mbody_compiler::check(text, &syntax));
+    let checked =
+        mbody_compiler::parse_in(text, dir).and_then(|syntax| mbody_compiler::check(text, &syntax));
     match checked {
         Ok(model) => {
             let line = summary(file, &model.evaluated());

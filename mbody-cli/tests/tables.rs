@@ -103,7 +103,10 @@ fn check_and_linearize_read_the_table_file_next_to_the_model() {
     let linear = stiffness("models/linear.mbd", &dir);
     let scale = linear.iter().flatten().fold(0.0f64, |a, v| a.max(v.abs()));
     for (a, b) in tabled.iter().flatten().zip(linear.iter().flatten()) {
-        assert!((a - b).abs() <= 1e-12 * scale, "K: {tabled:?} against {linear:?}");
+        assert!(
+            (a - b).abs() <= 1e-12 * scale,
+            "K: {tabled:?} against {linear:?}"
+        );
     }
 }
 
@@ -180,7 +183,9 @@ fn serve_follows_edits_of_the_table_file() {
     let address = &first[start..end];
 
     let mut stream = TcpStream::connect(address).expect("connects");
-    stream.set_read_timeout(Some(Duration::from_millis(500))).unwrap();
+    stream
+        .set_read_timeout(Some(Duration::from_millis(500)))
+        .unwrap();
     write!(
         stream,
         "GET /api/events HTTP/1.1\r\nHost: {address}\r\nConnection: close\r\n\r\n"
