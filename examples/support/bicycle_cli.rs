@@ -15,7 +15,8 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use mbody::core::{Model, RoadClass, Surface, Weighting};
+use mbody::core::derivatives::ParameterDerivatives;
+use mbody::core::{RoadClass, Surface, Weighting};
 use mbody::study::{ComfortStudy, StepOptions, StudyOptions};
 use serde_json::{Value, json};
 
@@ -201,7 +202,7 @@ pub fn page_options(bike: &Bike) -> StudyOptions {
     }
 }
 
-fn serve<O: Model, R: Model>(
+fn serve<O: ParameterDerivatives, R: ParameterDerivatives>(
     ostrad: &O,
     radical: &R,
     args: &[String],
@@ -249,7 +250,7 @@ fn serve<O: Model, R: Model>(
 }
 
 /// Runs the command line (see the module docs); returns the exit code.
-pub fn main<O: Model, R: Model>(
+pub fn main<O: ParameterDerivatives, R: ParameterDerivatives>(
     ostrad: &O,
     radical: &R,
     args: &[String],
