@@ -14,7 +14,7 @@ use std::time::{Duration, Instant};
 const WAIT: Duration = Duration::from_secs(30);
 
 /// A quarter car whose suspension spring is `table spring_curve` from `curve.csv`, or the linear
-/// spring `k 2e4` where `law` says so.
+/// spring `k 2e4 [N/m]` where `law` says so.
 fn quarter_car(law: &str) -> String {
     format!(
         r#"model TabledCar "quarter car on a tabulated spring"
@@ -92,7 +92,7 @@ fn check_and_linearize_read_the_table_file_next_to_the_model() {
     let models = dir.join("models");
     std::fs::create_dir_all(&models).unwrap();
     std::fs::write(models.join("tabled.mbd"), quarter_car("table spring_curve")).unwrap();
-    std::fs::write(models.join("linear.mbd"), quarter_car("k 2e4")).unwrap();
+    std::fs::write(models.join("linear.mbd"), quarter_car("k 2e4 [N/m]")).unwrap();
     std::fs::write(models.join("curve.csv"), straight_line(2e4)).unwrap();
 
     // Run from the scratch directory: the table is found beside the model, not in the cwd.
