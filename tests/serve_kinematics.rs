@@ -2,57 +2,20 @@
 //! compute API's curves (sentences, table, plots) equal to the study's at the request's
 //! parameters; a study without the sweep has neither.
 
+#[path = "serve_support/api.rs"]
+mod api;
 mod serve_support;
 
-use std::io::{Read, Write};
-use std::net::{SocketAddr, TcpStream};
-use std::time::Duration;
-
+use api::{compute, page};
 use mbody::core::{Model, Parameters};
 use mbody::serve::ServeOptions;
 use mbody::study::run;
-use serde_json::Value;
 use serve_support::start;
 
 mbody::model!("models/horst_link.mbd");
 
 #[path = "../examples/support/full_suspension_study.rs"]
 mod full_suspension_study;
-
-fn exchange(addr: SocketAddr, request: String) -> (u16, String) {
-    let mut s = TcpStream::connect(addr).expect("connects");
-    s.set_read_timeout(Some(Duration::from_secs(60)))
-        .expect("timeout");
-    s.write_all(request.as_bytes()).expect("request sent");
-    let mut answer = String::new();
-    s.read_to_string(&mut answer).expect("answer read");
-    let (head, body) = answer.split_once("\r\n\r\n").expect("a head and a body");
-    let status = head
-        .split(' ')
-        .nth(1)
-        .and_then(|c| c.parse().ok())
-        .expect("status");
-    (status, body.to_string())
-}
-
-fn page(addr: SocketAddr) -> String {
-    let (status, body) = exchange(addr, format!("GET / HTTP/1.1\r\nHost: {addr}\r\n\r\n"));
-    assert_eq!(status, 200);
-    body
-}
-
-fn compute(addr: SocketAddr, body: &str) -> Value {
-    let (status, text) = exchange(
-        addr,
-        format!(
-            "POST /api/compute HTTP/1.1\r\nHost: {addr}\r\nContent-Type: application/json\r\n\
-             Content-Length: {}\r\n\r\n{body}",
-            body.len()
-        ),
-    );
-    assert_eq!(status, 200, "{text}");
-    serde_json::from_str(&text).expect("JSON")
-}
 
 fn options(kinematics: bool) -> ServeOptions {
     let mut o = full_suspension_study::options(HorstLink.info());

@@ -3,12 +3,11 @@
 //! ranking's tornado chart the study's own; a model with closed loops gets the study's one
 //! sentence instead.
 
+#[path = "serve_support/api.rs"]
+mod api;
 mod serve_support;
 
-use std::io::{Read, Write};
-use std::net::{SocketAddr, TcpStream};
-use std::time::Duration;
-
+use api::{compute, page};
 use mbody::core::{Model, Parameters, RoadClass, Weighting};
 use mbody::serve::ServeOptions;
 use mbody::study::sensitivity::CHART_WIDTH;
@@ -24,41 +23,6 @@ mod horst {
 }
 #[path = "../examples/support/full_suspension_study.rs"]
 mod full_suspension_study;
-
-fn exchange(addr: SocketAddr, request: String) -> (u16, String) {
-    let mut s = TcpStream::connect(addr).expect("connects");
-    s.set_read_timeout(Some(Duration::from_secs(120)))
-        .expect("timeout");
-    s.write_all(request.as_bytes()).expect("request sent");
-    let mut answer = String::new();
-    s.read_to_string(&mut answer).expect("answer read");
-    let (head, body) = answer.split_once("\r\n\r\n").expect("a head and a body");
-    let status = head
-        .split(' ')
-        .nth(1)
-        .and_then(|c| c.parse().ok())
-        .expect("status");
-    (status, body.to_string())
-}
-
-fn page(addr: SocketAddr) -> String {
-    let (status, body) = exchange(addr, format!("GET / HTTP/1.1\r\nHost: {addr}\r\n\r\n"));
-    assert_eq!(status, 200);
-    body
-}
-
-fn compute(addr: SocketAddr, body: &str) -> Value {
-    let (status, text) = exchange(
-        addr,
-        format!(
-            "POST /api/compute HTTP/1.1\r\nHost: {addr}\r\nContent-Type: application/json\r\n\
-             Content-Length: {}\r\n\r\n{body}",
-            body.len()
-        ),
-    );
-    assert_eq!(status, 200, "{text}");
-    serde_json::from_str(&text).expect("JSON")
-}
 
 /// `v` as the test reads an answer: written as JSON text and parsed again (serde_json's parser
 /// may round a number's last digit, which it does the same on both sides).
