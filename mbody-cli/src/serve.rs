@@ -116,14 +116,32 @@ impl Options {
 struct FileSource {
     path: PathBuf,
     file: String,
+    /// The data files the text read at the last load names.
+    data: Vec<PathBuf>,
 }
 
 impl FileSource {
+    /// The source of the file at `path`, shown as `file`, with the data files its text names
+    /// now, so that the fingerprints taken before the first load cover them too.
+    fn new(path: PathBuf, file: String) -> FileSource {
+        let data = input::read(&path)
+            .ok()
+            .and_then(|text| mbody_compiler::parse_in(&text, input::directory(&path)).ok())
+            .map(|syntax| syntax.data_files())
+            .unwrap_or_default();
+        FileSource { path, file, data }
+    }
+
     /// The evaluated model of the file's text now, or its first [`mbody_compiler::MAX_ERRORS`]
-    /// errors and one more when there are more.
-    fn compile(&self, text: &str) -> Result<EvaluatedModel, Vec<Diagnostic>> {
-        EvaluatedModel::compile_in(text, input::directory(&self.path))
-            .map(|m| m.with_source(&self.file))
+    /// errors and one more when there are more. The data files its tables name are kept for
+    /// [`ModelSource::files`] (none while the text does not parse: its errors are on the page
+    /// until it does).
+    fn compile(&mut self, text: &str) -> Result<EvaluatedModel, Vec<Diagnostic>> {
+        let syntax = mbody_compiler::parse_in(text, input::directory(&self.path));
+        self.data = syntax.as_ref().map(|s| s.data_files()).unwrap_or_default();
+        syntax
+            .and_then(|syntax| mbody_compiler::check(text, &syntax))
+            .map(|checked| checked.evaluated().with_source(&self.file))
             .map_err(|errors| {
                 errors
                     .iter()
@@ -149,25 +167,24 @@ impl ModelSource for FileSource {
     fn load(&mut self) -> Result<EvaluatedModel, Vec<Diagnostic>> {
         match input::read(&self.path) {
             Ok(text) => self.compile(&text),
-            Err(e) => Err(vec![Diagnostic {
-                file: self.file.clone(),
-                line: 0,
-                column: 0,
-                message: e.to_string(),
-                rendered: format!("{}: {e}; the page keeps the last good model", self.file),
-            }]),
+            Err(e) => {
+                self.data.clear();
+                Err(vec![Diagnostic {
+                    file: self.file.clone(),
+                    line: 0,
+                    column: 0,
+                    message: e.to_string(),
+                    rendered: format!("{}: {e}; the page keeps the last good model", self.file),
+                }])
+            }
         }
     }
 
-    /// The model file and the data files its text names now (a text that does not parse names
-    /// none: its errors are on the page until it does).
+    /// The model file and the data files its text named at the last load.
     fn files(&self) -> Vec<PathBuf> {
-        let data = input::read(&self.path)
-            .ok()
-            .and_then(|text| mbody_compiler::parse_in(&text, input::directory(&self.path)).ok())
-            .map(|syntax| syntax.data_files())
-            .unwrap_or_default();
-        std::iter::once(self.path.clone()).chain(data).collect()
+        std::iter::once(self.path.clone())
+            .chain(self.data.iter().cloned())
+            .collect()
     }
 }
 
@@ -190,10 +207,7 @@ pub fn run(options: &Options, out: &mut Stdout) -> Code {
     }
     let mut serve = ServeOptions::new(study(&options.pinned));
     serve.port = options.port;
-    let source = FileSource {
-        path: options.file.clone(),
-        file: file.clone(),
-    };
+    let source = FileSource::new(options.file.clone(), file.clone());
     let server = match Server::live(source, serve) {
         Ok(s) => s,
         Err(ServeError::Model(errors)) => {
