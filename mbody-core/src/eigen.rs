@@ -236,20 +236,79 @@ impl SmallLu {
         true
     }
 
-    /// Solves `A x = b` in place; `work` has length `n`.
+    /// Solves `A x = b` in place; `work` has length `n`. Both triangular solves go by columns
+    /// (`x_i −= l_ik x_k` for every `i` once `x_k` is known), so that the updates of one
+    /// column are independent of each other; by rows every entry would wait on a running sum.
     pub(crate) fn solve(&self, b: &mut [f64], work: &mut [f64]) {
         let n = self.n;
         for (w, &p) in work.iter_mut().zip(&self.perm) {
             *w = b[p];
         }
-        for i in 0..n {
-            let row = &self.lu[i * n..i * n + n];
-            work[i] -= dot(&row[..i], &work[..i]);
+        for k in 0..n {
+            let wk = work[k];
+            if wk != 0.0 {
+                for i in k + 1..n {
+                    work[i] -= self.lu[i * n + k] * wk;
+                }
+            }
         }
-        for i in (0..n).rev() {
-            let row = &self.lu[i * n..i * n + n];
-            work[i] = (work[i] - dot(&row[i + 1..], &work[i + 1..])) * self.inv[i];
+        for k in (0..n).rev() {
+            work[k] *= self.inv[k];
+            let wk = work[k];
+            if wk != 0.0 {
+                for i in 0..k {
+                    work[i] -= self.lu[i * n + k] * wk;
+                }
+            }
         }
         b[..n].copy_from_slice(&work[..n]);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{DMatrix, DVector};
+
+    /// A matrix whose leading entries are small, so that partial pivoting must swap rows.
+    fn matrix(n: usize) -> DMatrix<f64> {
+        DMatrix::from_fn(n, n, |i, j| {
+            let x = ((i * 7 + j * 13) % 17) as f64 - 8.0;
+            if i == j {
+                x * 1e-3
+            } else {
+                x + 0.5 * (i as f64 - j as f64)
+            }
+        })
+    }
+
+    #[test]
+    fn small_lu_solves_as_the_general_lu_does() {
+        for n in [1, 2, 5, 16, 28] {
+            let a = matrix(n);
+            let b = DVector::from_fn(n, |i, _| (i as f64).sin() + 1.0);
+            let expected = a.clone().lu().solve(&b).expect("regular");
+            let row_major: Vec<f64> = a.transpose().iter().copied().collect();
+            let mut lu = SmallLu::new(n);
+            assert!(lu.factor(&row_major));
+            let (mut x, mut work) = (b.as_slice().to_vec(), vec![0.0; n]);
+            lu.solve(&mut x, &mut work);
+            let residual = (&a * DVector::from_vec(x.clone()) - &b).amax();
+            let scale = expected.amax().max(1.0);
+            assert!(
+                residual <= 1e-12 * scale * a.amax(),
+                "n = {n}: residual {residual}"
+            );
+            for (x, e) in x.iter().zip(expected.iter()) {
+                assert!((x - e).abs() <= 1e-10 * scale, "n = {n}: {x} against {e}");
+            }
+        }
+    }
+
+    #[test]
+    fn small_lu_refuses_a_singular_matrix() {
+        let mut lu = SmallLu::new(3);
+        assert!(!lu.factor(&[1.0, 2.0, 3.0, 2.0, 4.0, 6.0, 0.0, 0.0, 0.0]));
+        assert!(!lu.factor(&[1.0, 0.0, 0.0, 0.0, f64::NAN, 0.0, 0.0, 0.0, 1.0]));
     }
 }
