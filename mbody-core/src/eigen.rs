@@ -247,8 +247,8 @@ impl SmallLu {
         for k in 0..n {
             let wk = work[k];
             if wk != 0.0 {
-                for i in k + 1..n {
-                    work[i] -= self.lu[i * n + k] * wk;
+                for (i, w) in work.iter_mut().enumerate().take(n).skip(k + 1) {
+                    *w -= self.lu[i * n + k] * wk;
                 }
             }
         }
@@ -256,8 +256,8 @@ impl SmallLu {
             work[k] *= self.inv[k];
             let wk = work[k];
             if wk != 0.0 {
-                for i in 0..k {
-                    work[i] -= self.lu[i * n + k] * wk;
+                for (i, w) in work[..k].iter_mut().enumerate() {
+                    *w -= self.lu[i * n + k] * wk;
                 }
             }
         }
