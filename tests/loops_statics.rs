@@ -28,9 +28,14 @@ fn a_tree_written_as_a_loop_has_the_same_equilibrium_and_frequency() {
     let info = model.info();
     assert_eq!(info.equation_count(), 2);
     assert_eq!((info.independent_constraints, info.mobility()), (2, 1));
+    let summary = info.structure_summary();
+    assert!(summary.contains("loop hinge (2): closes bar"), "{summary}");
+    // The bar alone is a free body: three coordinates in the tree, one degree of freedom.
     assert!(
-        info.structure_summary()
-            .contains("loop hinge (2): closes bar")
+        summary.contains("3 coordinates in the tree (3 x 1 - 0 = 3)")
+            && summary.contains("1 closed loop, 2 constraint equations, 2 independent")
+            && summary.contains("(3 - 2 = 1)"),
+        "{summary}"
     );
     let e = constrained_equilibrium(&model, &p, &reference(&model), &[], 1e-12, 50).unwrap();
     let (m, l, g, r_g) = (

@@ -437,6 +437,11 @@ pub fn lower(text: &str, file: &ast::File, dir: Option<&std::path::Path>) -> Res
     if l.errors.is_empty() {
         Ok(model)
     } else {
+        // A definition that is lowered at each of its uses (a body point named by a joint, a
+        // spring and a damper) reports its error once.
+        let mut seen = std::collections::HashSet::new();
+        l.errors
+            .retain(|e| seen.insert((e.span, e.message.clone())));
         l.errors.sort_by_key(|e| e.span.start);
         Err(l.errors)
     }

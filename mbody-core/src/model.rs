@@ -391,8 +391,14 @@ impl ModelInfo {
     /// The structure summary: bodies, constraints, coordinates, degrees of freedom.
     pub fn structure_summary(&self) -> String {
         let mut s = format!("model {}: {}\n", self.name, self.description);
+        // With loops, the bodies' count gives the tree's coordinates, not the degrees of freedom.
+        let what = if self.loops.is_empty() {
+            "degrees of freedom"
+        } else {
+            "coordinates in the tree"
+        };
         s += &format!(
-            "{} bodies, {} constraints, {} degrees of freedom (3 x {} - {} = {})\n",
+            "{} bodies, {} constraints, {} {what} (3 x {} - {} = {})\n",
             self.bodies.len(),
             self.constraint_count(),
             self.dof(),
@@ -407,8 +413,9 @@ impl ModelInfo {
         s += &format!("coordinates: {}\n", names.join(", "));
         if !self.loops.is_empty() {
             s += &format!(
-                "{} closed loops, {} constraint equations, {} independent: {} degrees of freedom ({} - {} = {})\n",
+                "{} closed loop{}, {} constraint equations, {} independent: {} degrees of freedom ({} - {} = {})\n",
                 self.loops.len(),
+                if self.loops.len() == 1 { "" } else { "s" },
                 self.equation_count(),
                 self.independent_constraints,
                 self.mobility(),
