@@ -51,6 +51,7 @@ use crate::model::{SizeError, State};
 use crate::modes::{ModeKind, damped_modes, undamped_modes};
 
 pub mod comfort;
+pub mod deflection;
 mod damped;
 pub mod eigenvectors;
 pub mod inputs;

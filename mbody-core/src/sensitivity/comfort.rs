@@ -17,6 +17,15 @@
 //! **Derivative.** `d(cᵀX) = zᵀ (db − dA X)` with the adjoint `Aᵀ z = c` (one solve per node for
 //! every parameter), `dA = dK − ω² dM + jω dC`, `db` from `dB_u`, `dB_ud`
 //! ([`super::inputs`]); `d|y|² = 2 Re(ȳ dy)` and `d a_w = d(a_w²) / (2 a_w)`.
+//!
+//! **Moving output and delays.** [`comfort_sensitivity`] holds `c` and the delays `τ_m` fixed.
+//! Where they move with the parameter too (a point Jacobian's row at a shifting equilibrium, a
+//! wheelbase over the speed), [`comfort_total_sensitivity`] adds, with `X = Σ_m X_m`,
+//! `X_m = A⁻¹ b_m e^{−jωτ_m}` and `b_m` column `m` of `B_u + jω B_ud`,
+//!
+//! ```text
+//! dy += dcᵀ X + Σ_m (−jω) zᵀ b_m e^{−jωτ_m} dτ_m.
+//! ```
 
 use nalgebra::{Complex, DMatrix, DVector};
 
@@ -139,7 +148,18 @@ fn complex(m: &DMatrix<f64>) -> DMatrix<Complex<f64>> {
     m.map(|v| Complex::new(v, 0.0))
 }
 
-/// `a_w` of `out` on `nodes` and its derivative with respect to every parameter (module docs).
+/// How the output `c` and the input delays `τ` of a [`ComfortOutput`] move with each
+/// parameter ([`comfort_total_sensitivity`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct OutputMotion {
+    /// `dc/dp_k`, one vector of the coordinates' length per parameter.
+    pub d_output: Vec<Vec<f64>>,
+    /// `dτ/dp_k` (s per unit of the parameter), one vector of the inputs' length per parameter.
+    pub d_delays: Vec<Vec<f64>>,
+}
+
+/// `a_w` of `out` on `nodes` and its derivative with respect to every parameter, the output and
+/// the delays held (module docs).
 pub fn comfort_sensitivity(
     lin: &Linearization,
     sens: &Sensitivities,
@@ -147,11 +167,65 @@ pub fn comfort_sensitivity(
     out: &ComfortOutput,
     nodes: &FixedNodes,
 ) -> Result<ComfortSensitivity, AnalysisError> {
+    weighted(lin, sens, inputs, out, None, nodes)
+}
+
+/// `a_w` of `out` on `nodes` and its total derivative with respect to every parameter, the
+/// output and the delays moving as `motion` says (module docs).
+pub fn comfort_total_sensitivity(
+    lin: &Linearization,
+    sens: &Sensitivities,
+    inputs: &InputDerivatives,
+    out: &ComfortOutput,
+    motion: &OutputMotion,
+    nodes: &FixedNodes,
+) -> Result<ComfortSensitivity, AnalysisError> {
+    let np = sens.params.len();
+    crate::model::check_len("output derivatives", motion.d_output.len(), np)?;
+    crate::model::check_len("delay derivatives", motion.d_delays.len(), np)?;
+    for (dc, dt) in motion.d_output.iter().zip(&motion.d_delays) {
+        crate::model::check_len("output derivative", dc.len(), lin.dof())?;
+        crate::model::check_len("delay derivative", dt.len(), lin.inputs.len())?;
+    }
+    weighted(lin, sens, inputs, out, Some(motion), nodes)
+}
+
+/// `a_w` on the fixed nodes alone: [`comfort_sensitivity`] without parameters.
+pub fn fixed_weighted_rms(
+    lin: &Linearization,
+    out: &ComfortOutput,
+    nodes: &FixedNodes,
+) -> Result<f64, AnalysisError> {
+    let n = lin.dof();
+    let none = Sensitivities {
+        params: Vec::new(),
+        range_scale: Vec::new(),
+        equilibrium: DMatrix::zeros(n, 0),
+        mass: Vec::new(),
+        stiffness: Vec::new(),
+        damping: Vec::new(),
+    };
+    let inputs = InputDerivatives {
+        b_u: Vec::new(),
+        b_ud: Vec::new(),
+    };
+    Ok(weighted(lin, &none, &inputs, out, None, nodes)?.weighted_rms)
+}
+
+fn weighted(
+    lin: &Linearization,
+    sens: &Sensitivities,
+    inputs: &InputDerivatives,
+    out: &ComfortOutput,
+    motion: Option<&OutputMotion>,
+    nodes: &FixedNodes,
+) -> Result<ComfortSensitivity, AnalysisError> {
     lin.validate()?;
     let (n, m, np) = (lin.dof(), lin.inputs.len(), sens.params.len());
     crate::model::check_len("output", out.output.len(), n)?;
     crate::model::check_len("delays", out.delays.len(), m)?;
     crate::model::check_len("input derivatives", inputs.b_u.len(), np)?;
+    crate::model::check_len("input rate derivatives", inputs.b_ud.len(), np)?;
     if !(out.speed > 0.0 && out.speed.is_finite()) {
         return Err(AnalysisError::InvalidOption {
             option: "speed",
@@ -184,11 +258,22 @@ pub fn comfort_sensitivity(
             expected: "a frequency that is not a resonance of the undamped system",
         };
         let x = lu.solve(&b).ok_or_else(singular)?;
-        let z = a.transpose().lu().solve(&c).ok_or_else(singular)?;
         let y = c.dot(&x);
         let g =
             wq * out.weighting.gain(f).powi(2) * out.road.time_density(f, out.speed) * w.powi(4);
         total += g * y.norm_sqr();
+        if np == 0 {
+            continue;
+        }
+        let z = a.transpose().lu().solve(&c).ok_or_else(singular)?;
+        // (−jω) zᵀ b_m e^{−jωτ_m}: y's change per unit delay of input m.
+        let per_delay: Vec<Complex<f64>> = match motion {
+            Some(_) => {
+                let zb = (&bu + &bud * jw).transpose() * &z;
+                (0..m).map(|k| -jw * zb[k] * lag[k]).collect()
+            }
+            None => Vec::new(),
+        };
         // zᵀ D X and zᵀ D e for a real matrix D, from the real and imaginary parts.
         let (xr, xi) = (x.map(|v| v.re), x.map(|v| v.im));
         let (zr, zi) = (z.map(|v| v.re), z.map(|v| v.im));
@@ -202,7 +287,20 @@ pub fn comfort_sensitivity(
                 - bilinear(&sens.mass[k], &xr, &xi) * (w * w)
                 + bilinear(&sens.damping[k], &xr, &xi) * jw;
             let db = bilinear(&inputs.b_u[k], &lr, &li) + bilinear(&inputs.b_ud[k], &lr, &li) * jw;
-            let dy = db - da_x;
+            let mut dy = db - da_x;
+            if let Some(motion) = motion {
+                let moved: Complex<f64> = motion.d_output[k]
+                    .iter()
+                    .zip(x.iter())
+                    .map(|(dc, x)| x * *dc)
+                    .sum();
+                let delayed: Complex<f64> = per_delay
+                    .iter()
+                    .zip(&motion.d_delays[k])
+                    .map(|(p, t)| p * *t)
+                    .sum();
+                dy += moved + delayed;
+            }
             *d += g * 2.0 * (y.conj() * dy).re;
         }
     }
