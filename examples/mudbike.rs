@@ -9,11 +9,16 @@
 //! with SVG and PNG figures and the step histories as CSV to `target/mudbike/`.
 //! All the work is in [`mbody::study`]; this file names the model, and
 //! `examples/support/mudbike_study.rs` its choices.
+//!
+//! `-- optimize [--help]` minimizes the rider's `a_w` over the suspension damping subject to a
+//! bound on the RMS tire deflection (`examples/support/mudbike_optimize.rs`).
 
 use std::process::ExitCode;
 
 use mbody::cli;
 
+#[path = "support/mudbike_optimize.rs"]
+mod mudbike_optimize;
 #[path = "support/mudbike_study.rs"]
 mod mudbike_study;
 
@@ -26,6 +31,15 @@ fn main() -> ExitCode {
         options: mudbike_study::options(),
     };
     let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.first().map(String::as_str) == Some("optimize") {
+        let code = mudbike_optimize::main(
+            &MudBike,
+            &args[1..],
+            &mut std::io::stdout(),
+            &mut std::io::stderr(),
+        );
+        return ExitCode::from(code.clamp(0, 255) as u8);
+    }
     let code = cli::main(
         &MudBike,
         &defaults,

@@ -208,6 +208,7 @@ pub mod kinematics;
 pub mod linearize;
 mod model;
 pub mod modes;
+pub mod optimize;
 pub mod pairing;
 pub mod partition;
 pub mod profile;

@@ -51,8 +51,8 @@ use crate::model::{SizeError, State};
 use crate::modes::{ModeKind, damped_modes, undamped_modes};
 
 pub mod comfort;
-pub mod deflection;
 mod damped;
+pub mod deflection;
 pub mod eigenvectors;
 pub mod inputs;
 pub mod response;

@@ -194,7 +194,11 @@ pub fn deflection_sensitivity(
             value: format!("{f} Hz"),
             expected: "a frequency that is not a resonance of the undamped system",
         };
-        let x = a.clone().lu().solve(&(&b_all * &lag)).ok_or_else(singular)?;
+        let x = a
+            .clone()
+            .lu()
+            .solve(&(&b_all * &lag))
+            .ok_or_else(singular)?;
         let direct: DVector<Complex<f64>> = re(&jac.du) * &lag;
         let d = &dq * &x + &direct;
         let g = wq * out.road.time_density(f, out.speed);
