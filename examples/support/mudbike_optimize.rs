@@ -21,8 +21,10 @@ use serde_json::{Value, json};
 /// The design variables without `--vary`: the front suspension's and the rear arm's damping.
 pub const DEFAULT_VARY: [(&str, f64, f64); 2] = [("c_sus", 500.0, 2e4), ("c_arm", 100.0, 5e3)];
 
-/// The RMS tire deflection bound without `--max-tire-deflection` (m).
-pub const DEFAULT_BOUND: f64 = 0.004;
+/// The RMS tire deflection bound without `--max-tire-deflection` (m): the rear tire's at the
+/// model's own damping (2.5407 mm on class C at 5 m/s), so that the damping may not buy comfort
+/// with a larger rear tire deflection.
+pub const DEFAULT_BOUND: f64 = 0.00254;
 
 /// A parsed `optimize` command line.
 #[derive(Debug, Clone, PartialEq)]
@@ -300,7 +302,7 @@ pub fn summary(o: &Optimum, road: RoadClass, speed: f64, seconds: f64) -> String
 pub fn to_json(o: &Optimum, road: RoadClass, speed: f64, seconds: f64) -> Value {
     let eval = |e: &mbody::core::optimize::Evaluation| {
         json!({
-            "values": o.names.iter().cloned().zip(e.values.iter().copied()).collect::<serde_json::Map<String, Value>>(),
+            "values": o.names.iter().cloned().zip(e.values.iter().map(|v| json!(v))).collect::<serde_json::Map<String, Value>>(),
             "a_w": e.weighted_rms,
             "tire_rms": o.contacts.iter().cloned().zip(e.tire_rms.iter().map(|v| json!(v))).collect::<serde_json::Map<String, Value>>(),
             "gradient": e.gradient.as_ref().map(|g| json!({
