@@ -5,12 +5,15 @@
 //!   equilibrium, linearization and deflection Jacobians computed again at `p_k ± h`
 //!   (`h = 1e-5 |p_k|`, compared as `p_k dσ/dp_k` to `1e-6` of the largest: truncation
 //!   `O(h²) ≈ 1e-10`, rounding about `1e-13 / 1e-5`, the Jacobians' Richardson differences
-//!   `1e-12`), every parameter of the quarter car.
+//!   `1e-12`), every parameter of the quarter car. Its deflection Jacobian is constant (as the mud
+//!   bike's is: the tire centres' heights are coordinates); the swingarm bicycle's moves with the
+//!   equilibrium, and its chain test below checks `dD_q/dp` through the equilibrium's shift.
 //! - The whole chain's gradient ([`DesignProblem::evaluate`]: `a_w` with its moving output row,
 //!   every `σ_c`, on the mud bike also the wheelbase's delay) against Richardson-extrapolated
 //!   central differences of the same evaluation, `(4 D(h/2) − D(h)) / 3` with `h = 1e-3` of
-//!   the variable's range (truncation `O(h⁴)`, about `1e-12`), to `1e-6` of the largest scaled
-//!   derivative: the point Jacobian is a central difference in `q` with a rounding of about
+//!   the variable's range (truncation `O(h⁴)`, about `1e-12`), each derivative as the change
+//!   across the range relative to the value, to `1e-6` of the largest over the variables (as
+//!   `tests/sensitivity_response.rs` compares): the point Jacobian is a central difference in `q` with a rounding of about
 //!   `1e-10` relative, which a step of `1e-3` of the range makes `1e-7` in the differences.
 //! - On the quarter car, the one-parameter problem over the damper `c_s`: its optimum against
 //!   a golden-section search of the same objective (unconstrained and with an inactive bound),
@@ -39,6 +42,9 @@ mod mudbike {
 }
 mod quarter_car {
     mbody::model!("models/quarter_car.mbd");
+}
+mod bicycle {
+    mbody::model!("models/bicycle_suspension.mbd");
 }
 
 use quarter_car::QuarterCar;
@@ -161,6 +167,21 @@ fn check_chain<M: ParameterDerivatives>(problem: &DesignProblem<'_, M>) {
     exact.extend(g.tire_rms.iter().cloned());
     let base = values(&x0);
     assert_eq!(base.len(), exact.len());
+    // Each result's derivatives as the change across the range relative to the value, compared
+    // to 1e-6 of the largest over the variables.
+    let ranges: Vec<f64> = problem.bounds().iter().map(|(lo, hi)| hi - lo).collect();
+    let largest: Vec<f64> = exact
+        .iter()
+        .zip(&base)
+        .map(|(d, b)| {
+            d.iter()
+                .zip(&ranges)
+                .fold(0.0f64, |a, (d, r)| a.max((d * r / b).abs()))
+        })
+        .collect();
+    for (r, l) in largest.iter().enumerate() {
+        assert!(*l > 1e-3, "result {r} moves with the variables: {l:e}");
+    }
     for (i, (lo, hi)) in problem.bounds().iter().enumerate() {
         let range = hi - lo;
         let central = |h: f64| -> Vec<f64> {
@@ -178,10 +199,9 @@ fn check_chain<M: ParameterDerivatives>(problem: &DesignProblem<'_, M>) {
         let (coarse, fine) = (central(h), central(h / 2.0));
         for (r, (c, f)) in coarse.iter().zip(&fine).enumerate() {
             let fd = (4.0 * f - c) / 3.0;
-            // Compared as the change across the range relative to the value.
             let (e, d) = (exact[r][i] * range / base[r], fd * range / base[r]);
             assert!(
-                (e - d).abs() <= 1e-6 * e.abs().max(d.abs()).max(1e-2),
+                (e - d).abs() <= 1e-6 * largest[r],
                 "result {r} by {}: exact {e:e}, differences {d:e}",
                 problem.names()[i]
             );
@@ -226,6 +246,25 @@ fn mudbike_chain_gradient_against_differences() {
     options.objective.wheelbase = Some(("front_tire".into(), "rear_tire".into()));
     options.pinned = vec!["th_tF".into()];
     check_chain(&DesignProblem::new(&model, &model.params(), &options).unwrap());
+}
+
+#[test]
+fn swingarm_bicycle_chain_gradient_against_differences() {
+    // The wheels ride on swingarms, so the deflection Jacobian D_q moves with the equilibrium:
+    // the springs, the rider's mass and the tire stiffness shift it.
+    let model = bicycle::BicycleSuspension;
+    let vars = vec![
+        variable("c_fs", 300.0, 1200.0),
+        variable("k_fs", 1.5e4, 6e4),
+        variable("k_rs", 2e4, 8e4),
+        variable("m_r", 40.0, 70.0),
+        variable("k_t", 8e4, 2e5),
+    ];
+    let mut options = OptimizeOptions::new(vars, "rider", RoadClass::C, 5.0);
+    options.objective.wheelbase = Some(("front_wheel".into(), "rear_wheel".into()));
+    options.pinned = vec!["x_cf".into()];
+    let problem = DesignProblem::new(&model, &model.params(), &options).unwrap();
+    check_chain(&problem);
 }
 
 /// The quarter car's problem over `c_s` in `[200, 6000]` N s/m on a class B road at 15 m/s.
