@@ -308,11 +308,13 @@ impl From<ParamError> for OptimizeError {
     fn from(e: ParamError) -> Self {
         match e {
             ParamError::Unknown { name, valid } => OptimizeError::UnknownParameter { name, valid },
-            ParamError::NotFinite { name, value } => OptimizeError::EmptyRange {
-                name,
-                lo: value,
-                hi: value,
-            },
+            ParamError::NotFinite { name, value } => {
+                OptimizeError::Analysis(AnalysisError::InvalidOption {
+                    option: "design",
+                    value: format!("{name} = {value}"),
+                    expected: "finite values of the design variables",
+                })
+            }
         }
     }
 }
