@@ -189,3 +189,83 @@ fn bad_command_lines_exit_2_and_say_why() {
     assert_eq!(code, 0);
     assert!(out.starts_with("usage: mudbike optimize"));
 }
+
+/// The cells of the README's optimization table row whose first cell is `label`, as numbers.
+fn readme_row(label: &str) -> Vec<f64> {
+    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md"))
+        .expect("README.md");
+    let heading = "\n### Optimization with exact gradients\n";
+    let start = readme
+        .find(heading)
+        .expect("the README's optimization section")
+        + heading.len();
+    let body = &readme[start..];
+    let body = &body[..body.find("\n## ").unwrap_or(body.len())];
+    let line = body
+        .lines()
+        .find(|l| l.starts_with(&format!("| {label} |")))
+        .unwrap_or_else(|| panic!("the README's table has no row `{label}`"));
+    line.split('|')
+        .skip(2)
+        .flat_map(|cell| cell.split(','))
+        .filter_map(|v| v.trim().parse::<f64>().ok())
+        .collect()
+}
+
+/// `shown` is `value` to the rounding of the digits shown (`digits` after the point).
+fn shown(shown: f64, value: f64, digits: i32) -> bool {
+    (shown - value).abs() <= 0.5 * 10f64.powi(-digits) * (1.0 + 1e-9)
+}
+
+#[test]
+fn the_readme_table_is_the_command_s_output() {
+    let (_, bounded, _) = run(&["--json"]);
+    let (_, free, _) = run(&["--no-bound", "--json"]);
+    let (b, f): (Value, Value) = (
+        serde_json::from_str(&bounded).unwrap(),
+        serde_json::from_str(&free).unwrap(),
+    );
+    for (label, e, design_digits) in [
+        ("start (the model's values)", &b["start"], 0),
+        ("optimum, no bound", &f["optimum"], 2),
+        ("optimum, rear `σ ≤ 2.54 mm`", &b["optimum"], 2),
+    ] {
+        let row = readme_row(label);
+        assert_eq!(row.len(), 5, "{label}: {row:?}");
+        let expect = [
+            (e["values"]["c_sus"].as_f64().unwrap(), design_digits),
+            (e["values"]["c_arm"].as_f64().unwrap(), design_digits),
+            (e["a_w"].as_f64().unwrap(), 6),
+            (e["tire_rms"]["front_ground"].as_f64().unwrap() * 1e3, 6),
+            (e["tire_rms"]["rear_ground"].as_f64().unwrap() * 1e3, 6),
+        ];
+        for (k, (value, digits)) in expect.iter().enumerate() {
+            assert!(
+                shown(row[k], *value, *digits),
+                "{label}, column {k}: the README shows {}, the command gives {value}",
+                row[k]
+            );
+        }
+    }
+    assert_eq!(
+        b["iterations"].as_u64(),
+        Some(12),
+        "the README's 12 iterations"
+    );
+    assert_eq!(
+        b["evaluations"].as_u64(),
+        Some(20),
+        "the README's 20 evaluations"
+    );
+    assert_eq!(
+        f["iterations"].as_u64(),
+        Some(8),
+        "the README's 8 iterations"
+    );
+    assert_eq!(
+        f["evaluations"].as_u64(),
+        Some(8),
+        "the README's 8 evaluations"
+    );
+    assert!(shown(0.754, b["multipliers"][0].as_f64().unwrap(), 3));
+}
