@@ -1,7 +1,8 @@
 //! The mud bike's `optimize` command (`examples/support/mudbike_optimize.rs`): the printed
 //! optimum against an independent scan of the same objective in a small neighbourhood, the KKT
 //! conditions there by central differences, every printed number against the library's
-//! evaluation at the printed design, and bad command lines.
+//! evaluation at the printed design, the README's table against the command, the fixed nodes'
+//! `a_w` and tire deflections against the study's adaptive quadrature, and bad command lines.
 
 use mbody::core::optimize::{DesignProblem, Evaluation};
 use mbody::core::{Model, Parameters};
@@ -268,4 +269,49 @@ fn the_readme_table_is_the_command_s_output() {
         "the README's 8 evaluations"
     );
     assert!(shown(0.754, b["multipliers"][0].as_f64().unwrap(), 3));
+}
+
+/// The fixed-node `a_w` and tire deflections at the start against the study's adaptive
+/// quadrature of the same quantities (`mbody::study::comfort`, relative accuracy `1e-9`), to
+/// `1e-6` relative: the nodes' error.
+#[test]
+fn fixed_nodes_agree_with_the_study_s_adaptive_comfort_and_tire_deflections() {
+    use mbody::core::{
+        EquilibriumOptions, Linearization, PointJacobian, RoadClass, Weighting, find_equilibrium,
+    };
+    use mbody::study::ComfortStudy;
+    let args = mudbike_optimize::parse(&[]).unwrap();
+    let p = MudBike.params();
+    let problem = DesignProblem::new(&MudBike, &p, &mudbike_optimize::options(&args)).unwrap();
+    let e = problem.evaluate(problem.start(), false).unwrap();
+    let eq = find_equilibrium(&MudBike, &p, &EquilibriumOptions::default().pin("th_tF")).unwrap();
+    let lin = Linearization::at_equilibrium(&MudBike, &p, &eq).unwrap();
+    let points = PointJacobian::of(&MudBike, &p, &eq.q).unwrap();
+    let x = |name: &str| points.p0[2 * points.points.iter().position(|n| n == name).unwrap()];
+    let wheelbase = (x("rear_tire") - x("front_tire")).abs();
+    let study = mbody::study::comfort::compute(
+        &MudBike,
+        &p,
+        &lin,
+        &[5.0],
+        Some(wheelbase),
+        &ComfortStudy::new("rider", &[RoadClass::C], Weighting::Wk),
+    )
+    .unwrap();
+    let case = &study.cases[0];
+    let a_w = case.results[0].1.weighted_rms;
+    assert!(
+        (e.weighted_rms - a_w).abs() <= 1e-6 * a_w,
+        "a_w {} against the study's {a_w}",
+        e.weighted_rms
+    );
+    assert_eq!(case.tires.len(), e.tire_rms.len());
+    for (t, s) in case.tires.iter().zip(&e.tire_rms) {
+        assert!(
+            (s - t.rms[0]).abs() <= 1e-6 * t.rms[0],
+            "{}: {s} against the study's {}",
+            t.contact,
+            t.rms[0]
+        );
+    }
 }
