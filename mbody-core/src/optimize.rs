@@ -38,8 +38,8 @@
 //!
 //! **KKT.** At the optimum, with the active set `A` (bounds with `u_i` within `1e-8` of 0 or 1,
 //! constraints with `G_c ≥ −1e-6`), the multipliers `μ ≥ 0` minimize `|∇F + Σ_{c∈A} μ_c ∇G_c|`
-//! on the variables not at a bound (every subset of the active constraints is tried, the best
-//! with `μ ≥ 0` kept), and the KKT residual is the largest of `|r_i|` on the free variables
+//! on the variables not at a bound (every subset of the first eight active constraints is tried,
+//! the best with `μ ≥ 0` kept), and the KKT residual is the largest of `|r_i|` on the free variables
 //! and the wrong-signed parts, `max(0, −r_i)` at a lower and `max(0, r_i)` at an upper bound,
 //! `r = ∇F + Σ μ_c ∇G_c`: zero at a KKT point. It is in the scaled units (relative change of
 //! `a_w` per unit fraction of the ranges).
