@@ -47,5 +47,11 @@ fn main() -> ExitCode {
         &mut std::io::stdout(),
         &mut std::io::stderr(),
     );
+    if matches!(args.first().map(String::as_str), Some("--help" | "-h")) {
+        println!(
+            "mudbike optimize [--vary NAME=LO:HI]... minimizes the rider's a_w over the damping \
+             (optimize --help tells more)"
+        );
+    }
     ExitCode::from(code.clamp(0, 255) as u8)
 }
