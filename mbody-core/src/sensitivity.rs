@@ -52,6 +52,7 @@ use crate::modes::{ModeKind, damped_modes, undamped_modes};
 
 pub mod comfort;
 mod damped;
+pub mod deflection;
 pub mod eigenvectors;
 pub mod inputs;
 pub mod response;
