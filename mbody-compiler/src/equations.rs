@@ -30,6 +30,12 @@
 //! every parameter, and the directional derivatives along `q̇` (the rate leaves stand for the
 //! direction `v`): `Σ_k ∂M/∂q_k v_k`, `Σ_k ∂K/∂q_k v_k`, `Σ_k ∂C/∂q_k v_k`. With
 //! `v = dq₀/dp` they move `M`, `K`, `C` with the equilibrium.
+//!
+//! For the closed loops, in the same way: `∂Φ/∂p_k`, `∂Φ_q/∂p_k` and `∂G(λ)/∂p_k` of the
+//! geometric stiffness `G(λ) = ∂²(λᵀΦ)/∂q²` at fixed multipliers (the placeholders `λ_i` are
+//! leaves, so they hold still), and the directional derivatives `Σ_k ∂Φ_q/∂q_k v_k` and
+//! `Σ_k ∂G(λ)/∂q_k v_k`. `G` is linear in `λ`, so the total derivative of the geometric
+//! stiffness of a loaded equilibrium is `∂G(λ)/∂p_k + G'(λ)[dq₀/dp_k] + G(dλ/dp_k)`.
 
 use crate::graph::{Fun, Fun2, Graph, Id, Node};
 use crate::lower::{Model, TermKind};
@@ -71,6 +77,13 @@ pub struct Equations {
     pub constraint_jacobian: Vec<Id>,
     pub velocity_product: Vec<Id>,
     pub geometric_stiffness: Vec<Id>,
+    /// `∂Φ/∂p_k` (`i + k r`), `∂Φ_q/∂p_k` (`i + j r + k r n`), `∂G(λ)/∂p_k` (`i + j n + k n²`).
+    pub phi_dp: Vec<Id>,
+    pub constraint_jacobian_dp: Vec<Id>,
+    pub geometric_stiffness_dp: Vec<Id>,
+    /// `Σ_k ∂Φ_q/∂q_k q̇_k` (`r × n`) and `Σ_k ∂G(λ)/∂q_k q̇_k` (`n × n`).
+    pub constraint_jacobian_rate: Vec<Id>,
+    pub geometric_stiffness_rate: Vec<Id>,
 }
 
 fn leaves(g: &mut Graph, n: usize, f: fn(u16) -> Node) -> Vec<Id> {
@@ -289,6 +302,11 @@ pub fn derive(m: &mut Model) -> Equations {
     let mass_rate = rate(g, d, &mass);
     let stiffness_rate = rate(g, d, &stiffness);
     let damping_rate = rate(g, d, &damping);
+    let phi_dp = dp(g, d, &m.loops.phi);
+    let constraint_jacobian_dp = dp(g, d, &m.loops.jacobian);
+    let geometric_stiffness_dp = dp(g, d, &m.loops.geometric_stiffness);
+    let constraint_jacobian_rate = rate(g, d, &m.loops.jacobian);
+    let geometric_stiffness_rate = rate(g, d, &m.loops.geometric_stiffness);
     let points = m.points().iter().flat_map(|p| p.2).collect();
     Equations {
         mass,
@@ -318,5 +336,10 @@ pub fn derive(m: &mut Model) -> Equations {
         constraint_jacobian: m.loops.jacobian.clone(),
         velocity_product: m.loops.velocity_product.clone(),
         geometric_stiffness: m.loops.geometric_stiffness.clone(),
+        phi_dp,
+        constraint_jacobian_dp,
+        geometric_stiffness_dp,
+        constraint_jacobian_rate,
+        geometric_stiffness_rate,
     }
 }

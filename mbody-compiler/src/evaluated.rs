@@ -468,5 +468,30 @@ impl ParameterDerivatives for EvaluatedModel {
         mass_matrix_rate => MassMatrixRate,
         stiffness_rate => StiffnessRate,
         damping_rate => DampingRate,
+        constraints_dp => ConstraintsDp,
+        constraint_jacobian_dp => ConstraintJacobianDp,
+        constraint_jacobian_rate => ConstraintJacobianRate,
+    }
+
+    fn geometric_stiffness_dp(
+        &self,
+        p: &Params,
+        s: &State,
+        lambda: &[f64],
+        scratch: &mut Scratch,
+        out: &mut [f64],
+    ) -> Result<(), SizeError> {
+        self.eval(Function::GeometricStiffnessDp, p, s, lambda, scratch, out)
+    }
+
+    fn geometric_stiffness_rate(
+        &self,
+        p: &Params,
+        s: &State,
+        lambda: &[f64],
+        scratch: &mut Scratch,
+        out: &mut [f64],
+    ) -> Result<(), SizeError> {
+        self.eval(Function::GeometricStiffnessRate, p, s, lambda, scratch, out)
     }
 }

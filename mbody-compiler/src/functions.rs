@@ -11,7 +11,8 @@
 //! `r n` (Φ_q) and 1 (the energies and the dissipation function). A tree model has `r = 0`.
 //! The parameter derivatives of the `P` parameters are `n² P` (∂M/∂p, ∂K/∂p, ∂C/∂p) and
 //! `n P` (∂Q_static/∂p), parameter slowest; the directional derivatives of M, K and C along a
-//! direction `v`, given in the place of `q̇`, are `n²`.
+//! direction `v`, given in the place of `q̇`, are `n²`. For the loops, `r P` (∂Φ/∂p), `r n P`
+//! (∂Φ_q/∂p) and `n² P` (∂G(λ)/∂p at fixed `λ`), and along `v` `r n` (of Φ_q) and `n²` (of G).
 
 use crate::equations::Equations;
 use crate::graph::Id;
@@ -105,6 +106,16 @@ pub enum Function {
     StiffnessRate,
     /// `Σ_k ∂C/∂q_k v_k` of `C` at rest, `v` from `q̇`, `n × n`.
     DampingRate,
+    /// `∂Φ/∂p_k` of the constraint equations, `r × P` (entry `i + k r`).
+    ConstraintsDp,
+    /// `∂Φ_q/∂p_k`, `r × n × P` (entry `i + j r + k r n`).
+    ConstraintJacobianDp,
+    /// `∂G(λ)/∂p_k` of the geometric stiffness at fixed multipliers, `n × n × P`.
+    GeometricStiffnessDp,
+    /// `Σ_k ∂Φ_q/∂q_k v_k`, `v` from `q̇`, `r × n`.
+    ConstraintJacobianRate,
+    /// `Σ_k ∂G(λ)/∂q_k v_k` at fixed multipliers, `v` from `q̇`, `n × n`.
+    GeometricStiffnessRate,
 }
 
 /// One row of the table.
@@ -123,7 +134,7 @@ const STATIC_ARGS: &[Arg] = &[Arg::T, Arg::Q, Arg::U];
 const RATE_ARGS: &[Arg] = &[Arg::T, Arg::Q, Arg::Qd, Arg::U];
 
 /// The table, in the order of [`Function::ALL`].
-const SPECS: [Spec; 27] = [
+const SPECS: [Spec; 32] = [
     Spec {
         name: "mass_matrix",
         args: &[Arg::Q],
@@ -313,11 +324,46 @@ const SPECS: [Spec; 27] = [
         outputs: |e| &e.damping_rate,
         derivative: true,
     },
+    Spec {
+        name: "constraints_dp",
+        args: &[Arg::Q],
+        scalar: false,
+        outputs: |e| &e.phi_dp,
+        derivative: true,
+    },
+    Spec {
+        name: "constraint_jacobian_dp",
+        args: &[Arg::Q],
+        scalar: false,
+        outputs: |e| &e.constraint_jacobian_dp,
+        derivative: true,
+    },
+    Spec {
+        name: "geometric_stiffness_dp",
+        args: &[Arg::Q, Arg::Lambda],
+        scalar: false,
+        outputs: |e| &e.geometric_stiffness_dp,
+        derivative: true,
+    },
+    Spec {
+        name: "constraint_jacobian_rate",
+        args: &[Arg::Q, Arg::Qd],
+        scalar: false,
+        outputs: |e| &e.constraint_jacobian_rate,
+        derivative: true,
+    },
+    Spec {
+        name: "geometric_stiffness_rate",
+        args: &[Arg::Q, Arg::Qd, Arg::Lambda],
+        scalar: false,
+        outputs: |e| &e.geometric_stiffness_rate,
+        derivative: true,
+    },
 ];
 
 impl Function {
     /// Every function, in the order of the table.
-    pub const ALL: [Function; 27] = [
+    pub const ALL: [Function; 32] = [
         Function::MassMatrix,
         Function::Forces,
         Function::StaticForces,
@@ -345,6 +391,11 @@ impl Function {
         Function::MassMatrixRate,
         Function::StiffnessRate,
         Function::DampingRate,
+        Function::ConstraintsDp,
+        Function::ConstraintJacobianDp,
+        Function::GeometricStiffnessDp,
+        Function::ConstraintJacobianRate,
+        Function::GeometricStiffnessRate,
     ];
 
     fn spec(self) -> &'static Spec {

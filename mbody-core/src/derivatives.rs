@@ -21,8 +21,45 @@
 //! the slowest: entry `(i, j)` of `∂M/∂p_k` is at `i + j n + k n²`, entry `i` of
 //! `∂Q_static/∂p_k` at `i + k n`. The compiler generates them from the same graph as the
 //! model's other functions; every evaluation checks its argument lengths first.
+//!
+//! **Closed loops.** With `r` constraint equations `Φ(q) = 0`
+//! ([`ModelInfo::equation_count`](crate::ModelInfo::equation_count)), their Jacobian `Φ_q` and
+//! the geometric stiffness `G(λ) = Σ_i λ_i ∂²Φ_i/∂q²` of [`Model`], the model also gives
+//!
+//! ```text
+//! ∂Φ/∂p_k  (r × P, entry i + k r),   ∂Φ_q/∂p_k  (r × n × P, entry i + j r + k r n),
+//! ∂G(λ)/∂p_k  (n × n × P, at fixed λ),
+//! Φ_q'[v] = Σ_j ∂Φ_q/∂q_j v_j  (r × n),   G'(λ)[v] = Σ_j ∂G(λ)/∂q_j v_j  (n × n),
+//! ```
+//!
+//! which the bordered sensitivities of [`crate::sensitivity`] need. A tree model (`r = 0`) has
+//! no rows and a zero geometric stiffness: the provided methods say so (they check the
+//! arguments and write zeros), so a model without loops need not give them.
 
-use crate::model::{Model, SizeError, State};
+use crate::model::{Model, SizeError, State, check_len};
+
+/// The argument checks of a tree model's loop derivatives: `q` (and `qd` where `rates`) as
+/// long as the coordinates, `lambda` empty, and `out` of length `len`, which is then zeroed.
+fn no_loops<M: Model + ?Sized>(
+    model: &M,
+    s: &State,
+    lambda: Option<&[f64]>,
+    rates: bool,
+    len: usize,
+    out: &mut [f64],
+) -> Result<(), SizeError> {
+    let n = model.info().coordinates.len();
+    check_len("q", s.q.len(), n)?;
+    if rates {
+        check_len("qd", s.qd.len(), n)?;
+    }
+    if let Some(l) = lambda {
+        check_len("lambda", l.len(), model.info().equation_count())?;
+    }
+    check_len("out", out.len(), len)?;
+    out.fill(0.0);
+    Ok(())
+}
 
 /// Parameter derivatives and directional derivatives of a model (see the module docs).
 pub trait ParameterDerivatives: Model {
@@ -90,4 +127,72 @@ pub trait ParameterDerivatives: Model {
         scratch: &mut Self::Scratch,
         out: &mut [f64],
     ) -> Result<(), SizeError>;
+
+    /// `∂Φ/∂p_k` of the constraint equations, `r x P`. Reads `q`. A tree model has no rows.
+    fn constraints_dp(
+        &self,
+        p: &Self::Params,
+        s: &State,
+        scratch: &mut Self::Scratch,
+        out: &mut [f64],
+    ) -> Result<(), SizeError> {
+        let _ = (p, scratch);
+        no_loops(self, s, None, false, 0, out)
+    }
+
+    /// `∂Φ_q/∂p_k` of the constraint Jacobian, `r x n x P`. Reads `q`. A tree model has no
+    /// rows.
+    fn constraint_jacobian_dp(
+        &self,
+        p: &Self::Params,
+        s: &State,
+        scratch: &mut Self::Scratch,
+        out: &mut [f64],
+    ) -> Result<(), SizeError> {
+        let _ = (p, scratch);
+        no_loops(self, s, None, false, 0, out)
+    }
+
+    /// `∂G(λ)/∂p_k` of the geometric stiffness at fixed multipliers `lambda` (length `r`),
+    /// `n x n x P`. Reads `q`. Zero for a tree model.
+    fn geometric_stiffness_dp(
+        &self,
+        p: &Self::Params,
+        s: &State,
+        lambda: &[f64],
+        scratch: &mut Self::Scratch,
+        out: &mut [f64],
+    ) -> Result<(), SizeError> {
+        let _ = (p, scratch);
+        let (n, np) = (self.info().coordinates.len(), self.info().params.len());
+        no_loops(self, s, Some(lambda), false, n * n * np, out)
+    }
+
+    /// `Φ_q'[v] = Σ_j ∂Φ_q/∂q_j v_j`, `r x n`, `v` given as `s.qd`. Reads `q, qd`. A tree
+    /// model has no rows.
+    fn constraint_jacobian_rate(
+        &self,
+        p: &Self::Params,
+        s: &State,
+        scratch: &mut Self::Scratch,
+        out: &mut [f64],
+    ) -> Result<(), SizeError> {
+        let _ = (p, scratch);
+        no_loops(self, s, None, true, 0, out)
+    }
+
+    /// `G'(λ)[v] = Σ_j ∂G(λ)/∂q_j v_j` at fixed multipliers `lambda`, `n x n`, `v` given as
+    /// `s.qd`. Reads `q, qd`. Zero for a tree model.
+    fn geometric_stiffness_rate(
+        &self,
+        p: &Self::Params,
+        s: &State,
+        lambda: &[f64],
+        scratch: &mut Self::Scratch,
+        out: &mut [f64],
+    ) -> Result<(), SizeError> {
+        let _ = (p, scratch);
+        let n = self.info().coordinates.len();
+        no_loops(self, s, Some(lambda), true, n * n, out)
+    }
 }
