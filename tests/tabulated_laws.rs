@@ -495,6 +495,17 @@ fn call<M: ParameterDerivatives>(
         Function::MassMatrixRate => model.mass_matrix_rate(p, s, sc, o).map(|()| None),
         Function::StiffnessRate => model.stiffness_rate(p, s, sc, o).map(|()| None),
         Function::DampingRate => model.damping_rate(p, s, sc, o).map(|()| None),
+        Function::ConstraintsDp => model.constraints_dp(p, s, sc, o).map(|()| None),
+        Function::ConstraintJacobianDp => model.constraint_jacobian_dp(p, s, sc, o).map(|()| None),
+        Function::GeometricStiffnessDp => model
+            .geometric_stiffness_dp(p, s, &[], sc, o)
+            .map(|()| None),
+        Function::ConstraintJacobianRate => {
+            model.constraint_jacobian_rate(p, s, sc, o).map(|()| None)
+        }
+        Function::GeometricStiffnessRate => model
+            .geometric_stiffness_rate(p, s, &[], sc, o)
+            .map(|()| None),
     }
     .unwrap_or_else(|e| panic!("{}: {e}", f.name()));
     scalar.map_or(out, |v| vec![v])
