@@ -375,37 +375,6 @@ fn a_pinned_crank_carries_the_mechanisms_gravity_torque() {
     assert!(!e.is_free_equilibrium(1e-6));
 }
 
-/// The parameter sensitivities do not take constraint equations yet: a loop model is refused
-/// with the loops named, never differentiated with its loops open.
-#[test]
-fn the_sensitivities_refuse_a_loop_model() {
-    let model = four_bar::FourBar;
-    let p = model.params();
-    let e = find_equilibrium(&model, &p, &EquilibriumOptions::default()).unwrap();
-    let lin = Linearization::at_equilibrium(&model, &p, &e).unwrap();
-    let err = mbody::core::sensitivity::sensitivities(&model, &p, &lin, &[]).unwrap_err();
-    match &err {
-        AnalysisError::ClosedLoops { analysis, loops } => {
-            assert_eq!(*analysis, "sensitivity");
-            assert_eq!(
-                loops,
-                &model
-                    .info()
-                    .loops
-                    .iter()
-                    .map(|l| l.name.clone())
-                    .collect::<Vec<_>>()
-            );
-        }
-        other => panic!("expected ClosedLoops, got {other:?}"),
-    }
-    assert!(
-        err.to_string()
-            .contains("does not take their constraint equations"),
-        "{err}"
-    );
-}
-
 /// A double pendulum of two point masses written as loops (`x₁² + y₁² = l²` and
 /// `(x₂ − x₁)² + (y₂ − y₁)² = l²`) with a generalized force `Q_x₂ = −k x₁` on the lower mass,
 /// pushed by the upper one's sideways position: a static force that is no potential, so the

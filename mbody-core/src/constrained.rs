@@ -102,23 +102,6 @@ pub(crate) fn scaled_min_norm_solve(a: &DMatrix<f64>, b: &DVector<f64>) -> Optio
     Some(y.component_mul(&dc))
 }
 
-/// Refuses a model with closed loops for an `analysis` that treats the coordinates as
-/// independent ([`AnalysisError::ClosedLoops`]).
-pub(crate) fn refuse_loops<M: Model>(
-    model: &M,
-    analysis: &'static str,
-) -> Result<(), AnalysisError> {
-    let loops = &model.info().loops;
-    if loops.is_empty() {
-        Ok(())
-    } else {
-        Err(AnalysisError::ClosedLoops {
-            analysis,
-            loops: loops.iter().map(|l| l.name.clone()).collect(),
-        })
-    }
-}
-
 /// A static equilibrium of a model with closed loops.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ConstrainedEquilibrium {

@@ -36,6 +36,12 @@
 //! `x` and `y` are the right singular vectors of the smallest singular value of `Q(s)` and
 //! `Q(s)ᵀ` (exactly the null vectors at a root).
 //!
+//! **Closed loops.** For a model with loops the equilibrium's shift comes from the bordered
+//! static system with the multipliers' shift `dλ/dp`, `K` moves with the total derivative of
+//! the geometric stiffness, and the frequencies' derivatives take the bordered identity
+//! `dω² = φᵀ (dK − ω² dM) φ + 2 μᵀ dΦ_q φ`; the modal damping ratios and the damped poles are
+//! those of the reduced form with its exact derivatives ([`loops`], which derives them).
+//!
 //! **Normalized.** Where a parameter declares a range `[lo, hi]`, `(hi − lo) dX/dp_k` is the
 //! change of `X` across the range to first order, comparable between parameters of different
 //! units ([`Sensitivities::range_scale`]).
@@ -54,11 +60,13 @@ pub mod comfort;
 mod damped;
 pub mod eigenvectors;
 pub mod inputs;
+pub mod loops;
 pub mod response;
 
 pub use comfort::{ComfortOutput, ComfortSensitivity, FixedNodes, comfort_sensitivity};
 pub use eigenvectors::ModalDampingSensitivity;
 pub use inputs::{InputDerivatives, input_derivatives};
+pub use loops::LoopSensitivities;
 pub use response::{StepPeak, StepPeakOptions, step_peak, step_peak_value};
 
 /// Relative gap below which two natural frequencies count as one repeated root.
@@ -80,6 +88,9 @@ pub struct Sensitivities {
     pub stiffness: Vec<DMatrix<f64>>,
     /// `dC/dp_k`, the equilibrium shift included.
     pub damping: Vec<DMatrix<f64>>,
+    /// For a model with closed loops, the multipliers' shift and the constraint Jacobian's
+    /// derivatives ([`loops`]); `None` for a tree model.
+    pub loops: Option<LoopSensitivities>,
 }
 
 /// The derivatives of one undamped mode's `ω²` (and `ω`) with respect to every parameter.
@@ -135,14 +146,15 @@ fn matrices(v: &[f64], n: usize, params: usize) -> Vec<DMatrix<f64>> {
 
 /// The total derivatives of the equilibrium `lin.q0` (with the coordinates `pinned`, by index,
 /// held) and of `M`, `K`, `C` of `lin` with respect to every parameter (see the module docs).
-/// `lin` must be the linearization of `model` with `p` about an equilibrium.
+/// `lin` must be the linearization of `model` with `p` about an equilibrium. For a model with
+/// closed loops the shift is that of the bordered equilibrium, with the joint forces' shift
+/// ([`LoopSensitivities::multipliers`]), and `dK/dp_k` includes the geometric stiffness'.
 pub fn sensitivities<M: ParameterDerivatives>(
     model: &M,
     p: &M::Params,
     lin: &Linearization,
     pinned: &[usize],
 ) -> Result<Sensitivities, AnalysisError> {
-    crate::constrained::refuse_loops(model, "sensitivity")?;
     check_parameters(model, p)?;
     let info = model.info();
     let n = info.dof();
@@ -160,19 +172,25 @@ pub fn sensitivities<M: ParameterDerivatives>(
     let mut scratch = model.scratch();
     let s = State::at_rest(0.0, q0, u0);
     let sc = &mut scratch;
-    let dq_static = eval(n * np, |o| model.static_forces_dp(p, &s, sc, o))?;
     let free: Vec<usize> = (0..n).filter(|k| !pinned.contains(k)).collect();
-    let k_ff = DMatrix::from_fn(free.len(), free.len(), |i, j| {
-        lin.stiffness[(free[i], free[j])]
-    });
-    let rhs = DMatrix::from_fn(free.len(), np, |i, k| dq_static[free[i] + k * n]);
-    let shift_f = solve_free(&k_ff, &rhs, &free, &info.coordinate_names())?;
-    let mut equilibrium = DMatrix::zeros(n, np);
-    for (i, &f) in free.iter().enumerate() {
-        for k in 0..np {
-            equilibrium[(f, k)] = shift_f[(i, k)];
+    let (equilibrium, shift) = if info.loops.is_empty() {
+        let dq_static = eval(n * np, |o| model.static_forces_dp(p, &s, sc, o))?;
+        let k_ff = DMatrix::from_fn(free.len(), free.len(), |i, j| {
+            lin.stiffness[(free[i], free[j])]
+        });
+        let rhs = DMatrix::from_fn(free.len(), np, |i, k| dq_static[free[i] + k * n]);
+        let shift_f = solve_free(&k_ff, &rhs, &free, &info.coordinate_names())?;
+        let mut equilibrium = DMatrix::zeros(n, np);
+        for (i, &f) in free.iter().enumerate() {
+            for k in 0..np {
+                equilibrium[(f, k)] = shift_f[(i, k)];
+            }
         }
-    }
+        (equilibrium, None)
+    } else {
+        let shift = loops::shift(model, p, lin, &free, sc)?;
+        (shift.equilibrium.clone(), Some(shift))
+    };
     let mut mass = matrices(
         &eval(n * n * np, |o| model.mass_matrix_dp(p, &s, sc, o))?,
         n,
@@ -201,6 +219,10 @@ pub fn sensitivities<M: ParameterDerivatives>(
         stiffness[k] += DMatrix::from_vec(n, n, dk);
         damping[k] += DMatrix::from_vec(n, n, dc);
     }
+    let loops = match shift {
+        Some(shift) => Some(loops::finish(model, p, lin, shift, &mut stiffness, sc)?),
+        None => None,
+    };
     Ok(Sensitivities {
         params: info.params.iter().map(|s| s.name.clone()).collect(),
         range_scale: info
@@ -212,6 +234,7 @@ pub fn sensitivities<M: ParameterDerivatives>(
         mass,
         stiffness,
         damping,
+        loops,
     })
 }
 
@@ -271,6 +294,9 @@ impl Sensitivities {
         &self,
         lin: &Linearization,
     ) -> Result<Vec<FrequencySensitivity>, AnalysisError> {
+        if lin.loops.is_some() {
+            loops::loop_map(lin)?;
+        }
         let modes = undamped_modes(lin)?;
         let w2: Vec<f64> = modes.modes.iter().map(|m| m.omega_squared).collect();
         let mut out = Vec::new();
@@ -292,12 +318,16 @@ impl Sensitivities {
                 continue;
             }
             let phi = DVector::from_column_slice(&m.shape);
-            let d: Vec<f64> = (0..self.params.len())
-                .map(|k| {
-                    let a = &self.stiffness[k] - &self.mass[k] * m.omega_squared;
-                    phi.dot(&(a * &phi))
-                })
-                .collect();
+            let d: Vec<f64> = if lin.loops.is_some() {
+                self.bordered_frequency(lin, &phi, m.omega_squared)?
+            } else {
+                (0..self.params.len())
+                    .map(|k| {
+                        let a = &self.stiffness[k] - &self.mass[k] * m.omega_squared;
+                        phi.dot(&(a * &phi))
+                    })
+                    .collect()
+            };
             let d_hz = if m.kind == ModeKind::Elastic {
                 d.iter()
                     .map(|v| v / (2.0 * m.omega) / (2.0 * std::f64::consts::PI))
@@ -318,8 +348,13 @@ impl Sensitivities {
 
     /// The derivatives of the non-zero damped poles of `lin` with `Im s ≥ 0` (see the module
     /// docs): the oscillatory poles ascending in natural frequency, then the real ones
-    /// ascending in magnitude.
+    /// ascending in magnitude. For a model with loops, those of the reduced form
+    /// ([`Sensitivities::reduced`]).
     pub fn poles(&self, lin: &Linearization) -> Result<Vec<PoleSensitivity>, AnalysisError> {
+        if lin.loops.is_some() {
+            let (lin_r, sens_r) = self.reduced(lin)?;
+            return sens_r.poles(&lin_r);
+        }
         let dm = damped_modes(lin)?;
         let poles: Vec<Complex<f64>> = dm
             .oscillatory

@@ -148,6 +148,13 @@ pub fn comfort_sensitivity(
     nodes: &FixedNodes,
 ) -> Result<ComfortSensitivity, AnalysisError> {
     lin.validate()?;
+    if lin.loops.is_some() {
+        return Err(AnalysisError::InvalidOption {
+            option: "model",
+            value: "a model with closed loops".into(),
+            expected: "a tree model (the a_w derivative is not built for loops)",
+        });
+    }
     let (n, m, np) = (lin.dof(), lin.inputs.len(), sens.params.len());
     crate::model::check_len("output", out.output.len(), n)?;
     crate::model::check_len("delays", out.delays.len(), m)?;

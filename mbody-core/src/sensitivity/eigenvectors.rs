@@ -27,6 +27,9 @@
 //! `φ` and `dφ` change sign together, so `dζ` does not depend on the sign convention of the
 //! shapes. A repeated root (within [`REPEATED_GAP`]) has no derivative of one shape; it is
 //! flagged and not given, and rigid and unstable modes (no `ζ`) are excluded.
+//!
+//! For a model with closed loops the same runs on the reduced form with its exact derivatives,
+//! and the shapes' derivatives are mapped back, `dφ = dN z + N dz` ([`super::loops`]).
 
 use nalgebra::{DMatrix, DVector};
 
@@ -58,6 +61,9 @@ impl Sensitivities {
         &self,
         lin: &Linearization,
     ) -> Result<Vec<ModalDampingSensitivity>, AnalysisError> {
+        if lin.loops.is_some() {
+            return self.loop_modal_damping(lin);
+        }
         let modes = undamped_modes(lin)?;
         let k = (&lin.stiffness + lin.stiffness.transpose()) * 0.5;
         let (m, c) = (&lin.mass, &lin.damping);
