@@ -4,8 +4,8 @@
 //! (`Study::comfort`, adaptive quadrature) differenced, a path that shares nothing with the
 //! derivatives but the model. On a quarter car whose file declares ranges (and has a zero
 //! parameter without one), on the mud bike (no declared ranges: every range assumed, the rolling
-//! direction pinned), and on the Horst-link suspension, whose closed loops the sensitivities do
-//! not take.
+//! direction pinned), and on the Horst-link suspension, whose closed loops the sensitivities take
+//! in the bordered formulation.
 //!
 //! **Tolerances.** With the range `[lo, hi]` of width `w`, `h = 1e-5 w` and the change across the
 //! range `ΔX = w dX/dp` compared: truncation `O(h²)` is about `1e-10` relative; the
@@ -389,24 +389,27 @@ fn mudbike_frequencies_and_damping_ratios_against_differences_of_the_study() {
     std::fs::remove_dir_all(&dir).expect("clean up");
 }
 
+/// The Horst-link bike's closed loops (its front tire's rolling pinned): the frequencies' and
+/// damping ratios' rankings against differences of the whole study, as for a tree.
 #[test]
-fn closed_loops_are_said_in_one_sentence_and_the_study_goes_on() {
+fn horst_link_frequencies_and_damping_ratios_against_differences_of_the_study() {
     let model = horst::HorstLink;
     let mut options = full_suspension_study::options(model.info());
     options.speeds.clear();
     options.comfort = None;
     let study = run(&model, &model.params(), &options).expect("study");
     let s = &study.sensitivities;
-    assert!(s.rankings.is_empty());
-    let why = s.not_computed.as_deref().expect("a reason");
-    assert!(why.contains("closes the loops"), "{why}");
-    let sentences = s.sentences(model.info());
-    assert_eq!(sentences.len(), 1);
-    assert!(sentences[0].starts_with("The parameter sensitivities are not computed: "));
-    assert!(study.blocks().contains(&Block::Note(sentences[0].clone())));
+    assert!(s.not_computed.is_none(), "{:?}", s.not_computed);
+    let elastic = study
+        .modes
+        .modes
+        .iter()
+        .filter(|m| m.kind == mbody::core::ModeKind::Elastic)
+        .count();
+    assert_eq!(s.rankings.len(), 2 * elastic - 2 * s.repeated.len());
+    check(&study, &differences(&model, &options, &study, 1e-5), 1e-6);
     let json = study.to_json();
-    assert_eq!(json["sensitivities"]["not_computed"].as_str(), Some(why));
-    assert!(!study.modes.modes.is_empty(), "the modes are still there");
+    assert!(json["sensitivities"]["not_computed"].is_null());
 }
 
 /// One coordinate (Nelson's method strikes out the only row): the compound pendulum's

@@ -42,8 +42,9 @@
 //! equals), and the first [`TOP`] are kept ([`Ranking::top`]); every parameter's derivative is
 //! kept as well ([`Ranking::derivatives`]).
 //!
-//! **What is not computed is said.** The sensitivities do not take closed loops yet, and a free
-//! zero-stiffness direction (a rolling wheel that is not pinned) leaves the equilibrium's shift
+//! **What is not computed is said.** A model with closed loops takes the bordered formulation
+//! ([`mbody_core::sensitivity::loops`]; its `a_w` derivatives are not built, which the comfort
+//! note says), and a free zero-stiffness direction (a rolling wheel that is not pinned) leaves the equilibrium's shift
 //! undetermined: then [`SensitivityAnalysis::not_computed`] holds the one sentence the report
 //! and the page show, and the rest of the study is unaffected.
 //!
@@ -173,7 +174,7 @@ pub struct SensitivityAnalysis {
     pub rankings: Vec<Ranking>,
     /// The elastic modes (0-based) whose root is repeated: no derivative.
     pub repeated: Vec<usize>,
-    /// Why nothing was computed (closed loops, an unpinned zero-stiffness direction).
+    /// Why nothing was computed (an unpinned zero-stiffness direction, say).
     pub not_computed: Option<String>,
     /// Why there are no `a_w` sensitivities although comfort is studied ([`NOT_ASKED`] when the
     /// comfort study does not ask for them).
