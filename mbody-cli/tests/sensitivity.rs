@@ -260,3 +260,18 @@ fn declared_ranges_normalize_the_frequency_derivatives() {
     assert_eq!(rows.len(), 1, "only k_s has a range: {normalized}");
     assert!(rows[0].trim_start().starts_with("k_s"), "{}", rows[0]);
 }
+
+/// A model with closed loops (the bordered formulation): every derivative of the four-bar
+/// against `mbody sweep`'s equilibrium, frequencies and poles at `p ± h`.
+#[test]
+fn four_bar_derivatives_are_central_differences() {
+    let dir = scratch("four_bar");
+    let fb = model_file("four_bar.mbd");
+    let sens = json(&["sensitivity", &fb, "--json"], &dir);
+    let params = sens["parameters"].as_array().unwrap().len();
+    assert_eq!(params, 6);
+    assert_eq!(sens["modes"].as_array().unwrap().len(), 1);
+    for k in 0..params {
+        check_parameter(&fb, &[], &sens, k, 1e-5, &dir);
+    }
+}
