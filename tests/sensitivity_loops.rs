@@ -2,7 +2,9 @@
 //! `mbody::core::sensitivity::loops`) against central finite differences of the whole analysis:
 //! the bordered equilibrium solved again, the model linearized again in its independent
 //! directions and its modes and poles found again at `p_k ± h`, on the four-bar, the pendulum
-//! written as a loop and the Horst-link bike (its front tire's rolling pinned). Checked: the
+//! written as a loop, the slider-crank (a slider joint), the Horst-link bike (its front tire's
+//! rolling pinned) and the bicycle-suspension model's linkage variant (its frame's horizontal
+//! position pinned). Checked: the
 //! equilibrium's shift `dq0/dp`, the joint forces' shift `dλ/dp`, `dω²/dp` of every elastic
 //! mode, the modal damping ratios' and the shapes' derivatives, and the damped poles'.
 //!
@@ -29,6 +31,12 @@ mod pendulum_loop {
 }
 mod horst {
     mbody::model!("models/horst_link.mbd");
+}
+mod slider_crank {
+    mbody::model!("models/slider_crank.mbd");
+}
+mod linkage {
+    mbody::model!("models/bicycle_suspension_linkage.mbd");
 }
 
 /// What one whole analysis gives.
@@ -183,7 +191,9 @@ fn check<M: ParameterDerivatives>(model: &M, pins: &[&str]) -> usize {
     let what = ["dq0/dp", "dλ/dp", "dω²/dp", "dζ/dp", "dφ/dp", "ds/dp"];
     let floors = [
         base.q.iter().fold(0.0_f64, |a, x| a.max(x.abs())),
-        base.lambda.iter().fold(0.0_f64, |a, x| a.max(x.abs())),
+        // A force scale for multipliers that are zero (a joint that carries no load): the
+        // largest stiffness over a metre or radian.
+        base.lambda.iter().fold(0.0_f64, |a, x| a.max(x.abs())) + lin.stiffness.amax(),
         base.omega2.iter().fold(0.0_f64, |a, x| a.max(x.abs())),
         1.0,
         1.0,
@@ -234,6 +244,16 @@ fn pendulum_loop_against_finite_differences() {
 #[test]
 fn horst_link_bike_against_finite_differences() {
     assert!(check(&horst::HorstLink, &["th_tF"]) >= 10);
+}
+
+#[test]
+fn slider_crank_against_finite_differences() {
+    assert!(check(&slider_crank::SliderCrank, &[]) >= 3);
+}
+
+#[test]
+fn bicycle_suspension_linkage_against_finite_differences() {
+    assert!(check(&linkage::BicycleSuspensionLinkage, &["x_cf"]) >= 10);
 }
 
 /// A pendulum written as a loop has the frequency `ω² = m g l / (m (r_g² + l²))` of the compound

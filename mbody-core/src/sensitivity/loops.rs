@@ -71,6 +71,7 @@ use crate::direction::CoordinateDirection;
 use crate::error::AnalysisError;
 use crate::linearize::{Linearization, LoopMap};
 use crate::model::{State, check_len};
+use crate::partition::RANK_TOL;
 use crate::modes::undamped_modes;
 
 /// Relative mismatch between `∂²V/∂q² + G` and `K = −∂Q/∂q + G` above which the static forces
@@ -281,6 +282,30 @@ pub(super) fn finish<M: ParameterDerivatives>(
     })
 }
 
+/// The least-squares `μ` of `Φ_qᵀ μ = b` of least norm, each constraint row of `Φ_q` scaled to
+/// a largest entry of 1 first (its multiplier by the inverse) and the rank decided at
+/// [`RANK_TOL`] of the largest singular value. The rows of `Φ_qᵀ` (the coordinates) are not
+/// equilibrated: a coordinate that no constraint moves, but for a rounding-level entry, would
+/// be scaled up with the rounding of `b` in its row and pull `μ` off.
+fn multipliers(jac: &DMatrix<f64>, b: &DVector<f64>) -> Option<DVector<f64>> {
+    let mut jt = jac.transpose();
+    let mut scale = vec![1.0; jt.ncols()];
+    for (k, mut col) in jt.column_iter_mut().enumerate() {
+        let big = col.amax();
+        if big > 0.0 {
+            col /= big;
+            scale[k] = big;
+        }
+    }
+    let svd = jt.svd(true, true);
+    let eps = RANK_TOL * svd.singular_values.max();
+    let mu = svd.solve(b, eps).ok()?;
+    Some(DVector::from_iterator(
+        mu.len(),
+        mu.iter().zip(&scale).map(|(m, s)| m / s),
+    ))
+}
+
 /// The reduced linearization, the sensitivities of its matrices, and `dN/dp_k` of the basis.
 pub(super) struct Reduced {
     pub lin: Linearization,
@@ -299,12 +324,10 @@ impl Sensitivities {
     ) -> Result<Vec<f64>, AnalysisError> {
         let ls = self.loop_part()?;
         let rhs = (&lin.mass * omega_squared - &lin.stiffness) * phi;
-        let mu = scaled_min_norm_solve(&ls.jacobian.transpose(), &rhs).ok_or(
-            AnalysisError::EigenNoConvergence {
-                matrix: "transposed constraint Jacobian",
-                size: lin.dof(),
-            },
-        )?;
+        let mu = multipliers(&ls.jacobian, &rhs).ok_or(AnalysisError::EigenNoConvergence {
+            matrix: "transposed constraint Jacobian",
+            size: lin.dof(),
+        })?;
         Ok((0..self.params.len())
             .map(|k| {
                 let a = &self.stiffness[k] - &self.mass[k] * omega_squared;
