@@ -1,7 +1,6 @@
 //! The page's parameter sensitivities: the section is on the page, and the compute API's
 //! `sensitivities` are the study's JSON at the request's parameters, value for value, with each
-//! ranking's tornado chart the study's own; a model with closed loops gets the study's one
-//! sentence instead.
+//! ranking's tornado chart the study's own, also for a model with closed loops.
 
 #[path = "serve_support/api.rs"]
 mod api;
@@ -80,8 +79,9 @@ fn the_page_shows_the_studys_sensitivities_at_the_requests_parameters() {
     );
 }
 
+/// A model with closed loops (the bordered sensitivities): the page's rankings are the study's.
 #[test]
-fn a_model_with_closed_loops_gets_the_studys_sentence() {
+fn a_model_with_closed_loops_gets_the_studys_rankings() {
     let model = &horst::HorstLink;
     let mut study = full_suspension_study::options(model.info());
     study.speeds.clear();
@@ -91,14 +91,14 @@ fn a_model_with_closed_loops_gets_the_studys_sentence() {
     let r = compute(server.addr, "{}");
     server.stop();
     let expected = run(model, &model.params(), &study).expect("study");
-    let s = &r["sensitivities"];
-    assert_eq!(s, &as_sent(&expected.to_json()["sensitivities"]));
-    let sentences = s["sentences"].as_array().expect("sentences");
-    assert_eq!(sentences.len(), 1);
-    assert!(
-        sentences[0]
-            .as_str()
-            .unwrap()
-            .starts_with("The parameter sensitivities are not computed: ")
-    );
+    assert!(expected.sensitivities.not_computed.is_none());
+    let mut shown = r["sensitivities"].clone();
+    let rankings = shown["rankings"].as_array_mut().expect("rankings");
+    assert_eq!(rankings.len(), expected.sensitivities.rankings.len());
+    assert!(!rankings.is_empty());
+    for json in rankings.iter_mut() {
+        assert!(json["chart"].as_str().is_some_and(|c| c.starts_with("<svg")));
+        json.as_object_mut().expect("object").remove("chart");
+    }
+    assert_eq!(shown, as_sent(&expected.to_json()["sensitivities"]));
 }
