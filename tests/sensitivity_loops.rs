@@ -122,13 +122,20 @@ fn check<M: ParameterDerivatives>(model: &M, pins: &[&str]) -> usize {
     let ls = sens.loops.as_ref().expect("the loops' part");
     assert_eq!(ls.lambda, base.lambda);
     let freqs = sens.frequencies(&lin).unwrap();
-    let elastic: Vec<_> = freqs.iter().filter(|f| !f.d_frequency_hz.is_empty()).collect();
+    let elastic: Vec<_> = freqs
+        .iter()
+        .filter(|f| !f.d_frequency_hz.is_empty())
+        .collect();
     assert_eq!(elastic.len(), base.omega2.len(), "{}", info.name);
     assert!(elastic.iter().all(|f| !f.repeated));
     let modal = sens.modal_damping(&lin).unwrap();
     assert_eq!(modal.len(), base.zeta.len());
     for (m, z) in modal.iter().zip(&base.zeta) {
-        assert!((m.damping_ratio - z).abs() <= 1e-12, "{} vs {z}", m.damping_ratio);
+        assert!(
+            (m.damping_ratio - z).abs() <= 1e-12,
+            "{} vs {z}",
+            m.damping_ratio
+        );
     }
     let poles = sens.poles(&lin).unwrap();
     assert_eq!(poles.len(), base.poles.len());
@@ -163,7 +170,12 @@ fn check<M: ParameterDerivatives>(model: &M, pins: &[&str]) -> usize {
         if ls.multipliers.column(k).amax() > 0.0 {
             moving_joints += 1;
         }
-        exact[2].push(elastic.iter().map(|f| scale * f.d_omega_squared[k]).collect());
+        exact[2].push(
+            elastic
+                .iter()
+                .map(|f| scale * f.d_omega_squared[k])
+                .collect(),
+        );
         fd[2].push(d(&a.omega2, &b.omega2));
         exact[3].push(modal.iter().map(|m| scale * m.d_damping_ratio[k]).collect());
         fd[3].push(d(&a.zeta, &b.zeta));
@@ -179,7 +191,8 @@ fn check<M: ParameterDerivatives>(model: &M, pins: &[&str]) -> usize {
         }
         exact[4].push(ex);
         fd[4].push(f);
-        let parts = |s: &[Complex<f64>]| -> Vec<f64> { s.iter().flat_map(|z| [z.re, z.im]).collect() };
+        let parts =
+            |s: &[Complex<f64>]| -> Vec<f64> { s.iter().flat_map(|z| [z.re, z.im]).collect() };
         exact[5].push(
             poles
                 .iter()
@@ -216,7 +229,10 @@ fn check<M: ParameterDerivatives>(model: &M, pins: &[&str]) -> usize {
     assert_eq!(reduced.len(), freqs.len());
     for (b, r) in freqs.iter().zip(&reduced) {
         assert_eq!(b.mode, r.mode);
-        let big = b.d_omega_squared.iter().fold(0.0_f64, |a, x| a.max(x.abs()));
+        let big = b
+            .d_omega_squared
+            .iter()
+            .fold(0.0_f64, |a, x| a.max(x.abs()));
         for (k, (x, y)) in b.d_omega_squared.iter().zip(&r.d_omega_squared).enumerate() {
             assert!(
                 (x - y).abs() <= 1e-9 * big,
@@ -278,7 +294,12 @@ fn pendulum_loop_frequency_in_closed_form() {
         ("l", g / j - g * l * 2.0 * l / (j * j)),
         ("g", l / j),
     ];
-    let names: Vec<&str> = model.info().params.iter().map(|s| s.name.as_str()).collect();
+    let names: Vec<&str> = model
+        .info()
+        .params
+        .iter()
+        .map(|s| s.name.as_str())
+        .collect();
     for (name, d) in want {
         let k = names.iter().position(|n| *n == name).unwrap();
         assert!(

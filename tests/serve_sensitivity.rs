@@ -97,7 +97,11 @@ fn a_model_with_closed_loops_gets_the_studys_rankings() {
     assert_eq!(rankings.len(), expected.sensitivities.rankings.len());
     assert!(!rankings.is_empty());
     for json in rankings.iter_mut() {
-        assert!(json["chart"].as_str().is_some_and(|c| c.starts_with("<svg")));
+        assert!(
+            json["chart"]
+                .as_str()
+                .is_some_and(|c| c.starts_with("<svg"))
+        );
         json.as_object_mut().expect("object").remove("chart");
     }
     assert_eq!(shown, as_sent(&expected.to_json()["sensitivities"]));

@@ -71,8 +71,8 @@ use crate::direction::CoordinateDirection;
 use crate::error::AnalysisError;
 use crate::linearize::{Linearization, LoopMap};
 use crate::model::{State, check_len};
-use crate::partition::RANK_TOL;
 use crate::modes::undamped_modes;
+use crate::partition::RANK_TOL;
 
 /// Relative mismatch between `∂²V/∂q² + G` and `K = −∂Q/∂q + G` above which the static forces
 /// are not all potentials, and the generated `∂K/∂p` (of `∂²V/∂q²`) is not that of `K`.
@@ -95,13 +95,16 @@ pub struct LoopSensitivities {
 /// The loop map of `lin`, refusing a linearization that lost it or whose static forces are
 /// not all potentials.
 pub(super) fn loop_map(lin: &Linearization) -> Result<&LoopMap, AnalysisError> {
-    let map = lin.loops.as_ref().ok_or_else(|| AnalysisError::InvalidOption {
-        option: "lin",
-        value: "a linearization without the loops' independent directions".into(),
-        expected: "the linearization of the model with closed loops about its equilibrium \
+    let map = lin
+        .loops
+        .as_ref()
+        .ok_or_else(|| AnalysisError::InvalidOption {
+            option: "lin",
+            value: "a linearization without the loops' independent directions".into(),
+            expected: "the linearization of the model with closed loops about its equilibrium \
                    (Linearization::at_equilibrium)",
-    })?;
-    if !(lin.stiffness_mismatch <= POTENTIAL_TOL) {
+        })?;
+    if lin.stiffness_mismatch.is_nan() || lin.stiffness_mismatch > POTENTIAL_TOL {
         return Err(AnalysisError::InvalidOption {
             option: "model",
             value: format!(
@@ -141,7 +144,9 @@ pub(super) fn shift<M: ParameterDerivatives>(
     let sq = State::configuration(q0);
     let dq_static = eval(n * np, |o| model.static_forces_dp(p, &s, scratch, o))?;
     let phi_dp = eval(r * np, |o| model.constraints_dp(p, &sq, scratch, o))?;
-    let jacobian_dp = eval(r * n * np, |o| model.constraint_jacobian_dp(p, &sq, scratch, o))?;
+    let jacobian_dp = eval(r * n * np, |o| {
+        model.constraint_jacobian_dp(p, &sq, scratch, o)
+    })?;
     let jacobian = DMatrix::from_vec(
         r,
         n,
@@ -256,7 +261,8 @@ pub(super) fn finish<M: ParameterDerivatives>(
     let mut jacobian_dp = Vec::with_capacity(np);
     for (k, dk) in stiffness.iter_mut().enumerate() {
         *dk += DMatrix::from_column_slice(n, n, &g_dp[k * n * n..(k + 1) * n * n]);
-        let mut dj = DMatrix::from_column_slice(r, n, &shift.jacobian_dp[k * r * n..(k + 1) * r * n]);
+        let mut dj =
+            DMatrix::from_column_slice(r, n, &shift.jacobian_dp[k * r * n..(k + 1) * r * n]);
         let v: Vec<f64> = shift.equilibrium.column(k).iter().copied().collect();
         if v.iter().any(|&x| x != 0.0) {
             let sv = State::new(0.0, q0, &v, u0, &[]);
@@ -264,12 +270,16 @@ pub(super) fn finish<M: ParameterDerivatives>(
                 model.geometric_stiffness_rate(p, &sv, lambda, scratch, o)
             })?;
             *dk += DMatrix::from_vec(n, n, gr);
-            let jr = eval(r * n, |o| model.constraint_jacobian_rate(p, &sv, scratch, o))?;
+            let jr = eval(r * n, |o| {
+                model.constraint_jacobian_rate(p, &sv, scratch, o)
+            })?;
             dj += DMatrix::from_vec(r, n, jr);
         }
         let dl: Vec<f64> = shift.multipliers.column(k).iter().copied().collect();
         if dl.iter().any(|&x| x != 0.0) {
-            let g = eval(n * n, |o| model.geometric_stiffness(p, &sq, &dl, scratch, o))?;
+            let g = eval(n * n, |o| {
+                model.geometric_stiffness(p, &sq, &dl, scratch, o)
+            })?;
             *dk += DMatrix::from_vec(n, n, g);
         }
         jacobian_dp.push(dj);
@@ -337,11 +347,13 @@ impl Sensitivities {
     }
 
     fn loop_part(&self) -> Result<&LoopSensitivities, AnalysisError> {
-        self.loops.as_ref().ok_or_else(|| AnalysisError::InvalidOption {
-            option: "sensitivities",
-            value: "the sensitivities of a model without loops".into(),
-            expected: "the sensitivities of the same model with loops as the linearization",
-        })
+        self.loops
+            .as_ref()
+            .ok_or_else(|| AnalysisError::InvalidOption {
+                option: "sensitivities",
+                value: "the sensitivities of a model without loops".into(),
+                expected: "the sensitivities of the same model with loops as the linearization",
+            })
     }
 
     /// The reduced linearization of `lin` (a model with loops) and the total derivatives of its
