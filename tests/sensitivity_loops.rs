@@ -328,3 +328,31 @@ fn a_free_rolling_direction_is_refused() {
         other => panic!("expected SingularStiffness, got {other:?}"),
     }
 }
+
+/// A static force that is no potential (a follower force on a double pendulum written as
+/// loops, as in tests/loops_analyses.rs) makes `K = −∂Q/∂q + G` differ from `∂²V/∂q² + G`,
+/// whose derivatives the model gives: refused with the mismatch said, not differentiated wrong.
+#[test]
+fn a_static_force_that_is_no_potential_is_refused() {
+    let text = "model Follower \"a double pendulum of point masses on rods, pushed sideways\"\n\
+        param m = 1 kg\nparam l = 1 m\nparam g = 9.81 m/s^2\nparam k = 5 N/m\n\
+        coord x1 = 0 m\ncoord y1 = -1 m\ncoord x2 = 0 m\ncoord y2 = -2 m\ngravity g\n\
+        body upper {\n  mass m\n  inertia 0 [kg*m^2]\n  pose free(x1, y1)\n  angle 0\n}\n\
+        body lower {\n  mass m\n  inertia 0 [kg*m^2]\n  pose free(x2, y2)\n  angle 0\n}\n\
+        constraint rod1 x1^2 + y1^2 = l^2\n\
+        constraint rod2 (x2 - x1)^2 + (y2 - y1)^2 = l^2\n\
+        generalized push on x2 -k * x1\n";
+    let model =
+        mbody_compiler::EvaluatedModel::compile(text).unwrap_or_else(|e| panic!("{:?}", e[0]));
+    let p = model.params();
+    let lin = linearization(&model, &p, &[]);
+    assert!(lin.stiffness_mismatch > 1e-3);
+    let err = sensitivities(&model, &p, &lin, &[]).unwrap_err();
+    match &err {
+        AnalysisError::InvalidOption { option, value, .. } => {
+            assert_eq!(*option, "model");
+            assert!(value.contains("not all potentials"), "{value}");
+        }
+        other => panic!("expected InvalidOption, got {other:?}"),
+    }
+}
