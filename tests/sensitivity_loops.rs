@@ -107,7 +107,7 @@ fn compare(what: &str, exact: &[Vec<f64>], fd: &[Vec<f64>], names: &[String], fl
 }
 
 /// Every sensitivity of `model` (with `pins` held) against central differences; returns the
-/// number of parameters whose shift of the joint forces is not zero.
+/// number of parameters that move the joint forces (`|p_k dλ/dp_k|` above `1e-9` of `|λ|`).
 fn check<M: ParameterDerivatives>(model: &M, pins: &[&str]) -> usize {
     let info = model.info();
     let names: Vec<String> = info.params.iter().map(|s| s.name.clone()).collect();
@@ -167,7 +167,9 @@ fn check<M: ParameterDerivatives>(model: &M, pins: &[&str]) -> usize {
         fd[0].push(d(&a.q, &b.q));
         exact[1].push(col(&ls.multipliers));
         fd[1].push(d(&a.lambda, &b.lambda));
-        if ls.multipliers.column(k).amax() > 0.0 {
+        if (scale * ls.multipliers.column(k).amax()).abs()
+            > 1e-9 * ls.lambda.iter().fold(0.0_f64, |a, x| a.max(x.abs()))
+        {
             moving_joints += 1;
         }
         exact[2].push(
@@ -248,13 +250,14 @@ fn check<M: ParameterDerivatives>(model: &M, pins: &[&str]) -> usize {
 
 #[test]
 fn four_bar_against_finite_differences() {
-    // Every link length and the spring move the joint forces.
-    assert!(check(&four_bar::FourBar, &[]) >= 5);
+    // Every link length, the spring and gravity move the joint forces.
+    assert_eq!(check(&four_bar::FourBar, &[]), 6);
 }
 
 #[test]
 fn pendulum_loop_against_finite_differences() {
-    assert!(check(&pendulum_loop::PendulumLoop, &[]) >= 3);
+    // The pivot carries the weight `m g`: the lengths do not move it.
+    assert_eq!(check(&pendulum_loop::PendulumLoop, &[]), 2);
 }
 
 #[test]
