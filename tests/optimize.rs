@@ -64,14 +64,7 @@ fn sigma(p: &<QuarterCar as Model>::Params, nodes: &FixedNodes, out: &Deflection
         lin.u0.as_slice(),
     )
     .unwrap();
-    let none = Sensitivities {
-        params: Vec::new(),
-        range_scale: Vec::new(),
-        equilibrium: nalgebra::DMatrix::zeros(lin.dof(), 0),
-        mass: Vec::new(),
-        stiffness: Vec::new(),
-        damping: Vec::new(),
-    };
+    let none = Sensitivities::none(lin.dof());
     let inputs = InputDerivatives {
         b_u: Vec::new(),
         b_ud: Vec::new(),

@@ -688,14 +688,7 @@ impl<'a, M: ParameterDerivatives> DesignProblem<'a, M> {
         all: Option<&Sensitivities>,
     ) -> Result<Sensitivities, OptimizeError> {
         let Some(all) = all else {
-            return Ok(Sensitivities {
-                params: Vec::new(),
-                range_scale: Vec::new(),
-                equilibrium: DMatrix::zeros(lin.dof(), 0),
-                mass: Vec::new(),
-                stiffness: Vec::new(),
-                damping: Vec::new(),
-            });
+            return Ok(Sensitivities::none(lin.dof()));
         };
         let index: Vec<usize> = self
             .names
@@ -714,6 +707,8 @@ impl<'a, M: ParameterDerivatives> DesignProblem<'a, M> {
             mass: index.iter().map(|&k| all.mass[k].clone()).collect(),
             stiffness: index.iter().map(|&k| all.stiffness[k].clone()).collect(),
             damping: index.iter().map(|&k| all.damping[k].clone()).collect(),
+            // a_w's derivative refuses a model with loops, so theirs are not carried.
+            loops: None,
         })
     }
 

@@ -280,6 +280,20 @@ fn solve_free(
 }
 
 impl Sensitivities {
+    /// The sensitivities with respect to no parameter, of a linearization of `dof` coordinates:
+    /// for the quantities whose derivative routines also give their value.
+    pub fn none(dof: usize) -> Self {
+        Sensitivities {
+            params: Vec::new(),
+            range_scale: Vec::new(),
+            equilibrium: DMatrix::zeros(dof, 0),
+            mass: Vec::new(),
+            stiffness: Vec::new(),
+            damping: Vec::new(),
+            loops: None,
+        }
+    }
+
     /// `X (hi − lo)` of column `k` where parameter `k` declares a range, `X` otherwise: the
     /// derivatives `d[k]` normalized by the declared ranges.
     pub fn normalized(&self, d: &[f64]) -> Vec<f64> {

@@ -196,15 +196,7 @@ pub fn fixed_weighted_rms(
     out: &ComfortOutput,
     nodes: &FixedNodes,
 ) -> Result<f64, AnalysisError> {
-    let n = lin.dof();
-    let none = Sensitivities {
-        params: Vec::new(),
-        range_scale: Vec::new(),
-        equilibrium: DMatrix::zeros(n, 0),
-        mass: Vec::new(),
-        stiffness: Vec::new(),
-        damping: Vec::new(),
-    };
+    let none = Sensitivities::none(lin.dof());
     let inputs = InputDerivatives {
         b_u: Vec::new(),
         b_ud: Vec::new(),
