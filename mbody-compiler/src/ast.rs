@@ -125,13 +125,17 @@ pub enum TableData {
     File(String, Span),
 }
 
-/// `table name [x unit] -> [y unit] "doc" { x y, ... }` or `... from "file.csv"`.
+/// `table name [x unit] -> [y unit] "doc" fit K { x y, ... }` or `... from "file.csv"`, `fit K`
+/// optional.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TableDecl {
     pub name: Ident,
     pub x_unit: Unit,
     pub y_unit: Unit,
     pub doc: String,
+    /// `fit K`: the number of knots of a least-squares fit, and where it is written; `None`
+    /// for the interpolant.
+    pub fit: Option<(usize, Span)>,
     pub data: TableData,
     /// The whole declaration.
     pub span: Span,

@@ -45,6 +45,7 @@ mod emit;
 mod equations;
 #[cfg(feature = "model")]
 mod evaluated;
+mod fit;
 mod functions;
 mod generate;
 mod graph;

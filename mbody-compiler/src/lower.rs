@@ -31,6 +31,7 @@
 use crate::ast::{self, BinOp, Damping, Draw, ElementKind, Expr, ExprKind, Law, Measure, Pose};
 use crate::diag::{Diagnostic, Result, Span};
 use crate::diff::Differentiator;
+use crate::fit::{self, FitError};
 use crate::graph::{Env, Fun, Fun2, Graph, Id, Node};
 use crate::loops::{self, Loops};
 use crate::pchip::Part;
@@ -631,15 +632,40 @@ impl<'a> Lowerer<'a> {
                 return None;
             }
         };
-        let Some(knots) = pchip::knots(&points.points) else {
-            self.err(
-                t.span,
-                format!(
-                    "the numbers of table `{}` are too large for its interpolant: a slope or its integral overflows",
-                    t.name.name
-                ),
-            );
-            return None;
+        let knots = match t.fit {
+            None => pchip::knots(&points.points).ok_or(FitError::Numerical),
+            Some((k, _)) => fit::fit(&points.points, k),
+        };
+        let knots = match knots {
+            Ok(k) => k,
+            Err(e) => {
+                let name = &t.name.name;
+                let d = match (e, t.fit) {
+                    (FitError::TooFewPoints { points, needed }, Some((k, at))) => Diagnostic::new(
+                        at,
+                        format!(
+                            "table `{name}` has {points} points; a fit with {k} knots has {needed} free numbers and needs at least {needed} points"
+                        ),
+                    )
+                    .with_hint("fit fewer knots, or interpolate the points (leave out `fit`)"),
+                    (FitError::Undetermined, Some((k, at))) => Diagnostic::new(
+                        at,
+                        format!(
+                            "the points of table `{name}` do not determine a fit with {k} knots: some of the {} intervals between the knots, equally spaced over the points' range, hold too few points",
+                            k - 1
+                        ),
+                    )
+                    .with_hint("fit fewer knots"),
+                    _ => Diagnostic::new(
+                        t.span,
+                        format!(
+                            "the numbers of table `{name}` are too large for its law: a slope or its integral overflows"
+                        ),
+                    ),
+                };
+                self.errors.push(d);
+                return None;
+            }
         };
         let k = self.g.add_table(knots);
         self.table_info.push(Table {

@@ -55,13 +55,23 @@ pub fn knots(points: &[(f64, f64)]) -> Option<Vec<Knot>> {
         d[0] = end_slope(h[0], h[1], delta[0], delta[1]);
         d[n - 1] = end_slope(h[n - 2], h[n - 3], delta[n - 2], delta[n - 3]);
     }
+    let (x, y): (Vec<f64>, Vec<f64>) = points.iter().copied().unzip();
+    hermite(&x, &y, &d)
+}
+
+/// The knots of the piecewise-cubic Hermite curve with values `y` and slopes `d` at the
+/// abscissae `x` (strictly increasing, equal lengths), each with the exact integral of the curve
+/// from the first; `None` if a number is not finite.
+pub fn hermite(x: &[f64], y: &[f64], d: &[f64]) -> Option<Vec<Knot>> {
+    let n = x.len();
     let mut out = Vec::with_capacity(n);
     let mut integral = 0.0;
     for i in 0..n {
-        out.push([points[i].0, points[i].1, d[i], integral]);
+        out.push([x[i], y[i], d[i], integral]);
         if i + 1 < n {
-            let [s, y, dd, c2, c3, i0] = piece_on(&out[i], points[i + 1], d[i + 1], h[i]);
-            integral = integrate(s, y, dd, c2, c3, i0);
+            let [s, y0, dd, c2, c3, i0] =
+                piece_on(&out[i], (x[i + 1], y[i + 1]), d[i + 1], x[i + 1] - x[i]);
+            integral = integrate(s, y0, dd, c2, c3, i0);
         }
     }
     let finite = out.iter().flatten().all(|v| v.is_finite());

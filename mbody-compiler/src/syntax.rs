@@ -129,6 +129,7 @@ fn rule_name(r: Rule) -> String {
         Rule::table_points => "points `{ x y, ... }`".into(),
         Rule::table_point => "a point `x y`".into(),
         Rule::table_file => "`from`".into(),
+        Rule::table_fit => "`fit`".into(),
         _ => {
             let s = s.trim_end_matches("_decl").trim_end_matches("_stmt");
             let s = s.strip_prefix("pose_").unwrap_or(s);
@@ -674,6 +675,7 @@ impl Builder {
         let mut units = Vec::new();
         let mut doc = String::new();
         let mut data = None;
+        let mut fit = None;
         for p in children {
             match p.as_rule() {
                 Rule::ident => name = Some(ident(p)),
@@ -698,6 +700,10 @@ impl Builder {
                     let f = parts(p).pop()?;
                     data = Some(TableData::File(string(f.clone()), span(&f)));
                 }
+                Rule::table_fit => {
+                    let k = parts(p).pop()?;
+                    fit = self.knot_count(&k);
+                }
                 _ => {}
             }
         }
@@ -707,9 +713,32 @@ impl Builder {
             x_unit: units.next()?,
             y_unit: units.next()?,
             doc,
+            fit,
             data: data?,
             span: sp,
         })
+    }
+
+    /// The `K` of `fit K`: an integer from [`crate::fit::MIN_KNOTS`] to
+    /// [`crate::fit::MAX_KNOTS`].
+    fn knot_count(&mut self, p: &Pair<Rule>) -> Option<(usize, Span)> {
+        use crate::fit::{MAX_KNOTS, MIN_KNOTS};
+        match p.as_str().parse::<usize>() {
+            Ok(k) if (MIN_KNOTS..=MAX_KNOTS).contains(&k) => Some((k, span(p))),
+            _ => {
+                self.errors.push(
+                    Diagnostic::new(
+                        span(p),
+                        format!(
+                            "a fit has from {MIN_KNOTS} to {MAX_KNOTS} knots, not `{}`",
+                            p.as_str()
+                        ),
+                    )
+                    .with_hint("`fit 6` fits a monotone spline on 6 equally spaced knots"),
+                );
+                None
+            }
+        }
     }
 
     /// A `join` or `constraint` statement.
