@@ -659,7 +659,8 @@ impl<'a> Lowerer<'a> {
                     _ => Diagnostic::new(
                         t.span,
                         format!(
-                            "the numbers of table `{name}` are too large for its law: a slope or its integral overflows"
+                            "the numbers of table `{name}` are too large for its {}: a slope or its integral overflows",
+                            if t.fit.is_some() { "fit" } else { "interpolant" }
                         ),
                     ),
                 };

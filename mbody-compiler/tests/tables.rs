@@ -62,6 +62,65 @@ fn fails_at(text: &str, dir: Option<&Path>, msg: &[&str], needle: &str) {
     assert_eq!(line_col(text, es[0].span.start), want, "{}", es[0].message);
 }
 
+/// `fit K`: a fitted table compiles from points and from a file; a knot count out of range,
+/// too few points for the knots and points that leave a knot interval empty are errors at the
+/// count.
+#[test]
+fn fitted_tables_and_their_errors() {
+    let pts = "0 0, 1 1.1, 2 1.9, 3 3.2, 4 3.9, 5 5.1, 6 6, 7 6.8";
+    let text = model(&format!("table t [mm] -> [N] fit 4 {{ {pts} }}"), "table t");
+    assert!(
+        diagnostics(&text, None).is_empty(),
+        "{:?}",
+        diagnostics(&text, None)
+    );
+    let d = dir("fit");
+    std::fs::write(d.join("t.csv"), pts.replace(", ", "\n")).unwrap();
+    let text = model(
+        "table t [mm] -> [N] \"doc\" fit 3 from \"t.csv\"",
+        "table t",
+    );
+    assert!(diagnostics(&text, Some(&d)).is_empty());
+    for bad in ["1", "0", "101", "-3"] {
+        let text = model(
+            &format!("table t [mm] -> [N] fit {bad} {{ {pts} }}"),
+            "table t",
+        );
+        fails_at(
+            &text,
+            None,
+            &["a fit has from 2 to 100 knots", bad],
+            &format!("{bad} {{"),
+        );
+    }
+    let text = model(&format!("table t [mm] -> [N] fit 7 {{ {pts} }}"), "table t");
+    fails_at(
+        &text,
+        None,
+        &[
+            "table `t` has 8 points",
+            "a fit with 7 knots has 9 free numbers",
+        ],
+        "7 {",
+    );
+    let bunched = "0 0, 0.1 1, 0.2 2, 0.3 3, 0.4 4, 0.5 5, 0.6 6, 10 100";
+    let text = model(
+        &format!("table t [mm] -> [N] fit 5 {{ {bunched} }}"),
+        "table t",
+    );
+    fails_at(
+        &text,
+        None,
+        &["do not determine a fit with 5 knots", "4 intervals"],
+        "5 {",
+    );
+    let steep = model(
+        "table t [m] -> [N] fit 2 { 0 -1e308, 1 0, 2 1, 3 1e308 }",
+        "table t",
+    );
+    fails_at(&steep, None, &["too large for its fit"], "table t [m]");
+}
+
 #[test]
 fn a_table_spring_compiles_from_points_and_from_a_file() {
     let text = model("table t [mm] -> [N] { 0 0, 5 100, 10 400 }", "table t");
