@@ -137,10 +137,28 @@ fn slopes(p: &[(f64, f64)]) -> Vec<f64> {
     d
 }
 
+/// The slopes of a rate table (a damper's): at a point at `v = 0`, the mean of the secants on
+/// either side, the harmonic-balance equivalent of the two-slope law, in place of
+/// Fritsch–Butland's harmonic mean (the secants here have one sign and differ by less than 5×,
+/// so the mean needs no limit).
+fn rate_slopes(p: &[(f64, f64)]) -> Vec<f64> {
+    let mut d = slopes(p);
+    let i = p.iter().position(|q| q.0 == 0.0).expect("a point at 0");
+    let secant = |i: usize| (p[i + 1].1 - p[i].1) / (p[i + 1].0 - p[i].0);
+    let (a, b) = (secant(i - 1), secant(i));
+    assert!(a > 0.0 && b > 0.0 && a.max(b) < 5.0 * a.min(b));
+    d[i] = (a + b) / 2.0;
+    d
+}
+
 /// `T(x)`, `T'(x)`, `T''(x)` of the Hermite interpolant in the Hermite basis, extended linearly
 /// with the end slopes.
 fn hermite(p: &[(f64, f64)], x: f64) -> [f64; 3] {
-    let d = slopes(p);
+    hermite_with(p, &slopes(p), x)
+}
+
+/// [`hermite`] with the slopes `d` at the points.
+fn hermite_with(p: &[(f64, f64)], d: &[f64], x: f64) -> [f64; 3] {
     let n = p.len();
     if x < p[0].0 {
         return [p[0].1 + d[0] * (x - p[0].0), d[0], 0.0];
@@ -359,8 +377,8 @@ fn straight_line_tables_are_the_linear_laws() {
 
 /// The elastomer car rests where the table, inverted here by bisection of the interpolant
 /// written here, carries the body's weight, and the tire the whole weight; the linear damping
-/// is the interpolant's tangent at zero rate, the Fritsch–Butland mean of the compression and
-/// rebound secants.
+/// is the interpolant's tangent at zero rate, the mean of the compression and rebound secants
+/// (1800 and 3000 N s/m: 2400 N s/m).
 #[test]
 fn the_elastomer_car_rests_on_its_measured_spring() {
     let m = elastomer::ElastomerCar;
@@ -397,15 +415,17 @@ fn the_elastomer_car_rests_on_its_measured_spring() {
         "tire deflection",
     );
     let lin = Linearization::at_equilibrium(&m, &p, &eq).unwrap();
-    let shock = [(-0.1, -180.0), (0.0, 0.0), (0.1, 300.0)];
-    let tangent = slopes(&shock)[1];
-    close(
-        tangent,
-        2.0 / (1.0 / 1800.0 + 1.0 / 3000.0),
-        1e-12,
-        "harmonic mean",
+    close(lin.damping[(0, 0)], 2400.0, 1e-12, "damping at rest");
+    let terms = &m.info().energy_terms;
+    let shock = terms.iter().find(|e| e.element == "shock").unwrap();
+    assert!(
+        shock.formula.contains(
+            "linear analyses: c = shock_curve'(0) = 2400 N s/m, the mean of the slopes below and \
+             above v = 0 (1800 and 3000), their harmonic-balance equivalent"
+        ),
+        "{}",
+        shock.formula
     );
-    close(lin.damping[(0, 0)], tangent, 1e-12, "damping at rest");
     let k = hermite(&csv, lo)[1];
     close(lin.stiffness[(0, 0)], k, 1e-12, "stiffness at rest");
 }
@@ -445,7 +465,7 @@ fn the_damper_table_acts_through_its_dissipation_function() {
         ];
         close(
             at_rest[0] - forces[0],
-            hermite(&shock, v)[0],
+            hermite_with(&shock, &rate_slopes(&shock), v)[0],
             1e-12,
             "damper force",
         );

@@ -135,6 +135,10 @@ pub struct Table {
     pub doc: String,
     /// The absolute path of the file it was read from.
     pub file: Option<String>,
+    /// The knots of a least-squares fit; `None` for the interpolant.
+    pub fit: Option<usize>,
+    /// A rate table's different slopes on either side of a point at 0, and the slope used.
+    pub kink: Option<pchip::Kink>,
 }
 
 /// The model, resolved and checked, as expressions on one graph.
@@ -632,7 +636,16 @@ impl<'a> Lowerer<'a> {
                 return None;
             }
         };
+        // A table of a rate (m/s or rad/s) is a damper's law: a kink at v = 0 gets the mean slope.
+        let rate = dx == Dim::LENGTH.div(Dim::TIME) || dx == Dim::NONE.div(Dim::TIME);
+        let mut kink = None;
         let knots = match t.fit {
+            None if rate => pchip::rate_knots(&points.points)
+                .map(|(k, found)| {
+                    kink = found;
+                    k
+                })
+                .ok_or(FitError::Numerical),
             None => pchip::knots(&points.points).ok_or(FitError::Numerical),
             Some((k, _)) => fit::fit(&points.points, k),
         };
@@ -673,8 +686,45 @@ impl<'a> Lowerer<'a> {
             name: t.name.name.clone(),
             doc: t.doc.clone(),
             file: points.file.map(|f| f.display().to_string()),
+            fit: t.fit.map(|f| f.0),
+            kink,
         });
         Some((k, dx, dy))
+    }
+
+    /// What the linear analyses take for the damper table number `k` on a measure of dimension
+    /// `dim`: its tangent at rest, `T'(0)`, and where that comes from.
+    fn damper_linearization(&self, k: u16, dim: Dim) -> String {
+        let info = &self.table_info[k as usize];
+        let knots = &self.g.tables()[k as usize];
+        let unit = Dim::ENERGY.div(dim).div(dim.div(Dim::TIME));
+        let c = pchip::eval(knots, Part::Slope, 0.0);
+        let head = format!("linear analyses: c = {}'(0) = {} {unit}", info.name, sig(c));
+        let (lo, hi) = (knots[0][0], knots[knots.len() - 1][0]);
+        let why = match (info.kink, info.fit) {
+            (_, Some(n)) => format!("the slope of the {n}-knot fit"),
+            (Some(kink), None) if kink.below * kink.above <= 0.0 => format!(
+                "the slopes below and above v = 0 ({} and {}) differ in sign, so the tangent is 0",
+                sig(kink.below),
+                sig(kink.above)
+            ),
+            (Some(kink), None) => format!(
+                "the mean of the slopes below and above v = 0 ({} and {}), their harmonic-balance equivalent{}",
+                sig(kink.below),
+                sig(kink.above),
+                if kink.limited {
+                    ", limited to 3 times the smaller to keep the law monotone"
+                } else {
+                    ""
+                }
+            ),
+            (None, None) if lo > 0.0 || hi < 0.0 => {
+                "v = 0 is outside the measured range: the slope of its straight extension"
+                    .to_string()
+            }
+            (None, None) => "the interpolant's slope at v = 0".to_string(),
+        };
+        format!("{head}, {why}")
     }
 
     /// The declared table `t` of a law, with the dimensions its argument and value must have.
@@ -1767,9 +1817,10 @@ impl<'a> Lowerer<'a> {
                 let zero = self.g.num(0.0);
                 let at_rest = self.g.table(k, Part::Integral, zero);
                 let d = self.g.sub(at, at_rest);
+                let linear = self.damper_linearization(k, dim);
                 (
                     format!(
-                        "D = ∫₀^v {} with v = d/dt {text}; force {}(v)",
+                        "D = ∫₀^v {} with v = d/dt {text}; force {}(v); {linear}",
                         t.name, t.name
                     ),
                     TermKind::Dissipation(d),
@@ -2643,5 +2694,19 @@ fn div_dim(a: Option<Dim>, b: Option<Dim>) -> Option<Dim> {
         (None, _) => None,
         (Some(a), None) => Some(a),
         (Some(a), Some(b)) => Some(a.div(b)),
+    }
+}
+
+/// `x` to six significant digits, without trailing zeros.
+fn sig(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let decimals = (5 - x.abs().log10().floor() as i32).max(0) as usize;
+    let s = format!("{x:.decimals$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
     }
 }

@@ -20,6 +20,11 @@
 //! Outside the measured range `T` is extended linearly with its end slope. The knots carry the
 //! integral `Iᵢ = ∫_{x₀}^{xᵢ} T`, exact, so that a potential is the interpolant's own integral.
 //!
+//! A table of a rate (a damper's law, [`rate_knots`]) differs at a point at `v = 0` between
+//! intervals of different slopes `s₋ ≠ s₊`: its slope there is their mean `(s₋ + s₊)/2`
+//! (limited to `3 min(|s₋|, |s₊|)`), the equivalent linear damping of the two-slope law by
+//! harmonic balance, which the linear analyses then use as the tangent at rest.
+//!
 //! The same evaluation is `mbody_core::table`, which the generated code and the evaluated model
 //! call; this copy lets the compiler fold and check expressions without depending on the runtime
 //! (the model feature's tape test checks that both agree).
@@ -76,6 +81,65 @@ pub fn hermite(x: &[f64], y: &[f64], d: &[f64]) -> Option<Vec<Knot>> {
     }
     let finite = out.iter().flatten().all(|v| v.is_finite());
     finite.then_some(out)
+}
+
+/// The one-sided slopes of a rate table at a point at `v = 0`, and the slope its interpolant is
+/// given there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Kink {
+    /// The secant slope of the interval below 0.
+    pub below: f64,
+    /// The secant slope of the interval above 0.
+    pub above: f64,
+    /// The interpolant's slope at 0: the mean of the two, or 3 times the smaller.
+    pub slope: f64,
+    /// Whether the mean was limited to 3 times the smaller slope.
+    pub limited: bool,
+}
+
+/// The knots of a rate table (a damper's law): PCHIP, except that at a point at `v = 0` with
+/// different slopes `s₋`, `s₊` of the intervals on either side (a damper whose compression and
+/// rebound differ), the slope is their mean `(s₋ + s₊)/2`, the harmonic-balance equivalent
+/// coefficient of the two-slope law (the first harmonic of `s± v` under `v = V cos ωt` is
+/// `(s₋ + s₊)/2 · V cos ωt` at every amplitude), instead of Fritsch and Butland's harmonic
+/// mean, so that the linear analyses, which use the tangent at rest, damp as the measured
+/// law does over a cycle. The mean is limited to `3 min(|s₋|, |s₊|)` (with their sign), which
+/// keeps both pieces monotone (Fritsch and Carlson's square `α, β ≤ 3`), and is 0 where the
+/// slopes differ in sign, as in PCHIP.
+pub fn rate_knots(points: &[(f64, f64)]) -> Option<(Vec<Knot>, Option<Kink>)> {
+    let knots = knots(points)?;
+    let at = points.iter().position(|p| p.0 == 0.0);
+    let Some(i) = at.filter(|&i| i > 0 && i + 1 < points.len()) else {
+        return Some((knots, None));
+    };
+    let secant = |a: (f64, f64), b: (f64, f64)| (b.1 - a.1) / (b.0 - a.0);
+    let below = secant(points[i - 1], points[i]);
+    let above = secant(points[i], points[i + 1]);
+    if below == above {
+        return Some((knots, None));
+    }
+    let (slope, limited) = if below * above <= 0.0 {
+        (0.0, false)
+    } else {
+        let mean = (below + above) / 2.0;
+        let cap = 3.0 * below.abs().min(above.abs());
+        if mean.abs() > cap {
+            (cap.copysign(mean), true)
+        } else {
+            (mean, false)
+        }
+    };
+    let x: Vec<f64> = knots.iter().map(|k| k[0]).collect();
+    let y: Vec<f64> = knots.iter().map(|k| k[1]).collect();
+    let mut d: Vec<f64> = knots.iter().map(|k| k[2]).collect();
+    d[i] = slope;
+    let kink = Kink {
+        below,
+        above,
+        slope,
+        limited,
+    };
+    hermite(&x, &y, &d).map(|k| (k, Some(kink)))
 }
 
 /// The one-sided three-point slope at an end, kept monotone.
@@ -193,6 +257,47 @@ mod tests {
             let exact = 1.5 * x * x - x;
             assert!((eval(&k, Part::Integral, x) - exact).abs() < 1e-14);
         }
+    }
+
+    /// A rate table's slope at 0 is the mean of its secants there (2400 between 1800 and 3000),
+    /// limited to 3 times the smaller (3 × 100 for 100 and 1000), 0 where they differ in sign;
+    /// the other slopes and a table without a point at 0 are PCHIP's, and the integrals follow.
+    #[test]
+    fn a_rate_tables_kink_at_zero_gets_the_mean_slope() {
+        let shock = [
+            (-0.2, -350.0),
+            (-0.1, -180.0),
+            (0.0, 0.0),
+            (0.1, 300.0),
+            (0.2, 560.0),
+        ];
+        let (k, kink) = rate_knots(&shock).expect("finite");
+        let plain = knots(&shock).expect("finite");
+        assert_eq!(k[2][2], 2400.0);
+        assert!((plain[2][2] - 2.0 / (1.0 / 1800.0 + 1.0 / 3000.0)).abs() < 1e-9);
+        for i in [0, 1, 3, 4] {
+            assert_eq!(k[i][2], plain[i][2]);
+        }
+        let kink = kink.expect("a kink");
+        assert!(kink.below == 1800.0 && kink.above == 3000.0 && !kink.limited);
+        let exact = integrate(
+            0.1,
+            0.0,
+            2400.0,
+            (3.0 * 3000.0 - 2.0 * 2400.0 - k[3][2]) / 0.1,
+            (2400.0 + k[3][2] - 2.0 * 3000.0) / 0.01,
+            k[2][3],
+        );
+        assert!((k[3][3] - exact).abs() < 1e-12);
+        let steep = [(-0.1, -10.0), (0.0, 0.0), (0.1, 100.0)];
+        let (k, kink) = rate_knots(&steep).expect("finite");
+        assert_eq!(k[1][2], 300.0);
+        assert!(kink.expect("a kink").limited);
+        let turn = [(-0.1, 10.0), (0.0, 0.0), (0.1, 100.0)];
+        assert_eq!(rate_knots(&turn).expect("finite").0[1][2], 0.0);
+        let off = [(-0.1, -180.0), (0.05, 150.0), (0.1, 300.0)];
+        let (k, kink) = rate_knots(&off).expect("finite");
+        assert!(kink.is_none() && k == knots(&off).expect("finite"));
     }
 
     #[test]
