@@ -22,6 +22,7 @@ use crate::lower::{self, Model as Lowered};
 use crate::pchip::Knot;
 use crate::tape::{Leaves, Tape, collect_constants};
 use mbody_core::derivatives::ParameterDerivatives;
+use mbody_core::table::TableRange;
 use mbody_core::validate::ParamKind;
 use mbody_core::{
     BodyInfo, Constraint, ConstraintKind, Drawing, EnergyTerm, LoopInfo, LoopKind, Model,
@@ -100,7 +101,13 @@ pub struct EvaluatedModel {
     slots: usize,
     /// The knots of the model's tables.
     tables: Arc<[Vec<Knot>]>,
+    /// The arguments of the table laws, and their measured ranges.
+    table_tape: Tape,
+    table_ranges: Vec<TableRange>,
 }
+
+/// The arguments of [`Model::table_arguments`].
+const TABLE_ARGS: &[Arg] = &[Arg::T, Arg::Q, Arg::Qd, Arg::U, Arg::Ud];
 
 /// The description of `info.rs` as the `ModelInfo` that the analyses read.
 fn model_info(info: Info) -> ModelInfo {
@@ -250,19 +257,34 @@ impl EvaluatedModel {
             m.inputs.len(),
             m.loops.phi.len(),
         );
+        let table_args: Vec<_> = m.table_uses.iter().map(|u| u.argument).collect();
         for f in Function::ALL {
             collect_constants(&m.graph, f.outputs(eq), &mut leaves);
         }
+        collect_constants(&m.graph, &table_args, &mut leaves);
         let tapes: Vec<Tape> = Function::ALL
             .iter()
             .map(|f| Tape::build(&m.graph, f.outputs(eq), f.args(), &mut leaves))
             .collect();
+        let table_tape = Tape::build(&m.graph, &table_args, TABLE_ARGS, &mut leaves);
         let slots = tapes
             .iter()
+            .chain([&table_tape])
             .map(Tape::slots)
             .max()
             .unwrap_or(0)
             .max(leaves.len());
+        let table_ranges = m
+            .table_uses
+            .iter()
+            .map(|u| TableRange {
+                table: u.table.clone(),
+                element: u.element.clone(),
+                min: u.range.0,
+                max: u.range.1,
+                unit: u.unit.clone(),
+            })
+            .collect();
         let info = Info::new(m, "<inline>", |f| tapes[f as usize].operations());
         EvaluatedModel {
             id: NEXT_ID.fetch_add(1, Ordering::Relaxed),
@@ -272,6 +294,8 @@ impl EvaluatedModel {
             tapes,
             slots,
             tables: m.graph.tables().into(),
+            table_tape,
+            table_ranges,
         }
     }
 
@@ -305,9 +329,32 @@ impl EvaluatedModel {
         scratch: &mut Scratch,
         out: &mut [f64],
     ) -> Result<(), SizeError> {
-        let tape = &self.tapes[f as usize];
+        self.run(
+            &self.tapes[f as usize],
+            f.args(),
+            p,
+            s,
+            lambda,
+            scratch,
+            out,
+        )
+    }
+
+    /// Runs `tape`, which reads `args`, at `s` into `out`, checking the lengths as
+    /// [`EvaluatedModel::eval`] says.
+    #[allow(clippy::too_many_arguments)]
+    fn run(
+        &self,
+        tape: &Tape,
+        args: &[Arg],
+        p: &Params,
+        s: &State,
+        lambda: &[f64],
+        scratch: &mut Scratch,
+        out: &mut [f64],
+    ) -> Result<(), SizeError> {
         let (n, m) = (self.info.coordinates.len(), self.info.inputs.len());
-        for &a in f.args() {
+        for &a in args {
             let (found, expected) = match a {
                 Arg::T => continue,
                 Arg::Q => (s.q.len(), n),
@@ -346,7 +393,7 @@ impl EvaluatedModel {
         }
         let slots = &mut scratch.slots;
         slots[..p.values.len()].copy_from_slice(&p.values);
-        for &a in f.args() {
+        for &a in args {
             let start = self.leaves.start(a);
             let v = match a {
                 Arg::T => {
@@ -409,6 +456,20 @@ impl Model for EvaluatedModel {
 
     fn info(&self) -> &ModelInfo {
         &self.info
+    }
+
+    fn table_ranges(&self) -> Vec<TableRange> {
+        self.table_ranges.clone()
+    }
+
+    fn table_arguments(
+        &self,
+        p: &Params,
+        s: &State,
+        scratch: &mut Scratch,
+        out: &mut [f64],
+    ) -> Result<(), SizeError> {
+        self.run(&self.table_tape, TABLE_ARGS, p, s, &[], scratch, out)
     }
 
     fn params(&self) -> Params {

@@ -290,6 +290,43 @@ fn method(sig: &Signature, e: &Emitted, f: Function, params_ty: &syn::Ident) -> 
     }
 }
 
+/// The `Model` methods of the table laws: their measured ranges and their arguments.
+fn table_methods(
+    m: &Model,
+    sig: &Signature,
+    leaves: &Leaves,
+    params_ty: &syn::Ident,
+) -> TokenStream {
+    if m.table_uses.is_empty() {
+        return TokenStream::new();
+    }
+    let ids: Vec<_> = m.table_uses.iter().map(|u| u.argument).collect();
+    let e = emit(&m.graph, &ids, leaves);
+    let body = array_fn(sig, &e, &[Arg::T, Arg::Q, Arg::Qd, Arg::U, Arg::Ud]);
+    let ranges = m.table_uses.iter().map(|u| {
+        let (table, element, unit) = (s(&u.table), s(&u.element), s(&u.unit));
+        let (min, max) = (float(u.range.0), float(u.range.1));
+        quote! {
+            ::mbody::core::table::TableRange {
+                table: ::std::string::String::from(#table),
+                element: ::std::string::String::from(#element),
+                min: #min,
+                max: #max,
+                unit: ::std::string::String::from(#unit),
+            }
+        }
+    });
+    quote! {
+        fn table_ranges(&self) -> ::std::vec::Vec<::mbody::core::table::TableRange> {
+            ::std::vec![#(#ranges),*]
+        }
+
+        fn table_arguments(&self, p: &#params_ty, s: &::mbody::core::State, _: &mut (), out: &mut [f64]) -> ::core::result::Result<(), ::mbody::core::SizeError> {
+            #body
+        }
+    }
+}
+
 /// All items of a compiled model.
 pub fn generate(m: &Model, eq: &Equations, source: &Source) -> TokenStream {
     let n = m.coords.len();
@@ -364,6 +401,7 @@ pub fn generate(m: &Model, eq: &Equations, source: &Source) -> TokenStream {
         }
     }
 
+    methods.push(table_methods(m, &sig, &leaves, &params_ty));
     let info = model_info(&Info::new(m, source.name, |f| counts[f as usize]));
 
     let defaults = m.params.iter().zip(&fields).map(|(p, f)| {

@@ -141,6 +141,22 @@ pub struct Table {
     pub kink: Option<pchip::Kink>,
 }
 
+/// A table used as a spring's or a damper's law: its argument (the deflection or the rate) as
+/// an expression, and the measured range that argument is watched against.
+#[derive(Debug, Clone)]
+pub struct TableUse {
+    /// The table's name.
+    pub table: String,
+    /// The force element.
+    pub element: String,
+    /// `δ` of a spring, `ẋ` of a damper, SI.
+    pub argument: Id,
+    /// The first and last abscissae of the table (of its points, or of its fit's knots), SI.
+    pub range: (f64, f64),
+    /// The argument's SI unit.
+    pub unit: String,
+}
+
 /// The model, resolved and checked, as expressions on one graph.
 pub struct Model {
     pub name: String,
@@ -164,6 +180,8 @@ pub struct Model {
     pub quantities: Vec<Option<Quantity>>,
     /// The tables, by graph table number.
     pub tables: Vec<Table>,
+    /// The tables used as force laws, in element order.
+    pub table_uses: Vec<TableUse>,
 }
 
 impl Model {
@@ -227,6 +245,8 @@ struct Lowerer<'a> {
     tables: Vec<Option<(u16, Dim, Dim)>>,
     /// The tables added to the graph.
     table_info: Vec<Table>,
+    /// The tables used as force laws.
+    table_uses: Vec<TableUse>,
     g: Graph,
     d: Differentiator,
     errors: Vec<Diagnostic>,
@@ -402,6 +422,7 @@ pub fn lower(text: &str, file: &ast::File, dir: Option<&std::path::Path>) -> Res
         dir,
         tables: Vec::new(),
         table_info: Vec::new(),
+        table_uses: Vec::new(),
         g: Graph::new(),
         d: Differentiator::new(),
         errors: Vec::new(),
@@ -692,6 +713,19 @@ impl<'a> Lowerer<'a> {
         Some((k, dx, dy))
     }
 
+    /// Records the use of table number `k` as the law of `element`, its argument `x` of
+    /// dimension `dim`.
+    fn use_table(&mut self, k: u16, element: &str, x: Id, dim: Dim) {
+        let knots = &self.g.tables()[k as usize];
+        self.table_uses.push(TableUse {
+            table: self.table_info[k as usize].name.clone(),
+            element: element.to_string(),
+            argument: x,
+            range: (knots[0][0], knots[knots.len() - 1][0]),
+            unit: dim.to_string(),
+        });
+    }
+
     /// What the linear analyses take for the damper table number `k` on a measure of dimension
     /// `dim`: its tangent at rest, `T'(0)`, and where that comes from.
     fn damper_linearization(&self, k: u16, dim: Dim) -> String {
@@ -850,6 +884,7 @@ impl<'a> Lowerer<'a> {
                 .map(|k| self.quantities.get(&k).copied())
                 .collect(),
             tables: std::mem::take(&mut self.table_info),
+            table_uses: std::mem::take(&mut self.table_uses),
         }
     }
 
@@ -1726,6 +1761,7 @@ impl<'a> Lowerer<'a> {
                     }
                     Law::Table(t) => {
                         let k = self.table_law(t, dim, Dim::ENERGY.div(dim), "a spring")?;
+                        self.use_table(k, &name, defl, dim);
                         let force = self.g.table(k, Part::Value, defl);
                         let at = self.g.table(k, Part::Integral, defl);
                         let zero = self.g.num(0.0);
@@ -1813,6 +1849,7 @@ impl<'a> Lowerer<'a> {
                     self.coords.len(),
                     self.inputs.len(),
                 );
+                self.use_table(k, &name, xd, dim.div(Dim::TIME));
                 let at = self.g.table(k, Part::Integral, xd);
                 let zero = self.g.num(0.0);
                 let at_rest = self.g.table(k, Part::Integral, zero);

@@ -615,6 +615,31 @@ pub trait Model: Send + Sync {
         check_len("out", out.len(), 0)
     }
 
+    /// The tables this model uses as spring or damper laws, with their measured ranges, in the
+    /// order of [`Model::table_arguments`]. The default is none.
+    fn table_ranges(&self) -> Vec<crate::table::TableRange> {
+        Vec::new()
+    }
+
+    /// The argument of each table law of [`Model::table_ranges`] at `s`: a spring's deflection,
+    /// a damper's rate. Reads `t, q, qd, u, ud`. The default is that of a model without table
+    /// laws (no rows).
+    fn table_arguments(
+        &self,
+        p: &Self::Params,
+        s: &State,
+        scratch: &mut Self::Scratch,
+        out: &mut [f64],
+    ) -> Result<(), SizeError> {
+        let _ = (p, scratch);
+        let info = self.info();
+        check_len("q", s.q.len(), info.coordinates.len())?;
+        check_len("qd", s.qd.len(), info.coordinates.len())?;
+        check_len("u", s.u.len(), info.inputs.len())?;
+        check_len("ud", s.ud.len(), info.inputs.len())?;
+        check_len("out", out.len(), 0)
+    }
+
     /// The constraint equations `Φ(q)` of the closed loops, length `r`
     /// ([`ModelInfo::equation_count`]). Reads `q`. A tree model has none.
     fn constraints(

@@ -1030,6 +1030,7 @@ pub fn simulate<M: Model>(
     stats.factorizations = c.factorizations;
     stats.newton_failures = c.newton_failures;
     let mut warnings = run.warnings;
+    warnings.extend(crate::warnings::table_range_warnings(model, p, &run.hist)?);
     warnings.sort_by(|a, b| a.start.total_cmp(&b.start));
     let mut history = run.hist;
     history.energy = Some(Energies {

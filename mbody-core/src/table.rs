@@ -16,6 +16,27 @@
 //! `T(x) = y₀ + d₀ (x − x₀)` below and `yₙ + dₙ (x − xₙ)` above, which keeps `T` C¹ there too.
 //!
 //! These functions never panic: an empty table reads 0, a NaN abscissa gives NaN.
+//!
+//! The straight extension is a rule, not a measurement: [`TableRange`] is the measured range of
+//! each table a model uses as a force law, which a simulation checks its samples against.
+
+/// A table used as a force law, and its measured range: the simulation warns when the law's
+/// argument leaves it ([`crate::Model::table_arguments`]), where the law is the straight
+/// extension of the measured curve rather than a measurement.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TableRange {
+    /// The table.
+    pub table: String,
+    /// The force element whose law it is.
+    pub element: String,
+    /// The table's first abscissa (SI).
+    pub min: f64,
+    /// Its last abscissa (SI).
+    pub max: f64,
+    /// The SI unit of the argument: a spring's deflection (`m`, or `1` for an angle) or a
+    /// damper's rate (`m/s`, `1/s`).
+    pub unit: String,
+}
 
 /// One knot: abscissa, value, slope and the integral of the interpolant from the first abscissa.
 pub type Knot = [f64; 4];

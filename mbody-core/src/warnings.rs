@@ -13,7 +13,8 @@
 
 use std::fmt;
 
-use crate::model::{ConstraintKind, ModelInfo};
+use crate::history::TimeHistory;
+use crate::model::{ConstraintKind, Model, ModelInfo, SizeError, State};
 
 /// The sentence that goes with a lift-off of a model with contacts and rolling constraints
 /// (see the module docs); `None` for a model without either.
@@ -132,6 +133,20 @@ pub enum WarningKind {
         /// The limit (m).
         limit: f64,
     },
+    /// The argument of a table law outside the table's measured range, where the law is the
+    /// straight extension of the curve; the value is the argument reached (SI).
+    TableRange {
+        /// The table.
+        table: String,
+        /// The force element whose law it is.
+        element: String,
+        /// The first abscissa of the table (SI).
+        min: f64,
+        /// Its last abscissa (SI).
+        max: f64,
+        /// The SI unit of the argument.
+        unit: String,
+    },
     /// A coordinate outside its range; the value is the coordinate.
     OutOfRange {
         /// The coordinate.
@@ -180,6 +195,19 @@ impl fmt::Display for Warning {
                 "`{a}` and `{b}` are more than {limit} m apart {span}, up to {:.4} m at {:.4} s",
                 self.worst, self.worst_time
             ),
+            WarningKind::TableRange {
+                table,
+                element,
+                min,
+                max,
+                unit,
+            } => write!(
+                f,
+                "the law of `{element}` leaves the measured range [{min}, {max}] {unit} of table \
+                 `{table}` {span}, reaching {:.6} {unit} at {:.4} s (beyond it the law is the \
+                 straight extension of the table's end)",
+                self.worst, self.worst_time
+            ),
             WarningKind::OutOfRange {
                 coordinate,
                 min,
@@ -191,6 +219,47 @@ impl fmt::Display for Warning {
             ),
         }
     }
+}
+
+/// The excursions of a run's table-law arguments beyond the tables' measured ranges
+/// ([`Model::table_ranges`]), over the samples of `history`: one warning per excursion, its
+/// worst value the argument furthest outside, at sample accuracy.
+pub(crate) fn table_range_warnings<M: Model>(
+    model: &M,
+    p: &M::Params,
+    history: &TimeHistory,
+) -> Result<Vec<Warning>, SizeError> {
+    let ranges = model.table_ranges();
+    let mut out = Vec::new();
+    if ranges.is_empty() {
+        return Ok(out);
+    }
+    let mut watches: Vec<Watch> = ranges
+        .iter()
+        .map(|r| {
+            Watch::new(WarningKind::TableRange {
+                table: r.table.clone(),
+                element: r.element.clone(),
+                min: r.min,
+                max: r.max,
+                unit: r.unit.clone(),
+            })
+        })
+        .collect();
+    let mut scratch = model.scratch();
+    let mut args = vec![0.0; ranges.len()];
+    for (k, &t) in history.t.iter().enumerate() {
+        let (q, qd) = (history.q.column(k), history.qd.column(k));
+        let (u, ud) = (history.u.column(k), history.ud.column(k));
+        let (q, qd, u, ud) = (q.as_slice(), qd.as_slice(), u.as_slice(), ud.as_slice());
+        let s = State::new(t, q, qd, u, ud);
+        model.table_arguments(p, &s, &mut scratch, &mut args)?;
+        for ((w, r), &x) in watches.iter_mut().zip(&ranges).zip(&args) {
+            let excess = (r.min - x).max(x - r.max);
+            w.check(&mut out, t, x, excess);
+        }
+    }
+    Ok(out)
 }
 
 /// One watched quantity: how far beyond its limit a value is (`> 0`: exceeded).

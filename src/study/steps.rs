@@ -705,6 +705,9 @@ fn kind_text(kind: &WarningKind) -> String {
             format!("`{contact}` deflected beyond {limit} m")
         }
         WarningKind::Distance { a, b, limit } => format!("`{a}` and `{b}` over {limit} m apart"),
+        WarningKind::TableRange { table, element, .. } => {
+            format!("`{element}` outside the measured range of table `{table}`")
+        }
         WarningKind::OutOfRange {
             coordinate,
             min,
