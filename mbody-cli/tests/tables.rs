@@ -201,3 +201,30 @@ fn serve_follows_edits_of_the_table_file() {
     std::fs::write(dir.join("curve.csv"), straight_line(3e4)).unwrap();
     next_event(&mut events, "model");
 }
+
+/// `mbody info` on the elastomer car says what the linear analyses take for its asymmetric
+/// damper table: the mean of the compression and rebound slopes at v = 0, (1800 + 3000)/2 =
+/// 2400 N s/m, and `mbody linearize` damps the body with that coefficient.
+#[test]
+fn info_states_the_linear_damping_of_an_asymmetric_damper_table() {
+    let models = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/models");
+    let o = mbody(&["info", "elastomer_car.mbd"], &models);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    let line = text
+        .lines()
+        .find(|l| l.contains("D shock:"))
+        .unwrap_or_else(|| panic!("no damper term in\n{text}"));
+    assert!(
+        line.contains(
+            "linear analyses: c = shock_curve'(0) = 2400 N s/m, the mean of the slopes below \
+             and above v = 0 (1800 and 3000), their harmonic-balance equivalent"
+        ),
+        "{line}"
+    );
+    let o = mbody(&["linearize", "elastomer_car.mbd"], &models);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let json: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let c: Vec<Vec<f64>> = serde_json::from_value(json["C"]["values"].clone()).unwrap();
+    assert!((c[0][0] - 2400.0).abs() < 1e-9, "{c:?}");
+}
