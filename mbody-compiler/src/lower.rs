@@ -26,7 +26,11 @@
 //! law, `spring s ... table T`, its force is `T(δ)` and its potential the interpolant's exact
 //! integral from the rest length, `V = ∫₀^δ T`; as a damper's law, `damper d ... table T`, its
 //! force is `T(ẋ)` and its Rayleigh function `D = ∫₀^ẋ T`, so that `∂D/∂ẋ = T(ẋ)`. `T(x)` is
-//! also an expression.
+//! also an expression. `T` is the interpolant of the points ([`crate::pchip`]; a table of a rate
+//! takes the mean of its one-sided slopes at a point at 0, [`crate::pchip::rate_knots`]) or,
+//! with `fit K`, their monotone least-squares spline ([`crate::fit`]). Each table law is
+//! recorded with its argument and measured range ([`TableUse`]) for the simulation's range
+//! warnings, and a damper's term says what its linearization takes (`T'(0)` and why).
 
 use crate::ast::{self, BinOp, Damping, Draw, ElementKind, Expr, ExprKind, Law, Measure, Pose};
 use crate::diag::{Diagnostic, Result, Span};
