@@ -26,11 +26,16 @@
 //! law, `spring s ... table T`, its force is `T(δ)` and its potential the interpolant's exact
 //! integral from the rest length, `V = ∫₀^δ T`; as a damper's law, `damper d ... table T`, its
 //! force is `T(ẋ)` and its Rayleigh function `D = ∫₀^ẋ T`, so that `∂D/∂ẋ = T(ẋ)`. `T(x)` is
-//! also an expression.
+//! also an expression. `T` is the interpolant of the points ([`crate::pchip`]; a table of a rate
+//! takes the mean of its one-sided slopes at a point at 0, [`crate::pchip::rate_knots`]) or,
+//! with `fit K`, their monotone least-squares spline ([`crate::fit`]). Each table law is
+//! recorded with its argument and measured range ([`TableUse`]) for the simulation's range
+//! warnings, and a damper's term says what its linearization takes (`T'(0)` and why).
 
 use crate::ast::{self, BinOp, Damping, Draw, ElementKind, Expr, ExprKind, Law, Measure, Pose};
 use crate::diag::{Diagnostic, Result, Span};
 use crate::diff::Differentiator;
+use crate::fit::{self, FitError};
 use crate::graph::{Env, Fun, Fun2, Graph, Id, Node};
 use crate::loops::{self, Loops};
 use crate::pchip::Part;
@@ -134,6 +139,26 @@ pub struct Table {
     pub doc: String,
     /// The absolute path of the file it was read from.
     pub file: Option<String>,
+    /// The knots of a least-squares fit; `None` for the interpolant.
+    pub fit: Option<usize>,
+    /// A rate table's different slopes on either side of a point at 0, and the slope used.
+    pub kink: Option<pchip::Kink>,
+}
+
+/// A table used as a spring's or a damper's law: its argument (the deflection or the rate) as
+/// an expression, and the measured range that argument is watched against.
+#[derive(Debug, Clone)]
+pub struct TableUse {
+    /// The table's name.
+    pub table: String,
+    /// The force element.
+    pub element: String,
+    /// `δ` of a spring, `ẋ` of a damper, SI.
+    pub argument: Id,
+    /// The first and last abscissae of the table (of its points, or of its fit's knots), SI.
+    pub range: (f64, f64),
+    /// The argument's SI unit.
+    pub unit: String,
 }
 
 /// The model, resolved and checked, as expressions on one graph.
@@ -159,6 +184,8 @@ pub struct Model {
     pub quantities: Vec<Option<Quantity>>,
     /// The tables, by graph table number.
     pub tables: Vec<Table>,
+    /// The tables used as force laws, in element order.
+    pub table_uses: Vec<TableUse>,
 }
 
 impl Model {
@@ -222,6 +249,8 @@ struct Lowerer<'a> {
     tables: Vec<Option<(u16, Dim, Dim)>>,
     /// The tables added to the graph.
     table_info: Vec<Table>,
+    /// The tables used as force laws.
+    table_uses: Vec<TableUse>,
     g: Graph,
     d: Differentiator,
     errors: Vec<Diagnostic>,
@@ -397,6 +426,7 @@ pub fn lower(text: &str, file: &ast::File, dir: Option<&std::path::Path>) -> Res
         dir,
         tables: Vec::new(),
         table_info: Vec::new(),
+        table_uses: Vec::new(),
         g: Graph::new(),
         d: Differentiator::new(),
         errors: Vec::new(),
@@ -636,23 +666,108 @@ impl<'a> Lowerer<'a> {
                 return None;
             }
         };
-        let Some(knots) = pchip::knots(&points.points) else {
-            self.err(
-                t.span,
-                format!(
-                    "the numbers of table `{}` are too large for its interpolant: a slope or its integral overflows",
-                    t.name.name
-                ),
-            );
-            return None;
+        // A table of a rate (m/s or rad/s) is a damper's law: a kink at v = 0 gets the mean slope.
+        let rate = dx == Dim::LENGTH.div(Dim::TIME) || dx == Dim::NONE.div(Dim::TIME);
+        let mut kink = None;
+        let knots = match t.fit {
+            None if rate => pchip::rate_knots(&points.points)
+                .map(|(k, found)| {
+                    kink = found;
+                    k
+                })
+                .ok_or(FitError::Numerical),
+            None => pchip::knots(&points.points).ok_or(FitError::Numerical),
+            Some((k, _)) => fit::fit(&points.points, k),
+        };
+        let knots = match knots {
+            Ok(k) => k,
+            Err(e) => {
+                let name = &t.name.name;
+                let d = match (e, t.fit) {
+                    (FitError::TooFewPoints { points, needed }, Some((k, at))) => Diagnostic::new(
+                        at,
+                        format!(
+                            "table `{name}` has {points} points; a fit with {k} knots has {needed} free numbers and needs at least {needed} points"
+                        ),
+                    )
+                    .with_hint("fit fewer knots, or interpolate the points (leave out `fit`)"),
+                    (FitError::Undetermined, Some((k, at))) => Diagnostic::new(
+                        at,
+                        format!(
+                            "the points of table `{name}` do not determine a fit with {k} knots: some of the {} intervals between the knots, equally spaced over the points' range, hold too few points",
+                            k - 1
+                        ),
+                    )
+                    .with_hint("fit fewer knots"),
+                    _ => Diagnostic::new(
+                        t.span,
+                        format!(
+                            "the numbers of table `{name}` are too large for its {}: a slope or its integral overflows",
+                            if t.fit.is_some() { "fit" } else { "interpolant" }
+                        ),
+                    ),
+                };
+                self.errors.push(d);
+                return None;
+            }
         };
         let k = self.g.add_table(knots);
         self.table_info.push(Table {
             name: t.name.name.clone(),
             doc: t.doc.clone(),
             file: points.file.map(|f| f.display().to_string()),
+            fit: t.fit.map(|f| f.0),
+            kink,
         });
         Some((k, dx, dy))
+    }
+
+    /// Records the use of table number `k` as the law of `element`, its argument `x` of
+    /// dimension `dim`.
+    fn use_table(&mut self, k: u16, element: &str, x: Id, dim: Dim) {
+        let knots = &self.g.tables()[k as usize];
+        self.table_uses.push(TableUse {
+            table: self.table_info[k as usize].name.clone(),
+            element: element.to_string(),
+            argument: x,
+            range: (knots[0][0], knots[knots.len() - 1][0]),
+            unit: dim.to_string(),
+        });
+    }
+
+    /// What the linear analyses take for the damper table number `k` on a measure of dimension
+    /// `dim`: its tangent at rest, `T'(0)`, and where that comes from.
+    fn damper_linearization(&self, k: u16, dim: Dim) -> String {
+        let info = &self.table_info[k as usize];
+        let knots = &self.g.tables()[k as usize];
+        let unit = Dim::ENERGY.div(dim).div(dim.div(Dim::TIME));
+        let c = pchip::eval(knots, Part::Slope, 0.0);
+        let head = format!("linear analyses: c = {}'(0) = {} {unit}", info.name, sig(c));
+        let (lo, hi) = (knots[0][0], knots[knots.len() - 1][0]);
+        let why = match (info.kink, info.fit) {
+            (_, Some(n)) => format!("the slope of the {n}-knot fit"),
+            (Some(kink), None) if kink.below * kink.above <= 0.0 => format!(
+                "the slopes below and above v = 0 ({} and {}) differ in sign, so the tangent is 0",
+                sig(kink.below),
+                sig(kink.above)
+            ),
+            (Some(kink), None) => format!(
+                "the mean of the slopes below and above v = 0 ({} and {}), their harmonic-balance equivalent{}",
+                sig(kink.below),
+                sig(kink.above),
+                if kink.limited {
+                    ", limited to 3 times the smaller to keep the law monotone"
+                } else {
+                    ""
+                }
+            ),
+            (None, None) if lo > 0.0 || hi < 0.0 => {
+                "v = 0 is outside the measured range: the slope of its straight extension"
+                    .to_string()
+            }
+            (None, None) => "the interpolant's slope at v = 0".to_string(),
+        };
+        format!("{head}, {why}")
     }
 
     /// The declared table `t` of a law, with the dimensions its argument and value must have.
@@ -778,6 +893,7 @@ impl<'a> Lowerer<'a> {
                 .map(|k| self.quantities.get(&k).copied())
                 .collect(),
             tables: std::mem::take(&mut self.table_info),
+            table_uses: std::mem::take(&mut self.table_uses),
         }
     }
 
@@ -1654,6 +1770,7 @@ impl<'a> Lowerer<'a> {
                     }
                     Law::Table(t) => {
                         let k = self.table_law(t, dim, Dim::ENERGY.div(dim), "a spring")?;
+                        self.use_table(k, &name, defl, dim);
                         let force = self.g.table(k, Part::Value, defl);
                         let at = self.g.table(k, Part::Integral, defl);
                         let zero = self.g.num(0.0);
@@ -1741,13 +1858,15 @@ impl<'a> Lowerer<'a> {
                     self.coords.len(),
                     self.inputs.len(),
                 );
+                self.use_table(k, &name, xd, dim.div(Dim::TIME));
                 let at = self.g.table(k, Part::Integral, xd);
                 let zero = self.g.num(0.0);
                 let at_rest = self.g.table(k, Part::Integral, zero);
                 let d = self.g.sub(at, at_rest);
+                let linear = self.damper_linearization(k, dim);
                 (
                     format!(
-                        "D = ∫₀^v {} with v = d/dt {text}; force {}(v)",
+                        "D = ∫₀^v {} with v = d/dt {text}; force {}(v); {linear}",
                         t.name, t.name
                     ),
                     TermKind::Dissipation(d),
@@ -2621,5 +2740,19 @@ fn div_dim(a: Option<Dim>, b: Option<Dim>) -> Option<Dim> {
         (None, _) => None,
         (Some(a), None) => Some(a),
         (Some(a), Some(b)) => Some(a.div(b)),
+    }
+}
+
+/// `x` to six significant digits, without trailing zeros.
+fn sig(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let decimals = (5 - x.abs().log10().floor() as i32).max(0) as usize;
+    let s = format!("{x:.decimals$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
     }
 }
