@@ -226,6 +226,7 @@ pub mod spectrum;
 pub mod stability;
 pub mod sweep;
 pub mod table;
+pub mod terrain;
 pub mod transmissibility;
 mod trbdf2;
 pub mod uncertainty;
@@ -263,7 +264,9 @@ pub use quadrature::{BandIntegral, band_integral, resonance_features};
 pub use random_road::{RandomRoadOptions, SpectralLine, Surface, random_road, spatial_density};
 pub use record::{Record, RecordAnalysis, RecordError, RecordOptions};
 pub use response::{PointJacobian, ResponseOptions, linear_response};
-pub use road::{Jump, Profile, RoadInput, Side, enveloped_width, horizontal_distance};
+pub use road::{
+    Jump, Profile, RoadInput, Side, TimeInput, enveloped_width, horizontal_distance,
+};
 pub use settled::{SettledState, settled_state};
 pub use simulate::{
     ContactHistory, CoordinateRange, DistanceLimit, Divergence, DivergenceLimits, Outcome,
@@ -275,6 +278,7 @@ pub use stability::{
     DynamicStability, DynamicVerdict, Stability, StabilityOptions, StaticStability, StaticVerdict,
     dynamic_stability, dynamic_stability_with, stability, static_stability, static_stability_with,
 };
+pub use terrain::Terrain;
 pub use transmissibility::{
     Axis, Bode, Output, Reference, TransmissibilityOptions, response_at, transmissibility,
 };

@@ -5,11 +5,12 @@
 //! uᵢ(t) = h(v t + dᵢ),      u̇ᵢ(t) = v h'(v t + dᵢ).
 //! ```
 //!
-//! A wheel `b` behind another has the offset `d − b` and sees the same road `b / v` later. The
-//! methods have the shape of [`RoadInput`](crate::road::RoadInput)'s, which the analyses read
-//! today ([`ProfileInput::eval_into`], [`ProfileInput::breakpoints`]); there are no ideal steps
-//! (every profile is continuous). The offsets are fixed: a wheel whose contact point moves along
-//! the road with the suspension's travel is not modelled here.
+//! A wheel `b` behind another has the offset `d − b` and sees the same road `b / v` later. It is
+//! a [`TimeInput`], so [`simulate`](crate::simulate()) reads it; there are no ideal steps (every
+//! profile is continuous), and its breakpoints are the times at which a wheel crosses a
+//! breakpoint of the profile (none inside a tire's envelope, the two ends of a cosine sum). The
+//! offsets are fixed: for contacts that move along the road with the suspension's travel, the
+//! same input becomes a [`Terrain`](crate::terrain::Terrain).
 //!
 //! **Leaving the profile.** Outside its extent a profile is flat ([`crate::profile`]).
 //! [`ProfileInput::on_profile`] gives the times during which every wheel is on it, and
@@ -20,7 +21,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use crate::error::AnalysisError;
 use crate::profile::{RoadProfile, invalid};
-use crate::road::Side;
+use crate::road::{Side, TimeInput};
 
 /// A profile under wheels at fixed offsets, at a constant speed (see the module docs).
 #[derive(Debug)]
@@ -105,22 +106,39 @@ impl ProfileInput {
         &self.offsets
     }
 
-    /// The distance under channel `i` at `t`.
-    fn distance(&self, t: f64, offset: f64) -> f64 {
-        self.speed * t + offset
-    }
-
     /// Writes `u(t)` and `u̇(t)` into `u`, `ud` (lengths: the channel count; extra entries are
     /// left alone), one-sided at a breakpoint, and records how far outside the profile any
     /// channel was.
     pub fn eval_into(&self, t: f64, side: Side, u: &mut [f64], ud: &mut [f64]) {
-        let mut overrun: f64 = 0.0;
         for ((&d, u), ud) in self.offsets.iter().zip(u.iter_mut()).zip(ud.iter_mut()) {
-            let s = self.distance(t, d);
+            let s = self.speed * t + d;
             let (h, slope) = self.profile.eval(s, side);
             (*u, *ud) = (h, self.speed * slope);
-            overrun = overrun.max(self.profile.overrun(s));
+            self.record_overrun(s);
         }
+    }
+
+    /// Channel `i` moved along the road by `moved[i]` (m) at the rate `rate[i]` (m/s):
+    /// `uᵢ = h(v t + dᵢ + aᵢ)`, `u̇ᵢ = h'(v t + dᵢ + aᵢ) (v + ȧᵢ)` ([`crate::terrain`]).
+    pub(crate) fn eval_moved(
+        &self,
+        t: f64,
+        side: Side,
+        (moved, rate): (&[f64], &[f64]),
+        u: &mut [f64],
+        ud: &mut [f64],
+    ) {
+        let channels = self.offsets.iter().zip(moved).zip(rate);
+        for (((&d, &a), &ad), (u, ud)) in channels.zip(u.iter_mut().zip(ud.iter_mut())) {
+            let s = self.speed * t + d + a;
+            let (h, slope) = self.profile.eval(s, side);
+            (*u, *ud) = (h, slope * (self.speed + ad));
+            self.record_overrun(s);
+        }
+    }
+
+    fn record_overrun(&self, s: f64) {
+        let overrun = self.profile.overrun(s);
         if overrun > 0.0 {
             self.overrun.fetch_max(overrun.to_bits(), Ordering::Relaxed);
         }
@@ -172,5 +190,19 @@ impl ProfileInput {
     pub fn overrun(&self) -> Option<f64> {
         let d = f64::from_bits(self.overrun.load(Ordering::Relaxed));
         (d > 0.0).then_some(d)
+    }
+}
+
+impl TimeInput for ProfileInput {
+    fn channel_count(&self) -> usize {
+        self.offsets.len()
+    }
+
+    fn eval_into(&self, t: f64, side: Side, u: &mut [f64], ud: &mut [f64]) {
+        ProfileInput::eval_into(self, t, side, u, ud);
+    }
+
+    fn breakpoints(&self) -> Vec<f64> {
+        ProfileInput::breakpoints(self)
     }
 }

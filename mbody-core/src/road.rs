@@ -543,3 +543,53 @@ pub fn horizontal_distance<M: Model>(
     let pos = point_positions(model, p, q, &mut model.scratch())?;
     Ok((pos[2 * ia] - pos[2 * ib]).abs())
 }
+
+/// A model's time inputs as [`crate::simulate()`] reads them: `u(t)` and `u̇(t)` per channel,
+/// the times where they are not smooth, the ideal steps and, for a road under contacts that
+/// move along it, the [`Terrain`](crate::terrain::Terrain).
+///
+/// [`RoadInput`] (time profiles with breakpoints and steps), [`ProfileInput`] (a road profile
+/// under wheels at fixed offsets) and [`Terrain`](crate::terrain::Terrain) (the same under
+/// contacts at their current positions) implement it.
+///
+/// [`ProfileInput`]: crate::profile_input::ProfileInput
+pub trait TimeInput {
+    /// The number of channels (the model's inputs).
+    fn channel_count(&self) -> usize;
+
+    /// Writes `u(t)` and `u̇(t)` (Diracs left out) into `u`, `ud`, one-sided at a breakpoint
+    /// ([`Side`]). For a terrain: with every contact at its reference position.
+    fn eval_into(&self, t: f64, side: Side, u: &mut [f64], ud: &mut [f64]);
+
+    /// Every time where some `u` or `u̇` is not continuous, ascending, without repeats: the
+    /// simulation ends a step and restarts its integrator at each.
+    fn breakpoints(&self) -> Vec<f64>;
+
+    /// The ideal steps, by time (none unless the input has steps).
+    fn jumps(&self) -> Vec<Jump> {
+        Vec::new()
+    }
+
+    /// The terrain, when the inputs depend on where the model's contacts are.
+    fn terrain(&self) -> Option<&crate::terrain::Terrain> {
+        None
+    }
+}
+
+impl TimeInput for RoadInput {
+    fn channel_count(&self) -> usize {
+        self.channels.len()
+    }
+
+    fn eval_into(&self, t: f64, side: Side, u: &mut [f64], ud: &mut [f64]) {
+        RoadInput::eval_into(self, t, side, u, ud);
+    }
+
+    fn breakpoints(&self) -> Vec<f64> {
+        RoadInput::breakpoints(self)
+    }
+
+    fn jumps(&self) -> Vec<Jump> {
+        RoadInput::jumps(self)
+    }
+}

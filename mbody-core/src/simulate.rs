@@ -20,7 +20,14 @@
 //! (closed-form linear responses, energy conservation, agreement with the exact linear
 //! response).
 //!
-//! **Discontinuities.** Steps end exactly at every [breakpoint](crate::RoadInput::breakpoints)
+//! **Inputs.** Any [`TimeInput`]: a [`RoadInput`](crate::RoadInput) of time profiles, a
+//! [`ProfileInput`](crate::ProfileInput) (a road profile under wheels at fixed offsets), or a
+//! [`Terrain`](crate::Terrain), whose heights are read under the contacts' current positions,
+//! so that every evaluation of `u`, `u̇` (stages, samples, events) reads the current `q`, `q̇`;
+//! its `∂u/∂q` is not in the Jacobian `J` ([`crate::terrain`]). A smooth input (a sum of
+//! cosines, a tire's envelope) has no breakpoints inside its extent, hence no restarts.
+//!
+//! **Discontinuities.** Steps end exactly at every [breakpoint](TimeInput::breakpoints)
 //! of the inputs, where `u̇` may jump (the stage at the step end sees the limit from before),
 //! and the integrator restarts there. An ideal step of height `Y` in input `j` puts the impulse
 //! `∂Q/∂u̇ e_j Y δ(t − τ)` into the forces: the rates jump by
@@ -75,7 +82,8 @@ use crate::error::AnalysisError;
 use crate::evaluate::{check_parameters, check_vector, coordinate_names, input_names};
 use crate::history::{Energies, SampleGrid, TimeHistory};
 use crate::model::{Model, State, check_len};
-use crate::road::{RoadInput, Side, point_index};
+use crate::road::{Side, TimeInput, point_index};
+use crate::terrain::Contacts;
 use crate::trbdf2::{Attempt, OdeSystem, Stepper, Tolerances, hermite};
 use crate::warnings::Watch;
 pub use crate::warnings::{
@@ -183,7 +191,9 @@ pub struct Simulation {
 struct System<'a, M: Model> {
     model: &'a M,
     p: &'a M::Params,
-    road: &'a RoadInput,
+    road: &'a dyn TimeInput,
+    /// The terrain's contact points, when the inputs depend on them.
+    terrain: Option<Contacts<'a>>,
     n: usize,
     u: Vec<f64>,
     ud: Vec<f64>,
@@ -197,6 +207,26 @@ struct System<'a, M: Model> {
 }
 
 impl<M: Model> System<'_, M> {
+    /// `u`, `u̇` into `self.u`, `self.ud` at `(t, q, q̇)`: the contacts' current positions for a
+    /// terrain, else the time input's.
+    fn inputs(&mut self, t: f64, side: Side, q: &[f64], v: &[f64]) -> Result<(), AnalysisError> {
+        match &mut self.terrain {
+            Some(c) => c.eval(
+                self.model,
+                self.p,
+                &mut self.scratch,
+                (t, side),
+                q,
+                v,
+                (&mut self.u, &mut self.ud),
+            ),
+            None => {
+                self.road.eval_into(t, side, &mut self.u, &mut self.ud);
+                Ok(())
+            }
+        }
+    }
+
     /// Factors `M(q)` into `self.chol`; `Ok(false)` when it is not finite, the typed error when
     /// it is not positive definite.
     fn mass_factor(&mut self, q: &[f64]) -> Result<bool, AnalysisError> {
@@ -229,8 +259,8 @@ impl<M: Model> OdeSystem for System<'_, M> {
     ) -> Result<bool, AnalysisError> {
         let n = self.n;
         let side = if at_end { Side::Left } else { Side::Right };
-        self.road.eval_into(t, side, &mut self.u, &mut self.ud);
         let (q, v) = x.as_slice().split_at(n);
+        self.inputs(t, side, q, v)?;
         if let Some(l) = &mut self.loops {
             let s = State::new(t, q, v, &self.u, &self.ud);
             if !l.accelerations(self.model, self.p, &mut self.scratch, &s, &mut self.force)? {
@@ -261,7 +291,7 @@ impl<M: Model> OdeSystem for System<'_, M> {
         force: &mut [f64],
     ) -> Result<bool, AnalysisError> {
         let side = if at_end { Side::Left } else { Side::Right };
-        self.road.eval_into(t, side, &mut self.u, &mut self.ud);
+        self.inputs(t, side, q, v)?;
         let s = State::new(t, q, v, &self.u, &self.ud);
         if let Some(l) = &mut self.loops {
             // The constrained accelerations with the identity for the mass matrix.
@@ -283,9 +313,8 @@ impl<M: Model> OdeSystem for System<'_, M> {
         dq: &mut [f64],
         dqd: &mut [f64],
     ) -> Result<bool, AnalysisError> {
-        self.road
-            .eval_into(t, Side::Right, &mut self.u, &mut self.ud);
         let (q, v) = x.as_slice().split_at(self.n);
+        self.inputs(t, Side::Right, q, v)?;
         let (p, scratch) = (self.p, &mut self.scratch);
         let s = State::new(t, q, v, &self.u, &self.ud);
         if let Some(l) = &mut self.loops {
@@ -536,8 +565,8 @@ fn contact_state<M: Model>(
     defl: &mut [f64],
     laws: &mut [f64],
 ) -> Result<(), AnalysisError> {
-    sys.road.eval_into(t, side, &mut sys.u, &mut sys.ud);
     let (q, v) = x.as_slice().split_at(sys.n);
+    sys.inputs(t, side, q, v)?;
     let s = State::new(t, q, v, &sys.u, &sys.ud);
     sys.model
         .contact_deflections(sys.p, &s, &mut sys.scratch, defl)?;
@@ -639,9 +668,9 @@ fn apply_jumps<M: Model>(
     let n = sys.n;
     let m = sys.u.len();
     for j in jumps {
-        sys.road.eval_into(t, Side::Left, &mut sys.u, &mut sys.ud);
-        sys.u[j.channel] += 0.5 * j.height;
         let (q, v) = x.as_slice().split_at(n);
+        sys.inputs(t, Side::Left, q, v)?;
+        sys.u[j.channel] += 0.5 * j.height;
         let mut dud = vec![0.0; n * m];
         let s = State::new(t, q, v, &sys.u, &sys.ud);
         sys.model
@@ -702,12 +731,12 @@ fn apply_jumps<M: Model>(
 /// assert!(energy.iter().all(|&e| e <= energy[0] + 1e-6));
 /// # Ok::<(), mbody_core::AnalysisError>(())
 /// ```
-pub fn simulate<M: Model>(
+pub fn simulate<M: Model, I: TimeInput>(
     model: &M,
     p: &M::Params,
     q0: &[f64],
     qd0: &[f64],
-    road: &RoadInput,
+    road: &I,
     options: &SimulationOptions,
 ) -> Result<Simulation, AnalysisError> {
     check_parameters(model, p)?;
@@ -715,7 +744,7 @@ pub fn simulate<M: Model>(
     let inputs = input_names(model);
     check_vector("q0", "start coordinate", &names, q0)?;
     check_vector("qd0", "start rate", &names, qd0)?;
-    check_len("road channels", road.channels().len(), inputs.len())?;
+    check_len("road channels", road.channel_count(), inputs.len())?;
     check_positive("rtol", options.rtol)?;
     check_positive("atol", options.atol)?;
     check_positive("initial_step", options.initial_step)?;
@@ -736,10 +765,15 @@ pub fn simulate<M: Model>(
         .as_ref()
         .map_or((q0, qd0), |(q, qd)| (q.as_slice(), qd.as_slice()));
 
+    let terrain = match road.terrain() {
+        Some(t) => Some(Contacts::new(t, model, p)?),
+        None => None,
+    };
     let mut sys = System {
         model,
         p,
         road,
+        terrain,
         n,
         u: vec![0.0; m],
         ud: vec![0.0; m],
