@@ -5,10 +5,12 @@
 //!   moment about the origin (the bodies' centres at the printed equilibrium, from the model's
 //!   points): the whole bicycle's free-body diagram;
 //! - the linear model's time-domain saddle `a_w` against the frequency domain on the same road:
-//!   the road rebuilt here from its class, length and seed, the linearization's response per
-//!   line (`frequency_response`), the digital `Wk` filter's own response and the road
-//!   interpolant's `sinc²` per line, `a_w² = Σ |W_d H_a|² sinc⁴ Aₖ²/2`; and against the printed
-//!   analog line sum within the filter's deviation and the interpolation's `(ωT)²/12`;
+//!   the road rebuilt here from its class, length and seed, each line times the tire envelope's
+//!   `sin(πnℓ)/(πnℓ)` with `ℓ` the mean of the tires' chords `2√(2rδ − δ²)` at the printed
+//!   static loads, the linearization's response per line (`frequency_response`), the digital
+//!   `Wk` filter's own response and the road interpolant's `sinc²` per line,
+//!   `a_w² = Σ |W_d H_a|² sinc⁴ (H Aₖ)²/2`; and against the printed analog line sum within the
+//!   filter's deviation and the interpolation's `(ωT)²/12`;
 //! - the linear wheel loads average to the static loads over a whole road period (every line
 //!   averages to zero; a constant road offset lifts the bicycle rigidly), and the nonlinear
 //!   ones together to the weight;
@@ -180,6 +182,14 @@ fn radical_on_old_asphalt_statics_and_the_tie_between_time_and_frequency_domain(
         seed: 2002,
     })
     .unwrap();
+    // The tire envelope's contact length from the printed static loads.
+    let mut ell = 0.0;
+    for (side, k, r) in [("front", "k_ft", "r_fw"), ("rear", "k_rt", "r_rw")] {
+        let delta = f(&b["wheels"][side]["load_N"]) / p.get(k).unwrap();
+        let r = p.get(r).unwrap();
+        ell += (2.0 * (2.0 * r * delta - delta * delta).sqrt()) / 2.0;
+    }
+    assert!((f(&ride["road"]["contact_length_m"]) - ell).abs() < 1e-12, "{ell}");
     let dt = f(&ride["sample_interval_s"]);
     let t_road = 8.0 * dt;
     let filter = WeightingFilter::new(FrequencyWeighting::Wk, 1.0 / dt).unwrap();
@@ -187,6 +197,7 @@ fn radical_on_old_asphalt_statics_and_the_tie_between_time_and_frequency_domain(
     let jy = jac.jacobian.row(2 * k + 1);
     let (mut digital, mut analog) = (0.0, 0.0);
     for (&n, &a) in road.frequencies().iter().zip(road.amplitudes()) {
+        let a = a * (PI * n * ell).sin() / (PI * n * ell);
         let fr = v * n;
         let x = frequency_response(&lin, &[0.0, b_w / v], fr).unwrap();
         let w = 2.0 * PI * fr;
@@ -198,10 +209,9 @@ fn radical_on_old_asphalt_statics_and_the_tie_between_time_and_frequency_domain(
     }
     let (digital, analog) = (digital.sqrt(), analog.sqrt());
     let time = f(&ride["linear"]["saddle_wk"]["a_w"]);
-    // What is left of the start after two road periods bounds the agreement: the rear wheel
-    // starts at the road's height a wheelbase back (a step at t = 0), and the Wk high pass at
-    // 0.4 Hz forgets it like e^(-1.78 t), 6e-5 after the 5.5 s of two periods (3.4e-4 of a_w
-    // measured).
+    // The run starts from the linear periodic steady state of the exact road; its 1 ms
+    // interpolant and the Wk filter's own start (it forgets it like e^(-1.78 t), 6e-5 after the
+    // 5.5 s of two periods) are what is left.
     let rel = (time - digital).abs() / digital;
     assert!(
         rel < 1e-3,

@@ -24,23 +24,29 @@ pub const NOTES: [&str; 6] = [
      concrete and brick pavement C, cobblestones D: a judgement, the paper publishes no spectra), \
      as long as the paper's measured profiles (20 m), run three times over; measures over the \
      last pass. Speeds: the middle of the paper's ranges.",
-    "Each wheel sees the road a fixed wheelbase later than the front one (the contact points do \
-     not move along the road with the suspension: terrain under moving contacts is not \
-     available yet). The suspension springs are linear with Table 3's tangent stiffness and \
-     linear dampers (measured curves and the Ostrad's elastomer friction need tabulated force \
-     laws, not available yet).",
-    "Linear: the model linearized at its equilibrium, exact for the piecewise-linear road; its \
+    "The tires feel the road through a tire envelope (a moving average over the contact length, \
+     the mean of the two tires' static contact chords). The nonlinear model reads it as terrain: \
+     each tire at its hub's current position along the road, so that the swingarms' fore-aft \
+     travel and the frame's pitch move where the tires meet it; the linear model at the fixed \
+     offsets (the front hub, the rear a wheelbase behind). The suspension springs are linear \
+     with Table 3's tangent stiffness and linear dampers (measured curves and the Ostrad's \
+     elastomer friction need tabulated force laws, not available yet).",
+    "Linear: the model linearized at its equilibrium, exact for the road's piecewise-linear \
+     interpolant every 1 ms; its \
      tire law is not clamped, so its 'lift-off' time is the time the tire would have to pull. \
      Nonlinear: the model itself, tires that only push and leave the ground; the wheels' spin \
      stays rolling with the hub while a tire is off the ground.",
     "Frequency domain: 'lines' sums the linearization's weighted response over the road's own \
      cosines (equal to the linear time domain up to the road's 1 ms interpolation and the \
      digital filters); 'spectrum' integrates the class's continuous ISO 8608 density over the \
-     same band (the 20 m road's lines stand for it only coarsely below 0.05 cycles/m).",
-    "'Start transient left' is e^(-σ t) at the start of the measured pass, σ the decay rate of \
-     the linear model's slowest motion: where it is not small (the Ostrad Adagio, whose \
-     suspension has no damper here: the elastomers' friction is not modelled), the time-domain \
-     values still hold part of the start, and differ from the frequency domain by about that.",
+     same band, without the envelope (the 20 m road's lines stand for it only coarsely below \
+     0.05 cycles/m).",
+    "Both models start from the linear model's periodic steady state on the road (its response \
+     on each of the road's lines at t = 0), so the linear run holds no start transient. The \
+     nonlinear run starts from that state too, and holds what its nonlinearity changes of it: \
+     'start transient left' is e^(-σ t) at the start of the measured pass, σ the decay rate of \
+     the linear model's slowest motion, the fraction of that difference left where the model \
+     is nearly linear (the Ostrad Adagio, whose suspension has no damper here, keeps much).",
 ];
 
 /// The key of a surface on the command line and in the JSON.
@@ -372,6 +378,7 @@ fn ride(st: &BikeStudy, r: &Ride) -> Value {
             "seed": r.road.seed,
             "scale": r.road.scale,
             "rms_height_m": r.road.rms_height(),
+            "contact_length_m": r.road.contact_length,
         },
         "wheelbase_m": r.wheelbase,
         "sample_interval_s": r.grid.dt,

@@ -3,18 +3,32 @@
 //! continuous spectrum).
 //!
 //! **Road.** A sum of cosines of the surface's ISO 8608 class ([`random_road`]) of length `L`
-//! (the paper's profiles are about 20 m), times `scale`, shifted so that the front wheel
-//! starts at height zero. It is periodic in `L`; at speed `v` its lines lie at `v nₖ`,
-//! `nₖ = k / L` in the standard's band 0.011–2.83 cycles/m. The front wheel sees `h(v t)`, the
-//! rear `h(v t − b)`, `b` the hubs' horizontal distance at the equilibrium (a fixed wheelbase
-//! lag: the contact points do not move along the road with the suspension), each as its linear
-//! interpolant between samples every 1 ms (`ROAD_EVERY` time samples).
+//! (the paper's profiles are about 20 m), times `scale`, as the tires feel it: each amplitude
+//! times the gain `sin(πnℓ)/(πnℓ)` of a tire's envelope ([`TireEnvelope`]) of contact length
+//! `ℓ`, the mean of the two tires' chords `2√(2rδ − δ²)` at their static deflections
+//! `δ = F_static / k_t` ([`contact_length`]; one length for both wheels, since both read one
+//! profile). It is periodic in `L`; at speed `v` its lines lie at `v nₖ`, `nₖ = k / L` in the
+//! standard's band 0.011–2.83 cycles/m.
+//!
+//! **Under the wheels.** The nonlinear model reads the road as terrain ([`Terrain`]): each tire
+//! at its hub's current position along the road, `s = v t + d + x_hub(q) − x_hub(q_eq)` with
+//! `d = 0` for the front hub and `−b` for the rear, `b` the hubs' horizontal distance at the
+//! equilibrium, so that a swingarm's fore–aft travel and the frame's pitch move where each tire
+//! meets the road; the road is the smooth sum itself, so the integrator never restarts for it.
+//! The linear model reads the same road at the fixed offsets, `h(v t)` and `h(v t − b)`, each as
+//! its linear interpolant between samples every 1 ms (`ROAD_EVERY` time samples).
+//!
+//! **Start.** Both models start from the linear model's periodic steady state on the road:
+//! `δq(0) = Re Σ X(fₖ) Aₖ e^{jφₖ}`, `δq̇(0) = Re Σ j2πfₖ X(fₖ) Aₖ e^{jφₖ}` with `X` the
+//! linearization's response per unit road height ([`frequency_response`], the rear wheel with
+//! its lag), so that the linear run holds no start transient, and the nonlinear one only what
+//! its nonlinearity changes of that state.
 //!
 //! **Grid.** Three road periods `L / v`, sampled at about 8 kHz (`ROAD_EVERY` samples per road
 //! sample, a whole number of both per period), enough for the hand–arm weighting `Wh`
-//! (5.4 kHz needed for a 1 % filter). The first two periods let the start transients and the
-//! weighting filters settle; every measure is taken over the last period, over which the
-//! lines are orthogonal.
+//! (5.4 kHz needed for a 1 % filter). The first two periods let the weighting filters and the
+//! nonlinear run settle; every measure is taken over the last period, over which the lines are
+//! orthogonal.
 //!
 //! **Readings.** The saddle (`frame.seat`) and handlebar (`frame.handlebar`) accelerations in
 //! the ground's axes (the specific force less gravity); the saddle's vertical one weighted by
@@ -31,17 +45,20 @@
 //!
 //! **Frequency domain.** On the road's lines, `a_w² = Σ |W(fₖ)|² |a(fₖ)|² Aₖ² / 2` with
 //! `a(f)` the linearization's acceleration per unit road height, both wheels with the lag
-//! ([`frequency_response`]); for the saddle also the continuous-spectrum integral of
-//! [`comfort`] over the same band, `0.011 v` to `2.83 v` Hz.
+//! ([`frequency_response`]), `Aₖ` the enveloped amplitudes; for the saddle also the
+//! continuous-spectrum integral of [`comfort`] over the same band, `0.011 v` to `2.83 v` Hz,
+//! of the class's point-follower density (no envelope: at most a few per cent above the
+//! enveloped road for the saddle).
 
 use std::f64::consts::PI;
 
 use mbody::core::{
     Comfort, ComfortOptions, Complex, CosineSum, Linearization, Model, Outcome, Parameters,
-    PointJacobian, Profile, RandomRoadOptions, ResponseOptions, RoadClass, RoadInput, SampleGrid,
-    SensorAxes, SimulationOptions, Spectrum, State, Surface, TimeHistory, VibrationMeasures,
-    Weighting, comfort, frequency_response, linear_response, linear_specific_force, random_road,
-    simulate, specific_force, vibration_measures, welch,
+    PointJacobian, Profile, ProfileInput, RandomRoadOptions, ResponseOptions, RoadClass,
+    RoadInput, RoadProfile, SampleGrid, SensorAxes, SimulationOptions, Spectrum, State, Surface,
+    Terrain, TimeHistory, TireEnvelope, VibrationMeasures, Weighting, comfort, frequency_response,
+    linear_response, linear_specific_force, random_road, simulate, specific_force,
+    vibration_measures, welch,
 };
 use mbody::core::{FrequencyWeighting, WeightingFilter};
 
@@ -60,6 +77,25 @@ pub const SADDLE: &str = "frame.seat";
 pub const HANDLEBAR: &str = "frame.handlebar";
 /// The tire contacts, front then rear.
 pub const TIRES: [&str; 2] = ["front_tire", "rear_tire"];
+/// The hubs (the wheels' centres), front then rear: the terrain's contact points.
+pub const HUBS: [&str; 2] = ["front_wheel", "rear_wheel"];
+/// The tires' stiffness and radius parameters, front then rear.
+const TIRE_PARAMS: [(&str, &str); 2] = [("k_ft", "r_fw"), ("k_rt", "r_rw")];
+
+/// The envelope's contact length (m): the mean of the tires' chords `2√(2rδ − δ²)` at their
+/// static deflections `δ = load / k_t`, the tires linear springs at rest.
+pub fn contact_length(p: &impl Parameters, static_loads: [f64; 2]) -> Result<f64, String> {
+    let mut sum = 0.0;
+    for ((k, r), load) in TIRE_PARAMS.iter().zip(static_loads) {
+        let (k, r) = (
+            p.get(k).map_err(err("parameter"))?,
+            p.get(r).map_err(err("parameter"))?,
+        );
+        let tire = TireEnvelope::from_deflection(r, load / k).map_err(err("tire envelope"))?;
+        sum += tire.contact_length();
+    }
+    Ok(sum / 2.0)
+}
 
 /// The road of one ride.
 pub struct Road {
@@ -68,7 +104,12 @@ pub struct Road {
     pub length: f64,
     pub seed: u64,
     pub scale: f64,
+    /// The class's road, unscaled.
     pub cosines: CosineSum,
+    /// The envelope's contact length `ℓ` (m).
+    pub contact_length: f64,
+    /// What the tires feel: the road times `scale`, each line times the envelope's gain.
+    pub felt: CosineSum,
 }
 
 impl Road {
@@ -78,6 +119,7 @@ impl Road {
         length: f64,
         seed: u64,
         scale: f64,
+        contact_length: f64,
     ) -> Result<Road, String> {
         let cosines = random_road(&RandomRoadOptions {
             class: surface.class(),
@@ -86,6 +128,20 @@ impl Road {
             seed,
         })
         .map_err(|e| e.to_string())?;
+        let scaled = CosineSum::new(
+            length,
+            cosines.first_harmonic(),
+            cosines.amplitudes().iter().map(|a| a * scale).collect(),
+            cosines.phases().to_vec(),
+        )
+        .map_err(err("road"))?;
+        let envelope = TireEnvelope::new(contact_length).map_err(err("tire envelope"))?;
+        let felt = envelope
+            .apply(&RoadProfile::cosines(scaled))
+            .map_err(err("tire envelope"))?
+            .as_cosines()
+            .cloned()
+            .ok_or("the envelope of a cosine sum is a cosine sum")?;
         Ok(Road {
             surface,
             speed,
@@ -93,6 +149,8 @@ impl Road {
             seed,
             scale,
             cosines,
+            contact_length,
+            felt,
         })
     }
 
@@ -145,9 +203,9 @@ impl Grid {
     }
 }
 
-/// Front and rear road inputs, sampled every `ROAD_EVERY` time samples.
+/// Front and rear road inputs at the fixed offsets, sampled every `ROAD_EVERY` time samples:
+/// the linear model's.
 pub fn road_input(road: &Road, grid: &Grid, wheelbase: f64) -> Result<RoadInput, String> {
-    let h0 = road.cosines.eval(0.0).0;
     let count = grid.samples / ROAD_EVERY + 1;
     let distance: Vec<f64> = (0..count)
         .map(|j| road.speed * ((j * ROAD_EVERY) as f64 * grid.dt))
@@ -155,7 +213,7 @@ pub fn road_input(road: &Road, grid: &Grid, wheelbase: f64) -> Result<RoadInput,
     let height = |offset: f64| -> Vec<f64> {
         distance
             .iter()
-            .map(|&s| road.scale * (road.cosines.eval(s - offset).0 - h0))
+            .map(|&s| road.felt.eval(s - offset).0)
             .collect()
     };
     let channel = |offset: f64| Profile::Sampled {
@@ -165,6 +223,46 @@ pub fn road_input(road: &Road, grid: &Grid, wheelbase: f64) -> Result<RoadInput,
         height: height(offset),
     };
     RoadInput::new(vec![channel(0.0), channel(wheelbase)]).map_err(|e| e.to_string())
+}
+
+/// The road as terrain under the hubs (the nonlinear model's), `q_ref` the equilibrium: the
+/// felt sum continued over every distance a hub reaches in the run.
+pub fn terrain(road: &Road, grid: &Grid, wheelbase: f64, q_ref: &[f64]) -> Result<Terrain, String> {
+    let end = road.speed * grid.sample_grid().t_end;
+    let margin = 1.0 + wheelbase;
+    let profile = RoadProfile::cosines_over(road.felt.clone(), -margin, end + margin)
+        .map_err(err("road profile"))?;
+    let input = ProfileInput::new(profile, road.speed, vec![0.0, -wheelbase])
+        .map_err(err("road input"))?;
+    Terrain::new(input, HUBS.map(String::from).to_vec(), q_ref.to_vec()).map_err(err("terrain"))
+}
+
+/// The linear model's periodic steady state on the felt road at `t = 0`: `(δq, δq̇)` (see the
+/// module docs).
+pub fn steady_start(
+    lin: &Linearization,
+    road: &Road,
+    wheelbase: f64,
+) -> Result<(Vec<f64>, Vec<f64>), String> {
+    let n = lin.dof();
+    let (mut dq, mut dqd) = (vec![0.0; n], vec![0.0; n]);
+    let delays = [0.0, wheelbase / road.speed];
+    let lines = road.felt.frequencies();
+    let terms = lines
+        .iter()
+        .zip(road.felt.amplitudes())
+        .zip(road.felt.phases());
+    for ((&line, &a), &phase) in terms {
+        let f = road.speed * line;
+        let x = frequency_response(lin, &delays, f).map_err(err("frequency response"))?;
+        let c = Complex::from_polar(a, phase);
+        let jw = Complex::new(0.0, 2.0 * PI * f);
+        for i in 0..n {
+            dq[i] += (x[i] * c).re;
+            dqd[i] += (jw * x[i] * c).re;
+        }
+    }
+    Ok((dq, dqd))
 }
 
 /// One wheel's load over the measured window.
@@ -354,12 +452,7 @@ fn line_sum(
     let jy = points.jacobian.row(2 * k + 1);
     let delays = [0.0, wheelbase / road.speed];
     let mut sum = 0.0;
-    for (&n, &a) in road
-        .cosines
-        .frequencies()
-        .iter()
-        .zip(road.cosines.amplitudes())
-    {
+    for (&n, &a) in road.felt.frequencies().iter().zip(road.felt.amplitudes()) {
         let f = road.speed * n;
         let x = frequency_response(lin, &delays, f).map_err(err("frequency response"))?;
         let w = 2.0 * PI * f;
@@ -369,12 +462,12 @@ fn line_sum(
             .map(|(j, xi)| *xi * *j)
             .sum::<Complex<f64>>()
             * (w * w);
-        sum += (weighting.gain(f) * acc.norm() * road.scale * a).powi(2) / 2.0;
+        sum += (weighting.gain(f) * acc.norm() * a).powi(2) / 2.0;
     }
     Ok(sum.sqrt())
 }
 
-/// The ride of `model` (linearized as `linear`, at rest at `q0`) over `road`.
+/// The ride of `model` (linearized as `linear` at its equilibrium `q0`) over `road`.
 pub fn ride<M: Model>(
     model: &M,
     p: &M::Params,
@@ -385,6 +478,7 @@ pub fn ride<M: Model>(
     let g = p.get("g").map_err(err("parameter"))?;
     let grid = Grid::of(&road);
     let input = road_input(&road, &grid, linear.wheelbase)?;
+    let (dq, dqd) = steady_start(linear.lin, &road, linear.wheelbase)?;
     let first = grid.first();
     let (t0, t1) = (first as f64 * grid.dt, grid.samples as f64 * grid.dt);
 
@@ -395,7 +489,7 @@ pub fn ride<M: Model>(
         Some(linear.points),
         &ResponseOptions {
             grid: grid.sample_grid(),
-            initial: None,
+            initial: Some((dq.clone(), dqd.clone())),
         },
     )
     .map_err(err("linear response"))?;
@@ -425,14 +519,15 @@ pub fn ride<M: Model>(
         laws,
     )?;
 
-    // The nonlinear model on the same road, from rest at the equilibrium.
-    let n = q0.len();
+    // The nonlinear model on the same road under its moving hubs, from the same start.
+    let start: Vec<f64> = q0.iter().zip(&dq).map(|(q, d)| q + d).collect();
+    let under_hubs = terrain(&road, &grid, linear.wheelbase, q0)?;
     let run = simulate(
         model,
         p,
-        q0,
-        &vec![0.0; n],
-        &input,
+        &start,
+        &dqd,
+        &under_hubs,
         &SimulationOptions {
             grid: grid.sample_grid(),
             ..SimulationOptions::default()

@@ -20,7 +20,7 @@ use mbody::core::{
 };
 
 use super::bicycle_paper::{PaperBike, body_frequency, hop_frequency};
-use super::bicycle_ride::{Linear, Ride, Road, TIRES, ride};
+use super::bicycle_ride::{Linear, Ride, Road, TIRES, contact_length, ride};
 
 /// Which bicycle, by the names of the command line, the JSON and the paper.
 pub struct Bike {
@@ -250,6 +250,7 @@ pub fn study<M: Model>(
     let weight = g * mass;
     let wheelbase = horizontal_distance(model, &p, &q, "front_wheel", "rear_wheel")
         .map_err(err("wheelbase"))?;
+    let ell = contact_length(&p, loads)?;
     let linear = Linear {
         lin: &lin,
         points: &jacobian,
@@ -266,6 +267,7 @@ pub fn study<M: Model>(
                 choice.length,
                 choice.seed,
                 choice.scale,
+                ell,
             )?;
             ride(model, &p, &q, &linear, road)
         })

@@ -26,7 +26,7 @@
 //! and a quadratic between them, so `h_e(s) = h₀ + (F(s + ℓ/2) − F(s − ℓ/2)) / ℓ` costs two
 //! binary searches and is exact up to rounding. For a cosine sum the average of its periodic
 //! continuation is exact too: each amplitude times `H(nₖ)` (within `ℓ/2` of the ends that
-//! differs from the average of the flat continuation).
+//! differs from the average of the flat continuation), over the same extent.
 
 use std::f64::consts::PI;
 
@@ -154,7 +154,7 @@ impl TireEnvelope {
     pub fn apply(&self, profile: &RoadProfile) -> Result<RoadProfile, AnalysisError> {
         let shape = match &profile.shape {
             Shape::Samples(s) => Shape::Averaged(Averaged::new(s.clone(), self.contact_length)),
-            Shape::Cosines(c) => Shape::Cosines(c.filtered(|n| self.gain(n))?),
+            Shape::Cosines(c, extent) => Shape::Cosines(c.filtered(|n| self.gain(n))?, *extent),
             Shape::Averaged(_) => {
                 return Err(invalid(
                     "road profile",

@@ -10,11 +10,13 @@
 //!   with noise at the sample spacing; a tire does not follow that spacing anyway, and its
 //!   envelope ([`crate::envelope`]) is smooth (C¹) whatever the interpolation;
 //! * a **sum of cosines** `h(s) = Σ Aᵢ cos(2π nᵢ s + φᵢ)` over `[0, L]`
-//!   ([`CosineSum`], the random roads of [`crate::random_road`](mod@crate::random_road));
+//!   ([`CosineSum`], the random roads of [`crate::random_road`](mod@crate::random_road)), or over
+//!   any `[s₀, s₁]` as the periodic continuation ([`RoadProfile::cosines_over`]: a run over
+//!   several laps of the same road, or a rear wheel that starts behind `s = 0`);
 //! * a **moving average** of either over a tire's contact length ([`crate::envelope`]).
 //!
 //! **Outside the extent.** Every profile has an extent `[s₀, s₁]` ([`RoadProfile::extent`]: the
-//! first and last sample, `[0, L]` for a cosine sum). Outside it the road continues **flat at
+//! first and last sample, `[0, L]` for a cosine sum unless given). Outside it the road continues **flat at
 //! the end heights**: `h(s) = h(s₀)` for `s < s₀`, `h(s) = h(s₁)` for `s > s₁`, slope 0. That
 //! keeps a simulation running past the end of a measured road, but it is no longer that road:
 //! [`RoadProfile::overrun`] says how far a distance lies outside, and the time inputs
@@ -38,7 +40,8 @@ pub struct RoadProfile {
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) enum Shape {
     Samples(Samples),
-    Cosines(CosineSum),
+    /// The sum and its extent.
+    Cosines(CosineSum, (f64, f64)),
     Averaged(Averaged),
 }
 
@@ -134,15 +137,31 @@ impl RoadProfile {
 
     /// The sum of cosines as a profile over `[0, L]`.
     pub fn cosines(sum: CosineSum) -> Self {
+        let length = sum.length();
         RoadProfile {
-            shape: Shape::Cosines(sum),
+            shape: Shape::Cosines(sum, (0.0, length)),
         }
+    }
+
+    /// The sum of cosines, continued periodically, as a profile over `[start, end]` (m, finite,
+    /// `start < end`).
+    pub fn cosines_over(sum: CosineSum, start: f64, end: f64) -> Result<Self, AnalysisError> {
+        if !(start.is_finite() && end.is_finite() && start < end) {
+            return Err(invalid(
+                "cosine profile extent",
+                format!("[{start}, {end}]"),
+                "finite distances in m, the start before the end",
+            ));
+        }
+        Ok(RoadProfile {
+            shape: Shape::Cosines(sum, (start, end)),
+        })
     }
 
     /// The cosine sum, when the profile is one.
     pub fn as_cosines(&self) -> Option<&CosineSum> {
         match &self.shape {
-            Shape::Cosines(c) => Some(c),
+            Shape::Cosines(c, _) => Some(c),
             _ => None,
         }
     }
@@ -159,7 +178,7 @@ impl RoadProfile {
     pub fn extent(&self) -> (f64, f64) {
         match &self.shape {
             Shape::Samples(s) => (s.distance[0], s.distance[s.distance.len() - 1]),
-            Shape::Cosines(c) => (0.0, c.length()),
+            Shape::Cosines(_, extent) => *extent,
             Shape::Averaged(a) => a.extent(),
         }
     }
@@ -174,8 +193,8 @@ impl RoadProfile {
     pub fn eval(&self, s: f64, side: Side) -> (f64, f64) {
         match &self.shape {
             Shape::Samples(samples) => samples.eval(s, side),
-            Shape::Cosines(c) => {
-                let (a, b) = (0.0, c.length());
+            Shape::Cosines(c, (a, b)) => {
+                let (a, b) = (*a, *b);
                 let before = match side {
                     Side::Right => s < a,
                     Side::Left => s <= a,
@@ -210,7 +229,7 @@ impl RoadProfile {
     pub fn breakpoints(&self) -> Vec<f64> {
         match &self.shape {
             Shape::Samples(s) => s.distance.clone(),
-            Shape::Cosines(c) => vec![0.0, c.length()],
+            Shape::Cosines(_, (a, b)) => vec![*a, *b],
             Shape::Averaged(_) => Vec::new(),
         }
     }
