@@ -260,7 +260,15 @@ fn a_tire_envelope_of_a_sampled_profile_composes_with_the_terrain() {
     let felt = envelope.apply(&sampled).expect("enveloped");
     assert!(felt.breakpoints().is_empty(), "an envelope is C¹");
     let moving = terrain(felt.clone(), phi0);
-    let run = simulate(&TrailingArm, &p, &[phi0], &[0.0], &moving, &options(1e-3)).expect("runs");
+    // The default tolerances: the point here is what the inputs are, not the accuracy.
+    let loose = SimulationOptions {
+        grid: SampleGrid {
+            t_end: T_END,
+            dt: 1e-3,
+        },
+        ..SimulationOptions::default()
+    };
+    let run = simulate(&TrailingArm, &p, &[phi0], &[0.0], &moving, &loose).expect("runs");
     let hist = &run.history;
     let hub = hist.points.iter().position(|n| n == "arm.hub").expect("hub");
     let x_ref = -arm.l * phi0.cos();
@@ -286,8 +294,14 @@ fn a_tire_envelope_of_a_sampled_profile_composes_with_the_terrain() {
         .filter(|&&t| t > 0.0 && t < T_END)
         .count();
     assert!(crossed > 5000, "{crossed} breakpoints in the run");
+    let point = simulate(&TrailingArm, &p, &[phi0], &[0.0], &follower, &loose).expect("runs");
+    eprintln!(
+        "steps: envelope as terrain {}, point follower {} ({crossed} samples crossed)",
+        run.stats.steps, point.stats.steps
+    );
+    assert!(point.stats.steps >= crossed, "{} steps", point.stats.steps);
     assert!(
-        run.stats.steps < crossed / 5,
+        run.stats.steps < point.stats.steps / 3,
         "{} steps over the envelope",
         run.stats.steps
     );
