@@ -10,7 +10,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use mbody::core::{
-    EquilibriumOptions, Linearization, Model, SampleGrid, SimulationOptions, Simulation, Surface,
+    EquilibriumOptions, Linearization, Model, SampleGrid, Simulation, SimulationOptions, Surface,
     find_equilibrium, horizontal_distance, simulate,
 };
 use std::hint::black_box;
@@ -53,8 +53,8 @@ fn nonlinear_ride(c: &mut Criterion) {
     let road = Road::new(Surface::Cobblestones, 6.0, 20.0, 2002, 1.0, ell).expect("road");
     let mut grid = Grid::of(&road);
     grid.samples = grid.per_period;
-    let wheelbase = horizontal_distance(&Radical, &p, &eq.q, "front_wheel", "rear_wheel")
-        .expect("wheelbase");
+    let wheelbase =
+        horizontal_distance(&Radical, &p, &eq.q, "front_wheel", "rear_wheel").expect("wheelbase");
     let under_hubs = terrain(&road, &grid, wheelbase, &eq.q).expect("terrain");
     let (dq, qd) = steady_start(&lin, &road, wheelbase).expect("steady state");
     let q: Vec<f64> = eq.q.iter().zip(&dq).map(|(q, d)| q + d).collect();
@@ -66,7 +66,11 @@ fn nonlinear_ride(c: &mut Criterion) {
     describe("terrain, 8 kHz samples", &options.grid, &run);
     c.bench_function(
         "Radical nonlinear, 20 m of cobblestones at 6 m/s, terrain",
-        |b| b.iter(|| simulate(&Radical, &p, black_box(&q), &qd, &under_hubs, &options).expect("runs")),
+        |b| {
+            b.iter(|| {
+                simulate(&Radical, &p, black_box(&q), &qd, &under_hubs, &options).expect("runs")
+            })
+        },
     );
     let coarse = SimulationOptions {
         grid: SampleGrid {
@@ -79,11 +83,19 @@ fn nonlinear_ride(c: &mut Criterion) {
     describe("terrain, 1 kHz samples", &coarse.grid, &run);
     c.bench_function(
         "Radical nonlinear, 20 m of cobblestones at 6 m/s, terrain, sampled at 1 kHz",
-        |b| b.iter(|| simulate(&Radical, &p, black_box(&q), &qd, &under_hubs, &coarse).expect("runs")),
+        |b| {
+            b.iter(|| {
+                simulate(&Radical, &p, black_box(&q), &qd, &under_hubs, &coarse).expect("runs")
+            })
+        },
     );
     let kinked = road_input(&road, &grid, wheelbase).expect("road input");
     let run = simulate(&Radical, &p, &q, &qd, &kinked, &options).expect("runs");
-    describe("piecewise-linear fixed offsets, 8 kHz samples", &options.grid, &run);
+    describe(
+        "piecewise-linear fixed offsets, 8 kHz samples",
+        &options.grid,
+        &run,
+    );
     c.bench_function(
         "Radical nonlinear, 20 m of cobblestones at 6 m/s, piecewise-linear road every 1 ms",
         |b| b.iter(|| simulate(&Radical, &p, black_box(&q), &qd, &kinked, &options).expect("runs")),

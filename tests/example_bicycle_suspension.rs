@@ -189,7 +189,10 @@ fn radical_on_old_asphalt_statics_and_the_tie_between_time_and_frequency_domain(
         let r = p.get(r).unwrap();
         ell += (2.0 * (2.0 * r * delta - delta * delta).sqrt()) / 2.0;
     }
-    assert!((f(&ride["road"]["contact_length_m"]) - ell).abs() < 1e-12, "{ell}");
+    assert!(
+        (f(&ride["road"]["contact_length_m"]) - ell).abs() < 1e-12,
+        "{ell}"
+    );
     let dt = f(&ride["sample_interval_s"]);
     let t_road = 8.0 * dt;
     let filter = WeightingFilter::new(FrequencyWeighting::Wk, 1.0 / dt).unwrap();

@@ -90,7 +90,8 @@ impl Arm {
         let delta_rate = ud + self.l * cos * w;
         let force = self.k_t * delta + self.c_t * delta_rate;
         let inertia = self.m * (self.r_g * self.r_g + self.l * self.l);
-        let moment = self.m * self.g * self.l * cos - self.k * (phi - self.a_0) - force * self.l * cos;
+        let moment =
+            self.m * self.g * self.l * cos - self.k * (phi - self.a_0) - force * self.l * cos;
         ([w, moment / inertia], force)
     }
 
@@ -133,7 +134,10 @@ fn options(dt: f64) -> SimulationOptions {
 
 fn max_diff(a: &[f64], b: &[f64]) -> f64 {
     assert_eq!(a.len(), b.len());
-    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
 }
 
 fn phi_of(run: &Simulation) -> Vec<f64> {
@@ -179,8 +183,14 @@ fn terrain_follows_the_hub_as_a_hand_integration_does() {
          terrain vs fixed offsets: {effect:.2e} rad; steps {} / {}",
         run.stats.steps, run_fixed.stats.steps
     );
-    assert!(error < 2e-8, "terrain run off the hand integration by {error} rad");
-    assert!(error_fixed < 2e-8, "fixed-offset run off by {error_fixed} rad");
+    assert!(
+        error < 2e-8,
+        "terrain run off the hand integration by {error} rad"
+    );
+    assert!(
+        error_fixed < 2e-8,
+        "fixed-offset run off by {error_fixed} rad"
+    );
     assert!(
         effect > 1000.0 * error.max(error_fixed),
         "the hub's fore-aft motion changes the answer ({effect} rad) well beyond the errors"
@@ -198,7 +208,11 @@ fn the_inputs_are_the_profile_under_the_recorded_hub() {
     let moving = terrain(road(), phi0);
     let run = simulate(&TrailingArm, &p, &[phi0], &[0.0], &moving, &options(1e-3)).expect("runs");
     let hist = &run.history;
-    let hub = hist.points.iter().position(|n| n == "arm.hub").expect("hub");
+    let hub = hist
+        .points
+        .iter()
+        .position(|n| n == "arm.hub")
+        .expect("hub");
     let x_ref = -arm.l * phi0.cos();
     let (mut worst_u, mut worst_ud, mut worst_x) = (0.0_f64, 0.0_f64, 0.0_f64);
     for k in 0..hist.t.len() {
@@ -218,7 +232,10 @@ fn the_inputs_are_the_profile_under_the_recorded_hub() {
         }
     }
     eprintln!("u: {worst_u:.1e} m, u̇: {worst_ud:.1e} m/s, x_hub: {worst_x:.1e} m");
-    assert!(worst_x < 1e-15, "the recorded hub is at −l cos φ ({worst_x})");
+    assert!(
+        worst_x < 1e-15,
+        "the recorded hub is at −l cos φ ({worst_x})"
+    );
     assert!(worst_u < 1e-15, "u is h(s) under the hub ({worst_u} m)");
     // u̇ reads ẋ from a central difference: about 1e-10 relative to v h' (0.025 m/s here).
     assert!(worst_ud < 1e-10, "u̇ is h'(s)(v + ẋ) ({worst_ud} m/s)");
@@ -235,7 +252,8 @@ fn a_contact_that_stays_put_gets_the_fixed_offset_input_exactly() {
     let eq = find_equilibrium(&QuarterCar, &p, &EquilibriumOptions::default()).expect("eq");
     let fixed = ProfileInput::new(road(), SPEED, vec![0.3]).expect("input");
     // The reference is not the start: the wheel's x does not depend on q anyway.
-    let moving = Terrain::new(fixed.clone(), vec!["wheel".into()], vec![0.7, 0.2]).expect("terrain");
+    let moving =
+        Terrain::new(fixed.clone(), vec!["wheel".into()], vec![0.7, 0.2]).expect("terrain");
     let qd = [0.1, -0.2];
     let a = simulate(&QuarterCar, &p, &eq.q, &qd, &fixed, &options(1e-3)).expect("runs");
     let b = simulate(&QuarterCar, &p, &eq.q, &qd, &moving, &options(1e-3)).expect("runs");
@@ -253,7 +271,14 @@ fn a_tire_envelope_of_a_sampled_profile_composes_with_the_terrain() {
     let distance: Vec<f64> = (0..=9000).map(|i| -1.0 + i as f64 * 1e-3).collect();
     let height = distance
         .iter()
-        .map(|&s| h(s).0 + if (s / 0.37).fract().abs() < 0.003 { 5e-3 } else { 0.0 })
+        .map(|&s| {
+            h(s).0
+                + if (s / 0.37).fract().abs() < 0.003 {
+                    5e-3
+                } else {
+                    0.0
+                }
+        })
         .collect();
     let sampled = RoadProfile::sampled(distance, height).expect("samples");
     let envelope = TireEnvelope::new(0.08).expect("envelope");
@@ -270,7 +295,11 @@ fn a_tire_envelope_of_a_sampled_profile_composes_with_the_terrain() {
     };
     let run = simulate(&TrailingArm, &p, &[phi0], &[0.0], &moving, &loose).expect("runs");
     let hist = &run.history;
-    let hub = hist.points.iter().position(|n| n == "arm.hub").expect("hub");
+    let hub = hist
+        .points
+        .iter()
+        .position(|n| n == "arm.hub")
+        .expect("hub");
     let x_ref = -arm.l * phi0.cos();
     let mut worst = 0.0_f64;
     for k in 0..hist.t.len() {
@@ -282,10 +311,16 @@ fn a_tire_envelope_of_a_sampled_profile_composes_with_the_terrain() {
             .max((hist.u[(0, k)] - u).abs())
             .max((hist.ud[(0, k)] - ud).abs() * 1e-3);
     }
-    assert!(worst < 1e-13, "the recorded inputs are the envelope under the hub ({worst})");
+    assert!(
+        worst < 1e-13,
+        "the recorded inputs are the envelope under the hub ({worst})"
+    );
     // The envelope over 80 mm averages each 1 mm ridge down to a sixteenth of its 5 mm.
     let peak = hist.u.iter().fold(0.0_f64, |m, u| m.max(u.abs()));
-    assert!(peak < AMPLITUDE + 5e-3 * (0.003 * 0.37 + 1e-3) / 0.08 + 1e-5, "peak {peak} m");
+    assert!(
+        peak < AMPLITUDE + 5e-3 * (0.003 * 0.37 + 1e-3) / 0.08 + 1e-5,
+        "peak {peak} m"
+    );
     // The point follower of the same samples restarts at every sample it crosses.
     let follower = ProfileInput::new(sampled, SPEED, vec![0.0]).expect("input");
     let crossed = follower
@@ -311,14 +346,23 @@ fn a_tire_envelope_of_a_sampled_profile_composes_with_the_terrain() {
 fn bad_terrains_are_typed_errors() {
     let p = TrailingArm.params();
     let input = || ProfileInput::new(road(), SPEED, vec![0.0]).expect("input");
-    let two = Terrain::new(input(), vec!["arm.hub".into(), "arm.pivot".into()], vec![0.5]);
-    assert!(matches!(two, Err(AnalysisError::InvalidOption { option, .. }) if option == "terrain points"));
+    let two = Terrain::new(
+        input(),
+        vec!["arm.hub".into(), "arm.pivot".into()],
+        vec![0.5],
+    );
+    assert!(
+        matches!(two, Err(AnalysisError::InvalidOption { option, .. }) if option == "terrain points")
+    );
     let nan = Terrain::new(input(), vec!["arm.hub".into()], vec![f64::NAN]);
     assert!(matches!(nan, Err(AnalysisError::InvalidOption { .. })));
     let unknown = Terrain::new(input(), vec!["arm.axle".into()], vec![0.5]).expect("terrain");
     let e = simulate(&TrailingArm, &p, &[0.5], &[0.0], &unknown, &options(1e-2))
         .expect_err("no such point");
-    assert!(matches!(&e, AnalysisError::UnknownPoint { name, .. } if name == "arm.axle"), "{e}");
+    assert!(
+        matches!(&e, AnalysisError::UnknownPoint { name, .. } if name == "arm.axle"),
+        "{e}"
+    );
     let short = Terrain::new(input(), vec!["arm.hub".into()], vec![]).expect("terrain");
     let e = simulate(&TrailingArm, &p, &[0.5], &[0.0], &short, &options(1e-2))
         .expect_err("reference of the wrong length");

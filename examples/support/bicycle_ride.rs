@@ -54,9 +54,9 @@ use std::f64::consts::PI;
 
 use mbody::core::{
     Comfort, ComfortOptions, Complex, CosineSum, Linearization, Model, Outcome, Parameters,
-    PointJacobian, Profile, ProfileInput, RandomRoadOptions, ResponseOptions, RoadClass,
-    RoadInput, RoadProfile, SampleGrid, SensorAxes, SimulationOptions, Spectrum, State, Surface,
-    Terrain, TimeHistory, TireEnvelope, VibrationMeasures, Weighting, comfort, frequency_response,
+    PointJacobian, Profile, ProfileInput, RandomRoadOptions, ResponseOptions, RoadClass, RoadInput,
+    RoadProfile, SampleGrid, SensorAxes, SimulationOptions, Spectrum, State, Surface, Terrain,
+    TimeHistory, TireEnvelope, VibrationMeasures, Weighting, comfort, frequency_response,
     linear_response, linear_specific_force, random_road, simulate, specific_force,
     vibration_measures, welch,
 };
@@ -232,8 +232,8 @@ pub fn terrain(road: &Road, grid: &Grid, wheelbase: f64, q_ref: &[f64]) -> Resul
     let margin = 1.0 + wheelbase;
     let profile = RoadProfile::cosines_over(road.felt.clone(), -margin, end + margin)
         .map_err(err("road profile"))?;
-    let input = ProfileInput::new(profile, road.speed, vec![0.0, -wheelbase])
-        .map_err(err("road input"))?;
+    let input =
+        ProfileInput::new(profile, road.speed, vec![0.0, -wheelbase]).map_err(err("road input"))?;
     Terrain::new(input, HUBS.map(String::from).to_vec(), q_ref.to_vec()).map_err(err("terrain"))
 }
 

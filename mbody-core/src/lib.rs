@@ -264,9 +264,7 @@ pub use quadrature::{BandIntegral, band_integral, resonance_features};
 pub use random_road::{RandomRoadOptions, SpectralLine, Surface, random_road, spatial_density};
 pub use record::{Record, RecordAnalysis, RecordError, RecordOptions};
 pub use response::{PointJacobian, ResponseOptions, linear_response};
-pub use road::{
-    Jump, Profile, RoadInput, Side, TimeInput, enveloped_width, horizontal_distance,
-};
+pub use road::{Jump, Profile, RoadInput, Side, TimeInput, enveloped_width, horizontal_distance};
 pub use settled::{SettledState, settled_state};
 pub use simulate::{
     ContactHistory, CoordinateRange, DistanceLimit, Divergence, DivergenceLimits, Outcome,

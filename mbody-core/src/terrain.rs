@@ -58,7 +58,11 @@ impl Terrain {
         if points.len() != input.offsets().len() {
             return Err(invalid(
                 "terrain points",
-                format!("{} points for {} channels", points.len(), input.offsets().len()),
+                format!(
+                    "{} points for {} channels",
+                    points.len(),
+                    input.offsets().len()
+                ),
                 "one contact point per input channel",
             ));
         }
@@ -185,7 +189,14 @@ impl<'a> Contacts<'a> {
         };
         let (all, index) = (&mut contacts.all, &contacts.index);
         let mut scratch = model.scratch();
-        positions(model, p, &mut scratch, &terrain.reference, (all, index), &mut contacts.x_ref)?;
+        positions(
+            model,
+            p,
+            &mut scratch,
+            &terrain.reference,
+            (all, index),
+            &mut contacts.x_ref,
+        )?;
         Ok(contacts)
     }
 
