@@ -91,7 +91,11 @@ fn nonlinear_ride(c: &mut Criterion) {
     );
     let fixed = under_hubs.input().clone();
     let run = simulate(&Radical, &p, &q, &qd, &fixed, &options).expect("runs");
-    describe("smooth road at fixed offsets, 8 kHz samples", &options.grid, &run);
+    describe(
+        "smooth road at fixed offsets, 8 kHz samples",
+        &options.grid,
+        &run,
+    );
     c.bench_function(
         "Radical nonlinear, 20 m of cobblestones at 6 m/s, smooth road at fixed offsets",
         |b| b.iter(|| simulate(&Radical, &p, black_box(&q), &qd, &fixed, &options).expect("runs")),

@@ -237,7 +237,7 @@ fn the_inputs_are_the_profile_under_the_recorded_hub() {
         "the recorded hub is at −l cos φ ({worst_x})"
     );
     assert!(worst_u < 1e-15, "u is h(s) under the hub ({worst_u} m)");
-    // u̇ reads ẋ from a central difference: about 1e-10 relative to v h' (0.025 m/s here).
+    // u̇ reads ẋ from a forward difference (about 1e-8 relative), which enters times h'.
     assert!(worst_ud < 1e-10, "u̇ is h'(s)(v + ẋ) ({worst_ud} m/s)");
     // The hub moves along the road by millimetres, enough to matter on a 0.5 m wavelength.
     let moved = (0..hist.t.len())

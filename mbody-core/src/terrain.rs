@@ -16,11 +16,12 @@
 //! (the road passes under it towards `−x`). At `q = q_ref`, and for a point whose `x` does not
 //! depend on `q`, `sᵢ = v t + dᵢ`: the terrain is then the [`ProfileInput`] exactly.
 //!
-//! **Rates.** `ẋᵢ` is the directional central difference of the positions along `q̇`,
-//! `(xᵢ(q + ε q̇) − xᵢ(q − ε q̇)) / (2ε)` with `ε ‖q̇‖∞ = 10⁻⁶ max(1, ‖q‖∞)`: truncation
-//! `O(ε² ‖q̇‖²)`, rounding about `10⁻¹⁰` relative (`ẋ = 0` exactly when `q̇ = 0` or the point does
-//! not move in `x`). Points read `q` only ([`Model::points`]), so the point's position is that of
-//! the configuration, whatever the inputs.
+//! **Rates.** `ẋᵢ` is the directional forward difference of the positions along `q̇`,
+//! `(xᵢ(q + ε q̇) − xᵢ(q)) / ε` with `ε ‖q̇‖∞ = 10⁻⁸ max(1, ‖q‖∞)`: truncation `O(ε ‖q̇‖² x'')` and
+//! rounding both about `10⁻⁸` relative, one evaluation of the points besides the one `sᵢ` needs
+//! (`ẋ = 0` exactly when `q̇ = 0` or the point does not move in `x`); the error enters `u̇`
+//! multiplied by the road's slope. Points read `q` only ([`Model::points`]), so the point's
+//! position is that of the configuration, whatever the inputs.
 //!
 //! **In the simulation.** Every evaluation of the inputs by [`simulate`](crate::simulate()) (the
 //! stages, the samples, the contact events) reads the current `q` and `q̇`. The Newton iteration's
@@ -150,8 +151,8 @@ pub(crate) struct Contacts<'a> {
     x_ref: Vec<f64>,
     all: Vec<f64>,
     q_step: Vec<f64>,
-    plus: Vec<f64>,
-    minus: Vec<f64>,
+    here: Vec<f64>,
+    ahead: Vec<f64>,
     moved: Vec<f64>,
     rate: Vec<f64>,
 }
@@ -182,8 +183,8 @@ impl<'a> Contacts<'a> {
             x_ref: vec![0.0; k],
             all: vec![0.0; 2 * model.info().points.len()],
             q_step: vec![0.0; names.len()],
-            plus: vec![0.0; k],
-            minus: vec![0.0; k],
+            here: vec![0.0; k],
+            ahead: vec![0.0; k],
             moved: vec![0.0; k],
             rate: vec![0.0; k],
         };
@@ -213,22 +214,27 @@ impl<'a> Contacts<'a> {
         (u, ud): (&mut [f64], &mut [f64]),
     ) -> Result<(), AnalysisError> {
         let (all, index) = (&mut self.all, &self.index);
-        positions(model, p, scratch, q, (&mut *all, index), &mut self.moved)?;
-        for (a, r) in self.moved.iter_mut().zip(&self.x_ref) {
-            *a -= r;
+        positions(model, p, scratch, q, (&mut *all, index), &mut self.here)?;
+        for ((a, x), r) in self.moved.iter_mut().zip(&self.here).zip(&self.x_ref) {
+            *a = x - r;
         }
         let speed = qd.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
         if speed > 0.0 {
             let size = q.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
-            let eps = 1e-6 * size / speed;
-            for (sign, out) in [(1.0, &mut self.plus), (-1.0, &mut self.minus)] {
-                for (s, (q, v)) in self.q_step.iter_mut().zip(q.iter().zip(qd)) {
-                    *s = q + sign * eps * v;
-                }
-                positions(model, p, scratch, &self.q_step, (&mut *all, index), out)?;
+            let eps = 1e-8 * size / speed;
+            for (s, (q, v)) in self.q_step.iter_mut().zip(q.iter().zip(qd)) {
+                *s = q + eps * v;
             }
-            for ((r, a), b) in self.rate.iter_mut().zip(&self.plus).zip(&self.minus) {
-                *r = (a - b) / (2.0 * eps);
+            positions(
+                model,
+                p,
+                scratch,
+                &self.q_step,
+                (all, index),
+                &mut self.ahead,
+            )?;
+            for ((r, a), x) in self.rate.iter_mut().zip(&self.ahead).zip(&self.here) {
+                *r = (a - x) / eps;
             }
         } else {
             self.rate.fill(0.0);
