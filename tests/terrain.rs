@@ -197,7 +197,12 @@ fn terrain_follows_the_hub_as_a_hand_integration_does() {
     );
     // Smooth inputs: no breakpoint inside the run, no restarts besides the start.
     assert!(moving.breakpoints().is_empty());
-    assert!(fixed.breakpoints().iter().all(|t| !(0.0..=T_END).contains(t)));
+    assert!(
+        fixed
+            .breakpoints()
+            .iter()
+            .all(|t| !(0.0..=T_END).contains(t))
+    );
 }
 
 #[test]
