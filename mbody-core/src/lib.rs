@@ -12,11 +12,13 @@
 //!   modal against exact damping ratios; [`pairing`]: the one pole matcher every view uses;
 //! * [`energy`]: strain-energy shares of the modes and modal energies of a response;
 //! * [`dampers`]: the part of `C` each damping coefficient makes;
-//! * [`road`]: road inputs per channel (steps, ramps, bumps, sampled and enveloped steps);
+//! * [`road`]: road inputs per channel (steps, ramps, bumps, sampled and enveloped steps), and
+//!   [`TimeInput`], what [`simulate()`] reads;
 //! * [`profile`]: longitudinal road profiles `h(s)`: sampled ([`profile_csv`] reads them from a
 //!   file), sums of cosines ([`cosines`]), seeded random ISO 8608 roads
 //!   ([`random_road`](mod@random_road)), the tire's envelope ([`envelope`]), and a profile under
-//!   wheels at fixed offsets as time inputs ([`profile_input`]);
+//!   wheels at fixed offsets as time inputs ([`profile_input`]), or under contacts at their current
+//!   positions ([`terrain`]);
 //! * [`response`]: exact linear time responses (matrix exponential, first-order hold, ideal steps
 //!   as state jumps);
 //! * [`simulate`](mod@simulate): nonlinear simulation with an L-stable implicit integrator, contact lift-off
