@@ -12,11 +12,13 @@
 //!   modal against exact damping ratios; [`pairing`]: the one pole matcher every view uses;
 //! * [`energy`]: strain-energy shares of the modes and modal energies of a response;
 //! * [`dampers`]: the part of `C` each damping coefficient makes;
-//! * [`road`]: road inputs per channel (steps, ramps, bumps, sampled and enveloped steps);
+//! * [`road`]: road inputs per channel (steps, ramps, bumps, sampled and enveloped steps), and
+//!   [`TimeInput`], what [`simulate()`] reads;
 //! * [`profile`]: longitudinal road profiles `h(s)`: sampled ([`profile_csv`] reads them from a
 //!   file), sums of cosines ([`cosines`]), seeded random ISO 8608 roads
 //!   ([`random_road`](mod@random_road)), the tire's envelope ([`envelope`]), and a profile under
-//!   wheels at fixed offsets as time inputs ([`profile_input`]);
+//!   wheels at fixed offsets as time inputs ([`profile_input`]), or under contacts at their current
+//!   positions ([`terrain`]);
 //! * [`response`]: exact linear time responses (matrix exponential, first-order hold, ideal steps
 //!   as state jumps);
 //! * [`simulate`](mod@simulate): nonlinear simulation with an L-stable implicit integrator, contact lift-off
@@ -227,6 +229,7 @@ pub mod spectrum;
 pub mod stability;
 pub mod sweep;
 pub mod table;
+pub mod terrain;
 pub mod transmissibility;
 mod trbdf2;
 pub mod uncertainty;
@@ -264,7 +267,7 @@ pub use quadrature::{BandIntegral, band_integral, resonance_features};
 pub use random_road::{RandomRoadOptions, SpectralLine, Surface, random_road, spatial_density};
 pub use record::{Record, RecordAnalysis, RecordError, RecordOptions};
 pub use response::{PointJacobian, ResponseOptions, linear_response};
-pub use road::{Jump, Profile, RoadInput, Side, enveloped_width, horizontal_distance};
+pub use road::{Jump, Profile, RoadInput, Side, TimeInput, enveloped_width, horizontal_distance};
 pub use settled::{SettledState, settled_state};
 pub use simulate::{
     ContactHistory, CoordinateRange, DistanceLimit, Divergence, DivergenceLimits, Outcome,
@@ -276,6 +279,7 @@ pub use stability::{
     DynamicStability, DynamicVerdict, Stability, StabilityOptions, StaticStability, StaticVerdict,
     dynamic_stability, dynamic_stability_with, stability, static_stability, static_stability_with,
 };
+pub use terrain::Terrain;
 pub use transmissibility::{
     Axis, Bode, Output, Reference, TransmissibilityOptions, response_at, transmissibility,
 };
