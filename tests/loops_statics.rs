@@ -13,6 +13,9 @@ mod pendulum_loop {
 mod slider_crank {
     mbody::model!("models/slider_crank.mbd");
 }
+mod horst_link {
+    mbody::model!("models/horst_link.mbd");
+}
 
 fn reference<M: Model>(m: &M) -> Vec<f64> {
     m.info().coordinates.iter().map(|c| c.default).collect()
@@ -132,4 +135,27 @@ fn the_slider_crank_rests_and_vibrates_as_the_hand_derivation_says() {
     let basis = null_space(&jac, 2, n);
     let jm = nalgebra::DMatrix::from_column_slice(2, n, &jac);
     assert!((jm * basis).amax() < 1e-14);
+}
+
+/// An iteration that stops with the loops open says so beside the largest residual forces, also
+/// when five forces are larger in number than the residual's length (the Horst-link bike's
+/// seatstay turned 0.05 rad off its loop: about 2 cm open, forces of tens to thousands of N).
+#[test]
+fn a_stop_with_the_loops_open_names_the_constraint_residual() {
+    let model = horst_link::HorstLink;
+    let p = model.params();
+    let mut start = reference(&model);
+    let ss = model.info().coordinate_index("th_ss").unwrap();
+    start[ss] += 0.05;
+    let err = constrained_equilibrium(&model, &p, &start, &[0.0, 0.0], 1e-10, 0).unwrap_err();
+    let mbody::core::AnalysisError::NoConvergence { dominant, .. } = &err else {
+        panic!("{err}");
+    };
+    let forces: Vec<f64> = dominant.iter().take(5).map(|d| d.1.abs()).collect();
+    assert_eq!(forces.len(), 5, "{err}");
+    let (name, open) = dominant.last().unwrap();
+    assert_eq!(name, "row-scaled constraint residual (loops open)", "{err}");
+    assert!(*open > 1e-3 && *open < 0.1, "{err}");
+    assert!(forces.iter().all(|f| f > open), "{err}");
+    assert!(err.to_string().contains("loops open"), "{err}");
 }

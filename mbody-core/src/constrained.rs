@@ -327,7 +327,9 @@ pub fn bordered_newton<M: Model>(
     unreachable!("the loop returns at its last iteration")
 }
 
-/// The coordinates with the largest force residual, and the constraints when they dominate.
+/// The five coordinates with the largest force residual (N or N m), then the row-scaled
+/// constraint residual (m or rad) where the loops are open beyond [`CONSTRAINT_TOL`]: a length
+/// is not ranked against forces, so an open loop is said whatever the forces are.
 fn dominant_residuals(
     info: &crate::model::ModelInfo,
     free: &[usize],
@@ -338,10 +340,15 @@ fn dominant_residuals(
         .iter()
         .map(|&i| (info.coordinates[i].name.clone(), force[i]))
         .collect();
-    v.push(("row-scaled constraint residual".into(), constraint));
     v.sort_by(|a, b| b.1.abs().total_cmp(&a.1.abs()));
     v.retain(|x| x.1 != 0.0);
     v.truncate(5);
+    if constraint > CONSTRAINT_TOL {
+        v.push((
+            "row-scaled constraint residual (loops open)".into(),
+            constraint,
+        ));
+    }
     v
 }
 
