@@ -35,7 +35,14 @@
 //! residual `|Q_F − (Φ_qᵀ λ)_F|` is at most `tol` and the row-scaled constraint residual at most
 //! [`CONSTRAINT_TOL`](crate::constrained::CONSTRAINT_TOL). The stiffness is then that of the
 //! independent directions (see `loop_equilibrium` below and [`crate::partition`]), and the
-//! multipliers are reported as joint forces ([`crate::joints`]).
+//! multipliers are reported as joint forces ([`crate::joints`]). Where that iteration stalls
+//! (a linearized step of a linkage can turn a link by a radian, far off the loop, from a start
+//! that is far from the rest), the model is released from the start with its inputs at zero and
+//! its own dampers, and the iteration starts again where it has come to rest after at most
+//! 10 s (dynamic relaxation, as multibody codes' dynamic equilibrium does it): the rest it then
+//! finds is the one the model's motion reaches from the start, with the pinned coordinates
+//! held at their start values. A model that does not settle (no damping, or still moving) keeps
+//! the first iteration's error.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -44,9 +51,12 @@ use crate::direction::{CoordinateDirection, null_space};
 use crate::error::AnalysisError;
 use crate::evaluate::{self, check_parameters, check_vector, coordinate_names, input_names};
 use crate::ground::{ContactAtRest, contacts_at_rest};
+use crate::history::SampleGrid;
 use crate::joints::{JointForce, joint_forces};
 use crate::model::{Model, State};
 use crate::partition::Partition;
+use crate::road::{Profile, RoadInput};
+use crate::simulate::{Outcome, SimulationOptions, simulate};
 
 /// Options of [`find_equilibrium`].
 #[derive(Debug, Clone, PartialEq)]
@@ -516,6 +526,48 @@ pub fn find_equilibrium<M: Model>(
     })
 }
 
+/// How long the damped motion from the start of a stalled loop equilibrium may take to settle
+/// (s), its sample interval (s), and the largest rate (m/s or rad/s) at its end that counts as
+/// settled.
+const SETTLE_TIME: f64 = 10.0;
+const SETTLE_SAMPLE: f64 = 0.05;
+const SETTLED_RATE: f64 = 1e-3;
+
+/// Where the model comes to rest when released from `start` with the inputs `u` held, by its
+/// own nonlinear motion with its dampers (dynamic relaxation: the start of a second Newton
+/// iteration where the first stalled); the pinned coordinates put back to their start values.
+/// `None` where the inputs are not all zero (a held input is not a road profile), the run
+/// fails or stops, or the rates at its end exceed [`SETTLED_RATE`].
+fn settled<M: Model>(
+    model: &M,
+    p: &M::Params,
+    start: &[f64],
+    u: &[f64],
+    pinned: &[usize],
+) -> Option<Vec<f64>> {
+    if u.iter().any(|&v| v != 0.0) {
+        return None;
+    }
+    let road = RoadInput::new(vec![Profile::Zero; u.len()]).ok()?;
+    let options = SimulationOptions {
+        grid: SampleGrid {
+            t_end: SETTLE_TIME,
+            dt: SETTLE_SAMPLE,
+        },
+        ..Default::default()
+    };
+    let run = simulate(model, p, start, &vec![0.0; start.len()], &road, &options).ok()?;
+    let last = run.history.len().checked_sub(1)?;
+    if run.outcome != Outcome::Completed || run.history.qd.column(last).amax() > SETTLED_RATE {
+        return None;
+    }
+    let mut q: Vec<f64> = run.history.q.column(last).iter().copied().collect();
+    for &i in pinned {
+        q[i] = start[i];
+    }
+    Some(q)
+}
+
 /// The equilibrium of a model with closed loops: the bordered Newton iteration of
 /// [`crate::constrained`] with the pins, the stiffness in the independent directions
 /// ([`crate::partition`]), and the joint forces.
@@ -536,15 +588,27 @@ fn loop_equilibrium<M: Model>(
 ) -> Result<Equilibrium, AnalysisError> {
     let info = model.info();
     let (n, r) = (names.len(), info.equation_count());
-    let sol = bordered_newton(
-        model,
-        p,
-        &q_start,
-        &u,
-        pinned_idx,
-        options.tol,
-        options.max_iter,
-    )?;
+    let newton = |start: &[f64]| {
+        bordered_newton(
+            model,
+            p,
+            start,
+            &u,
+            pinned_idx,
+            options.tol,
+            options.max_iter,
+        )
+    };
+    let sol = match newton(&q_start) {
+        Ok(sol) => sol,
+        Err(stalled @ AnalysisError::NoConvergence { .. }) => {
+            match settled(model, p, &q_start, &u, pinned_idx) {
+                Some(rest) => newton(&rest).map_err(|_| stalled)?,
+                None => return Err(stalled),
+            }
+        }
+        Err(e) => return Err(e),
+    };
     let mut scratch = model.scratch();
     let q = DVector::from_column_slice(&sol.q);
     let qs = evaluate::static_forces(model, p, &State::at_rest(0.0, &sol.q, &u), &mut scratch)?;
