@@ -532,6 +532,9 @@ pub fn find_equilibrium<M: Model>(
 const SETTLE_TIME: f64 = 10.0;
 const SETTLE_SAMPLE: f64 = 0.05;
 const SETTLED_RATE: f64 = 1e-3;
+/// The steps the settling run may take: a model that runs away (no rest near its start, or
+/// unstable) stops there, after a second or two, instead of at the simulation's default budget.
+const SETTLE_STEPS: usize = 200_000;
 
 /// Where the model comes to rest when released from `start` with the inputs `u` held, by its
 /// own nonlinear motion with its dampers (dynamic relaxation: the start of a second Newton
@@ -554,6 +557,7 @@ fn settled<M: Model>(
             t_end: SETTLE_TIME,
             dt: SETTLE_SAMPLE,
         },
+        max_steps: SETTLE_STEPS,
         ..Default::default()
     };
     let run = simulate(model, p, start, &vec![0.0; start.len()], &road, &options).ok()?;
