@@ -119,6 +119,9 @@ fn check_text(file: &str, dir: &Path, text: &str, format: Format, out: &mut Stdo
         mbody_compiler::parse_in(text, dir).and_then(|syntax| mbody_compiler::check(text, &syntax));
     match checked {
         Ok(model) => {
+            for far in model.far_assembly_moves() {
+                error_line(&far_move(file, text, &far));
+            }
             let line = summary(file, &model.evaluated());
             match format {
                 Format::Human => out.emit(&format!("{line}\n")),
@@ -142,6 +145,23 @@ fn check_text(file: &str, dir: &Path, text: &str, format: Format, out: &mut Stdo
             }
         },
     }
+}
+
+/// The warning for a coordinate the loops' assembly moved far from its written value, located
+/// at the coordinate's declaration.
+fn far_move(file: &str, text: &str, far: &mbody_compiler::FarMove) -> String {
+    let (line, col) = mbody_compiler::line_col(text, far.span.start);
+    let degrees = if far.unit == "rad" {
+        format!(" ({:.0}°)", (far.assembled - far.written).to_degrees())
+    } else {
+        String::new()
+    };
+    format!(
+        "warning: {file}:{line}:{col}: closing the loops moved `{}` from {:.4} to {:.4} {}{degrees}; \
+         if that is not the configuration meant, write the coordinates nearer to closing the \
+         loops (the assembly changes all coordinates by the least amount, the frame's too)",
+        far.name, far.written, far.assembled, far.unit
+    )
 }
 
 /// `FILE: ok, model NAME, N degrees of freedom (q1, q2, …), M inputs, P parameters`. A tree's

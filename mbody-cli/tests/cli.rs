@@ -541,3 +541,49 @@ fn an_output_that_cannot_be_written_is_a_failed_job() {
     assert_code(&o, 1);
     assert!(stderr(&o).starts_with("mbody codegen: cannot write `no/such/dir/x.rs`: "));
 }
+
+/// A loop model whose coordinates are written far from closing: `check` passes and warns, at each
+/// declaration, of the coordinates the assembly moved by more than half a radian, with the
+/// written and the assembled values (these the evaluated model's reference configuration).
+#[test]
+fn check_warns_where_the_assembly_moved_a_coordinate_far() {
+    let rel = "tests/fixtures/dw_link.mbd";
+    let text = std::fs::read_to_string(workspace().join(rel)).expect("the fixture");
+    let info = EvaluatedModel::compile(&text)
+        .expect("a valid model")
+        .info()
+        .clone();
+    let o = mbody(&["check", rel]);
+    assert_code(&o, 0);
+    assert!(stdout(&o).starts_with(&format!("{rel}: ok, model DwLink")));
+    let err = stderr(&o);
+    let warned: Vec<&str> = err.lines().collect();
+    assert_eq!(warned.len(), 3, "{err}");
+    for (name, line) in [("th_f", 20), ("th_lo", 21), ("th_up", 23)] {
+        let c = info.coordinates.iter().find(|c| c.name == name).unwrap();
+        let written: f64 = text
+            .lines()
+            .nth(line - 1)
+            .unwrap()
+            .split_whitespace()
+            .nth(3)
+            .unwrap()
+            .parse()
+            .unwrap();
+        let w = warned
+            .iter()
+            .find(|w| w.contains(&format!("`{name}`")))
+            .unwrap_or_else(|| panic!("{name}: {err}"));
+        assert!(
+            w.starts_with(&format!("warning: {rel}:{line}:7: closing the loops moved")),
+            "{w}"
+        );
+        assert!(
+            w.contains(&format!("from {written:.4} to {:.4} rad", c.default)),
+            "{w}"
+        );
+        assert!((c.default - written).abs() > 0.5, "{name}");
+    }
+    // th_rt moved less than half a radian: no warning.
+    assert!(!err.contains("`th_rt`"), "{err}");
+}

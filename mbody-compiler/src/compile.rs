@@ -1,7 +1,7 @@
 //! The compiler pipeline: text → syntax tree → checked model on one graph → equations → checks →
 //! Rust items. Every stage reports all the errors it can find before the pipeline stops.
 
-use crate::diag::{Diagnostic, Result};
+use crate::diag::{Diagnostic, Result, Span};
 #[cfg(feature = "model")]
 use crate::evaluated::EvaluatedModel;
 use crate::generate::{Source, generate};
@@ -107,7 +107,52 @@ pub fn check(text: &str, syntax: &Syntax) -> Result<Checked> {
     Ok(Checked { model, equations })
 }
 
+/// A coordinate that the assembly of the closed loops moved far from its written value: by more
+/// than [`FAR_MOVE`] in the assembly's dimensionless units (a radian, or the model's size `L`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FarMove {
+    /// The coordinate's name.
+    pub name: String,
+    /// Its written value, SI.
+    pub written: f64,
+    /// Its assembled value, SI.
+    pub assembled: f64,
+    /// Its SI unit: `rad` for an angle (a dimensionless coordinate), else such as `m`.
+    pub unit: String,
+    /// Where it is declared.
+    pub span: Span,
+}
+
+/// The dimensionless move (radians, or lengths over the model's size) beyond which the
+/// assembly's change of a coordinate is worth a warning: half a radian.
+pub const FAR_MOVE: f64 = 0.5;
+
 impl Checked {
+    /// The coordinates the loops' assembly moved by more than [`FAR_MOVE`] (none for a tree):
+    /// a closed configuration far from the one written, which the user may not have meant (the
+    /// minimum-norm assembly may turn the frame rather than the links).
+    pub fn far_assembly_moves(&self) -> Vec<FarMove> {
+        let lp = &self.model.loops;
+        lp.moved
+            .iter()
+            .filter(|&&(j, d)| (d / lp.coord_scale[j]).abs() > FAR_MOVE)
+            .map(|&(j, _)| {
+                let c = &self.model.coords[j];
+                FarMove {
+                    name: c.name.clone(),
+                    written: lp.written[j],
+                    assembled: lp.assembled[j],
+                    unit: if c.dim == crate::units::Dim::NONE {
+                        "rad".into()
+                    } else {
+                        c.dim.to_string()
+                    },
+                    span: c.span,
+                }
+            })
+            .collect()
+    }
+
     /// The checked model: its symbols, bodies and elements.
     #[cfg(test)]
     pub(crate) fn model(&self) -> &lower::Model {

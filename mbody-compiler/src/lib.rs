@@ -62,7 +62,7 @@ mod tape;
 mod tests;
 mod units;
 
-pub use compile::{Checked, Syntax, check, compile, parse, parse_in};
+pub use compile::{Checked, FAR_MOVE, FarMove, Syntax, check, compile, parse, parse_in};
 pub use diag::{Diagnostic, Result, Span, line_col};
 #[cfg(feature = "model")]
 pub use evaluated::{EvaluatedModel, FOREIGN_PARAMS, Params, Scratch};
