@@ -36,30 +36,7 @@
 //! no rows and a zero geometric stiffness: the provided methods say so (they check the
 //! arguments and write zeros), so a model without loops need not give them.
 
-use crate::model::{Model, SizeError, State, check_len};
-
-/// The argument checks of a tree model's loop derivatives: `q` (and `qd` where `rates`) as
-/// long as the coordinates, `lambda` empty, and `out` of length `len`, which is then zeroed.
-fn no_loops<M: Model + ?Sized>(
-    model: &M,
-    s: &State,
-    lambda: Option<&[f64]>,
-    rates: bool,
-    len: usize,
-    out: &mut [f64],
-) -> Result<(), SizeError> {
-    let n = model.info().coordinates.len();
-    check_len("q", s.q.len(), n)?;
-    if rates {
-        check_len("qd", s.qd.len(), n)?;
-    }
-    if let Some(l) = lambda {
-        check_len("lambda", l.len(), model.info().equation_count())?;
-    }
-    check_len("out", out.len(), len)?;
-    out.fill(0.0);
-    Ok(())
-}
+use crate::model::{Model, SizeError, State, tree_loop_default};
 
 /// Parameter derivatives and directional derivatives of a model (see the module docs).
 pub trait ParameterDerivatives: Model {
@@ -137,7 +114,7 @@ pub trait ParameterDerivatives: Model {
         out: &mut [f64],
     ) -> Result<(), SizeError> {
         let _ = (p, scratch);
-        no_loops(self, s, None, false, 0, out)
+        tree_loop_default(self, s, None, false, 0, out)
     }
 
     /// `∂Φ_q/∂p_k` of the constraint Jacobian, `r x n x P`. Reads `q`. A tree model has no
@@ -150,7 +127,7 @@ pub trait ParameterDerivatives: Model {
         out: &mut [f64],
     ) -> Result<(), SizeError> {
         let _ = (p, scratch);
-        no_loops(self, s, None, false, 0, out)
+        tree_loop_default(self, s, None, false, 0, out)
     }
 
     /// `∂G(λ)/∂p_k` of the geometric stiffness at fixed multipliers `lambda` (length `r`),
@@ -165,7 +142,7 @@ pub trait ParameterDerivatives: Model {
     ) -> Result<(), SizeError> {
         let _ = (p, scratch);
         let (n, np) = (self.info().coordinates.len(), self.info().params.len());
-        no_loops(self, s, Some(lambda), false, n * n * np, out)
+        tree_loop_default(self, s, Some(lambda), false, n * n * np, out)
     }
 
     /// `Φ_q'[v] = Σ_j ∂Φ_q/∂q_j v_j`, `r x n`, `v` given as `s.qd`. Reads `q, qd`. A tree
@@ -178,7 +155,7 @@ pub trait ParameterDerivatives: Model {
         out: &mut [f64],
     ) -> Result<(), SizeError> {
         let _ = (p, scratch);
-        no_loops(self, s, None, true, 0, out)
+        tree_loop_default(self, s, None, true, 0, out)
     }
 
     /// `G'(λ)[v] = Σ_j ∂G(λ)/∂q_j v_j` at fixed multipliers `lambda`, `n x n`, `v` given as
@@ -193,6 +170,6 @@ pub trait ParameterDerivatives: Model {
     ) -> Result<(), SizeError> {
         let _ = (p, scratch);
         let n = self.info().coordinates.len();
-        no_loops(self, s, Some(lambda), true, n * n, out)
+        tree_loop_default(self, s, Some(lambda), true, n * n, out)
     }
 }

@@ -657,7 +657,7 @@ pub trait Model: Send + Sync {
         out: &mut [f64],
     ) -> Result<(), SizeError> {
         let _ = (p, scratch);
-        no_loop_rows(self.info(), s, false, out)
+        tree_loop_default(self, s, None, false, 0, out)
     }
 
     /// The constraint Jacobian `Φ_q`, `r x n`. Reads `q`. A tree model has no rows.
@@ -669,7 +669,7 @@ pub trait Model: Send + Sync {
         out: &mut [f64],
     ) -> Result<(), SizeError> {
         let _ = (p, scratch);
-        no_loop_rows(self.info(), s, false, out)
+        tree_loop_default(self, s, None, false, 0, out)
     }
 
     /// The velocity product `γ = (Φ_q q̇)_q q̇`, length `r`, so that `Φ_q q̈ = −γ`. Reads
@@ -682,7 +682,7 @@ pub trait Model: Send + Sync {
         out: &mut [f64],
     ) -> Result<(), SizeError> {
         let _ = (p, scratch);
-        no_loop_rows(self.info(), s, true, out)
+        tree_loop_default(self, s, None, true, 0, out)
     }
 
     /// The geometric stiffness `∂²(λᵀΦ)/∂q² = Σ_i λ_i ∂²Φ_i/∂q²`, `n x n`, symmetric, for the
@@ -697,21 +697,30 @@ pub trait Model: Send + Sync {
     ) -> Result<(), SizeError> {
         let _ = (p, scratch);
         let n = self.info().coordinates.len();
-        check_len("q", s.q.len(), n)?;
-        check_len("lambda", lambda.len(), 0)?;
-        check_len("out", out.len(), n * n)?;
-        out.fill(0.0);
-        Ok(())
+        tree_loop_default(self, s, Some(lambda), false, n * n, out)
     }
 }
 
-/// The argument checks of a tree model's (empty) loop functions: `q` (and `qd` where `rates`)
-/// as long as the coordinates, and no output rows.
-fn no_loop_rows(info: &ModelInfo, s: &State, rates: bool, out: &[f64]) -> Result<(), SizeError> {
-    let n = info.coordinates.len();
+/// The default of a loop function for a tree model: the argument checks (`q`, and `qd` where
+/// `rates`, as long as the coordinates; `lambda`, where given, one per constraint equation: none)
+/// and `out` of length `len` (0: no rows) filled with zeros.
+pub(crate) fn tree_loop_default<M: Model + ?Sized>(
+    model: &M,
+    s: &State,
+    lambda: Option<&[f64]>,
+    rates: bool,
+    len: usize,
+    out: &mut [f64],
+) -> Result<(), SizeError> {
+    let n = model.info().coordinates.len();
     check_len("q", s.q.len(), n)?;
     if rates {
         check_len("qd", s.qd.len(), n)?;
     }
-    check_len("out", out.len(), 0)
+    if let Some(l) = lambda {
+        check_len("lambda", l.len(), model.info().equation_count())?;
+    }
+    check_len("out", out.len(), len)?;
+    out.fill(0.0);
+    Ok(())
 }
