@@ -158,8 +158,10 @@ fn far_move(file: &str, text: &str, far: &mbody_compiler::FarMove) -> String {
     };
     format!(
         "warning: {file}:{line}:{col}: closing the loops moved `{}` from {:.4} to {:.4} {}{degrees}; \
-         if that is not the configuration meant, write the coordinates nearer to closing the \
-         loops (the assembly changes all coordinates by the least amount, the frame's too)",
+         if that is not the configuration meant, mark the coordinates that must keep their \
+         written values `held` (the frame's attitude, say) or write the coordinates nearer to \
+         closing the loops (the assembly changes all coordinates that are not held by the least \
+         amount, the frame's too)",
         far.name, far.written, far.assembled, far.unit
     )
 }

@@ -587,3 +587,116 @@ fn check_warns_where_the_assembly_moved_a_coordinate_far() {
     // th_rt moved less than half a radian: no warning.
     assert!(!err.contains("`th_rt`"), "{err}");
 }
+
+/// The largest `|Φ_i|` of the evaluated model at its reference configuration (the assembled
+/// values): metres for the pin joints of these fixtures.
+fn constraint_residual(model: &EvaluatedModel) -> f64 {
+    let info = model.info();
+    let q: Vec<f64> = info.coordinates.iter().map(|c| c.default).collect();
+    let mut phi = vec![0.0; info.equation_count()];
+    model
+        .constraints(
+            &model.params(),
+            &mbody_core::State::configuration(&q),
+            &mut model.scratch(),
+            &mut phi,
+        )
+        .expect("sizes");
+    phi.iter().fold(0.0, |a, x| a.max(x.abs()))
+}
+
+/// The same DW-link with the frame's pitch marked `held`: the assembly keeps it at its written
+/// 0 exactly and closes the loop with the links and the rear triangle alone (the closed loop
+/// checked through the evaluated model's constraint equations), and `check` no longer warns of
+/// the frame.
+#[test]
+fn a_held_coordinate_keeps_its_written_value_through_the_assembly() {
+    let rel = "tests/fixtures/dw_link.mbd";
+    let text = std::fs::read_to_string(workspace().join(rel)).expect("the fixture");
+    let written = "coord th_f  = 0     rad \"frame pitch\"";
+    assert!(text.contains(written));
+    let held = text.replace(written, "coord th_f  = 0     rad held \"frame pitch\"");
+    let free = EvaluatedModel::compile(&text).expect("a valid model");
+    let model = EvaluatedModel::compile(&held).expect("a valid model");
+    let value = |m: &EvaluatedModel, name: &str| {
+        m.info()
+            .coordinates
+            .iter()
+            .find(|c| c.name == name)
+            .unwrap()
+            .default
+    };
+    assert!(
+        value(&free, "th_f").abs() > 0.5,
+        "the fixture turns the frame"
+    );
+    assert_eq!(value(&model, "th_f"), 0.0);
+    assert!(
+        constraint_residual(&model) < 1e-12,
+        "{}",
+        constraint_residual(&model)
+    );
+    assert!(constraint_residual(&free) < 1e-12);
+    // The links moved instead, and the mechanism keeps its one degree of freedom of the loop.
+    let moved = ["th_lo", "th_rt", "th_up"]
+        .iter()
+        .filter(|n| {
+            let w: f64 = text
+                .lines()
+                .find(|l| l.starts_with(&format!("coord {n} ")))
+                .and_then(|l| l.split_whitespace().nth(3))
+                .unwrap()
+                .parse()
+                .unwrap();
+            (value(&model, n) - w).abs() > 1e-9
+        })
+        .count();
+    assert!(moved >= 2, "{moved}");
+    assert_eq!(model.info().mobility(), free.info().mobility());
+    let dir = scratch("held");
+    let file = dir.join("dw_link_held.mbd");
+    std::fs::write(&file, &held).unwrap();
+    let o = mbody(&["check", file.to_str().unwrap()]);
+    assert_code(&o, 0);
+    assert!(!stderr(&o).contains("`th_f`"), "{}", stderr(&o));
+}
+
+/// Holding every coordinate of the loop leaves nothing to close it with: the loop's miss is
+/// reported at its `join`, with the held coordinates named; `held` in a model without loops is
+/// an error at the mark.
+#[test]
+fn held_coordinates_that_cannot_close_a_loop_and_held_without_loops_are_located_errors() {
+    let text = std::fs::read_to_string(workspace().join("tests/fixtures/dw_link.mbd")).unwrap();
+    let mut all = text.clone();
+    for name in ["th_f ", "th_lo", "th_rt", "th_up"] {
+        let start = all.find(&format!("coord {name}")).unwrap();
+        let quote = start + all[start..].find('"').unwrap();
+        all.insert_str(quote, "held ");
+    }
+    let errors = compiler_errors(&all);
+    let join = all.find("join upper_rear").unwrap();
+    let miss = errors
+        .iter()
+        .find(|e| e.message.starts_with("the loop `upper_rear` misses by"))
+        .unwrap_or_else(|| panic!("{errors:#?}"));
+    assert_eq!(miss.span.start, join);
+    let hint = miss.hint.as_deref().unwrap_or_default();
+    assert!(
+        hint.contains("`th_f`, `th_lo`, `th_rt` and `th_up` held at their written values"),
+        "{hint}"
+    );
+    let tree = "model Tree \"a pendulum\"\n\
+                coord th = 0.1 rad held \"angle\"\n\
+                body arm \"arm\" {\n  mass 1 [kg]\n  inertia 0.1 [kg*m^2]\n  \
+                pose pin([0.5, 0] [m], [0, 0] [m])\n  angle th\n}\n";
+    let errors = compiler_errors(tree);
+    assert_eq!(errors.len(), 1, "{errors:#?}");
+    assert_eq!(errors[0].span.start, tree.find("held").unwrap());
+    assert!(
+        errors[0]
+            .message
+            .contains("`th` is held for the assembly of closed loops, and this model has none"),
+        "{}",
+        errors[0].message
+    );
+}

@@ -12,9 +12,13 @@
 //!
 //! **Assembly.** Gauss–Newton from the written reference values with minimum-norm steps,
 //! `x ← x − J̃⁺ r̃` (the pseudo-inverse by the SVD, singular values below [`RANK_TOL`] of the
-//! largest dropped), halved until `|r̃|` decreases: no coordinate is held, each step is the
-//! smallest change of all coordinates that closes the loops to first order, so the branch
-//! nearest to the written values is kept (an open four-bar stays open, a crossed one crossed).
+//! largest dropped), halved until `|r̃|` decreases: each step is the smallest change of the
+//! coordinates that closes the loops to first order, so the branch nearest to the written values
+//! is kept (an open four-bar stays open, a crossed one crossed). A coordinate marked `held` keeps
+//! its written value: its column of `J̃` is left out of the steps (`x_k` fixed), so the others
+//! close the loops around it (the frame's attitude held, say, where the smallest change of all
+//! coordinates would turn the frame rather than the links). Only the steps hold it; the rank and
+//! the degrees of freedom are the mechanism's.
 //! Converged when every `|r̃_i| ≤` [`ASSEMBLED`], within [`MAX_ITERATIONS`]; the assembled values
 //! become the model's reference configuration. Otherwise the configuration nearest to closing
 //! is sought from where it stopped (Levenberg–Marquardt on `|r̃|²`), and each loop still open
@@ -72,6 +76,8 @@ struct Scaled<'m> {
     cols: usize,
     row_scale: Vec<f64>,
     coord_scale: Vec<f64>,
+    /// The coordinates marked `held`, which no step moves.
+    held: Vec<bool>,
 }
 
 impl Scaled<'_> {
@@ -85,6 +91,16 @@ impl Scaled<'_> {
             .map(|k| v[m + k] * self.row_scale[k % m] * self.coord_scale[k / m])
             .collect();
         (r, j)
+    }
+
+    /// `J̃` with the held coordinates' columns zeroed: the Jacobian of the steps.
+    fn steps_jacobian(&self, mut j: Vec<f64>) -> Vec<f64> {
+        for (k, column) in j.chunks_mut(self.rows).enumerate() {
+            if self.held[k] {
+                column.fill(0.0);
+            }
+        }
+        j
     }
 
     /// Gauss–Newton with minimum-norm steps from `q0`: the assembled configuration and the
@@ -101,7 +117,7 @@ impl Scaled<'_> {
             if it == MAX_ITERATIONS || !f0.is_finite() {
                 break;
             }
-            let dx = svd(&j, self.rows, self.cols).solve(&r, RANK_TOL);
+            let dx = svd(&self.steps_jacobian(j), self.rows, self.cols).solve(&r, RANK_TOL);
             let mut t = 1.0;
             let mut step = None;
             for _ in 0..40 {
@@ -136,7 +152,8 @@ impl Scaled<'_> {
             if !f.is_finite() || f == 0.0 || mu > 1e20 {
                 break;
             }
-            let dx = svd(&j, self.rows, self.cols).solve_damped(&r, mu);
+            let dx =
+                svd(&self.steps_jacobian(j.clone()), self.rows, self.cols).solve_damped(&r, mu);
             let qn: Vec<f64> = (0..self.cols)
                 .map(|k| q[k] - self.coord_scale[k] * dx[k])
                 .collect();
@@ -181,8 +198,23 @@ pub fn assemble(model: &mut Model, errors: &mut Vec<Diagnostic>) {
     model.loops.dof = n;
     let m = model.loops.phi.len();
     if m == 0 {
+        for c in &model.coords {
+            if let Some(at) = c.held {
+                errors.push(
+                    Diagnostic::new(
+                        at,
+                        format!(
+                            "`{}` is held for the assembly of closed loops, and this model has none",
+                            c.name
+                        ),
+                    )
+                    .with_hint("`held` keeps a coordinate at its written value while `join` and `constraint` statements are closed; without them, remove it"),
+                );
+            }
+        }
         return;
     }
+    let held: Vec<bool> = model.coords.iter().map(|c| c.held.is_some()).collect();
     let params: Vec<f64> = model.params.iter().map(|p| p.default).collect();
     let length = characteristic_length(model, &params, &written);
     let row_scale: Vec<f64> = (0..m)
@@ -212,6 +244,7 @@ pub fn assemble(model: &mut Model, errors: &mut Vec<Diagnostic>) {
         cols: n,
         row_scale: row_scale.clone(),
         coord_scale: coord_scale.clone(),
+        held,
     };
     let (q, iterations) = match s.assemble(&written) {
         Ok(a) => a,
@@ -329,10 +362,29 @@ fn misses(model: &Model, r: &[f64], row_scale: &[f64], errors: &mut Vec<Diagnost
     {
         open.push(l);
     }
-    let hint = "the loops are assembled from the coordinates' reference values with the default \
-                parameters (Gauss–Newton, minimum-norm steps), and this is as close as they come: \
-                check the lengths and pivot points, or give reference values nearer to a closed \
-                configuration";
+    let held: Vec<&str> = model
+        .coords
+        .iter()
+        .filter(|c| c.held.is_some())
+        .map(|c| c.name.as_str())
+        .collect();
+    let hint = if held.is_empty() {
+        "the loops are assembled from the coordinates' reference values with the default \
+         parameters (Gauss–Newton, minimum-norm steps), and this is as close as they come: \
+         check the lengths and pivot points, or give reference values nearer to a closed \
+         configuration"
+            .to_string()
+    } else {
+        format!(
+            "the loops are assembled from the coordinates' reference values with the default \
+             parameters (Gauss–Newton, minimum-norm steps), {} held at {} written value{}, and \
+             this is as close as they come: check the lengths and pivot points, give reference \
+             values nearer to a closed configuration, or hold fewer coordinates",
+            listing(&held),
+            if held.len() == 1 { "its" } else { "their" },
+            if held.len() == 1 { "" } else { "s" }
+        )
+    };
     for l in open {
         let raw: Vec<f64> = l.rows.clone().map(|i| r[i] / row_scale[i]).collect();
         let t = &l.texts;
@@ -363,7 +415,7 @@ fn misses(model: &Model, r: &[f64], row_scale: &[f64], errors: &mut Vec<Diagnost
                 )
             }
         };
-        errors.push(Diagnostic::new(l.span, message).with_hint(hint));
+        errors.push(Diagnostic::new(l.span, message).with_hint(hint.clone()));
     }
 }
 

@@ -54,6 +54,8 @@ pub struct Quantity {
     pub unit: Unit,
     /// The declared range `in [lo, hi]`, in the quantity's own unit, and where it is written.
     pub range: Option<(f64, f64, Span)>,
+    /// A coordinate's `held` mark (the loops' assembly keeps its written value), and where.
+    pub held: Option<Span>,
     pub doc: String,
 }
 

@@ -53,6 +53,8 @@ pub struct Symbol {
     pub default: f64,
     /// The declared range of a parameter, SI.
     pub range: Option<(f64, f64)>,
+    /// A coordinate's `held` mark: where it is written.
+    pub held: Option<Span>,
     pub span: Span,
 }
 
@@ -543,6 +545,7 @@ impl<'a> Lowerer<'a> {
             doc: q.doc.clone(),
             default,
             range,
+            held: q.held,
             span: q.name.span,
         }
     }

@@ -460,12 +460,14 @@ impl Builder {
                 text: String::new(),
             },
             range: None,
+            held: None,
             doc: String::new(),
         };
         for p in children {
             match p.as_rule() {
                 Rule::ident => q.name = ident(p),
                 Rule::signed_number => q.value = Some((self.number(&p), span(&p))),
+                Rule::held => q.held = Some(span(&p)),
                 Rule::range => {
                     let at = span(&p);
                     let bounds: Vec<Pair<Rule>> = p
