@@ -47,9 +47,23 @@ fn a_linkage_that_stalls_newton_rests_where_its_motion_settles() {
         model
             .constraints(&p, &config, &mut model.scratch(), &mut phi)
             .unwrap();
-        for i in 1..n {
+        assert!(
+            eq.settled,
+            "the equilibrium says it came from the settling run"
+        );
+        for i in 0..n {
             let r = qs[i] - jac[2 * i] * eq.lambda[0] - jac[2 * i + 1] * eq.lambda[1];
-            assert!(r.abs() < 1e-8, "{}: residual {r}", info.coordinates[i].name);
+            // The reported per-coordinate residual is −(Q_static − Φ_qᵀ λ), the pin's included.
+            assert!(
+                (eq.static_residual[i] + r).abs() <= 1e-9 * (1.0 + r.abs()),
+                "{}: reported {} against {}",
+                info.coordinates[i].name,
+                eq.static_residual[i],
+                -r
+            );
+            if i > 0 {
+                assert!(r.abs() < 1e-8, "{}: residual {r}", info.coordinates[i].name);
+            }
         }
         assert!(phi.iter().all(|f| f.abs() < 1e-10), "loop open by {phi:?}");
         // Both tires push.

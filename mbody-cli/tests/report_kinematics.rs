@@ -111,6 +111,22 @@ fn the_flag_gives_the_benchs_sweep_about_the_equilibrium() {
     }
     assert!((drivers[0].as_f64().unwrap() + 2.936197).abs() < 1e-12);
     assert!((drivers[36].as_f64().unwrap() + 3.296197).abs() < 1e-12);
+    // The equilibrium is told as the loop model's: the bordered system, the residual with the
+    // multipliers, the first Newton converged (no settling run).
+    assert_eq!(json["equilibrium_settled"], false);
+    let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    assert!(
+        html.contains("with the closed loops solves"),
+        "the loop equilibrium"
+    );
+    assert!(
+        html.contains("−(Q_static − Φ_qᵀλ) there"),
+        "the loop residual's column"
+    );
+    assert!(
+        html.contains("Linearization with the closed loops"),
+        "the reduced form"
+    );
     let _ = std::fs::remove_dir_all(dir);
 }
 

@@ -163,6 +163,14 @@ pub struct Equilibrium {
     /// The row-scaled constraint residual `max_i |Φ_i| / max_j |(Φ_q)_ij|` (m or rad) at the
     /// solution, at most [`CONSTRAINT_TOL`](crate::constrained::CONSTRAINT_TOL); 0 for a tree model.
     pub constraint_residual: f64,
+    /// The static residual of every coordinate at the solution (SI): `−Q_static` for a tree
+    /// (`∂V/∂q` where the static forces are potentials), `−(Q_static − Φ_qᵀ λ)` with closed
+    /// loops; the pinned coordinates' entries are what holds the pins.
+    pub static_residual: Vec<f64>,
+    /// `true` when the bordered Newton of a loop model stalled from the start and was started
+    /// again from the rest of the damped motion released there (module docs); `history` and
+    /// `iterations` are then those of the second Newton.
+    pub settled: bool,
 }
 
 impl Equilibrium {
@@ -523,6 +531,8 @@ pub fn find_equilibrium<M: Model>(
         lambda: Vec::new(),
         joints: Vec::new(),
         constraint_residual: 0.0,
+        static_residual: g.iter().copied().collect(),
+        settled: false,
     })
 }
 
@@ -603,11 +613,11 @@ fn loop_equilibrium<M: Model>(
             options.max_iter,
         )
     };
-    let sol = match newton(&q_start) {
-        Ok(sol) => sol,
+    let (sol, was_settled) = match newton(&q_start) {
+        Ok(sol) => (sol, false),
         Err(stalled @ AnalysisError::NoConvergence { .. }) => {
             match settled(model, p, &q_start, &u, pinned_idx) {
-                Some(rest) => newton(&rest).map_err(|_| stalled)?,
+                Some(rest) => (newton(&rest).map_err(|_| stalled)?, true),
                 None => return Err(stalled),
             }
         }
@@ -671,5 +681,7 @@ fn loop_equilibrium<M: Model>(
         contacts,
         lambda: sol.lambda,
         constraint_residual: sol.constraint_residual,
+        static_residual: g.iter().copied().collect(),
+        settled: was_settled,
     })
 }

@@ -239,19 +239,43 @@ impl Study {
             "Part 2: equilibrium, linearization, stability".into(),
         )];
         let pinned: Vec<&str> = eq.pinned.iter().map(|p| p.name.as_str()).collect();
-        b.push(Block::Paragraph(format!(
-            "Static equilibrium under gravity (road inputs u = 0) solves g(q) = ∂V/∂q = 0. \
-             Newton–Raphson iterates q ← q − α K⁻¹ g with the tangent stiffness K = ∂²V/∂q² as \
-             Jacobian and a step length α halved until |g| decreases. Pinned at their start \
-             value: {}. Converged in {} iterations to a residual norm {:.3e}.",
-            if pinned.is_empty() {
-                "none".to_string()
-            } else {
-                pinned.join(", ")
-            },
-            eq.iterations,
-            eq.residual
-        )));
+        let pinned = if pinned.is_empty() {
+            "none".to_string()
+        } else {
+            pinned.join(", ")
+        };
+        let loops = !self.info.loops.is_empty();
+        b.push(Block::Paragraph(if loops {
+            format!(
+                "Static equilibrium under gravity (road inputs u = 0) with the closed loops solves \
+                 g(q, λ) = −(Q_static(q) − Φ_qᵀ λ) = 0 and Φ(q) = 0 together, Q_static holding \
+                 every static generalized force (potentials or not) and λ the loops' \
+                 multipliers. Newton–Raphson on the bordered system [K_t Φ_qᵀ; Φ_q 0] [Δq; Δλ] \
+                 = −[g; Φ], K_t = −∂(Q_static − Φ_qᵀ λ)/∂q holding the geometric stiffness \
+                 Σ λ_i ∂²Φ_i/∂q², with a step length α halved until the residual decreases.{} \
+                 Pinned at their start value: {pinned}. Converged in {} iterations to a residual \
+                 norm {:.3e}, the loops closed to {:.1e} (row-scaled, m or rad).",
+                if eq.settled {
+                    " From the assembled reference configuration the first iteration stalled, so \
+                     the model was released there with its dampers and zero inputs, and Newton \
+                     started again from where it came to rest (the iterations below are that \
+                     second Newton's)."
+                } else {
+                    ""
+                },
+                eq.iterations,
+                eq.residual,
+                eq.constraint_residual
+            )
+        } else {
+            format!(
+                "Static equilibrium under gravity (road inputs u = 0) solves g(q) = ∂V/∂q = 0. \
+                 Newton–Raphson iterates q ← q − α K⁻¹ g with the tangent stiffness K = ∂²V/∂q² as \
+                 Jacobian and a step length α halved until |g| decreases. Pinned at their start \
+                 value: {pinned}. Converged in {} iterations to a residual norm {:.3e}.",
+                eq.iterations, eq.residual
+            )
+        }));
         let mut t = Table::new(
             "Newton–Raphson iterations",
             &["iteration", "|g| (N, N m)", "α"],
@@ -267,13 +291,21 @@ impl Study {
         b.push(Block::Table(t));
         let mut t = Table::new(
             "Equilibrium",
-            &["coordinate", "value", "unit", "∂V/∂q there"],
+            &[
+                "coordinate",
+                "value",
+                "unit",
+                if loops {
+                    "−(Q_static − Φ_qᵀλ) there"
+                } else {
+                    "∂V/∂q there"
+                },
+            ],
         );
-        let full = self.linearization.static_forces.iter().map(|f| -f);
         for ((name, v), (g, c)) in names
             .iter()
             .zip(&eq.q)
-            .zip(full.zip(&self.info.coordinates))
+            .zip(eq.static_residual.iter().zip(&self.info.coordinates))
         {
             t.row([
                 name.to_string(),
@@ -302,7 +334,13 @@ impl Study {
             let res: Vec<String> = eq
                 .pinned
                 .iter()
-                .map(|p| format!("∂V/∂{} = {:.2e}", p.name, p.residual))
+                .map(|p| {
+                    if loops {
+                        format!("g_{} = {:.2e}", p.name, p.residual)
+                    } else {
+                        format!("∂V/∂{} = {:.2e}", p.name, p.residual)
+                    }
+                })
                 .collect();
             why += &format!(
                 " Check with the pin released: {} and the residual over all coordinates is \
@@ -329,12 +367,39 @@ impl Study {
             )));
         }
         let lin = &self.linearization;
-        b.push(Block::Paragraph(format!(
-            "Linearization: M δq̈ + C δq̇ + K δq = B_u δu + B_ud δu̇ about the equilibrium, with \
-             M = M(q0), K = ∂²V/∂q²(q0), C = −∂Q/∂q̇. Check: K and −∂Q/∂q differ by {:.1e} \
-             (relative).",
-            lin.stiffness_mismatch
-        )));
+        b.push(Block::Paragraph(match &lin.loops {
+            None => format!(
+                "Linearization: M δq̈ + C δq̇ + K δq = B_u δu + B_ud δu̇ about the equilibrium, \
+                 with M = M(q0), K = ∂²V/∂q²(q0), C = −∂Q/∂q̇. Check: K and −∂Q/∂q differ by \
+                 {:.1e} (relative).",
+                lin.stiffness_mismatch
+            ),
+            Some(map) => format!(
+                "Linearization with the closed loops: M δq̈ + C δq̇ + K δq + Φ_qᵀ δλ = B_u δu + \
+                 B_ud δu̇ and Φ_q δq = 0 about the equilibrium, with M = M(q0), C = −∂Q/∂q̇ and \
+                 K = −∂Q/∂q + Σ λ_i ∂²Φ_i/∂q², the last term the geometric stiffness of the \
+                 loaded joints. The motions that keep the loops closed are δq = N δz over the {} \
+                 independent coordinates ({}), and the analyses below work on M_r = NᵀMN, C_r = \
+                 NᵀCN, K_r = NᵀKN{}. The matrices are shown in every coordinate; the eigenvalues \
+                 are K_r's. Check: ∂²V/∂q² and −∂Q/∂q differ by {:.1e} (relative).",
+                map.independent.len(),
+                map.independent
+                    .iter()
+                    .map(|&i| names[i].as_str())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                if map.asymmetry > mbody_core::linearize::SYMMETRY_TOL {
+                    format!(
+                        " (K_r is not symmetric, by {:.1e} relative: a static force is not a \
+                         potential, so the modes take the general eigenproblem)",
+                        map.asymmetry
+                    )
+                } else {
+                    String::new()
+                },
+                lin.stiffness_mismatch
+            ),
+        }));
         b.push(Block::Table(matrix_table(
             "Stiffness matrix K (SI)",
             names,
@@ -802,6 +867,7 @@ impl Study {
             "equilibrium": eq,
             "equilibrium_residual": self.equilibrium.full_residual,
             "equilibrium_iterations": self.equilibrium.iterations,
+            "equilibrium_settled": self.equilibrium.settled,
             "pinned": self.equilibrium.pinned.iter().map(|p| p.name.as_str()).collect::<Vec<_>>(),
             "stiffness_eigenvalues": self.static_stability.eigenvalues,
             "stable": self.is_stable(),
