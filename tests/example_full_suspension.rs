@@ -257,6 +257,20 @@ fn the_joint_force_it_prints_balances_the_rocker() {
         f[0].hypot(f[1]) > 100.0,
         "the loaded link carries a force: {f:?}"
     );
+    // The nonlinear step runs keep the loop closed, and say by how much.
+    let cases = j["step_response"].as_object().expect("step cases");
+    assert!(!cases.is_empty());
+    for (speed, case) in cases {
+        let r = case["nonlinear"]["constraint_residual"]
+            .as_f64()
+            .unwrap_or_else(|| panic!("{speed} m/s: {}", case["nonlinear"]));
+        assert!((0.0..1e-9).contains(&r), "{speed} m/s: {r}");
+        let said = case["nonlinear"]["validity"].as_str().unwrap();
+        assert!(
+            said.contains(&format!("The loops stay closed to {r:.1e}")),
+            "{said}"
+        );
+    }
 }
 
 #[test]

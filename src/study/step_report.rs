@@ -262,6 +262,16 @@ impl Study {
 
     /// Whether the nonlinear run stayed within its limits, as a sentence.
     pub fn validity_sentence(&self, c: &StepCase, nl: &super::steps::NonlinearRun) -> String {
+        let loops = nl.constraint_residual.map_or(String::new(), |r| {
+            format!(
+                " The loops stay closed to {r:.1e} (the largest row-scaled constraint residual of \
+                 the samples, m or rad)."
+            )
+        });
+        self.validity(c, nl) + &loops
+    }
+
+    fn validity(&self, c: &StepCase, nl: &super::steps::NonlinearRun) -> String {
         let v = sig(c.speed, 4);
         if let Some((t, reason)) = &nl.stopped {
             return format!(
@@ -673,6 +683,7 @@ impl Study {
                     "out_of_range_from": n.first_warning,
                     "validity": self.validity_sentence(c, n),
                     "steps": n.steps,
+                    "constraint_residual": n.constraint_residual,
                 });
             }
             obj.insert(c.speed.to_string(), case);

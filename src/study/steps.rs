@@ -180,6 +180,9 @@ pub struct NonlinearRun {
     /// When and why the run was stopped as diverged ([`divergence_limits`]); `None` when it
     /// reached the end of the grid.
     pub stopped: Option<(f64, Divergence)>,
+    /// The largest row-scaled constraint residual of the run's samples (m or rad,
+    /// [`Simulation::constraint_residual`](crate::core::Simulation)); `None` without loops.
+    pub constraint_residual: Option<f64>,
 }
 
 /// Everything computed for one step case besides its histories.
@@ -622,6 +625,7 @@ fn nonlinear_run<M: Model>(
         first_warning,
         steps: s.stats.steps,
         stopped,
+        constraint_residual: s.constraint_residual.iter().copied().reduce(f64::max),
     };
     Ok((run, h))
 }
