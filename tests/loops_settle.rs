@@ -21,8 +21,10 @@ fn a_linkage_that_stalls_newton_rests_where_its_motion_settles() {
     let info = model.info();
     let n = info.coordinates.len();
     let u = [0.0, 0.0];
-    // The file's soft shock (the bike sinks deep) and a stiff one (it rests near the start).
-    for (free_length, rate) in [(0.26, 8e4), (0.30, 3e5)] {
+    // The file's soft shock (the bike sinks deep), a stiff one (it rests near the start), and a
+    // short soft one whose motion still creeps after the 10 s of the settling run (Newton from
+    // its end converges).
+    for (free_length, rate) in [(0.26, 8e4), (0.30, 3e5), (0.20, 8e4)] {
         let mut p = model.params();
         p.set("L_sh", free_length).unwrap();
         p.set("k_sh", rate).unwrap();
@@ -95,4 +97,32 @@ fn a_linkage_that_stalls_newton_rests_where_its_motion_settles() {
             "L_sh {free_length}: the rest moved by {moved}"
         );
     }
+}
+
+/// Where the first Newton stalls and the settling run cannot be made (an input held away from
+/// zero is no road at rest), the error says both.
+#[test]
+fn a_stall_that_cannot_settle_says_why() {
+    let model = LinkageSinglePivot;
+    let p = model.params();
+    let options = EquilibriumOptions::default()
+        .pin("x_f")
+        .inputs(vec![0.01, 0.0]);
+    let start = written(&model);
+    assert!(bordered_newton(&model, &p, &start, &[0.01, 0.0], &[0], 1e-10, 100).is_err());
+    let e = find_equilibrium(&model, &p, &options).expect_err("no settling with an input held");
+    assert!(
+        matches!(
+            &e,
+            mbody::core::AnalysisError::LoopEquilibriumNotFound { newton, .. }
+                if matches!(**newton, mbody::core::AnalysisError::NoConvergence { .. })
+        ),
+        "{e:?}"
+    );
+    let said = e.to_string();
+    assert!(said.starts_with("equilibrium not found: after"), "{said}");
+    assert!(
+        said.contains("was not released: the inputs are not zero"),
+        "{said}"
+    );
 }

@@ -38,11 +38,12 @@
 //! multipliers are reported as joint forces ([`crate::joints`]). Where that iteration stalls
 //! (a linearized step of a linkage can turn a link by a radian, far off the loop, from a start
 //! that is far from the rest), the model is released from the start with its inputs at zero and
-//! its own dampers, and the iteration starts again where it has come to rest after at most
-//! 10 s (dynamic relaxation, as multibody codes' dynamic equilibrium does it): the rest it then
-//! finds is the one the model's motion reaches from the start, with the pinned coordinates
-//! held at their start values. A model that does not settle (no damping, or still moving) keeps
-//! the first iteration's error.
+//! its own dampers, and the iteration starts again from where the motion is after 10 s
+//! (dynamic relaxation, as multibody codes' dynamic equilibrium does it), at rest or still
+//! creeping towards it: the rest it then finds is the one the model's motion reaches from the
+//! start, with the pinned coordinates held at their start values ([`Equilibrium::settled`]).
+//! Where that fails too, [`AnalysisError::LoopEquilibriumNotFound`] says what the first
+//! iteration and the released motion did.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -549,19 +550,26 @@ const SETTLE_STEPS: usize = 200_000;
 /// Where the model comes to rest when released from `start` with the inputs `u` held, by its
 /// own nonlinear motion with its dampers (dynamic relaxation: the start of a second Newton
 /// iteration where the first stalled); the pinned coordinates put back to their start values.
-/// `None` where the inputs are not all zero (a held input is not a road profile), the run
-/// fails or stops, or the rates at its end exceed [`SETTLED_RATE`].
+/// Also the clause of [`AnalysisError::LoopEquilibriumNotFound`] that describes the end state
+/// when the rates there exceed [`SETTLED_RATE`] (Newton is still tried from it: a slow creep
+/// towards a rest, an overdamped mode, converges from there). `Err`: what went wrong otherwise,
+/// as such a clause: the inputs are not all zero (a held input is not a road profile), or the
+/// run fails or stops.
 fn settled<M: Model>(
     model: &M,
     p: &M::Params,
     start: &[f64],
     u: &[f64],
     pinned: &[usize],
-) -> Option<Vec<f64>> {
+) -> Result<(Vec<f64>, Result<(), String>), String> {
     if u.iter().any(|&v| v != 0.0) {
-        return None;
+        return Err(
+            "was not released: the inputs are not zero (a settling run holds a road \
+                    at rest, not an input held away from zero)"
+                .into(),
+        );
     }
-    let road = RoadInput::new(vec![Profile::Zero; u.len()]).ok()?;
+    let road = RoadInput::new(vec![Profile::Zero; u.len()]).map_err(|e| e.to_string())?;
     let options = SimulationOptions {
         grid: SampleGrid {
             t_end: SETTLE_TIME,
@@ -570,16 +578,34 @@ fn settled<M: Model>(
         max_steps: SETTLE_STEPS,
         ..Default::default()
     };
-    let run = simulate(model, p, start, &vec![0.0; start.len()], &road, &options).ok()?;
-    let last = run.history.len().checked_sub(1)?;
-    if run.outcome != Outcome::Completed || run.history.qd.column(last).amax() > SETTLED_RATE {
-        return None;
+    let run = simulate(model, p, start, &vec![0.0; start.len()], &road, &options)
+        .map_err(|e| format!("could not be followed: {e}"))?;
+    if let Outcome::Stopped { time, reason } = &run.outcome {
+        return Err(format!("was stopped at t = {time:.3} s: {reason}"));
     }
+    let last = run
+        .history
+        .len()
+        .checked_sub(1)
+        .ok_or("was not followed: the run holds no sample")?;
+    let rates = run.history.qd.column(last);
+    let fastest = rates.iamax();
     let mut q: Vec<f64> = run.history.q.column(last).iter().copied().collect();
     for &i in pinned {
         q[i] = start[i];
     }
-    Some(q)
+    let still = if rates[fastest].abs() > SETTLED_RATE {
+        let names = model.info().coordinate_names();
+        Err(format!(
+            "did not come to rest within {SETTLE_TIME} s (at its end `{}` still moves at {:.3e}, \
+             SI, above {SETTLED_RATE:e}: the model may have no rest near its start, a spring \
+             that pulls the linkage through its travel, say, or too little damping)",
+            names[fastest], rates[fastest]
+        ))
+    } else {
+        Ok(())
+    };
+    Ok((q, still))
 }
 
 /// The equilibrium of a model with closed loops: the bordered Newton iteration of
@@ -616,10 +642,18 @@ fn loop_equilibrium<M: Model>(
     let (sol, was_settled) = match newton(&q_start) {
         Ok(sol) => (sol, false),
         Err(stalled @ AnalysisError::NoConvergence { .. }) => {
-            match settled(model, p, &q_start, &u, pinned_idx) {
-                Some(rest) => (newton(&rest).map_err(|_| stalled)?, true),
-                None => return Err(stalled),
-            }
+            let wrap = |settling: String| AnalysisError::LoopEquilibriumNotFound {
+                newton: Box::new(stalled.clone()),
+                settling,
+            };
+            let (rest, still) = settled(model, p, &q_start, &u, pinned_idx).map_err(wrap)?;
+            let again = newton(&rest).map_err(|e| {
+                wrap(match still {
+                    Ok(()) => format!("came to rest, but Newton from there failed too: {e}"),
+                    Err(moving) => format!("{moving}, and Newton from its end failed too: {e}"),
+                })
+            })?;
+            (again, true)
         }
         Err(e) => return Err(e),
     };

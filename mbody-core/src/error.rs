@@ -69,6 +69,16 @@ pub enum AnalysisError {
         /// generalized force.
         dominant: Vec<(String, f64)>,
     },
+    /// The equilibrium of a model with closed loops was not found: the bordered Newton
+    /// iteration stalled from the start, and the damped motion released there did not lead to
+    /// a rest either ([`crate::equilibrium`]'s module docs).
+    LoopEquilibriumNotFound {
+        /// The first Newton iteration's error ([`AnalysisError::NoConvergence`]).
+        newton: Box<AnalysisError>,
+        /// What the motion released from the start did, as a clause ("did not come to rest
+        /// within 10 s: ...").
+        settling: String,
+    },
     /// The residual lies along directions in which the stiffness is zero, so no step can reduce
     /// it: the model has no equilibrium unless those directions are pinned or restrained.
     SingularStiffness {
@@ -212,6 +222,11 @@ impl fmt::Display for AnalysisError {
                  coordinates",
                 list(dominant)
             ),
+            AnalysisError::LoopEquilibriumNotFound { newton, settling } => write!(
+                f,
+                "{newton}; released from the start with its dampers and the inputs held, the \
+                 model {settling}"
+            ),
             AnalysisError::SingularStiffness {
                 residual,
                 dominant,
@@ -302,6 +317,7 @@ impl std::error::Error for AnalysisError {
     fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
         match self {
             AnalysisError::Size(e) => Some(e),
+            AnalysisError::LoopEquilibriumNotFound { newton, .. } => Some(newton.as_ref()),
             _ => None,
         }
     }
