@@ -117,7 +117,9 @@ fn speeds(v: &Value) -> Result<Result<Vec<f64>, String>, Malformed> {
 fn result_of(e: &StudyError) -> &'static str {
     match e {
         StudyError::Analysis(
-            AnalysisError::NoConvergence { .. } | AnalysisError::SingularStiffness { .. },
+            AnalysisError::NoConvergence { .. }
+            | AnalysisError::LoopEquilibriumNotFound { .. }
+            | AnalysisError::SingularStiffness { .. },
         ) => "equilibrium",
         StudyError::Analysis(
             AnalysisError::MassMatrixNotPositiveDefinite { .. }
