@@ -149,7 +149,7 @@ fn check_text(file: &str, dir: &Path, text: &str, format: Format, out: &mut Stdo
 
 /// The warning for a coordinate the loops' assembly moved far from its written value, located
 /// at the coordinate's declaration.
-fn far_move(file: &str, text: &str, far: &mbody_compiler::FarMove) -> String {
+pub fn far_move(file: &str, text: &str, far: &mbody_compiler::FarMove) -> String {
     let (line, col) = mbody_compiler::line_col(text, far.span.start);
     let degrees = if far.unit == "rad" {
         format!(" ({:.0}°)", (far.assembled - far.written).to_degrees())

@@ -255,15 +255,23 @@ pub fn defaults(file: &Path) -> Defaults {
 
 /// Compiles the model file at `path` to the evaluated model: diagnostics and [`Code::Failed`]
 /// where it has errors, [`Code::Usage`] where it cannot be read. `subcommand` names the
-/// messages.
+/// messages. The warnings of `mbody check` (a coordinate the loops' assembly moved far) go to
+/// standard error, so that every subcommand that reads the file says them.
 pub fn load(path: &Path, subcommand: &str) -> Result<mbody_compiler::EvaluatedModel, Code> {
     let file = path.to_string_lossy();
     let text = input::read(path).map_err(|e| {
         error_line(&format!("mbody {subcommand}: {e}"));
         Code::Usage
     })?;
-    match mbody_compiler::EvaluatedModel::compile_in(&text, input::directory(path)) {
-        Ok(m) => Ok(m.with_source(&file)),
+    let checked = mbody_compiler::parse_in(&text, input::directory(path))
+        .and_then(|syntax| mbody_compiler::check(&text, &syntax));
+    match checked {
+        Ok(checked) => {
+            for far in checked.far_assembly_moves() {
+                error_line(&crate::check::far_move(&file, &text, &far));
+            }
+            Ok(checked.evaluated().with_source(&file))
+        }
         Err(errors) => {
             error_line(&diagnostics::human(&file, &text, &errors));
             Err(Code::Failed)

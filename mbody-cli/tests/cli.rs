@@ -586,6 +586,11 @@ fn check_warns_where_the_assembly_moved_a_coordinate_far() {
     }
     // th_rt moved less than half a radian: no warning.
     assert!(!err.contains("`th_rt`"), "{err}");
+    // Every subcommand that reads the file says the same warnings.
+    for args in [vec!["info", rel], vec!["linearize", rel, "--pin", "x_f"]] {
+        let o = mbody(&args);
+        assert_eq!(stderr(&o), err, "{args:?}");
+    }
 }
 
 /// The largest `|Φ_i|` of the evaluated model at its reference configuration (the assembled
