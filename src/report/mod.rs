@@ -10,6 +10,7 @@
 //! * [`plot`]: time-history plots with several series, event markers and shaded intervals;
 //! * [`table`]: tables as aligned terminal text or HTML;
 //! * [`tornado`]: tornado charts of the parameters that move a result most;
+//! * [`sweep_plot`]: plots of a sweep's table (lines, heat maps, scatter panels) and their page;
 //! * [`html`]: a self-contained HTML report (inline SVG and style sheet).
 //!
 //! [`write_figure`] writes one picture as `NAME.svg` and `NAME.png`; [`sig`] formats a number to
@@ -23,6 +24,7 @@ pub mod html;
 pub mod plot;
 pub mod scene;
 pub mod svg;
+pub mod sweep_plot;
 pub mod table;
 pub mod tornado;
 
@@ -30,6 +32,10 @@ pub use drawing::{Configuration, configuration, configuration_svg, mode_shape_sv
 pub use html::{Block, HtmlReport};
 pub use plot::{Interval, Marker, Series, TimePlot};
 pub use svg::{Svg, svg_to_png};
+pub use sweep_plot::{
+    Layout, ResultColumn, SweepCase, SweepFactor, SweepPage, SweepPlotError, SweepSampling,
+    SweepTable,
+};
 pub use table::Table;
 pub use tornado::{Bar, Tornado};
 

@@ -243,6 +243,32 @@ impl Svg {
         );
     }
 
+    /// Opens a group (`<g>`) whose `data-NAME="VALUE"` attributes say what the elements up to
+    /// [`Svg::end_group`] show (a plotted case and its value), for readers of the document.
+    /// Characters of a name other than ASCII letters, digits and `-` become `-`.
+    pub fn group(&mut self, data: &[(&str, String)]) {
+        self.body.push_str("<g");
+        for (name, value) in data {
+            let name: String = name
+                .chars()
+                .map(|c| {
+                    if c.is_ascii_alphanumeric() || c == '-' {
+                        c
+                    } else {
+                        '-'
+                    }
+                })
+                .collect();
+            let _ = write!(self.body, r#" data-{name}="{}""#, escape(value));
+        }
+        self.body.push_str(">\n");
+    }
+
+    /// Closes the group that [`Svg::group`] opened.
+    pub fn end_group(&mut self) {
+        self.body.push_str("</g>\n");
+    }
+
     /// The finished document.
     pub fn finish(&self) -> String {
         format!(
