@@ -77,21 +77,21 @@ const VIRIDIS: [[u8; 3]; 10] = [
 /// The colour of viridis at `t` in `[0, 1]` (clamped), interpolated linearly between its ten
 /// anchors, as `#rrggbb`.
 pub fn viridis(t: f64) -> String {
-    let t = if t.is_finite() {
-        t.clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
+    let c = viridis_rgb(t).map(|c| c.round() as u8);
+    format!("#{:02x}{:02x}{:02x}", c[0], c[1], c[2])
+}
+
+/// Viridis at `t` (clamped to `[0, 1]`, `0` if not finite) as red, green and blue from 0 to
+/// 255 before rounding to whole levels.
+fn viridis_rgb(t: f64) -> [f64; 3] {
+    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 };
     let s = t * (VIRIDIS.len() - 1) as f64;
     let k = (s.floor() as usize).min(VIRIDIS.len() - 2);
     let f = s - k as f64;
-    let c: Vec<u8> = (0..3)
-        .map(|j| {
-            let (a, b) = (f64::from(VIRIDIS[k][j]), f64::from(VIRIDIS[k + 1][j]));
-            (a + f * (b - a)).round() as u8
-        })
-        .collect();
-    format!("#{:02x}{:02x}{:02x}", c[0], c[1], c[2])
+    [0, 1, 2].map(|j| {
+        let (a, b) = (f64::from(VIRIDIS[k][j]), f64::from(VIRIDIS[k + 1][j]));
+        a + f * (b - a)
+    })
 }
 
 /// A factor of the sweep.
@@ -1252,5 +1252,448 @@ fn legend(svg: &mut Svg, x: f64, y: f64, failed: usize, missing: usize) {
             "#222",
             &format!("no value ({missing})"),
         );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::report::svg_to_png;
+    use std::collections::BTreeMap;
+
+    /// A drawn element: its tag, its attributes and the `data-` attributes of the groups
+    /// around it (without the `data-` prefix).
+    struct Element {
+        tag: String,
+        attrs: BTreeMap<String, String>,
+        data: BTreeMap<String, String>,
+    }
+
+    fn unescape(s: &str) -> String {
+        s.replace("&lt;", "<")
+            .replace("&gt;", ">")
+            .replace("&quot;", "\"")
+            .replace("&#39;", "'")
+            .replace("&amp;", "&")
+    }
+
+    fn attributes(tag: &str) -> BTreeMap<String, String> {
+        let mut out = BTreeMap::new();
+        let mut rest = tag;
+        while let Some(eq) = rest.find("=\"") {
+            let name = rest[..eq]
+                .rsplit(' ')
+                .next()
+                .unwrap_or_default()
+                .to_string();
+            let value_start = eq + 2;
+            let end = rest[value_start..].find('"').expect("a closing quote") + value_start;
+            out.insert(name, unescape(&rest[value_start..end]));
+            rest = &rest[end + 1..];
+        }
+        out
+    }
+
+    /// The document's elements in order (its own reader: tags are `<…>`, text is escaped).
+    fn elements(doc: &str) -> Vec<Element> {
+        let mut stack: Vec<BTreeMap<String, String>> = vec![BTreeMap::new()];
+        let mut out = Vec::new();
+        let mut rest = doc;
+        while let Some(start) = rest.find('<') {
+            let end = rest[start..].find('>').expect("a closed tag") + start;
+            let tag = &rest[start + 1..end];
+            rest = &rest[end + 1..];
+            if tag.starts_with("/g") {
+                stack.pop();
+            } else if tag.starts_with("g ") || tag == "g" {
+                let mut data = stack.last().cloned().unwrap_or_default();
+                for (k, v) in attributes(tag) {
+                    if let Some(k) = k.strip_prefix("data-") {
+                        data.insert(k.to_string(), v);
+                    }
+                }
+                stack.push(data);
+            } else if !tag.starts_with('/') {
+                let name = tag.split([' ', '/']).next().unwrap_or_default().to_string();
+                out.push(Element {
+                    tag: name,
+                    attrs: attributes(tag),
+                    data: stack.last().cloned().unwrap_or_default(),
+                });
+            }
+        }
+        assert_eq!(stack.len(), 1, "every group is closed");
+        out
+    }
+
+    fn num(e: &Element, key: &str) -> f64 {
+        e.attrs[key].parse().expect("a number")
+    }
+
+    /// The linear map from screen position back to value, fitted through the first and last
+    /// tick lines whose group holds `key` (among elements `pick` selects).
+    fn inverse(
+        els: &[Element],
+        key: &str,
+        coord: &str,
+        pick: impl Fn(&Element) -> bool,
+    ) -> impl Fn(f64) -> f64 {
+        let ticks: Vec<(f64, f64)> = els
+            .iter()
+            .filter(|e| e.tag == "line" && pick(e))
+            .filter_map(|e| Some((num(e, coord), e.data.get(key)?.parse::<f64>().ok()?)))
+            .collect();
+        assert!(ticks.len() >= 2, "at least two {key} ticks");
+        let ((p0, v0), (p1, v1)) = (ticks[0], ticks[ticks.len() - 1]);
+        move |p| v0 + (p - p0) * (v1 - v0) / (p1 - p0)
+    }
+
+    fn one_factor() -> SweepTable {
+        let n = 7;
+        let cases = (0..n)
+            .map(|i| {
+                let k = 1.0 + 3.0 * i as f64 / (n - 1) as f64;
+                let outcome = match i {
+                    5 => Err("equilibrium not found".to_string()),
+                    3 => Ok(vec![k * k, f64::NAN]),
+                    _ => Ok(vec![k * k, if i == 1 { f64::INFINITY } else { -k }]),
+                };
+                SweepCase {
+                    index: i,
+                    factors: vec![k],
+                    outcome,
+                }
+            })
+            .collect();
+        SweepTable {
+            model: "Test".into(),
+            factors: vec![SweepFactor {
+                name: "k".into(),
+                unit: "N/m".into(),
+                low: 1.0,
+                high: 4.0,
+            }],
+            results: vec![
+                ResultColumn {
+                    name: "y".into(),
+                    unit: "m".into(),
+                },
+                ResultColumn {
+                    name: "z".into(),
+                    unit: "1".into(),
+                },
+            ],
+            sampling: SweepSampling::Grid(vec![n]),
+            design_cases: n,
+            cases,
+        }
+    }
+
+    /// Relative luminance (sRGB, ITU-R BT.709 weights) of channels from 0 to 255.
+    fn luminance(c: [f64; 3]) -> f64 {
+        let lin = |v: f64| {
+            let v = v / 255.0;
+            if v <= 0.04045 {
+                v / 12.92
+            } else {
+                ((v + 0.055) / 1.055).powf(2.4)
+            }
+        };
+        0.2126 * lin(c[0]) + 0.7152 * lin(c[1]) + 0.0722 * lin(c[2])
+    }
+
+    fn hex(h: &str) -> [f64; 3] {
+        [0, 1, 2].map(|j| f64::from(u8::from_str_radix(&h[1 + 2 * j..3 + 2 * j], 16).unwrap()))
+    }
+
+    #[test]
+    fn viridis_rises_in_lightness() {
+        assert_eq!(viridis(0.0), "#440154");
+        assert_eq!(viridis(1.0), "#fde725");
+        assert_eq!(viridis(f64::NAN), "#440154");
+        let l: Vec<f64> = (0..=1000)
+            .map(|k| luminance(viridis_rgb(k as f64 / 1000.0)))
+            .collect();
+        assert!(l.windows(2).all(|w| w[1] > w[0]), "the map rises strictly");
+        // Rounded to whole levels, a step of a hundredth of the range still rises (a step
+        // of one level in one channel can undo a thousandth's rise).
+        let l: Vec<f64> = (0..=100)
+            .map(|k| luminance(hex(&viridis(k as f64 / 100.0))))
+            .collect();
+        assert!(l.windows(2).all(|w| w[1] > w[0]), "the colours rise");
+        assert!(l[100] > 10.0 * l[0]);
+    }
+
+    #[test]
+    fn a_line_plot_draws_each_case_where_its_value_is() {
+        let t = one_factor();
+        assert_eq!(t.layout(), Layout::Lines { factor: 0 });
+        let doc = t.line_plot(0, 0).expect("svg").finish();
+        let els = elements(&doc);
+        let fx = inverse(&els, "tick-x", "x1", |_| true);
+        let fy = inverse(&els, "tick-y", "y1", |_| true);
+        let dots: Vec<&Element> = els
+            .iter()
+            .filter(|e| e.tag == "circle" && e.data.contains_key("value"))
+            .collect();
+        assert_eq!(dots.len(), 6);
+        for d in dots {
+            let case: usize = d.data["case"].parse().unwrap();
+            let c = &t.cases[case];
+            let v = c.outcome.as_ref().unwrap()[0];
+            assert_eq!(d.data["value"].parse::<f64>().unwrap(), v);
+            assert_eq!(d.data["x"].parse::<f64>().unwrap(), c.factors[0]);
+            // Positions are written to 0.01 px over a plot 536 px wide, 270 px high.
+            assert!(
+                (fx(num(d, "cx")) - c.factors[0]).abs() < 0.01 * 3.24 / 536.0,
+                "{case}"
+            );
+            assert!((fy(num(d, "cy")) - v).abs() < 0.01 * 16.9 / 270.0, "{case}");
+        }
+        let failed: Vec<&Element> = els
+            .iter()
+            .filter(|e| e.tag == "line" && e.data.get("failed").is_some())
+            .collect();
+        assert_eq!(failed.len(), 2, "one cross of two lines");
+        assert_eq!(failed[0].data["case"], "5");
+        assert_eq!(failed[0].data["error"], "equilibrium not found");
+        // The line breaks at the failed case: two runs, cases 0-4 and 6 (a single point, so
+        // no polyline).
+        let lines: Vec<&Element> = els.iter().filter(|e| e.tag == "polyline").collect();
+        assert_eq!(lines.len(), 1);
+        assert_eq!(lines[0].attrs["points"].split(' ').count(), 5);
+        assert!(doc.contains("7 cases, 1 failed"));
+    }
+
+    #[test]
+    fn non_finite_values_are_gaps_not_numbers() {
+        let t = one_factor();
+        let doc = t.line_plot(0, 1).expect("svg").finish();
+        assert!(!doc.contains("NaN") && !doc.contains("inf"), "{doc}");
+        let els = elements(&doc);
+        let missing = els
+            .iter()
+            .filter(|e| e.tag == "circle" && e.data.contains_key("missing"))
+            .count();
+        assert_eq!(missing, 2, "the NaN and the infinite value");
+        assert!(doc.contains("2 without a value"));
+        svg_to_png(&doc, 1.0).expect("resvg reads it");
+        let mut s = t.clone();
+        s.sampling = SweepSampling::Samples {
+            kind: "mc".into(),
+            seed: Some(3),
+        };
+        let doc = s.scatter(1).expect("svg").finish();
+        assert!(!doc.contains("NaN") && !doc.contains("inf"));
+        svg_to_png(&doc, 1.0).expect("resvg reads it");
+    }
+
+    fn two_factors(failing: &[usize]) -> SweepTable {
+        let (nx, ny) = (4, 3);
+        let cases = (0..nx * ny)
+            .map(|i| {
+                let (kx, ky) = (i % nx, i / nx);
+                let (x, y) = (10.0 * kx as f64 / 3.0, -1.0 + ky as f64);
+                let v = (x - 4.0).powi(2) + 5.0 * y;
+                SweepCase {
+                    index: i,
+                    factors: vec![x, y],
+                    outcome: if failing.contains(&i) {
+                        Err(format!("case {i} failed"))
+                    } else {
+                        Ok(vec![v])
+                    },
+                }
+            })
+            .collect();
+        SweepTable {
+            model: "Grid".into(),
+            factors: vec![
+                SweepFactor {
+                    name: "a".into(),
+                    unit: "kg".into(),
+                    low: 0.0,
+                    high: 10.0,
+                },
+                SweepFactor {
+                    name: "b".into(),
+                    unit: "m".into(),
+                    low: -1.0,
+                    high: 1.0,
+                },
+            ],
+            results: vec![ResultColumn {
+                name: "v".into(),
+                unit: "J".into(),
+            }],
+            sampling: SweepSampling::Grid(vec![nx, ny]),
+            design_cases: nx * ny,
+            cases,
+        }
+    }
+
+    #[test]
+    fn heat_map_cells_sit_on_their_levels_coloured_in_value_order() {
+        let t = two_factors(&[2, 7]);
+        assert_eq!(t.layout(), Layout::HeatMap { x: 0, y: 1 });
+        let doc = t.heat_map(0, 1, 0).expect("svg").finish();
+        let els = elements(&doc);
+        let fx = inverse(&els, "tick-x", "x1", |_| true);
+        let fy = inverse(&els, "tick-y", "y1", |_| true);
+        let cells: Vec<&Element> = els
+            .iter()
+            .filter(|e| e.tag == "rect" && e.data.contains_key("case"))
+            .collect();
+        assert_eq!(cells.len(), 12);
+        for c in &cells {
+            let case = &t.cases[c.data["case"].parse::<usize>().unwrap()];
+            let (cx, cy) = (
+                num(c, "x") + num(c, "width") / 2.0,
+                num(c, "y") + num(c, "height") / 2.0,
+            );
+            assert!((fx(cx) - case.factors[0]).abs() < 0.02 * 13.33 / 440.0);
+            assert!((fy(cy) - case.factors[1]).abs() < 0.02 * 3.0 / 314.0);
+        }
+        let mut coloured: Vec<(f64, String)> = cells
+            .iter()
+            .filter_map(|c| Some((c.data.get("value")?.parse().ok()?, c.attrs["fill"].clone())))
+            .collect();
+        assert_eq!(coloured.len(), 10);
+        coloured.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let lum: Vec<f64> = coloured.iter().map(|c| luminance(hex(&c.1))).collect();
+        assert!(lum.windows(2).all(|w| w[1] > w[0]), "lighter is larger");
+        assert_eq!(coloured[0].1, "#440154");
+        assert_eq!(coloured[9].1, "#fde725");
+        let failed = cells
+            .iter()
+            .filter(|c| c.data.contains_key("failed"))
+            .count();
+        assert_eq!(failed, t.failed());
+        // The colour bar's ticks lie within the values' range and map linearly.
+        let bar = inverse(&els, "tick-colour", "y1", |_| true);
+        let top = els
+            .iter()
+            .filter(|e| e.tag == "rect" && e.attrs["fill"] == "#fde725" && e.data.is_empty())
+            .count();
+        assert_eq!(
+            top, 0,
+            "the bar's bands are band centres, never the end colour"
+        );
+        // The bar's top (y = 52) is the largest value, to the 0.01 px of the written ticks.
+        let span = coloured[9].0 - coloured[0].0;
+        assert!((bar(52.0) - coloured[9].0).abs() < 0.01 * span / 314.0);
+        assert!((bar(366.0) - coloured[0].0).abs() < 0.01 * span / 314.0);
+        assert!(doc.contains("12 cases, 2 failed"));
+    }
+
+    #[test]
+    fn a_scatter_has_a_panel_per_factor() {
+        let mut t = two_factors(&[4]);
+        t.sampling = SweepSampling::Samples {
+            kind: "sobol".into(),
+            seed: Some(1),
+        };
+        assert_eq!(t.layout(), Layout::Scatter);
+        let doc = t.scatter(0).expect("svg").finish();
+        let els = elements(&doc);
+        for (j, f) in t.factors.iter().enumerate() {
+            let in_panel = |e: &Element| e.data.get("panel") == Some(&f.name);
+            let fx = inverse(&els, "tick-x", "x1", in_panel);
+            let fy = inverse(&els, "tick-y", "y1", in_panel);
+            let dots: Vec<&Element> = els
+                .iter()
+                .filter(|e| e.tag == "circle" && in_panel(e) && e.data.contains_key("value"))
+                .collect();
+            assert_eq!(dots.len(), 11);
+            for d in dots {
+                let case = &t.cases[d.data["case"].parse::<usize>().unwrap()];
+                let v = case.outcome.as_ref().unwrap()[0];
+                assert!((fx(num(d, "cx")) - case.factors[j]).abs() < 1e-4 * 10.0);
+                assert!((fy(num(d, "cy")) - v).abs() < 1e-4 * 30.0);
+            }
+            let crosses = els
+                .iter()
+                .filter(|e| e.tag == "line" && in_panel(e) && e.data.contains_key("failed"))
+                .count();
+            assert_eq!(crosses, 2);
+        }
+    }
+
+    #[test]
+    fn selection_names_what_exists() {
+        let t = one_factor();
+        let e = t.select(Some(&["w".to_string()])).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "no result column `w` in this table; its result columns are y, z"
+        );
+        let mut wide = t.clone();
+        wide.results = (0..20)
+            .map(|k| ResultColumn {
+                name: format!("r{k}"),
+                unit: String::new(),
+            })
+            .collect();
+        for c in &mut wide.cases {
+            if let Ok(v) = &mut c.outcome {
+                *v = (0..20)
+                    .map(|k| if k == 19 { f64::NAN } else { k as f64 })
+                    .collect();
+            }
+        }
+        let s = wide.select(None).expect("a selection");
+        assert_eq!(s.columns, (0..MAX_RESULTS).collect::<Vec<_>>());
+        assert_eq!(s.left_out, ["r16", "r17", "r18"]);
+        assert_eq!(s.without_values, ["r19"]);
+        assert!(matches!(
+            wide.select(Some(&["r19".to_string()])),
+            Err(SweepPlotError::NoValues { .. })
+        ));
+        let page = wide.page(None).expect("a page");
+        assert_eq!(page.figures.len(), MAX_RESULTS);
+        assert!(page.html.contains("left out: r16, r17, r18"));
+        let mut failed = t;
+        for c in &mut failed.cases {
+            c.outcome = Err("no equilibrium".into());
+        }
+        let e = failed.page(None).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "no result column holds a number: 7 of the table's 7 cases failed (the first: no \
+             equilibrium)"
+        );
+    }
+
+    #[test]
+    fn the_page_counts_cases_and_lists_failures() {
+        let t = two_factors(&[2, 7, 11]);
+        let page = t.page(None).expect("a page");
+        assert_eq!(page.figures.len(), 1);
+        assert_eq!(page.figures[0].name, "v");
+        let html = &page.html;
+        assert!(
+            html.contains("<td>failed</td><td class=\"num\">3</td>"),
+            "{html}"
+        );
+        assert!(html.contains("<td>in the design</td><td class=\"num\">12</td>"));
+        assert!(html.contains("A full-factorial grid of 4 × 3 levels (12 cases)"));
+        assert!(html.contains("<td>case 7 failed</td>"));
+        assert!(html.contains("Heat maps of each result over a and b."));
+        let png = svg_to_png(&page.figures[0].svg.finish(), 1.0).expect("a PNG");
+        assert_eq!(&png[1..4], b"PNG");
+    }
+
+    #[test]
+    fn an_inconsistent_table_is_an_error() {
+        let mut t = two_factors(&[]);
+        t.sampling = SweepSampling::Grid(vec![4, 4]);
+        assert!(matches!(t.validate(), Err(SweepPlotError::Inconsistent(_))));
+        let mut t = two_factors(&[]);
+        t.cases[0].factors.pop();
+        assert!(t.page(None).is_err());
+        let mut t = two_factors(&[]);
+        t.factors[0].high = f64::NAN;
+        assert!(t.heat_map(0, 1, 0).is_err());
+        assert!(two_factors(&[]).heat_map(0, 0, 0).is_err());
     }
 }
