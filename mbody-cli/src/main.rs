@@ -2,7 +2,7 @@
 //!
 //! `main` reads the subcommand's name and hands the rest of the command line to its module, one
 //! module per subcommand ([`check`], [`codegen`], [`report`], [`info`],
-//! [`linearize`], [`sweep`], [`sensitivity`], [`serve`]), each with its options, help text and
+//! [`linearize`], [`sweep`], [`plot`], [`sensitivity`], [`serve`]), each with its options, help text and
 //! run; [`table`] holds the files of a sweep's table;
 //! [`exit`] holds the exit codes and the output streams, [`input`] the reading of a model file,
 //! [`diagnostics`] the two forms of a model's errors, [`arrays`] the named arrays that
@@ -21,6 +21,7 @@ mod mat;
 mod npz;
 #[cfg(feature = "parquet")]
 mod parquet_table;
+mod plot;
 mod report;
 mod sensitivity;
 mod serve;
@@ -86,6 +87,12 @@ const SUBCOMMANDS: &[Subcommand] = &[
         summary: sweep::SUMMARY,
         help: sweep::HELP,
         run: |p, out| subcommand(sweep::Options::parse(p), sweep::HELP, out, sweep::run),
+    },
+    Subcommand {
+        name: "plot",
+        summary: plot::SUMMARY,
+        help: plot::HELP,
+        run: |p, out| subcommand(plot::Options::parse(p), plot::HELP, out, plot::run),
     },
     Subcommand {
         name: "sensitivity",
