@@ -27,7 +27,8 @@
 //! hold its case index and its values in shortest round-trip form (`data-case`, `data-x`,
 //! `data-y`, `data-value`, `data-failed`), and each tick a group with its value (`data-tick-x`,
 //! `data-tick-y`, `data-tick-colour`), so a reader can map the drawing back to the numbers.
-//! Non-finite values are never drawn as numbers. [`SweepTable::page`] assembles the plots of
+//! The whole plot is a group whose `data-result` names its result column. Non-finite values
+//! are never drawn as numbers. [`SweepTable::page`] assembles the plots of
 //! the chosen result columns (by default every column that holds a number, at most
 //! [`MAX_RESULTS`]) into a self-contained HTML page, with the design and the count of cases and
 //! failures in its header and the failed cases listed.
@@ -84,7 +85,11 @@ pub fn viridis(t: f64) -> String {
 /// Viridis at `t` (clamped to `[0, 1]`, `0` if not finite) as red, green and blue from 0 to
 /// 255 before rounding to whole levels.
 fn viridis_rgb(t: f64) -> [f64; 3] {
-    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 };
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     let s = t * (VIRIDIS.len() - 1) as f64;
     let k = (s.floor() as usize).min(VIRIDIS.len() - 2);
     let f = s - k as f64;
@@ -642,6 +647,7 @@ impl SweepTable {
             .filter(|c| c.outcome.as_ref().is_ok_and(|v| !v[result].is_finite()))
             .count();
         let mut svg = Svg::new(width, height);
+        svg.group(&[("result", r.name.clone())]);
         svg.text(
             width / 2.0,
             20.0,
@@ -708,6 +714,7 @@ impl SweepTable {
             svg.end_group();
         }
         legend(&mut svg, width - right - 150.0, top + 14.0, failed, missing);
+        svg.end_group();
         Ok(svg)
     }
 
@@ -788,6 +795,7 @@ impl SweepTable {
             .filter(|c| c.outcome.as_ref().is_ok_and(|v| !v[result].is_finite()))
             .count();
         let mut svg = Svg::new(width, height);
+        svg.group(&[("result", r.name.clone())]);
         svg.text(
             width / 2.0,
             20.0,
@@ -931,6 +939,7 @@ impl SweepTable {
                 &format!("no value ({missing})"),
             );
         }
+        svg.end_group();
         Ok(svg)
     }
 
@@ -958,6 +967,7 @@ impl SweepTable {
         });
         let (y0, y1) = padded(finite_range(finite).unwrap_or((0.0, 1.0)), 0.06);
         let mut svg = Svg::new(width, height);
+        svg.group(&[("result", r.name.clone())]);
         svg.text(
             width / 2.0,
             20.0,
@@ -1033,6 +1043,7 @@ impl SweepTable {
             }
             svg.end_group();
         }
+        svg.end_group();
         Ok(svg)
     }
 
