@@ -355,17 +355,37 @@ fn cross(svg: &mut Svg, x: f64, y: f64, r: f64, colour: &str) {
     svg.line(x - r, y + r, x + r, y - r, &s);
 }
 
-/// The grid lines, tick labels, frame and axis labels of a plot area.
-fn frame(svg: &mut Svg, xa: &Axis, ya: &Axis, x_label: &str, y_label: &str, small: bool) {
+/// How a plot area's frame is drawn.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Frame {
+    /// Grid lines across the area, full-size labels.
+    Grid,
+    /// Grid lines across a small panel, small labels.
+    Panel,
+    /// Tick marks outside the area only (over a heat map's cells), full-size labels.
+    Marks,
+}
+
+/// The grid lines (or tick marks), tick labels, frame and axis labels of a plot area.
+fn frame(svg: &mut Svg, xa: &Axis, ya: &Axis, x_label: &str, y_label: &str, kind: Frame) {
+    let small = kind == Frame::Panel;
     let (top, bottom) = (ya.p1.min(ya.p0), ya.p1.max(ya.p0));
     let (left, right) = (xa.p0.min(xa.p1), xa.p0.max(xa.p1));
-    let grid = Style::stroke("#dddddd", 1.0);
+    let (grid, marks) = if kind == Frame::Marks {
+        (Style::stroke("#444", 1.0), true)
+    } else {
+        (Style::stroke("#dddddd", 1.0), false)
+    };
     let font = if small { 10.0 } else { 11.0 };
     let (xt, xstep) = xa.ticks(if small { 4 } else { 7 });
     for t in xt {
         svg.group(&[("tick-x", data(t))]);
         let x = xa.at(t);
-        svg.line(x, top, x, bottom, &grid);
+        if marks {
+            svg.line(x, bottom, x, bottom + 4.0, &grid);
+        } else {
+            svg.line(x, top, x, bottom, &grid);
+        }
         let text = tick_label(t, xstep);
         svg.text(x, bottom + 14.0, font, Anchor::Middle, "#333", &text);
         svg.end_group();
@@ -374,9 +394,14 @@ fn frame(svg: &mut Svg, xa: &Axis, ya: &Axis, x_label: &str, y_label: &str, smal
     for t in yt {
         svg.group(&[("tick-y", data(t))]);
         let y = ya.at(t);
-        svg.line(left, y, right, y, &grid);
+        if marks {
+            svg.line(left - 4.0, y, left, y, &grid);
+        } else {
+            svg.line(left, y, right, y, &grid);
+        }
         let text = tick_label(t, ystep);
-        svg.text(left - 5.0, y + 4.0, font, Anchor::End, "#333", &text);
+        let gap = if marks { 7.0 } else { 5.0 };
+        svg.text(left - gap, y + 4.0, font, Anchor::End, "#333", &text);
         svg.end_group();
     }
     svg.rect(
@@ -670,7 +695,7 @@ impl SweepTable {
             &ya,
             &label(&f.name, &f.unit),
             &label(&r.name, &r.unit),
-            false,
+            Frame::Grid,
         );
         let pts: Vec<(f64, f64)> = order
             .iter()
@@ -871,7 +896,7 @@ impl SweepTable {
             &ya,
             &label(&fx.name, &fx.unit),
             &label(&fy.name, &fy.unit),
-            false,
+            Frame::Marks,
         );
         // The colour bar: 64 bands from c0 (bottom) to c1 (top), with its own nice ticks.
         let (bx, bw) = (width - right + 22.0, 16.0);
@@ -1006,7 +1031,7 @@ impl SweepTable {
                 &ya,
                 &label(&f.name, &f.unit),
                 &label(&r.name, &r.unit),
-                true,
+                Frame::Panel,
             );
             for c in &cases {
                 let x = c.factors[j];
