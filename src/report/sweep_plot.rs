@@ -1488,7 +1488,7 @@ mod tests {
         }
         let failed: Vec<&Element> = els
             .iter()
-            .filter(|e| e.tag == "line" && e.data.get("failed").is_some())
+            .filter(|e| e.tag == "line" && e.data.contains_key("failed"))
             .collect();
         assert_eq!(failed.len(), 2, "one cross of two lines");
         assert_eq!(failed[0].data["case"], "5");
