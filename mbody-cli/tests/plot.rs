@@ -318,6 +318,21 @@ fn a_one_factor_grid_is_lines_through_the_table() {
     let html = read(&dir.join("s.html"));
     assert_eq!(failed_shown(&html), 3);
     assert!(html.contains("Line plots of each result against k_s."));
+    // The failed cases are listed with their factor values and errors, as the table has them.
+    for i in table.failed() {
+        let row = &table.rows[&i];
+        let error = row["error"]
+            .replace('&', "&amp;")
+            .replace('<', "&lt;")
+            .replace('>', "&gt;")
+            .replace('"', "&quot;")
+            .replace('\'', "&#39;");
+        let listed = format!(
+            "<tr><td class=\"num\">{i}</td><td class=\"num\">{}</td><td>{error}</td></tr>",
+            row["k_s [N/m]"]
+        );
+        assert!(html.contains(&listed), "{listed}");
+    }
     let figs = figures(&html);
     let names: Vec<&str> = figs.keys().map(String::as_str).collect();
     assert_eq!(

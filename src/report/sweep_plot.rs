@@ -35,11 +35,11 @@
 
 use std::fmt;
 
+use super::ReportError;
 use super::html::{Block, HtmlReport};
 use super::plot::{PALETTE, nice_ticks, tick_label};
 use super::svg::{Anchor, Style, Svg};
 use super::table::Table;
-use super::{ReportError, sig};
 
 /// The most result columns that [`SweepTable::page`] plots when none are named.
 pub const MAX_RESULTS: usize = 16;
@@ -1072,19 +1072,13 @@ impl SweepTable {
         Ok(svg)
     }
 
-    /// A sentence on the design: its sampling, size and factors with their ranges.
+    /// A sentence on the design: its sampling, size and factors with their ranges (numbers in
+    /// the shortest form that reads back as the same value, as the table writes them).
     fn design_sentence(&self) -> String {
         let factors: Vec<String> = self
             .factors
             .iter()
-            .map(|f| {
-                format!(
-                    "{} from {} to {}",
-                    label(&f.name, &f.unit),
-                    sig(f.low, 6),
-                    sig(f.high, 6)
-                )
-            })
+            .map(|f| format!("{} from {} to {}", label(&f.name, &f.unit), f.low, f.high))
             .collect();
         let over = factors.join(", ");
         match &self.sampling {
@@ -1243,7 +1237,7 @@ impl SweepTable {
                 .take(MAX_FAILURES_LISTED)
             {
                 let mut row = vec![c.index.to_string()];
-                row.extend(c.factors.iter().map(|&v| sig(v, 6)));
+                row.extend(c.factors.iter().map(|&v| v.to_string()));
                 row.push(c.outcome.as_ref().err().cloned().unwrap_or_default());
                 t.row(row);
             }
