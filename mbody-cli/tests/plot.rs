@@ -499,8 +499,19 @@ fn samples_and_grids_of_three_factors_are_scatter_panels() {
     let html = read(&dir.join("fb.html"));
     assert_eq!(failed_shown(&html), table.failed().len());
     assert!(html.contains("Scatter plots of each result against each factor."));
+    // The four-bar has one degree of freedom: the columns of modes 2 and 3 are empty in every
+    // row, and the page plots the others and says so.
+    let empty: Vec<&str> = ["mode_2_hz", "mode_2_zeta", "mode_3_hz", "mode_3_zeta"]
+        .into_iter()
+        .filter(|c| table.rows.keys().all(|&i| table.value(i, c).is_none()))
+        .collect();
+    assert_eq!(empty.len(), 4);
+    assert!(html.contains(&format!("No case has a value in {}", empty.join(", "))));
     let figs = figures(&html);
-    assert!(!figs.is_empty());
+    assert_eq!(
+        figs.keys().collect::<Vec<_>>(),
+        ["mode_1_hz", "mode_1_zeta"]
+    );
     for (result, els) in &figs {
         for f in ["a", "b", "d"] {
             check_points(els, &table, f, result, Some(f));
