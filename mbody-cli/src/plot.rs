@@ -308,7 +308,10 @@ fn read(path: &Path) -> Result<SweepTable, PlotError> {
         .chain(factors.iter().map(|f| f.name.as_str()))
         .chain(["error"])
         .collect();
-    if names.len() < nf + 2 || names[..nf + 2] != expected_start[..] || design_cases == 0 {
+    if design_cases == 0 {
+        return Err(not_ours("its design has no case".into()));
+    }
+    if names.len() < nf + 2 || names[..nf + 2] != expected_start[..] {
         return Err(not_ours(format!(
             "its columns start `{}`, a sweep's start with `{}`",
             names
