@@ -1617,6 +1617,32 @@ mod tests {
     }
 
     #[test]
+    fn heat_map_gaps_are_marked_and_absent_cells_counted() {
+        let mut t = two_factors(&[3]);
+        t.cases[5].outcome = Ok(vec![f64::NAN]);
+        t.cases.retain(|c| c.index != 8 && c.index != 9);
+        let doc = t.heat_map(0, 1, 0).expect("svg").finish();
+        assert!(!doc.contains("NaN"));
+        let els = elements(&doc);
+        let cases: Vec<usize> = els
+            .iter()
+            .filter(|e| e.tag == "rect" && e.data.contains_key("case"))
+            .map(|e| e.data["case"].parse().unwrap())
+            .collect();
+        assert_eq!(cases, [0, 1, 2, 3, 4, 5, 6, 7, 10, 11]);
+        let marked = |key: &str| {
+            els.iter()
+                .filter(|e| e.tag == "rect" && e.data.contains_key(key))
+                .map(|e| e.data["case"].clone())
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(marked("failed"), ["3"]);
+        assert_eq!(marked("missing"), ["5"]);
+        assert!(doc.contains("10 cases, 1 failed, 1 without a value, 2 not in the table"));
+        svg_to_png(&doc, 1.0).expect("resvg reads it");
+    }
+
+    #[test]
     fn a_scatter_has_a_panel_per_factor() {
         let mut t = two_factors(&[4]);
         t.sampling = SweepSampling::Samples {
