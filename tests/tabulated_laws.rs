@@ -495,6 +495,8 @@ fn call<M: ParameterDerivatives>(
         Function::ForcesDqd => model.forces_dqd(p, s, sc, o).map(|()| None),
         Function::ForcesDu => model.forces_du(p, s, sc, o).map(|()| None),
         Function::ForcesDud => model.forces_dud(p, s, sc, o).map(|()| None),
+        Function::LinearDamping => model.linear_damping(p, s, sc, o).map(|()| None),
+        Function::LinearForcesDud => model.linear_forces_dud(p, s, sc, o).map(|()| None),
         Function::KineticEnergy => model.kinetic_energy(p, s, sc).map(Some),
         Function::PotentialEnergy => model.potential_energy(p, s, sc).map(Some),
         Function::Dissipation => model.dissipation(p, s, sc).map(Some),

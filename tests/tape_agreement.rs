@@ -129,6 +129,8 @@ fn call<M: ParameterDerivatives>(
         Function::ForcesDqd => model.forces_dqd(p, s, scratch, o).map(|()| None),
         Function::ForcesDu => model.forces_du(p, s, scratch, o).map(|()| None),
         Function::ForcesDud => model.forces_dud(p, s, scratch, o).map(|()| None),
+        Function::LinearDamping => model.linear_damping(p, s, scratch, o).map(|()| None),
+        Function::LinearForcesDud => model.linear_forces_dud(p, s, scratch, o).map(|()| None),
         Function::KineticEnergy => model.kinetic_energy(p, s, scratch).map(Some),
         Function::PotentialEnergy => model.potential_energy(p, s, scratch).map(Some),
         Function::Dissipation => model.dissipation(p, s, scratch).map(Some),

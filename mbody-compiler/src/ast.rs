@@ -158,6 +158,13 @@ pub enum ElementKind {
         measure: Measure,
         law: Damping,
     },
+    /// `friction name measure force N creep V`: the force `N tanh(ẋ / V)` opposing the measure's
+    /// rate, `creep` optional.
+    Friction {
+        measure: Measure,
+        force: Expr,
+        creep: Option<Expr>,
+    },
     Ring {
         a: Ident,
         b: Ident,

@@ -113,6 +113,12 @@ impl Differentiator {
                         g.div(one, den)
                     }
                     Fun::Exp => n,
+                    // sech² a = 1 − tanh² a, finite for every a.
+                    Fun::Tanh => {
+                        let one = g.num(1.0);
+                        let t2 = g.powi(n, 2);
+                        g.sub(one, t2)
+                    }
                     Fun::Ln => {
                         let one = g.num(1.0);
                         g.div(one, a)
@@ -190,6 +196,7 @@ mod tests {
                 Fun::Tan,
                 Fun::Sqrt,
                 Fun::Exp,
+                Fun::Tanh,
                 Fun::Ln,
                 Fun::Abs,
             ] {

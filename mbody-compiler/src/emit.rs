@@ -221,6 +221,7 @@ impl Emitter<'_> {
                     Fun::Tan => quote! { f64::tan(#x) },
                     Fun::Sqrt => quote! { f64::sqrt(#x) },
                     Fun::Exp => quote! { f64::exp(#x) },
+                    Fun::Tanh => quote! { f64::tanh(#x) },
                     Fun::Ln => quote! { f64::ln(#x) },
                     Fun::Abs => quote! { f64::abs(#x) },
                     Fun::Step => quote! { (if #x > 0.0f64 { 1.0f64 } else { 0.0f64 }) },

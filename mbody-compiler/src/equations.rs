@@ -25,6 +25,15 @@
 //! differentiate that measure on the same graph (a deflection reads no rates: its rate is
 //! `δ̇ = ∂δ/∂q q̇ + ∂δ/∂u u̇`).
 //!
+//! A friction element on a measure `s` adds `−f ∂s/∂q` with `f = max(N, 0) tanh(ṡ / V)` to `Q`
+//! and nothing to `V`; its dissipated power `f ṡ` enters the dissipation output as `½ f ṡ` (the
+//! power being `2 D` for every term). `∂Q/∂q̇` holds its steep `−max(N, 0) sech²(ṡ/V)/V ∂s/∂qᵀ
+//! ∂s/∂q` for the simulation's Newton iteration. The linear analyses leave friction out: at rest
+//! its force is zero (`tanh 0 = 0`, so `Q` at rest, `∂Q/∂q` and `∂Q/∂u` at rest and the tangent
+//! stiffness hold none of it), and the damping `C = −∂Q/∂q̇` and `B_ud = ∂Q/∂u̇` that they take at
+//! rest are those of the forces without the friction elements (their `N/V` would lock every
+//! small motion that moves a friction measure).
+//!
 //! For sensitivities, with `C = −∂Q/∂q̇` at rest (`q̇ = 0`, `u̇ = 0`) and `K` the tangent
 //! stiffness, the parameter derivatives `∂M/∂p_k`, `∂Q_static/∂p_k`, `∂K/∂p_k`, `∂C/∂p_k` for
 //! every parameter, and the directional derivatives along `q̇` (the rate leaves stand for the
@@ -50,6 +59,10 @@ pub struct Equations {
     pub forces_dqd: Vec<Id>,
     pub forces_du: Vec<Id>,
     pub forces_dud: Vec<Id>,
+    /// `C = −∂Q/∂q̇` and `B_ud = ∂Q/∂u̇` at rest with the friction elements left out: the linear
+    /// analyses' damping and input-rate matrices.
+    pub linear_damping: Vec<Id>,
+    pub linear_forces_dud: Vec<Id>,
     pub kinetic: Id,
     pub potential: Id,
     pub dissipation: Id,
@@ -160,6 +173,8 @@ pub fn derive(m: &mut Model) -> Equations {
     let mut q_terms: Vec<Vec<Id>> = inertial;
     // The same forces with every contact closed, for the static residual.
     let mut smooth_terms: Vec<Vec<Id>> = vec![Vec::new(); n];
+    // The friction elements' share of Q, which the linear analyses leave out.
+    let mut friction_terms: Vec<Vec<Id>> = vec![Vec::new(); n];
     let mut deflections = Vec::new();
     let (mut laws, mut energies, mut powers) = (Vec::new(), Vec::new(), Vec::new());
     for t in &m.terms {
@@ -195,6 +210,16 @@ pub fn derive(m: &mut Model) -> Equations {
                     q_terms[i].push(g.neg(fq));
                     let fq = g.mul(l.force, dx);
                     smooth_terms[i].push(g.neg(fq));
+                }
+            }
+            TermKind::Friction(fr) => {
+                d_terms.push(fr.dissipation);
+                for (i, &qi) in q.iter().enumerate() {
+                    let dx = d.diff(g, fr.measure, qi);
+                    let fq = g.mul(fr.force, dx);
+                    let t = g.neg(fq);
+                    q_terms[i].push(t);
+                    friction_terms[i].push(t);
                 }
             }
             TermKind::Generalized(j, f) => {
@@ -240,6 +265,22 @@ pub fn derive(m: &mut Model) -> Equations {
     let forces_dqd = jac(g, d, &r);
     let forces_du = jac(g, d, &u);
     let forces_dud = jac(g, d, &ud);
+    let friction: Vec<Id> = friction_terms.into_iter().map(|t| g.sum(t)).collect();
+    // The rate Jacobians at rest less the friction's share (zero where there is no friction).
+    let without_friction =
+        |g: &mut Graph, d: &mut crate::diff::Differentiator, full: &[Id], vars: &[Id]| {
+            let mut out = Vec::with_capacity(full.len());
+            for (k, &v) in vars.iter().enumerate() {
+                for (i, &fi) in friction.iter().enumerate() {
+                    let df = d.diff(g, fi, v);
+                    let e = g.sub(full[i + k * n], df);
+                    out.push(g.substitute(e, &at_rest));
+                }
+            }
+            out
+        };
+    let linear_forces_dqd = without_friction(g, d, &forces_dqd, &r);
+    let linear_forces_dud = without_friction(g, d, &forces_dud, &ud);
 
     let grad: Vec<Id> = q.iter().map(|&qi| d.diff(g, potential, qi)).collect();
     let mut stiffness = vec![g.num(0.0); n * n];
@@ -273,13 +314,7 @@ pub fn derive(m: &mut Model) -> Equations {
         }
         out
     };
-    let damping: Vec<Id> = forces_dqd
-        .iter()
-        .map(|&c| {
-            let c = g.substitute(c, &at_rest);
-            g.neg(c)
-        })
-        .collect();
+    let damping: Vec<Id> = linear_forces_dqd.iter().map(|&c| g.neg(c)).collect();
     let mass_dp = dp(g, d, &mass);
     let static_forces_dp = dp(g, d, &static_forces);
     let stiffness_dp = dp(g, d, &stiffness);
@@ -316,6 +351,8 @@ pub fn derive(m: &mut Model) -> Equations {
         forces_dqd,
         forces_du,
         forces_dud,
+        linear_damping: damping.clone(),
+        linear_forces_dud,
         kinetic,
         potential,
         dissipation,

@@ -491,6 +491,8 @@ impl Model for EvaluatedModel {
         forces_dqd => ForcesDqd,
         forces_du => ForcesDu,
         forces_dud => ForcesDud,
+        linear_damping => LinearDamping,
+        linear_forces_dud => LinearForcesDud,
         stiffness => Stiffness,
         points => Points,
         contact_deflections => ContactDeflections,

@@ -6,8 +6,8 @@
 //! Every function also takes the parameters `p`; array outputs are written into `out`, matrices
 //! column-major (entry `(i, j)` of an `r × c` matrix at `i + j r`). With `n` coordinates, `m`
 //! inputs, `P` points, `C` contacts and `r` constraint equations of closed loops the output
-//! lengths are `n²` (M, ∂Q/∂q, ∂Q/∂q̇, K, the geometric stiffness), `n` (Q, Q at rest), `n m`
-//! (∂Q/∂u, ∂Q/∂u̇), `2 P` (points), `C` (contact deflections), `C n` and `C m` (their Jacobians), `3 C` (the contact laws), `r` (Φ, the velocity product),
+//! lengths are `n²` (M, ∂Q/∂q, ∂Q/∂q̇, the linear damping C, K, the geometric stiffness), `n` (Q,
+//! Q at rest), `n m` (∂Q/∂u, ∂Q/∂u̇ and its linear share at rest), `2 P` (points), `C` (contact deflections), `C n` and `C m` (their Jacobians), `3 C` (the contact laws), `r` (Φ, the velocity product),
 //! `r n` (Φ_q) and 1 (the energies and the dissipation function). A tree model has `r = 0`.
 //! The parameter derivatives of the `P` parameters are `n² P` (∂M/∂p, ∂K/∂p, ∂C/∂p) and
 //! `n P` (∂Q_static/∂p), parameter slowest; the directional derivatives of M, K and C along a
@@ -65,6 +65,11 @@ pub enum Function {
     ForcesDu,
     /// `∂Q/∂u̇`, `n × m`.
     ForcesDud,
+    /// `C = −∂Q/∂q̇` at rest with the friction elements left out, `n × n`: the linear analyses'
+    /// damping.
+    LinearDamping,
+    /// `∂Q/∂u̇` at rest with the friction elements left out, `n × m`.
+    LinearForcesDud,
     /// Kinetic energy `T(q, q̇)`.
     KineticEnergy,
     /// Potential energy `V(t, q, u)`.
@@ -134,7 +139,7 @@ const STATIC_ARGS: &[Arg] = &[Arg::T, Arg::Q, Arg::U];
 const RATE_ARGS: &[Arg] = &[Arg::T, Arg::Q, Arg::Qd, Arg::U];
 
 /// The table, in the order of [`Function::ALL`].
-const SPECS: [Spec; 32] = [
+const SPECS: [Spec; 34] = [
     Spec {
         name: "mass_matrix",
         args: &[Arg::Q],
@@ -182,6 +187,20 @@ const SPECS: [Spec; 32] = [
         args: ALL_ARGS,
         scalar: false,
         outputs: |e| &e.forces_dud,
+        derivative: false,
+    },
+    Spec {
+        name: "linear_damping",
+        args: STATIC_ARGS,
+        scalar: false,
+        outputs: |e| &e.linear_damping,
+        derivative: false,
+    },
+    Spec {
+        name: "linear_forces_dud",
+        args: STATIC_ARGS,
+        scalar: false,
+        outputs: |e| &e.linear_forces_dud,
         derivative: false,
     },
     Spec {
@@ -363,7 +382,7 @@ const SPECS: [Spec; 32] = [
 
 impl Function {
     /// Every function, in the order of the table.
-    pub const ALL: [Function; 32] = [
+    pub const ALL: [Function; 34] = [
         Function::MassMatrix,
         Function::Forces,
         Function::StaticForces,
@@ -371,6 +390,8 @@ impl Function {
         Function::ForcesDqd,
         Function::ForcesDu,
         Function::ForcesDud,
+        Function::LinearDamping,
+        Function::LinearForcesDud,
         Function::KineticEnergy,
         Function::PotentialEnergy,
         Function::Dissipation,

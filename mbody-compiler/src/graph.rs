@@ -25,6 +25,8 @@ pub enum Fun {
     Sqrt,
     Exp,
     Ln,
+    /// The hyperbolic tangent: the regularized sign of a friction element.
+    Tanh,
     Abs,
     /// −1, 0 or 1.
     Sign,
@@ -386,6 +388,7 @@ pub fn apply(f: Fun, x: f64) -> f64 {
         Fun::Tan => x.tan(),
         Fun::Sqrt => x.sqrt(),
         Fun::Exp => x.exp(),
+        Fun::Tanh => x.tanh(),
         Fun::Ln => x.ln(),
         Fun::Abs => x.abs(),
         Fun::Sign => {

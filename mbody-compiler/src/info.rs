@@ -178,7 +178,7 @@ impl Info {
         for t in &m.terms {
             let kind = match &t.kind {
                 TermKind::Potential(_) | TermKind::Law(_) => "V",
-                TermKind::Dissipation(_) => "D",
+                TermKind::Dissipation(_) | TermKind::Friction(_) => "D",
                 TermKind::Generalized(..) => "Q",
             };
             energy_terms.push(EnergyTerm {

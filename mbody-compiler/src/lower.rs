@@ -105,13 +105,29 @@ pub struct LawTerm {
     pub unilateral: bool,
 }
 
+/// A friction element on a measure `x`: the force `f = max(N, 0) tanh(ẋ / V)` opposing `ẋ`
+/// (generalized force `−f ∂x/∂q`, no potential) and its dissipated power `f ẋ ≥ 0`, recorded as
+/// `dissipation = ½ f ẋ` so that, as for every other term, the power is twice the dissipation
+/// function.
+#[derive(Debug, Clone)]
+pub struct FrictionTerm {
+    pub measure: Id,
+    pub force: Id,
+    pub dissipation: Id,
+}
+
 #[derive(Debug, Clone)]
 pub enum TermKind {
     Potential(Id),
     Dissipation(Id),
     Law(LawTerm),
+    Friction(FrictionTerm),
     Generalized(usize, Id),
 }
+
+/// The creep rate of a friction element that names none, in SI units of its measure per second
+/// (1 mm/s for a length, 0.001 rad/s for an angle).
+pub const DEFAULT_CREEP: f64 = 1e-3;
 
 #[derive(Debug, Clone)]
 pub struct Term {
@@ -395,6 +411,7 @@ const BUILTINS: &[&str] = &[
     "sin",
     "cos",
     "tan",
+    "tanh",
     "sqrt",
     "exp",
     "ln",
@@ -1899,6 +1916,22 @@ impl<'a> Lowerer<'a> {
                     TermKind::Dissipation(d),
                 )
             }
+            ElementKind::Friction {
+                measure,
+                force,
+                creep,
+            } => {
+                let (x, dim, text) = self.measure(measure)?;
+                let (f, diss, formula) = self.friction(x, dim, &text, force, creep.as_ref())?;
+                (
+                    formula,
+                    TermKind::Friction(FrictionTerm {
+                        measure: x,
+                        force: f,
+                        dissipation: diss,
+                    }),
+                )
+            }
             ElementKind::Ring { a, b, k, ra, rb } => {
                 let ga = self.body_ref(a)?;
                 let gb = self.body_ref(b)?;
@@ -2004,6 +2037,104 @@ impl<'a> Lowerer<'a> {
             formula,
             kind,
         })
+    }
+
+    /// A friction element's force `max(N, 0) tanh(ẋ / V)` on the measure `x` (its dimension
+    /// `dim`, its text `text`), its dissipation function `½ f ẋ` and its formula. The magnitude
+    /// `N` is a force (a torque for an angle) of parameters and coordinates; one that reads no
+    /// coordinate, input or time must not be negative at the default parameters. The creep rate
+    /// `V` is a rate of the measure of parameters and numbers only, positive at the defaults;
+    /// [`DEFAULT_CREEP`] where none is written.
+    fn friction(
+        &mut self,
+        x: Id,
+        dim: Dim,
+        text: &str,
+        force: &Expr,
+        creep: Option<&Expr>,
+    ) -> Option<(Id, Id, String)> {
+        let n = self.check(force, Dim::ENERGY.div(dim), "a friction force's magnitude");
+        let rate_dim = dim.div(Dim::TIME);
+        let v = match creep {
+            Some(c) => self.check(c, rate_dim, "a friction element's creep rate"),
+            None => Some(self.g.num(DEFAULT_CREEP)),
+        };
+        let (n, v) = (n?, v?);
+        let params: Vec<f64> = self.params.iter().map(|p| p.default).collect();
+        let env = Env {
+            params,
+            ..Env::default()
+        };
+        let moving = |node: Node| {
+            matches!(
+                node,
+                Node::Coord(_) | Node::Rate(_) | Node::Input(_) | Node::InputRate(_) | Node::Time
+            )
+        };
+        if !self.g.depends_on(n, moving) {
+            let value = self.g.eval(&[n], &env)[0];
+            if value.is_nan() || value < 0.0 {
+                self.errors.push(
+                    Diagnostic::new(
+                        force.span,
+                        format!(
+                            "a friction force's magnitude must not be negative; this one is {value:e} (SI) at the default parameters"
+                        ),
+                    )
+                    .with_hint("write the magnitude N ≥ 0 of the force: its direction is always against the motion"),
+                );
+                return None;
+            }
+        }
+        if let Some(c) = creep {
+            if self.g.depends_on(v, moving) {
+                self.errors.push(
+                    Diagnostic::new(
+                        c.span,
+                        "a friction element's creep rate must be a constant: parameters and numbers only",
+                    )
+                    .with_hint("write the rate below which the friction grows from zero, such as `creep 1 [mm/s]`"),
+                );
+                return None;
+            }
+            let value = self.g.eval(&[v], &env)[0];
+            if value.is_nan() || value <= 0.0 {
+                self.errors.push(
+                    Diagnostic::new(
+                        c.span,
+                        format!(
+                            "a friction element's creep rate must be positive; this one is {value:e} (SI) at the default parameters"
+                        ),
+                    )
+                    .with_hint("write the small rate below which the friction grows from zero, such as `creep 1 [mm/s]`"),
+                );
+                return None;
+            }
+        }
+        let xd = rate(
+            &mut self.g,
+            &mut self.d,
+            x,
+            self.coords.len(),
+            self.inputs.len(),
+        );
+        let zero = self.g.num(0.0);
+        let magnitude = self.g.call2(Fun2::Max, n, zero);
+        let z = self.g.div(xd, v);
+        let sign = self.g.call(Fun::Tanh, z);
+        let f = self.g.mul(magnitude, sign);
+        let p = self.g.mul(f, xd);
+        let half = self.g.num(0.5);
+        let diss = self.g.mul(half, p);
+        let creep_text = creep.map_or_else(
+            || format!("{DEFAULT_CREEP} (SI, the default)"),
+            |c| self.src(c.span),
+        );
+        let formula = format!(
+            "friction F = max(N, 0) tanh(v / V) against v = d/dt {text}, N = {}, V = {creep_text}; power F v = 2 D; left out of the linear analyses",
+            self.src(force.span)
+        );
+        Some((f, diss, formula))
     }
 
     /// A force law and its energy, with `defl` bound to `defl_id` and `defl_rate` to `rate_id`.
@@ -2511,7 +2642,7 @@ impl<'a> Lowerer<'a> {
             return self.table_call(i, f, &vals, args, span);
         }
         let arity = match f.name.as_str() {
-            "sin" | "cos" | "tan" | "sqrt" | "exp" | "ln" | "abs" | "norm" | "rate" => 1,
+            "sin" | "cos" | "tan" | "tanh" | "sqrt" | "exp" | "ln" | "abs" | "norm" | "rate" => 1,
             "atan2" | "min" | "max" | "dot" | "cross" | "rot" => 2,
             _ => {
                 let mut d = Diagnostic::new(f.span, format!("unknown function `{}`", f.name))
@@ -2537,7 +2668,7 @@ impl<'a> Lowerer<'a> {
         }
         let name = f.name.as_str();
         match (name, vals.as_slice()) {
-            ("sin" | "cos" | "tan" | "exp" | "ln", [Val::S(x, d)]) => {
+            ("sin" | "cos" | "tan" | "tanh" | "exp" | "ln", [Val::S(x, d)]) => {
                 if d.is_some_and(|d| d != Dim::NONE) {
                     self.err(
                         args[0].span,
@@ -2552,6 +2683,7 @@ impl<'a> Lowerer<'a> {
                     "sin" => Fun::Sin,
                     "cos" => Fun::Cos,
                     "tan" => Fun::Tan,
+                    "tanh" => Fun::Tanh,
                     "exp" => Fun::Exp,
                     _ => Fun::Ln,
                 };

@@ -121,6 +121,7 @@ fn rule_name(r: Rule) -> String {
         Rule::rest => "`rest`".into(),
         Rule::force => "`force`".into(),
         Rule::energy => "`energy`".into(),
+        Rule::creep => "`creep`".into(),
         Rule::unit_op => "`*` or `/`".into(),
         Rule::range => "a range `in [lo, hi]`".into(),
         Rule::join_to | Rule::join_along => "`to` or `along`".into(),
@@ -151,6 +152,7 @@ const STATEMENTS: &[Rule] = &[
     Rule::kw_spring,
     Rule::kw_torsion,
     Rule::kw_damper,
+    Rule::kw_friction,
     Rule::kw_ring,
     Rule::kw_contact,
     Rule::kw_table,
@@ -255,6 +257,7 @@ const STATEMENT_WORDS: &[&str] = &[
     "spring",
     "torsion",
     "damper",
+    "friction",
     "ring",
     "contact",
     "table",
@@ -578,6 +581,7 @@ impl Builder {
         let mut exprs = Vec::new();
         let mut measure = None;
         let (mut k, mut c, mut rest, mut force, mut energy) = (None, None, None, None, None);
+        let mut creep = None;
         let mut table = None;
         for p in children {
             match p.as_rule() {
@@ -595,9 +599,15 @@ impl Builder {
                     let e = parts(p).pop().map(|e| self.expr(e));
                     measure = e.map(Measure::On);
                 }
-                Rule::stiffness | Rule::damping | Rule::rest | Rule::force | Rule::energy => {
+                Rule::stiffness
+                | Rule::damping
+                | Rule::rest
+                | Rule::force
+                | Rule::energy
+                | Rule::creep => {
                     let slot = match p.as_rule() {
                         Rule::stiffness => &mut k,
+                        Rule::creep => &mut creep,
                         Rule::damping => &mut c,
                         Rule::rest => &mut rest,
                         Rule::force => &mut force,
@@ -638,6 +648,11 @@ impl Builder {
                     (None, Some(t)) => Damping::Table(t),
                     _ => return None,
                 },
+            },
+            Rule::friction_decl => ElementKind::Friction {
+                measure: measure?,
+                force: force?,
+                creep,
             },
             Rule::ring_decl => {
                 let mut ids = idents.into_iter();

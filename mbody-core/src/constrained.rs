@@ -392,7 +392,7 @@ pub struct ReducedLinearization {
     pub mass: DMatrix<f64>,
     /// `K_r = Nᵀ (−Q_q + G(λ)) N`, with the geometric stiffness of the preloaded joints.
     pub stiffness: DMatrix<f64>,
-    /// `C_r = −Nᵀ Q_q̇ N`.
+    /// `C_r = Nᵀ C N`, `C` = [`Model::linear_damping`] (`−Q_q̇` at rest without friction).
     pub damping: DMatrix<f64>,
 }
 
@@ -428,8 +428,8 @@ impl ReducedLinearization {
             &mut buf,
         )?;
         let g = DMatrix::from_column_slice(n, n, &buf);
-        model.forces_dqd(p, &full, &mut scratch, &mut buf)?;
-        let c = -DMatrix::from_column_slice(n, n, &buf);
+        model.linear_damping(p, &full, &mut scratch, &mut buf)?;
+        let c = DMatrix::from_column_slice(n, n, &buf);
         let nt = basis.transpose();
         Ok(ReducedLinearization {
             mass: &nt * m * &basis,

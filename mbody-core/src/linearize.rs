@@ -8,6 +8,14 @@
 //! M = M(q0),  K = ∂²V/∂q²(q0),  C = −∂Q/∂q̇,  B_u = ∂Q/∂u,  B_ud = ∂Q/∂u̇
 //! ```
 //!
+//! **Friction.** A friction element's force `N tanh(ṡ / V)` ([`Model::linear_damping`]) is zero
+//! at rest, so it is in none of `K`, `B_u` and the static forces; its rate Jacobian `N/V` at
+//! rest, a damper steep enough to lock every small motion that moves `s`, is left out of `C` and
+//! `B_ud`: the linear model is that of the model without its friction elements. Friction of a
+//! Coulomb type has no linearization about rest that a small amplitude would justify (the
+//! equivalent viscous damping of harmonic balance, `4N / (π ω a)`, grows without bound as the
+//! amplitude `a` falls), so the linear answers are those of the frictionless model, and say so.
+//!
 //! (`M(q) q̈` has no first-order term because `q̈ = 0` at equilibrium). `K` is the generated
 //! tangent stiffness. For forces that come from `V` and from a Rayleigh function quadratic in
 //! the rates, `K = −∂Q/∂q` at `q̇ = 0`, `u̇ = 0`; [`Linearization::stiffness_mismatch`] reports
@@ -189,6 +197,43 @@ fn balancing_multipliers<M: Model>(
     Ok(l.iter().zip(&scale).map(|(l, s)| l / s).collect())
 }
 
+/// The linear analyses' damping `C` ([`Model::linear_damping`], `inputs` false) or input-rate
+/// matrix `B_ud` ([`Model::linear_forces_dud`], `inputs` true) at `s`, every entry finite.
+fn linear_rate_matrix<M: Model>(
+    model: &M,
+    p: &M::Params,
+    inputs: bool,
+    s: &State,
+    scratch: &mut M::Scratch,
+) -> Result<DMatrix<f64>, AnalysisError> {
+    let info = model.info();
+    let n = info.coordinates.len();
+    let (cols, what, symbol) = if inputs {
+        (&info.inputs, "dQ/dud entry", "B_ud")
+    } else {
+        (&info.coordinates, "damping entry", "C")
+    };
+    let mut out = vec![0.0; n * cols.len()];
+    if inputs {
+        model.linear_forces_dud(p, s, scratch, &mut out)?;
+    } else {
+        model.linear_damping(p, s, scratch, &mut out)?;
+    }
+    if let Some(k) = out.iter().position(|v| !v.is_finite()) {
+        let (i, j) = (k % n.max(1), k / n.max(1));
+        return Err(AnalysisError::NotFinite {
+            what,
+            name: format!(
+                "{symbol}[{i},{j}] ({}, {})",
+                info.coordinates[i].name, cols[j].name
+            ),
+            index: k,
+            value: out[k],
+        });
+    }
+    Ok(DMatrix::from_vec(n, cols.len(), out))
+}
+
 /// [`linearize`] with the multipliers of the loops given (`None`: those that balance the
 /// static forces best).
 fn linearize_with<M: Model>(
@@ -213,9 +258,9 @@ fn linearize_with<M: Model>(
     let stiffness = evaluate::stiffness(model, p, &s, &mut scratch)?;
     let mut jac = |w| evaluate::force_jacobian(model, p, w, &s, &mut scratch);
     let dq = jac(ForceJacobian::Q)?;
-    let damping = -jac(ForceJacobian::Qd)?;
     let b_u = jac(ForceJacobian::U)?;
-    let b_ud = jac(ForceJacobian::Ud)?;
+    let damping = linear_rate_matrix(model, p, false, &s, &mut scratch)?;
+    let b_ud = linear_rate_matrix(model, p, true, &s, &mut scratch)?;
     let static_forces = evaluate::forces(model, p, &s, &mut scratch)?
         .iter()
         .copied()

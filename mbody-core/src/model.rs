@@ -10,9 +10,11 @@
 //! where `M = ∂²T/∂q̇²` is the mass matrix and `Q` collects every generalized force: gravity,
 //! springs, dampers, contacts and the velocity-product (centripetal and Coriolis) inertia terms.
 //! The generated code also gives `∂Q/∂q`, `∂Q/∂q̇`, `∂Q/∂u`, `∂Q/∂u̇`, the energies `T`, `V`, the
-//! Rayleigh dissipation function `D`, the tangent stiffness `∂²V/∂q²`, and the deflections `δ`
+//! dissipation function `D` (the dissipated power is `2 D`), the tangent stiffness `∂²V/∂q²`, and the deflections `δ`
 //! of the unilateral contacts with their Jacobians `∂δ/∂q`, `∂δ/∂u` and their laws. A contact
-//! only pushes: its force is `max(0, F(δ, δ̇))` while `δ > 0` and zero otherwise.
+//! only pushes: its force is `max(0, F(δ, δ̇))` while `δ > 0` and zero otherwise. A friction
+//! element's force `N tanh(ṡ / V)` is zero at rest; the linear analyses take the damping and the
+//! input-rate matrix at rest without it ([`Model::linear_damping`], [`Model::linear_forces_dud`]).
 //!
 //! A model with closed kinematic loops has `r` scleronomic constraint equations `Φ(q) = 0`
 //! besides, and the equations of motion, with the multipliers `λ` (one per equation),
@@ -525,6 +527,39 @@ pub trait Model: Send + Sync {
         scratch: &mut Self::Scratch,
         out: &mut [f64],
     ) -> Result<(), SizeError>;
+
+    /// The damping `C = −∂Q/∂q̇` at rest (`q̇ = 0`, `u̇ = 0`) that the linear analyses take,
+    /// `n x n`: that of the forces without the model's friction elements, whose `N/V` at rest
+    /// would lock every small motion (see [`Model::linear_forces_dud`]). Reads `t, q, u`. The
+    /// default is that of a model without friction: `−∂Q/∂q̇` of [`Model::forces_dqd`] at rest.
+    fn linear_damping(
+        &self,
+        p: &Self::Params,
+        s: &State,
+        scratch: &mut Self::Scratch,
+        out: &mut [f64],
+    ) -> Result<(), SizeError> {
+        let qd = vec![0.0; s.q.len()];
+        let ud = vec![0.0; s.u.len()];
+        self.forces_dqd(p, &State::new(s.t, s.q, &qd, s.u, &ud), scratch, out)?;
+        out.iter_mut().for_each(|c| *c = -*c);
+        Ok(())
+    }
+
+    /// `B_ud = ∂Q/∂u̇` at rest that the linear analyses take, `n x m`: that of the forces without
+    /// the friction elements, as [`Model::linear_damping`]. Reads `t, q, u`. The default is that
+    /// of a model without friction: [`Model::forces_dud`] at rest.
+    fn linear_forces_dud(
+        &self,
+        p: &Self::Params,
+        s: &State,
+        scratch: &mut Self::Scratch,
+        out: &mut [f64],
+    ) -> Result<(), SizeError> {
+        let qd = vec![0.0; s.q.len()];
+        let ud = vec![0.0; s.u.len()];
+        self.forces_dud(p, &State::new(s.t, s.q, &qd, s.u, &ud), scratch, out)
+    }
 
     /// Kinetic energy `T`. Reads `q, qd`.
     fn kinetic_energy(
