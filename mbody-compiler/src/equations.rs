@@ -217,9 +217,7 @@ pub fn derive(m: &mut Model) -> Equations {
                 for (i, &qi) in q.iter().enumerate() {
                     let dx = d.diff(g, fr.measure, qi);
                     let fq = g.mul(fr.force, dx);
-                    let t = g.neg(fq);
-                    q_terms[i].push(t);
-                    friction_terms[i].push(t);
+                    friction_terms[i].push(g.neg(fq));
                 }
             }
             TermKind::Generalized(j, f) => {
@@ -238,7 +236,16 @@ pub fn derive(m: &mut Model) -> Equations {
         q_terms[i].push(g.neg(dd));
         smooth_terms[i].push(g.neg(dd));
     }
-    let forces: Vec<Id> = q_terms.into_iter().map(|t| g.sum(t)).collect();
+    // Q less its friction, and Q (the same node where there is no friction).
+    let linear_forces: Vec<Id> = q_terms.into_iter().map(|t| g.sum(t)).collect();
+    let forces: Vec<Id> = linear_forces
+        .iter()
+        .zip(friction_terms)
+        .map(|(&l, t)| {
+            let f = g.sum(t);
+            g.add(l, f)
+        })
+        .collect();
     let zero = g.num(0.0);
     let at_rest: Vec<(Id, Id)> = r.iter().chain(&ud).map(|&v| (v, zero)).collect();
     let static_forces: Vec<Id> = smooth_terms
@@ -265,22 +272,19 @@ pub fn derive(m: &mut Model) -> Equations {
     let forces_dqd = jac(g, d, &r);
     let forces_du = jac(g, d, &u);
     let forces_dud = jac(g, d, &ud);
-    let friction: Vec<Id> = friction_terms.into_iter().map(|t| g.sum(t)).collect();
-    // The rate Jacobians at rest less the friction's share (zero where there is no friction).
-    let without_friction =
-        |g: &mut Graph, d: &mut crate::diff::Differentiator, full: &[Id], vars: &[Id]| {
-            let mut out = Vec::with_capacity(full.len());
-            for (k, &v) in vars.iter().enumerate() {
-                for (i, &fi) in friction.iter().enumerate() {
-                    let df = d.diff(g, fi, v);
-                    let e = g.sub(full[i + k * n], df);
-                    out.push(g.substitute(e, &at_rest));
-                }
+    // The rate Jacobians at rest of Q less its friction.
+    let at_rest_jac = |g: &mut Graph, d: &mut crate::diff::Differentiator, vars: &[Id]| {
+        let mut out = Vec::with_capacity(n * vars.len());
+        for &v in vars {
+            for &f in &linear_forces {
+                let df = d.diff(g, f, v);
+                out.push(g.substitute(df, &at_rest));
             }
-            out
-        };
-    let linear_forces_dqd = without_friction(g, d, &forces_dqd, &r);
-    let linear_forces_dud = without_friction(g, d, &forces_dud, &ud);
+        }
+        out
+    };
+    let linear_forces_dqd = at_rest_jac(g, d, &r);
+    let linear_forces_dud = at_rest_jac(g, d, &ud);
 
     let grad: Vec<Id> = q.iter().map(|&qi| d.diff(g, potential, qi)).collect();
     let mut stiffness = vec![g.num(0.0); n * n];
