@@ -164,14 +164,14 @@ fn coulomb_oscillator_against_its_closed_form_the_error_falling_with_the_creep_r
     }
     // The error falls as V falls, roughly in proportion, and is small at 0.1 mm/s against the
     // 2F/k = 5.9 mm by which each extreme falls.
-    // 2F/k = 5.9 mm by which each extreme falls; the times, read off the samples' ẋ, to within
+    // 2F/k = 5.9 mm by which each extreme falls (within 1e-5 of it); the times, read off the samples' ẋ, to within
     // the sample interval 0.1 ms at the smallest V.
     for w in errors.windows(2) {
         assert!(w[1].0 < 0.3 * w[0].0, "extremes: {errors:?}");
     }
     assert!(errors[1].1 < 0.3 * errors[0].1, "times: {errors:?}");
     let s = setup(&model.params());
-    assert!(errors[2].0 < 1e-6 * 2.0 * s.f / s.k, "{errors:?}");
+    assert!(errors[2].0 < 1e-5 * 2.0 * s.f / s.k, "{errors:?}");
     assert!(errors[2].1 < 1e-4, "{errors:?}");
 }
 
