@@ -29,8 +29,11 @@ pub const NOTES: [&str; 6] = [
      each tire at its hub's current position along the road, so that the swingarms' fore-aft \
      travel and the frame's pitch move where the tires meet it; the linear model at the fixed \
      offsets (the front hub, the rear a wheelbase behind). The suspension springs are linear \
-     with Table 3's tangent stiffness and linear dampers (measured curves and the Ostrad's \
-     elastomer friction need tabulated force laws, not available yet).",
+     with Table 3's tangent stiffness; the Radical's dampers are linear (its measured curves are \
+     figures only), the Ostrad's elastomers damp by friction, 0.05 (front) and 0.15 (rear) \
+     times the spring force with its preload (Table 2), regularized as tanh(v / 1 mm/s). The \
+     linear analyses leave friction out (it would lock the suspension), so the Ostrad's linear \
+     suspension is undamped; the nonlinear model has it.",
     "Linear: the model linearized at its equilibrium, exact for the road's piecewise-linear \
      interpolant every 1 ms; its \
      tire law is not clamped, so its 'lift-off' time is the time the tire would have to pull. \
