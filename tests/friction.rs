@@ -16,7 +16,7 @@
 //! - Bad input: located errors.
 
 use mbody::core::{
-    EquilibriumOptions, Jump, Model, Parameters, Side, SampleGrid, Simulation, SimulationOptions,
+    EquilibriumOptions, Jump, Model, Parameters, SampleGrid, Side, Simulation, SimulationOptions,
     State, TimeInput, find_equilibrium, linearize, simulate,
 };
 use mbody_compiler::EvaluatedModel;
@@ -296,7 +296,10 @@ fn a_slowly_driven_block_sticks_and_slips() {
     let fastest = (0..h.len())
         .map(|k| h.qd[(0, k)].abs())
         .fold(0.0_f64, f64::max);
-    assert!(fastest > 0.5 * speed && fastest > 100.0 * creep, "{fastest}");
+    assert!(
+        fastest > 0.5 * speed && fastest > 100.0 * creep,
+        "{fastest}"
+    );
 }
 
 /// The text without its friction element.
@@ -391,7 +394,12 @@ fn back_ends_agree_and_jacobians_are_the_law_s_derivatives() {
         let force_at = |xd: f64, bd: f64| {
             let mut o = [0.0];
             model
-                .forces(&p, &State::new(0.3, &[x], &[xd], &[b], &[bd]), &mut (), &mut o)
+                .forces(
+                    &p,
+                    &State::new(0.3, &[x], &[xd], &[b], &[bd]),
+                    &mut (),
+                    &mut o,
+                )
                 .unwrap();
             o[0]
         };
@@ -403,7 +411,10 @@ fn back_ends_agree_and_jacobians_are_the_law_s_derivatives() {
         assert!((dqd[0] - fd).abs() < 1e-6 * fd.abs().max(c), "{dqd:?} {fd}");
         assert!((tdqd[0] - dqd[0]).abs() < 1e-12 * dqd[0].abs());
         let fd = (force_at(xd, bd + h) - force_at(xd, bd - h)) / (2.0 * h);
-        assert!((dud[0] - fd).abs() < 1e-6 * fd.abs().max(1.0), "{dud:?} {fd}");
+        assert!(
+            (dud[0] - fd).abs() < 1e-6 * fd.abs().max(1.0),
+            "{dud:?} {fd}"
+        );
         // The linear analyses' matrices read no rates and hold no friction.
         let (mut cl, mut bl, mut tcl) = ([0.0], [0.0], [0.0]);
         model.linear_damping(&p, &st, &mut (), &mut cl).unwrap();
@@ -416,10 +427,7 @@ fn back_ends_agree_and_jacobians_are_the_law_s_derivatives() {
 /// A friction magnitude that would be negative acts as zero (no force along the motion).
 #[test]
 fn a_negative_magnitude_acts_as_none() {
-    let text = SOURCE.replace(
-        FRICTION_LINE,
-        "friction floor on x force k * x creep V_c\n",
-    );
+    let text = SOURCE.replace(FRICTION_LINE, "friction floor on x force k * x creep V_c\n");
     let tape = EvaluatedModel::compile(&text).expect("compiles");
     let p = tape.params();
     let mut sc = tape.scratch();
@@ -429,7 +437,10 @@ fn a_negative_magnitude_acts_as_none() {
     assert!((f[0] - 10.0).abs() < 1e-12, "{f:?}");
     let st = State::new(0.0, &[0.01], &[0.5], &[0.0], &[0.0]);
     tape.forces(&p, &st, &mut sc, &mut f).unwrap();
-    assert!((f[0] + 10.0 + 10.0 * (0.5f64 / 1e-3).tanh()).abs() < 1e-9, "{f:?}");
+    assert!(
+        (f[0] + 10.0 + 10.0 * (0.5f64 / 1e-3).tanh()).abs() < 1e-9,
+        "{f:?}"
+    );
 }
 
 /// Bad input: located errors that say what is wrong and what would be right.

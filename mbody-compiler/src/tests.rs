@@ -1096,17 +1096,47 @@ fn constraint_derivatives_match_differences() {
 /// its creep rate a positive constant rate of the measure. Random edits never panic.
 #[test]
 fn friction_elements_are_checked_where_they_are_written() {
-    let ok = with("damper d on x c c\n", "friction f on x force 0.2 * m * g creep 2 [mm/s]\n");
+    let ok = with(
+        "damper d on x c c\n",
+        "friction f on x force 0.2 * m * g creep 2 [mm/s]\n",
+    );
     assert_eq!(errors(&ok), Vec::new());
-    let on_angle = with("damper d on x c c\n", "friction f on x / x0 force 3 [N*m]\n");
+    let on_angle = with(
+        "damper d on x c c\n",
+        "friction f on x / x0 force 3 [N*m]\n",
+    );
     assert_eq!(errors(&on_angle), Vec::new());
     let cases: [(&str, &[&str], &str); 6] = [
-        ("friction f on x force m * g * x", &["unit mismatch", "must be in N"], "m * g * x"),
-        ("friction f on x / x0 force 3 [N]", &["must be in J (N m)"], "3 [N]"),
-        ("friction f on x force -m * g", &["must not be negative"], "-m * g"),
-        ("friction f on x force m * g creep 0 * c / m", &["must be positive"], "0 * c / m"),
-        ("friction f on x force m * g creep 1 [mm]", &["unit mismatch", "m/s"], "1 [mm]"),
-        ("friction f on x force m * g creep x / (1 [s])", &["must be a constant"], "x / (1 [s])"),
+        (
+            "friction f on x force m * g * x",
+            &["unit mismatch", "must be in N"],
+            "m * g * x",
+        ),
+        (
+            "friction f on x / x0 force 3 [N]",
+            &["must be in J (N m)"],
+            "3 [N]",
+        ),
+        (
+            "friction f on x force -m * g",
+            &["must not be negative"],
+            "-m * g",
+        ),
+        (
+            "friction f on x force m * g creep 0 * c / m",
+            &["must be positive"],
+            "0 * c / m",
+        ),
+        (
+            "friction f on x force m * g creep 1 [mm]",
+            &["unit mismatch", "m/s"],
+            "1 [mm]",
+        ),
+        (
+            "friction f on x force m * g creep x / (1 [s])",
+            &["must be a constant"],
+            "x / (1 [s])",
+        ),
     ];
     for (line, msg, needle) in cases {
         let src = with("damper d on x c c", line);
