@@ -20,7 +20,8 @@
 //!
 //! Force elements become terms: potentials `V`, dissipation functions `D`, force laws
 //! `f(x, ẋ)` acting on a measure `x(q, u, t)` (generalized force `−f ∂x/∂q`, potential `E(x)`),
-//! and generalized forces.
+//! friction `f = max(N, 0) tanh(ẋ / V)` on a measure (generalized force `−f ∂x/∂q`, no
+//! potential, power `f ẋ ≥ 0`; [`FrictionTerm`]), and generalized forces.
 //!
 //! A table ([`crate::tables`], [`crate::pchip`]) is a function `T` of one quantity. As a spring's
 //! law, `spring s ... table T`, its force is `T(δ)` and its potential the interpolant's exact
