@@ -116,7 +116,7 @@ fn setup<P: Parameters>(p: &P) -> Setup {
 
 #[test]
 fn coulomb_oscillator_against_its_closed_form_the_error_falling_with_the_creep_rate() {
-    let model = CoulombOscillator::default();
+    let model = CoulombOscillator;
     let x0 = 0.02;
     let mut errors = Vec::new();
     for creep in [1e-2, 1e-3, 1e-4] {
@@ -177,7 +177,7 @@ fn coulomb_oscillator_against_its_closed_form_the_error_falling_with_the_creep_r
 
 #[test]
 fn energy_balance_closes_through_slip_and_stick() {
-    let model = CoulombOscillator::default();
+    let model = CoulombOscillator;
     let p = model.params();
     let s = setup(&p);
     let x0 = 0.02;
@@ -221,7 +221,7 @@ fn stick_intervals(h: &mbody::core::TimeHistory, limit: f64) -> Vec<(usize, usiz
 
 #[test]
 fn a_slowly_driven_block_sticks_and_slips() {
-    let model = CoulombOscillator::default();
+    let model = CoulombOscillator;
     let mut p = model.params();
     let creep = 1e-4;
     p.set("V_c", creep).unwrap();
@@ -310,7 +310,7 @@ fn frictionless() -> EvaluatedModel {
 
 #[test]
 fn linear_analyses_leave_the_friction_out_and_say_so() {
-    let model = CoulombOscillator::default();
+    let model = CoulombOscillator;
     let tape = EvaluatedModel::compile(SOURCE).expect("compiles");
     let plain = frictionless();
     let mut p = model.params();
@@ -357,7 +357,7 @@ fn linear_analyses_leave_the_friction_out_and_say_so() {
 /// Generated and evaluated agree, and the Jacobians and the dissipation are those of the law.
 #[test]
 fn back_ends_agree_and_jacobians_are_the_law_s_derivatives() {
-    let model = CoulombOscillator::default();
+    let model = CoulombOscillator;
     let tape = EvaluatedModel::compile(SOURCE).expect("compiles");
     let mut p = model.params();
     let mut tp = tape.params();
@@ -480,7 +480,9 @@ fn bad_friction_elements_are_located_errors() {
     ];
     for (line, at, says) in cases {
         let text = SOURCE.replace(FRICTION_LINE.trim_end(), line);
-        let errs = EvaluatedModel::compile(&text).err().expect(line);
+        let Err(errs) = EvaluatedModel::compile(&text) else {
+            panic!("{line} compiles")
+        };
         let e = &errs[0];
         let rendered = e.render("coulomb.mbd", &text);
         println!("{rendered}");
@@ -492,6 +494,8 @@ fn bad_friction_elements_are_located_errors() {
     }
     // A missing magnitude is a syntax error at the place.
     let text = SOURCE.replace(FRICTION_LINE.trim_end(), "friction floor on x creep V_c");
-    let errs = EvaluatedModel::compile(&text).err().expect("syntax");
+    let Err(errs) = EvaluatedModel::compile(&text) else {
+        panic!("compiles without its force")
+    };
     assert!(errs[0].message.contains("`force`"), "{}", errs[0].message);
 }
