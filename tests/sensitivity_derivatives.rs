@@ -1,7 +1,8 @@
 //! The generated parameter derivatives (`mbody::core::derivatives::ParameterDerivatives`)
 //! against central finite differences of the model's own functions, on every model in
 //! `models/` (through the evaluated model, which `tests/tape_agreement.rs` holds to the
-//! generated code): `∂M/∂p`, `∂Q_static/∂p`, `∂K/∂p` and `∂C/∂p` (`C = −∂Q/∂q̇` at rest) for
+//! generated code): `∂M/∂p`, `∂Q_static/∂p`, `∂K/∂p` and `∂C/∂p` (`C = −∂Q/∂q̇` at rest without
+//! the friction elements, `Model::linear_damping`) for
 //! every parameter, and the directional derivatives `M'[v]`, `K'[v]`, `C'[v]` along a direction
 //! `v`. The step is `h = 1e-6 (1 + |x|)`; see `close` for the tolerance.
 
@@ -65,11 +66,8 @@ fn the_parameter_derivatives_are_those_of_the_functions() {
         let stat =
             |p: &Params, s: &State, o: &mut [f64]| m.static_forces(p, s, &mut m.scratch(), o);
         let stiff = |p: &Params, s: &State, o: &mut [f64]| m.stiffness(p, s, &mut m.scratch(), o);
-        let damp = |p: &Params, s: &State, o: &mut [f64]| {
-            m.forces_dqd(p, s, &mut m.scratch(), o)?;
-            o.iter_mut().for_each(|x| *x = -*x);
-            Ok(())
-        };
+        let damp =
+            |p: &Params, s: &State, o: &mut [f64]| m.linear_damping(p, s, &mut m.scratch(), o);
         let cases: [(&str, &Eval, usize, Vec<f64>); 4] = [
             ("dM/dp", &mass, n * n, {
                 let mut o = vec![0.0; n * n * np];
