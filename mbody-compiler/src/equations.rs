@@ -25,6 +25,15 @@
 //! differentiate that measure on the same graph (a deflection reads no rates: its rate is
 //! `δ̇ = ∂δ/∂q q̇ + ∂δ/∂u u̇`).
 //!
+//! A friction element on a measure `s` adds `−f ∂s/∂q` with `f = max(N, 0) tanh(ṡ / V)` to `Q`
+//! and nothing to `V`; its dissipated power `f ṡ` enters the dissipation output as `½ f ṡ` (the
+//! power being `2 D` for every term). `∂Q/∂q̇` holds its steep `−max(N, 0) sech²(ṡ/V)/V ∂s/∂qᵀ
+//! ∂s/∂q` for the simulation's Newton iteration. The linear analyses leave friction out: at rest
+//! its force is zero (`tanh 0 = 0`, so `Q` at rest, `∂Q/∂q` and `∂Q/∂u` at rest and the tangent
+//! stiffness hold none of it), and the damping `C = −∂Q/∂q̇` and `B_ud = ∂Q/∂u̇` that they take at
+//! rest are those of the forces without the friction elements (their `N/V` would lock every
+//! small motion that moves a friction measure).
+//!
 //! For sensitivities, with `C = −∂Q/∂q̇` at rest (`q̇ = 0`, `u̇ = 0`) and `K` the tangent
 //! stiffness, the parameter derivatives `∂M/∂p_k`, `∂Q_static/∂p_k`, `∂K/∂p_k`, `∂C/∂p_k` for
 //! every parameter, and the directional derivatives along `q̇` (the rate leaves stand for the
@@ -50,6 +59,10 @@ pub struct Equations {
     pub forces_dqd: Vec<Id>,
     pub forces_du: Vec<Id>,
     pub forces_dud: Vec<Id>,
+    /// `C = −∂Q/∂q̇` and `B_ud = ∂Q/∂u̇` at rest with the friction elements left out: the linear
+    /// analyses' damping and input-rate matrices.
+    pub linear_damping: Vec<Id>,
+    pub linear_forces_dud: Vec<Id>,
     pub kinetic: Id,
     pub potential: Id,
     pub dissipation: Id,
@@ -160,6 +173,8 @@ pub fn derive(m: &mut Model) -> Equations {
     let mut q_terms: Vec<Vec<Id>> = inertial;
     // The same forces with every contact closed, for the static residual.
     let mut smooth_terms: Vec<Vec<Id>> = vec![Vec::new(); n];
+    // The friction elements' share of Q, which the linear analyses leave out.
+    let mut friction_terms: Vec<Vec<Id>> = vec![Vec::new(); n];
     let mut deflections = Vec::new();
     let (mut laws, mut energies, mut powers) = (Vec::new(), Vec::new(), Vec::new());
     for t in &m.terms {
@@ -197,6 +212,14 @@ pub fn derive(m: &mut Model) -> Equations {
                     smooth_terms[i].push(g.neg(fq));
                 }
             }
+            TermKind::Friction(fr) => {
+                d_terms.push(fr.dissipation);
+                for (i, &qi) in q.iter().enumerate() {
+                    let dx = d.diff(g, fr.measure, qi);
+                    let fq = g.mul(fr.force, dx);
+                    friction_terms[i].push(g.neg(fq));
+                }
+            }
             TermKind::Generalized(j, f) => {
                 q_terms[*j].push(*f);
                 smooth_terms[*j].push(*f);
@@ -213,7 +236,16 @@ pub fn derive(m: &mut Model) -> Equations {
         q_terms[i].push(g.neg(dd));
         smooth_terms[i].push(g.neg(dd));
     }
-    let forces: Vec<Id> = q_terms.into_iter().map(|t| g.sum(t)).collect();
+    // Q less its friction, and Q (the same node where there is no friction).
+    let linear_forces: Vec<Id> = q_terms.into_iter().map(|t| g.sum(t)).collect();
+    let forces: Vec<Id> = linear_forces
+        .iter()
+        .zip(friction_terms)
+        .map(|(&l, t)| {
+            let f = g.sum(t);
+            g.add(l, f)
+        })
+        .collect();
     let zero = g.num(0.0);
     let at_rest: Vec<(Id, Id)> = r.iter().chain(&ud).map(|&v| (v, zero)).collect();
     let static_forces: Vec<Id> = smooth_terms
@@ -240,6 +272,19 @@ pub fn derive(m: &mut Model) -> Equations {
     let forces_dqd = jac(g, d, &r);
     let forces_du = jac(g, d, &u);
     let forces_dud = jac(g, d, &ud);
+    // The rate Jacobians at rest of Q less its friction.
+    let at_rest_jac = |g: &mut Graph, d: &mut crate::diff::Differentiator, vars: &[Id]| {
+        let mut out = Vec::with_capacity(n * vars.len());
+        for &v in vars {
+            for &f in &linear_forces {
+                let df = d.diff(g, f, v);
+                out.push(g.substitute(df, &at_rest));
+            }
+        }
+        out
+    };
+    let linear_forces_dqd = at_rest_jac(g, d, &r);
+    let linear_forces_dud = at_rest_jac(g, d, &ud);
 
     let grad: Vec<Id> = q.iter().map(|&qi| d.diff(g, potential, qi)).collect();
     let mut stiffness = vec![g.num(0.0); n * n];
@@ -273,13 +318,7 @@ pub fn derive(m: &mut Model) -> Equations {
         }
         out
     };
-    let damping: Vec<Id> = forces_dqd
-        .iter()
-        .map(|&c| {
-            let c = g.substitute(c, &at_rest);
-            g.neg(c)
-        })
-        .collect();
+    let damping: Vec<Id> = linear_forces_dqd.iter().map(|&c| g.neg(c)).collect();
     let mass_dp = dp(g, d, &mass);
     let static_forces_dp = dp(g, d, &static_forces);
     let stiffness_dp = dp(g, d, &stiffness);
@@ -316,6 +355,8 @@ pub fn derive(m: &mut Model) -> Equations {
         forces_dqd,
         forces_du,
         forces_dud,
+        linear_damping: damping.clone(),
+        linear_forces_dud,
         kinetic,
         potential,
         dissipation,
