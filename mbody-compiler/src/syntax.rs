@@ -109,7 +109,7 @@ fn rule_name(r: Rule) -> String {
         Rule::ident => "a name".into(),
         Rule::number | Rule::signed_number => "a number".into(),
         Rule::string => "a \"description\"".into(),
-        Rule::expr | Rule::postfixed => "an expression".into(),
+        Rule::expr | Rule::postfixed | Rule::paren => "an expression".into(),
         Rule::unit | Rule::unit_atom => "a unit".into(),
         Rule::add | Rule::sub | Rule::mul | Rule::div | Rule::pow => "an operator".into(),
         Rule::member => "`.`".into(),
@@ -942,6 +942,14 @@ impl Builder {
                 let (args, depth) = self.args(args);
                 return self.node(ExprKind::Call(ident(name), args), sp, depth + 1);
             }
+            Rule::paren => {
+                let Some(inner) = p.into_inner().next() else {
+                    return (placeholder(sp), 1);
+                };
+                let (mut e, depth) = self.expr_sized(inner);
+                e.span = sp;
+                return (e, depth);
+            }
             _ => return self.expr_sized(p),
         };
         (Expr { kind, span: sp }, 1)
@@ -1171,6 +1179,24 @@ mod tests {
         let at: Vec<(usize, usize)> = e.iter().map(|d| line_col(src, d.span.start)).collect();
         assert_eq!(at, vec![(2, 11), (6, 1), (8, 1), (10, 1)], "{e:#?}");
         assert!(e[0].message.contains("expected a number"));
+    }
+
+    /// An expression that ends in parentheses spans them: its text, which the model's
+    /// information prints, and a caret under it are whole.
+    #[test]
+    fn a_parenthesized_expression_spans_its_parentheses() {
+        let src = "let a = k * (L - (x - y))\nlet b = (p + q)";
+        let f = parse(src).unwrap();
+        let texts: Vec<&str> = f
+            .lets
+            .iter()
+            .map(|(_, e)| &src[e.span.start..e.span.end])
+            .collect();
+        assert_eq!(texts, ["k * (L - (x - y))", "(p + q)"]);
+        let ExprKind::Binary(_, _, rhs) = &f.lets[0].1.kind else {
+            panic!("a product")
+        };
+        assert_eq!(&src[rhs.span.start..rhs.span.end], "(L - (x - y))");
     }
 
     #[test]
