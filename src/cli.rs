@@ -16,6 +16,13 @@
 //! It sits above [`crate::study`] and [`crate::serve`] (neither knows of it) and is built with the
 //! `serve` feature.
 
+pub mod args;
+#[cfg(feature = "parquet")]
+mod parquet_table;
+pub mod sensitivity;
+pub mod sweep;
+pub mod table;
+
 use std::io::Write;
 use std::path::PathBuf;
 

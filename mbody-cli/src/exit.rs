@@ -57,6 +57,18 @@ impl Stdout {
     }
 }
 
+/// Standard output as a writer, for the commands that write to any (`mbody::cli`'s): a closed
+/// pipe ends the output as [`Stdout::write_bytes`] does.
+impl Write for Stdout {
+    fn write(&mut self, bytes: &[u8]) -> io::Result<usize> {
+        self.write_bytes(bytes).map(|()| bytes.len())
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        Ok(())
+    }
+}
+
 /// Writes `text` and a line break to standard error. An error there has nowhere to be reported,
 /// so it is dropped (where `eprintln!` would panic).
 pub fn error_line(text: &str) {

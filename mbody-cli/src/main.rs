@@ -3,7 +3,7 @@
 //! `main` reads the subcommand's name and hands the rest of the command line to its module, one
 //! module per subcommand ([`check`], [`codegen`], [`report`], [`info`],
 //! [`linearize`], [`sweep`], [`sensitivity`], [`serve`]), each with its options, help text and
-//! run; [`table`] holds the files of a sweep's table;
+//! run (`sweep` and `sensitivity` are [`mbody::cli`]'s, which the examples run too);
 //! [`exit`] holds the exit codes and the output streams, [`input`] the reading of a model file,
 //! [`diagnostics`] the two forms of a model's errors, [`arrays`] the named arrays that
 //! [`npz`] and [`mat`] write for `linearize`.
@@ -19,13 +19,10 @@ mod input;
 mod linearize;
 mod mat;
 mod npz;
-#[cfg(feature = "parquet")]
-mod parquet_table;
 mod report;
 mod sensitivity;
 mod serve;
 mod sweep;
-mod table;
 
 use args::{Parsed, Usage};
 use exit::{Code, Stdout};
@@ -38,7 +35,7 @@ const USAGE: &str = "mbody <SUBCOMMAND> [OPTIONS] FILE.mbd...";
 struct Subcommand {
     name: &'static str,
     summary: &'static str,
-    help: &'static str,
+    help: fn() -> String,
     run: fn(&mut lexopt::Parser, &mut Stdout) -> Code,
 }
 
@@ -47,31 +44,31 @@ const SUBCOMMANDS: &[Subcommand] = &[
     Subcommand {
         name: "check",
         summary: check::SUMMARY,
-        help: check::HELP,
+        help: || check::HELP.to_string(),
         run: |p, out| subcommand(check::Options::parse(p), check::HELP, out, check::run),
     },
     Subcommand {
         name: "codegen",
         summary: codegen::SUMMARY,
-        help: codegen::HELP,
+        help: || codegen::HELP.to_string(),
         run: |p, out| subcommand(codegen::Options::parse(p), codegen::HELP, out, codegen::run),
     },
     Subcommand {
         name: "report",
         summary: report::SUMMARY,
-        help: report::HELP,
+        help: || report::HELP.to_string(),
         run: |p, out| subcommand(report::Options::parse(p), report::HELP, out, report::run),
     },
     Subcommand {
         name: "info",
         summary: info::SUMMARY,
-        help: info::HELP,
+        help: || info::HELP.to_string(),
         run: |p, out| subcommand(info::Options::parse(p), info::HELP, out, info::run),
     },
     Subcommand {
         name: "linearize",
         summary: linearize::SUMMARY,
-        help: linearize::HELP,
+        help: || linearize::HELP.to_string(),
         run: |p, out| {
             subcommand(
                 linearize::Options::parse(p),
@@ -84,17 +81,17 @@ const SUBCOMMANDS: &[Subcommand] = &[
     Subcommand {
         name: "sweep",
         summary: sweep::SUMMARY,
-        help: sweep::HELP,
-        run: |p, out| subcommand(sweep::Options::parse(p), sweep::HELP, out, sweep::run),
+        help: sweep::help,
+        run: |p, out| subcommand(sweep::parse(p), &sweep::help(), out, sweep::run),
     },
     Subcommand {
         name: "sensitivity",
         summary: sensitivity::SUMMARY,
-        help: sensitivity::HELP,
+        help: sensitivity::help,
         run: |p, out| {
             subcommand(
-                sensitivity::Options::parse(p),
-                sensitivity::HELP,
+                sensitivity::parse(p),
+                &sensitivity::help(),
                 out,
                 sensitivity::run,
             )
@@ -103,7 +100,7 @@ const SUBCOMMANDS: &[Subcommand] = &[
     Subcommand {
         name: "serve",
         summary: serve::SUMMARY,
-        help: serve::HELP,
+        help: || serve::HELP.to_string(),
         run: |p, out| subcommand(serve::Options::parse(p), serve::HELP, out, serve::run),
     },
 ];
@@ -120,7 +117,7 @@ fn run(parser: &mut lexopt::Parser, out: &mut Stdout) -> Code {
     let wrong = |message: String| Usage {
         message,
         subcommand: None,
-        usage: USAGE,
+        usage: USAGE.to_string(),
     };
     let arg = match parser.next() {
         Ok(a) => a,
@@ -181,7 +178,7 @@ fn help_on(parser: &mut lexopt::Parser, out: &mut Stdout) -> Code {
         [] => out.emit(&help()),
         [name] => match name.to_str() {
             Some("help") => out.emit(&help()),
-            Some(name) if let Some(s) = find(name) => out.emit(&format!("{}\n", s.help)),
+            Some(name) if let Some(s) = find(name) => out.emit(&format!("{}\n", (s.help)())),
             _ => wrong(format!(
                 "no subcommand `{}`: the subcommands are {}",
                 name.to_string_lossy(),

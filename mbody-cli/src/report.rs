@@ -14,7 +14,7 @@ use crate::input;
 use mbody::cli::Defaults;
 use mbody::study::{KinematicOptions, ShockSpring, StepOptions, StudyOptions};
 use mbody_core::kinematics::Travel;
-use mbody_core::{Model, ModelInfo, validate_parameters};
+use mbody_core::{Model, validate_parameters};
 use std::path::{Path, PathBuf};
 
 /// The subcommand's line in `mbody --help`.
@@ -283,21 +283,8 @@ pub fn parameters(
     Ok(p)
 }
 
-/// The indices of the `--pin` coordinates, in the order named, or the message for a name that
-/// is no coordinate.
-pub fn pins(info: &ModelInfo, names: &[String]) -> Result<Vec<usize>, String> {
-    names
-        .iter()
-        .map(|name| {
-            info.coordinate_index(name).ok_or_else(|| {
-                format!(
-                    "--pin: no coordinate is named `{name}`; the coordinates are {}",
-                    info.coordinate_names().join(", ")
-                )
-            })
-        })
-        .collect()
-}
+/// The indices of the `--pin` coordinates ([`mbody::cli::args::pins`]).
+pub use mbody::cli::args::pins;
 
 /// The exit code of the examples' command line.
 pub fn code(c: i32) -> Code {
