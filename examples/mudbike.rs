@@ -11,7 +11,10 @@
 //! `examples/support/mudbike_study.rs` its choices.
 //!
 //! `-- optimize [--help]` minimizes the rider's `a_w` over the suspension damping subject to a
-//! bound on the RMS tire deflection (`examples/support/mudbike_optimize.rs`).
+//! bound on the RMS tire deflection (`examples/support/mudbike_optimize.rs`). `-- sweep
+//! --vary NAME=LO:HI[:N]... [--help]` runs a design of cases on every core and `-- sensitivity
+//! [--json]` the exact derivatives by every parameter, the commands of `mbody sweep` and
+//! `mbody sensitivity` on the generated model ([`mbody::cli::studies`]).
 
 use std::process::ExitCode;
 
@@ -24,6 +27,9 @@ mod mudbike_study;
 
 mbody::model!("models/mudbike.mbd");
 
+/// The model file that `model!` compiled: its SHA-256 names the model in a sweep's tables.
+const MODEL_TEXT: &str = include_str!("../models/mudbike.mbd");
+
 fn main() -> ExitCode {
     let defaults = cli::Defaults {
         program: "mudbike".into(),
@@ -31,6 +37,16 @@ fn main() -> ExitCode {
         options: mudbike_study::options(),
     };
     let args: Vec<String> = std::env::args().skip(1).collect();
+    if let Some(code) = cli::studies(
+        &MudBike,
+        MODEL_TEXT,
+        "mudbike",
+        &args,
+        &mut std::io::stdout(),
+        &mut std::io::stderr(),
+    ) {
+        return ExitCode::from(code.clamp(0, 255) as u8);
+    }
     if args.first().map(String::as_str) == Some("optimize") {
         let code = mudbike_optimize::main(
             &MudBike,
@@ -50,7 +66,11 @@ fn main() -> ExitCode {
     if matches!(args.first().map(String::as_str), Some("--help" | "-h")) {
         println!(
             "mudbike optimize [--vary NAME=LO:HI]... minimizes the rider's a_w over the damping \
-             (optimize --help tells more)"
+             (optimize --help tells more)\n\
+             mudbike sweep --vary NAME[=LO:HI[:N]]... runs a design of cases on every core, CSV, \
+             JSON or Parquet (sweep --help tells more)\n\
+             mudbike sensitivity [--json] prints the exact derivatives of the equilibrium, the \
+             frequencies and the poles by every parameter (sensitivity --help tells more)"
         );
     }
     ExitCode::from(code.clamp(0, 255) as u8)

@@ -13,6 +13,12 @@
 //! [`validate_parameters`] as the page does: the message says what is valid) and 1 when the
 //! analysis or writing fails. Nothing panics on bad input.
 //!
+//! The design studies are commands of their own, shared with the `mbody` command, which runs
+//! them on a model file: [`sweep`] (a design of cases on all cores, CSV, JSON and Parquet
+//! tables, shards, resume, merge) and [`sensitivity`] (exact derivatives by every parameter);
+//! [`studies`] runs them on an example's compiled model (`mudbike sweep …`,
+//! `mudbike sensitivity …`), with [`args`] and [`table`] what they share.
+//!
 //! It sits above [`crate::study`] and [`crate::serve`] (neither knows of it) and is built with the
 //! `serve` feature.
 
@@ -318,6 +324,40 @@ pub fn apply_sets<P: Parameters>(p: &mut P, sets: &[(String, f64)]) -> Result<()
         })?;
     }
     Ok(())
+}
+
+/// The design studies of a program's compiled model: `sweep …` ([`sweep::main`]) and
+/// `sensitivity …` ([`sensitivity::main`]) when `args` starts with one of them, as
+/// `{program} sweep` and `{program} sensitivity` in messages; `None` for any other command line.
+/// `model_text` is the model file that `model` was compiled from (`include_str!` of the file the
+/// `model!` macro names): its SHA-256 identifies the model in a sweep's tables, the same as
+/// `mbody sweep` records for the file. Returns the exit code.
+pub fn studies<M: ParameterDerivatives>(
+    model: &M,
+    model_text: &str,
+    program: &str,
+    args: &[String],
+    out: &mut dyn Write,
+    err: &mut dyn Write,
+) -> Option<i32> {
+    match args.first().map(String::as_str) {
+        Some("sweep") => Some(sweep::main(
+            model,
+            model_text.as_bytes(),
+            &format!("{program} sweep"),
+            &args[1..],
+            out,
+            err,
+        )),
+        Some("sensitivity") => Some(sensitivity::main(
+            model,
+            &format!("{program} sensitivity"),
+            &args[1..],
+            out,
+            err,
+        )),
+        _ => None,
+    }
 }
 
 /// Runs the example's command line (see the module docs); returns the exit code.
