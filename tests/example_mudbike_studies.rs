@@ -40,6 +40,13 @@ fn strings(args: &[&str]) -> Vec<String> {
     args.iter().map(|a| a.to_string()).collect()
 }
 
+/// The example's `sweep` with the arguments after it: (exit code, stdout, stderr).
+fn example_sweep(args: &[&str]) -> (i32, String, String) {
+    let mut full = vec!["sweep"];
+    full.extend(args);
+    example(&full)
+}
+
 /// The example's command line: (exit code, stdout, stderr).
 fn example(args: &[&str]) -> (i32, String, String) {
     let (mut o, mut e) = (Vec::new(), Vec::new());
@@ -79,14 +86,7 @@ fn evaluated_sweep(args: &[&str]) -> (i32, String) {
         panic!("a run's command line: {full:?}");
     };
     let (mut o, mut e) = (Vec::new(), Vec::new());
-    let code = cli::sweep::run_design(
-        &model,
-        text.as_bytes(),
-        "mbody sweep",
-        &run,
-        &mut o,
-        &mut e,
-    );
+    let code = cli::sweep::run_design(&model, text.as_bytes(), "mbody sweep", &run, &mut o, &mut e);
     assert!(e.is_empty() || code != 0, "{}", String::from_utf8_lossy(&e));
     (code, String::from_utf8(o).expect("UTF-8"))
 }
@@ -164,14 +164,15 @@ const DESIGN: [&str; 8] = [
 
 #[test]
 fn the_sweep_table_is_that_of_the_evaluated_model_file() {
-    let (code, table, err) = example(&DESIGN);
+    let (code, table, err) = example_sweep(&DESIGN);
     assert_eq!(code, 0, "{err}");
     let (code, theirs) = evaluated_sweep(&DESIGN);
     assert_eq!(code, 0);
     let worst = table_difference(&table, &theirs, 2);
+    eprintln!("the sweep tables differ by {worst:e} relative at most");
     assert!(worst < 1e-10, "the tables differ by {worst:e} relative");
     let header = &rows(&table)[0];
-    assert!(header.contains(&"q0_th_f [rad]".to_string()), "{header:?}");
+    assert!(header.contains(&"q0_th_f [1]".to_string()), "{header:?}");
     assert!(header.contains(&"pole_1_zeta".to_string()), "{header:?}");
     assert_eq!(rows(&table).len(), 1 + 3 * 2);
     // Every case ran.
@@ -182,7 +183,7 @@ fn the_sweep_table_is_that_of_the_evaluated_model_file() {
 fn the_sweep_json_is_that_of_the_evaluated_model_file_and_the_tables() {
     let mut args = DESIGN.to_vec();
     args.push("--json");
-    let (code, text, err) = example(&args);
+    let (code, text, err) = example_sweep(&args);
     assert_eq!(code, 0, "{err}");
     let (code, theirs) = evaluated_sweep(&args);
     assert_eq!(code, 0);
@@ -194,15 +195,21 @@ fn the_sweep_json_is_that_of_the_evaluated_model_file_and_the_tables() {
     let worst = json_difference(&ours["cases"], &theirs["cases"], "cases");
     assert!(worst < 1e-10, "the cases differ by {worst:e} relative");
     // The JSON holds the table's numbers.
-    let (_, table, _) = example(&DESIGN);
+    let (_, table, _) = example_sweep(&DESIGN);
     let table = rows(&table);
     let cases = ours["cases"].as_array().expect("cases");
     assert_eq!(cases.len(), table.len() - 1);
     for (case, row) in cases.iter().zip(&table[1..]) {
-        assert_eq!(case["case"].as_u64().map(|c| c.to_string()), Some(row[0].clone()));
-        let hz: f64 = row[table[0].iter().position(|h| h == "mode_1_hz").expect("a mode")]
-            .parse()
-            .expect("a number");
+        assert_eq!(
+            case["case"].as_u64().map(|c| c.to_string()),
+            Some(row[0].clone())
+        );
+        let hz: f64 = row[table[0]
+            .iter()
+            .position(|h| h == "mode_1_hz")
+            .expect("a mode")]
+        .parse()
+        .expect("a number");
         assert_eq!(case["mode_1_hz"].as_f64(), Some(hz));
     }
 }
@@ -258,8 +265,12 @@ fn the_sensitivity_json_is_that_of_the_evaluated_model_file() {
         serde_json::from_str(&theirs).expect("JSON"),
     );
     let worst = json_difference(&ours, &theirs, "sensitivity");
+    eprintln!("the derivatives differ by {worst:e} relative at most");
     assert!(worst < 1e-8, "the derivatives differ by {worst:e} relative");
-    assert_eq!(ours["parameters"].as_array().map(Vec::len), Some(33));
+    assert_eq!(
+        ours["parameters"].as_array().map(Vec::len),
+        Some(MudBike.info().params.len())
+    );
     assert!(!ours["modes"].as_array().expect("modes").is_empty());
     // A tree model: no loop equations, so no multipliers.
     assert_eq!(ours["joint_multipliers"], Value::Array(Vec::new()));
@@ -282,7 +293,10 @@ fn the_shards_merge_into_one_run_of_the_same_model() {
     let (code, stdout, err) = example(&args);
     assert_eq!(code, 0, "{err}");
     assert!(stdout.is_empty());
-    assert!(err.contains("mudbike sweep: 5 cases (5 run now, 0 failed)"), "{err}");
+    assert!(
+        err.contains("mudbike sweep: 5 cases (5 run now, 0 failed)"),
+        "{err}"
+    );
     let parts: Vec<String> = (0..2).map(|i| path(&format!("part{i}.csv"))).collect();
     for (i, part) in parts.iter().enumerate() {
         let shard = format!("{i}/2");
@@ -341,7 +355,15 @@ fn the_shards_merge_into_one_run_of_the_same_model() {
 fn a_table_of_another_model_text_is_not_resumed() {
     let dir = scratch("other-text");
     let out = dir.join("t.csv").display().to_string();
-    let args = ["sweep", "--vary", "k_sus=5e4:2e5:2", "--pin", "th_tF", "--out", &out];
+    let args = [
+        "sweep",
+        "--vary",
+        "k_sus=5e4:2e5:2",
+        "--pin",
+        "th_tF",
+        "--out",
+        &out,
+    ];
     let (code, _, err) = example(&args);
     assert_eq!(code, 0, "{err}");
     let (mut o, mut e) = (Vec::new(), Vec::new());
@@ -360,38 +382,77 @@ fn help_names_the_example_and_no_model_file() {
     for command in ["sweep", "sensitivity"] {
         let (code, text, err) = example(&[command, "--help"]);
         assert_eq!(code, 0, "{err}");
-        assert!(text.contains(&format!("usage: mudbike {command} ")), "{text}");
+        assert!(
+            text.contains(&format!("usage: mudbike {command} ")),
+            "{text}"
+        );
         assert!(!text.contains("FILE.mbd"), "{text}");
     }
-    assert!(cli::studies(&MudBike, MODEL_TEXT, "mudbike", &strings(&["--json"]), &mut Vec::new(), &mut Vec::new()).is_none());
+    assert!(
+        cli::studies(
+            &MudBike,
+            MODEL_TEXT,
+            "mudbike",
+            &strings(&["--json"]),
+            &mut Vec::new(),
+            &mut Vec::new()
+        )
+        .is_none()
+    );
 }
 
 #[test]
 fn bad_command_lines_exit_2_with_what_is_wrong() {
     let cases: &[(&[&str], &str)] = &[
         (&["sweep"], "no factor given"),
-        (&["sweep", "--vary", "nope=1:2"], "no parameter is named `nope`"),
+        (
+            &["sweep", "--vary", "nope=1:2"],
+            "no parameter is named `nope`",
+        ),
         (&["sweep", "--vary", "k_sus=3:1"], "LO < HI"),
         (&["sweep", "--vary", "k_sus=1:2:0"], "at least 1, got `0`"),
         (
             &["sweep", "models/mudbike.mbd", "--vary", "k_sus=1:2"],
             "takes no model file",
         ),
-        (&["sweep", "--vary", "k_sus=1:2", "--shard", "2/2"], "0 <= I < N"),
-        (&["sweep", "--vary", "k_sus=1:2", "--pin", "zz"], "no coordinate is named `zz`"),
-        (&["sweep", "--vary", "k_sus=1:2", "--set", "zz=1"], "zz"),
-        (&["sweep", "--vary", "k_sus=1:2", "--resume"], "--resume needs --out"),
         (
-            &["sweep", "--vary", "k_sus=1:2", "--results", "comfort", "--comfort", "nowhere"],
+            &["sweep", "--vary", "k_sus=1:2", "--shard", "2/2"],
+            "0 <= I < N",
+        ),
+        (
+            &["sweep", "--vary", "k_sus=1:2", "--pin", "zz"],
+            "no coordinate is named `zz`",
+        ),
+        (&["sweep", "--vary", "k_sus=1:2", "--set", "zz=1"], "zz"),
+        (
+            &["sweep", "--vary", "k_sus=1:2", "--resume"],
+            "--resume needs --out",
+        ),
+        (
+            &[
+                "sweep",
+                "--vary",
+                "k_sus=1:2",
+                "--results",
+                "comfort",
+                "--comfort",
+                "nowhere",
+            ],
             "no point is named `nowhere`",
         ),
-        (&["sweep", "--vary", "k_sus=1:2", "--frob"], "unknown option `--frob`"),
+        (
+            &["sweep", "--vary", "k_sus=1:2", "--frob"],
+            "unknown option `--frob`",
+        ),
         (&["sweep", "--merge"], "--merge needs the tables"),
         (&["sweep", "--merge", "none.csv"], "cannot read"),
         (&["sensitivity", "--frob"], "unknown option `--frob`"),
         (&["sensitivity", "--set", "m_f=-1"], "m_f"),
         (&["sensitivity", "--set", "zz=1"], "zz"),
-        (&["sensitivity", "--pin", "zz"], "no coordinate is named `zz`"),
+        (
+            &["sensitivity", "--pin", "zz"],
+            "no coordinate is named `zz`",
+        ),
         (&["sensitivity", "--json=yes"], "--json takes no value"),
         (&["sensitivity", "mudbike.mbd"], "takes no model file"),
     ];
@@ -399,7 +460,10 @@ fn bad_command_lines_exit_2_with_what_is_wrong() {
         let (code, out, err) = example(args);
         assert_eq!(code, 2, "{args:?}: {err}");
         assert!(err.contains(message), "{args:?}: `{message}` not in {err}");
-        assert!(err.contains(&format!("mudbike {}", args[0])), "{args:?}: {err}");
+        assert!(
+            err.contains(&format!("mudbike {}", args[0])),
+            "{args:?}: {err}"
+        );
         assert!(out.is_empty(), "{args:?}: {out}");
     }
     // A usage error shows the example's usage line and where its help is.
@@ -423,7 +487,11 @@ fn multipliers_against_differences(file: &str, pins: &[&str]) -> usize {
     let rows = json["joint_multipliers"].as_array().expect("multipliers");
     let (model, _) = evaluated(file);
     let info = model.info();
-    assert_eq!(rows.len(), info.equation_count(), "one row per loop equation");
+    assert_eq!(
+        rows.len(),
+        info.equation_count(),
+        "one row per loop equation"
+    );
     let mut options = EquilibriumOptions::default();
     for p in pins {
         options = options.pin(p);
@@ -439,7 +507,11 @@ fn multipliers_against_differences(file: &str, pins: &[&str]) -> usize {
     let mut moving = 0;
     for (k, s) in info.params.iter().enumerate() {
         let v = p.get(&s.name).expect("a parameter");
-        let (h, scale) = if v == 0.0 { (1e-5, 1.0) } else { (1e-5 * v.abs(), v) };
+        let (h, scale) = if v == 0.0 {
+            (1e-5, 1.0)
+        } else {
+            (1e-5 * v.abs(), v)
+        };
         let lambda = |x: f64| {
             let mut q = p.clone();
             q.set(&s.name, x).expect("settable");
@@ -476,9 +548,15 @@ fn multipliers_against_differences(file: &str, pins: &[&str]) -> usize {
     }
     // The text prints the same rows.
     let (_, text) = evaluated_sensitivity(file, &args[1..]);
-    assert!(text.contains("joint multipliers' shift, d lambda / d p"), "{text}");
+    assert!(
+        text.contains("joint multipliers' shift, d lambda / d p"),
+        "{text}"
+    );
     for row in rows {
-        assert!(text.contains(row["label"].as_str().expect("a label")), "{text}");
+        assert!(
+            text.contains(row["label"].as_str().expect("a label")),
+            "{text}"
+        );
     }
     moving
 }

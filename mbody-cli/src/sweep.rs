@@ -59,8 +59,12 @@ pub fn run(options: &Options, out: &mut Stdout) -> Code {
                 &mut err,
             ))
         }
-        Options::Merge { files, out: to } => {
-            code(sweep::merge(files, to.as_deref(), "mbody sweep", out, &mut err))
-        }
+        Options::Merge { files, out: to } => code(sweep::merge(
+            files,
+            to.as_deref(),
+            "mbody sweep",
+            out,
+            &mut err,
+        )),
     }
 }

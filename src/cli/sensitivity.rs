@@ -164,7 +164,12 @@ pub fn main<M: ParameterDerivatives>(
             );
             EXIT_USAGE
         }
-        Ok(Parsed::Help) => emit(out, err, command, &format!("{}\n", help(command, Form::Compiled))),
+        Ok(Parsed::Help) => emit(
+            out,
+            err,
+            command,
+            &format!("{}\n", help(command, Form::Compiled)),
+        ),
         Ok(Parsed::Run(options)) => run(model, command, &options, out, err),
     }
 }

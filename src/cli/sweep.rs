@@ -190,7 +190,6 @@ exit codes:
     )
 }
 
-
 /// A factor as the command line gives it.
 #[derive(Debug, Clone, PartialEq)]
 struct Vary {
@@ -687,7 +686,12 @@ pub fn main<M: Model>(
             );
             EXIT_USAGE
         }
-        Ok(Parsed::Help) => emit(out, err, command, &format!("{}\n", help(command, Form::Compiled))),
+        Ok(Parsed::Help) => emit(
+            out,
+            err,
+            command,
+            &format!("{}\n", help(command, Form::Compiled)),
+        ),
         Ok(Parsed::Run(Options::Run(r))) => run_design(model, model_text, command, &r, out, err),
         Ok(Parsed::Run(Options::Merge { files, out: to })) => {
             merge(&files, to.as_deref(), command, out, err)
@@ -1027,7 +1031,8 @@ impl Progress<'_> {
         let _ = write!(
             std::io::stderr().lock(),
             "\r{}: {done}/{} cases, {rate:.0} cases/s ",
-            self.command, self.total
+            self.command,
+            self.total
         );
     }
 
