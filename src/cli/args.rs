@@ -91,8 +91,9 @@ pub(crate) fn emit(out: &mut dyn Write, err: &mut dyn Write, command: &str, text
 /// A file argument where the model is compiled in: what is wrong, for the usage error.
 pub(crate) fn no_file(argument: &str) -> String {
     format!(
-        "`{argument}` is not an option: this program's model is compiled into it, so it takes \
-         no model file (the `mbody` command runs a model file)"
+        "`{argument}`: this program's model is compiled into it, so it takes no model file \
+         (the `mbody` command runs a model file: `mbody sweep FILE.mbd …`, `mbody sensitivity \
+         FILE.mbd …`)"
     )
 }
 
