@@ -417,6 +417,8 @@ impl Tables<'_> {
         value: impl Fn(usize, usize) -> Option<f64>,
         keep: impl Fn(usize) -> bool,
     ) {
+        // A column is as wide as its head, at least a number's 12 characters.
+        let widths: Vec<usize> = heads.iter().map(|h| h.chars().count().max(12)).collect();
         s.push_str(&format!("  {:<12} {:<10}", "parameter", "unit"));
         for h in heads {
             s.push_str(&format!(" {h:>12}"));
@@ -430,9 +432,9 @@ impl Tables<'_> {
             .filter(|(k, _)| keep(*k))
         {
             s.push_str(&format!("  {:<12} {:<10}", sym.name, sym.si_unit));
-            for c in 0..heads.len() {
-                s.push(' ');
-                s.push_str(&value(k, c).map_or(format!("{:>12}", "repeated"), cell));
+            for (c, &w) in widths.iter().enumerate() {
+                let text = value(k, c).map_or("repeated".to_string(), cell);
+                s.push_str(&format!(" {:>w$}", text.trim_start()));
             }
             s.push('\n');
         }
