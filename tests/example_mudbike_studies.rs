@@ -570,3 +570,48 @@ fn four_bar_joint_multipliers_against_central_differences() {
 fn horst_link_joint_multipliers_against_central_differences() {
     assert!(multipliers_against_differences("models/horst_link.mbd", &["th_tF"]) >= 10);
 }
+
+#[cfg(not(feature = "parquet"))]
+#[test]
+fn without_the_parquet_feature_parquet_is_refused_with_the_advice() {
+    let (code, out, err) = example_sweep(&["--vary", "k_sus=5e4:2e5:2", "--parquet", "t.parquet"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--features parquet"), "{err}");
+    assert!(out.is_empty());
+}
+
+/// With the facade's feature `parquet`: the example's Parquet file, read back with the parquet
+/// crate's own reader, holds the numbers of its JSON.
+#[cfg(feature = "parquet")]
+#[test]
+fn the_parquet_file_holds_the_cases_of_the_json() {
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    use parquet::record::Field;
+    let dir = scratch("parquet");
+    let file = dir.join("t.parquet").display().to_string();
+    let mut args = DESIGN.to_vec();
+    args.extend(["--parquet", &file, "--json"]);
+    let (code, text, err) = example_sweep(&args);
+    assert_eq!(code, 0, "{err}");
+    let json: Value = serde_json::from_str(&text).expect("JSON");
+    let cases = json["cases"].as_array().expect("cases");
+    let reader = SerializedFileReader::new(std::fs::File::open(&file).expect("the file"))
+        .expect("a Parquet file");
+    let rows: Vec<_> = reader
+        .get_row_iter(None)
+        .expect("rows")
+        .map(|r| r.expect("a row"))
+        .collect();
+    assert_eq!(rows.len(), cases.len());
+    for (row, case) in rows.iter().zip(cases) {
+        for (name, field) in row.get_column_iter() {
+            let want = &case[name];
+            match field {
+                Field::Long(i) => assert_eq!(want.as_i64(), Some(*i), "{name}"),
+                Field::Double(x) => assert_eq!(want.as_f64(), Some(*x), "{name}"),
+                Field::Null => assert!(want.is_null(), "{name}: {want}"),
+                other => panic!("{name}: an unexpected field {other:?}"),
+            }
+        }
+    }
+}
