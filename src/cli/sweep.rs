@@ -84,7 +84,7 @@ pub fn usage(command: &str, form: Form) -> String {
 /// The usage lines of the help text: the run's options wrapped under its first line.
 fn wrapped_usage(command: &str, form: Form) -> String {
     let first = format!("usage: {} ", head(command, form));
-    let indent = " ".repeat(first.len());
+    let indent = " ".repeat(format!("usage: {command} ").len());
     let mut lines = vec![first.trim_end().to_string()];
     for (k, option) in RUN_OPTIONS.iter().enumerate() {
         let line = lines.last_mut().expect("a first line");
