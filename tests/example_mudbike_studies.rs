@@ -615,3 +615,38 @@ fn the_parquet_file_holds_the_cases_of_the_json() {
         }
     }
 }
+
+/// Standard output whose reader has gone (`… | head`): every write is `EPIPE`.
+struct ClosedPipe;
+
+impl std::io::Write for ClosedPipe {
+    fn write(&mut self, _: &[u8]) -> std::io::Result<usize> {
+        Err(std::io::ErrorKind::BrokenPipe.into())
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        Err(std::io::ErrorKind::BrokenPipe.into())
+    }
+}
+
+#[test]
+fn a_closed_pipe_ends_the_output_not_the_run() {
+    for args in [
+        &["sweep", "--vary", "k_sus=5e4:2e5:3", "--pin", "th_tF"][..],
+        &["sensitivity", "--pin", "th_tF"],
+        &["sweep", "--help"],
+    ] {
+        let mut e = Vec::new();
+        let code = cli::studies(
+            &MudBike,
+            MODEL_TEXT,
+            "mudbike",
+            &strings(args),
+            &mut ClosedPipe,
+            &mut e,
+        )
+        .expect("a study command");
+        assert_eq!(code, 0, "{args:?}: {}", String::from_utf8_lossy(&e));
+        assert!(e.is_empty(), "{args:?}: {}", String::from_utf8_lossy(&e));
+    }
+}

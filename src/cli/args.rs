@@ -76,10 +76,19 @@ pub fn pins(info: &ModelInfo, names: &[String]) -> Result<Vec<usize>, String> {
         .collect()
 }
 
-/// Writes `text` to `out`: [`EXIT_OK`], or [`EXIT_FAILED`] with a message headed by `command`
-/// on `err` where it cannot be written.
-pub(crate) fn emit(out: &mut dyn Write, err: &mut dyn Write, command: &str, text: &str) -> i32 {
+/// Writes `text` to `out` and flushes it. A closed pipe (`… | head`) is no error: the reader
+/// wanted no more, so the rest is dropped (Rust ignores SIGPIPE, so it is an `EPIPE` error here).
+pub(crate) fn write_out(out: &mut dyn Write, text: &str) -> std::io::Result<()> {
     match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        result => result,
+    }
+}
+
+/// Writes `text` to `out` ([`write_out`]): [`EXIT_OK`], or [`EXIT_FAILED`] with a message
+/// headed by `command` on `err` where it cannot be written.
+pub(crate) fn emit(out: &mut dyn Write, err: &mut dyn Write, command: &str, text: &str) -> i32 {
+    match write_out(out, text) {
         Ok(()) => EXIT_OK,
         Err(e) => {
             let _ = writeln!(err, "{command}: cannot write to standard output: {e}");

@@ -1058,9 +1058,7 @@ impl Sink<'_> {
                 .write_all(text.as_bytes())
                 .and_then(|()| f.flush())
                 .map_err(|e| format!("cannot write `{}`: {e}", path.display())),
-            Sink::Stdout(out) => out
-                .write_all(text.as_bytes())
-                .and_then(|()| out.flush())
+            Sink::Stdout(out) => super::args::write_out(*out, text)
                 .map_err(|e| format!("cannot write to standard output: {e}")),
             Sink::Nowhere => Ok(()),
         }
