@@ -1,7 +1,7 @@
 //! `mbody plot TABLE.csv [--out FILE.html] [--results LIST] [--png DIR]`: the plots of a sweep's
 //! table on one self-contained HTML page.
 //!
-//! The table is read as `mbody sweep --out` (or `--merge`) wrote it, through [`crate::table`]:
+//! The table is read as `mbody sweep --out` (or `--merge`) wrote it, through [`mbody::cli::table`]:
 //! its `.json` sidecar gives the model, the factors with their units and ranges, the sampling and
 //! the columns; the rows give, per case, the factors' values and either the results or the
 //! error. [`mbody::report::sweep_plot`] draws them: a line plot of each result over a grid of
@@ -12,7 +12,7 @@
 
 use crate::args::{Parsed, Usage, rest, split_flag};
 use crate::exit::{Code, Stdout, error_line};
-use crate::table;
+use mbody::cli::table;
 use mbody::report::sweep_plot::{
     Layout, ResultColumn, SweepCase, SweepFactor, SweepPlotError, SweepSampling, SweepTable,
 };
