@@ -67,7 +67,9 @@ use crate::sensitivity::comfort::{
 use crate::sensitivity::deflection::{
     DeflectionOutput, JacobianDerivatives, deflection_jacobian_derivatives, deflection_sensitivity,
 };
-use crate::sensitivity::{InputDerivatives, Sensitivities, input_derivatives, sensitivities};
+use crate::sensitivity::{
+    InputDerivatives, LoopSensitivities, Sensitivities, input_derivatives, sensitivities,
+};
 use crate::validate::{check_parameter, validate_parameters};
 
 /// A design variable: a parameter and its bounds (SI), or `None` for its declared range.
@@ -707,8 +709,12 @@ impl<'a, M: ParameterDerivatives> DesignProblem<'a, M> {
             mass: index.iter().map(|&k| all.mass[k].clone()).collect(),
             stiffness: index.iter().map(|&k| all.stiffness[k].clone()).collect(),
             damping: index.iter().map(|&k| all.damping[k].clone()).collect(),
-            // a_w's derivative refuses a model with loops, so theirs are not carried.
-            loops: None,
+            loops: all.loops.as_ref().map(|l| LoopSensitivities {
+                jacobian: l.jacobian.clone(),
+                lambda: l.lambda.clone(),
+                multipliers: l.multipliers.select_columns(&index),
+                jacobian_dp: index.iter().map(|&k| l.jacobian_dp[k].clone()).collect(),
+            }),
         })
     }
 

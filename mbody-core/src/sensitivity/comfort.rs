@@ -26,6 +26,11 @@
 //! ```text
 //! dy += dcᵀ X + Σ_m (−jω) zᵀ b_m e^{−jωτ_m} dτ_m.
 //! ```
+//!
+//! **Closed loops.** For a model with loops all of this runs on the reduced model with the
+//! output `Nᵀ c`, which moves with the basis `N` even where `c` is held:
+//! `d(Nᵀ c) = dNᵀ c + Nᵀ dc`, and the reduced input matrices move with `N` too
+//! ([`super::loops`], "Responses").
 
 use nalgebra::{Complex, DMatrix, DVector};
 
@@ -213,15 +218,30 @@ fn weighted(
     nodes: &FixedNodes,
 ) -> Result<ComfortSensitivity, AnalysisError> {
     lin.validate()?;
-    if lin.loops.is_some() {
-        return Err(AnalysisError::InvalidOption {
-            option: "model",
-            value: "a model with closed loops".into(),
-            expected: "a tree model (the a_w derivative is not built for loops)",
-        });
-    }
     let (n, m, np) = (lin.dof(), lin.inputs.len(), sens.params.len());
     crate::model::check_len("output", out.output.len(), n)?;
+    if lin.loops.is_some() {
+        // The reduced model with the output Nᵀ c, which moves with N (module docs).
+        let red = super::loops::reduce_response(lin, sens, inputs)?;
+        let reduced = ComfortOutput {
+            output: red.row(&out.output),
+            ..out.clone()
+        };
+        let motion = (np > 0).then(|| OutputMotion {
+            d_output: (0..np)
+                .map(|k| red.row_dp(&out.output, motion.map(|o| &o.d_output[k][..]), k))
+                .collect(),
+            d_delays: motion.map_or_else(|| vec![vec![0.0; m]; np], |o| o.d_delays.clone()),
+        });
+        return weighted(
+            &red.lin,
+            &red.sens,
+            &red.inputs,
+            &reduced,
+            motion.as_ref(),
+            nodes,
+        );
+    }
     crate::model::check_len("delays", out.delays.len(), m)?;
     crate::model::check_len("input derivatives", inputs.b_u.len(), np)?;
     crate::model::check_len("input rate derivatives", inputs.b_ud.len(), np)?;

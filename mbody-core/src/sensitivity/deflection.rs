@@ -34,6 +34,10 @@
 //! Jacobians with one Richardson extrapolation, `(4 D(h/2) − D(h)) / 3`,
 //! `h = 1e-3 max(|p_k|, 1e-3)`: a truncation of about `1e-12` relative for a smooth dependence
 //! and a rounding of about `1e-13 |D| / |p_k|` ([`deflection_jacobian_derivatives`]).
+//!
+//! **Closed loops.** For a model with loops the same runs on the reduced model with the rows
+//! `D_q N`, whose derivative `dD_q N + D_q dN` takes the basis' own ([`super::loops`],
+//! "Responses").
 
 use nalgebra::{Complex, DMatrix, DVector};
 
@@ -160,6 +164,31 @@ pub fn deflection_sensitivity(
             value: out.speed.to_string(),
             expected: "a positive speed in m/s",
         });
+    }
+    if lin.loops.is_some() {
+        // The reduced model with the rows D_q N, which move with N (module docs).
+        let red = super::loops::reduce_response(lin, sens, inputs)?;
+        let nb = &red.basis;
+        let reduced = DeflectionJacobians {
+            dq: &jac.dq * nb,
+            ..jac.clone()
+        };
+        let moved = JacobianDerivatives {
+            dq: (0..np)
+                .map(|k| &djac.dq[k] * nb + &jac.dq * &red.basis_dp[k])
+                .collect(),
+            du: djac.du.clone(),
+        };
+        return deflection_sensitivity(
+            &red.lin,
+            &red.sens,
+            &red.inputs,
+            &reduced,
+            &moved,
+            out,
+            d_delays,
+            nodes,
+        );
     }
     let re = |a: &DMatrix<f64>| a.map(|v| Complex::new(v, 0.0));
     let (mass, damp, stiff) = (re(&lin.mass), re(&lin.damping), re(&lin.stiffness));

@@ -61,9 +61,27 @@
 //! dependent rows' derivative: `Φ_q,d dN_d = −dΦ_q N`. The reduced coordinates are coordinates
 //! of the model, so `dq0/dp` restricted to them is the reduced equilibrium's shift. A mode
 //! shape in every coordinate is `φ = N z`, so `dφ = dN z + N dz`.
+//!
+//! **Responses.** The frequency-domain and step responses of a model with loops are those of
+//! the reduced model, `M_r δz̈ + C_r δż + K_r δz = Nᵀ B_u δu + Nᵀ B_ud δu̇`, mapped back by
+//! `δq = N δz`. An output `y = cᵀ δq = (Nᵀ c)ᵀ δz` (the ISO 2631 `a_w`'s point, the step
+//! peak's coordinate) and a contact's deflection Jacobian `D_q δq = (D_q N) δz` become rows of
+//! the reduced model, and everything reduced moves with the parameter through `N` as well
+//! ([`ReducedResponse`]):
+//!
+//! ```text
+//! d(Nᵀ c) = dNᵀ c + Nᵀ dc,    d(D_q N) = dD_q N + D_q dN,
+//! d(Nᵀ B_u) = dNᵀ B_u + Nᵀ dB_u,    d(Nᵀ B_ud) = dNᵀ B_ud + Nᵀ dB_ud,
+//! ```
+//!
+//! with `dM_r`, `dK_r`, `dC_r` as above, `dB_u`, `dB_ud` the total derivatives in every
+//! coordinate ([`super::inputs`], along `(e_k, dq0/dp_k)`) and `dc`, `dD_q` the caller's. The
+//! tree formulas of [`super::comfort`], [`super::response`] and [`super::deflection`] then run
+//! on the reduced model with a moving output.
 
 use nalgebra::{DMatrix, DVector};
 
+use super::inputs::InputDerivatives;
 use super::{ModalDampingSensitivity, Sensitivities, eval};
 use crate::constrained::{null_space, scaled_min_norm_solve};
 use crate::derivatives::ParameterDerivatives;
@@ -458,5 +476,92 @@ impl Sensitivities {
                 Ok(d)
             })
             .collect()
+    }
+}
+
+/// A linearization with loops in its reduced form, with the reduced matrices' and input
+/// matrices' total derivatives and the basis' derivative, for the responses (module docs).
+pub(super) struct ReducedResponse {
+    /// The reduced linearization ([`Linearization::reduced`]).
+    pub lin: Linearization,
+    /// The total derivatives of `M_r`, `K_r`, `C_r` (none when the sensitivities name no
+    /// parameter).
+    pub sens: Sensitivities,
+    /// `d(Nᵀ B_u)/dp_k` and `d(Nᵀ B_ud)/dp_k`.
+    pub inputs: InputDerivatives,
+    /// `N`, `n x f`.
+    pub basis: DMatrix<f64>,
+    /// `dN/dp_k`, one `n x f` matrix per parameter.
+    pub basis_dp: Vec<DMatrix<f64>>,
+}
+
+/// The reduced form of `lin` (a model with loops) with the derivatives of `sens` and `inputs`
+/// carried into it (module docs). `sens` may name no parameter (for the value alone).
+pub(super) fn reduce_response(
+    lin: &Linearization,
+    sens: &Sensitivities,
+    inputs: &InputDerivatives,
+) -> Result<ReducedResponse, AnalysisError> {
+    let map = loop_map(lin)?;
+    let np = sens.params.len();
+    check_len("input derivatives", inputs.b_u.len(), np)?;
+    check_len("input rate derivatives", inputs.b_ud.len(), np)?;
+    let nb = map.basis.clone();
+    if np == 0 {
+        let red = lin.reduced()?;
+        let f = red.dof();
+        return Ok(ReducedResponse {
+            lin: red,
+            sens: Sensitivities::none(f),
+            inputs: InputDerivatives {
+                b_u: Vec::new(),
+                b_ud: Vec::new(),
+            },
+            basis: nb,
+            basis_dp: Vec::new(),
+        });
+    }
+    let (n, m) = (lin.dof(), lin.inputs.len());
+    for (bu, bud) in inputs.b_u.iter().zip(&inputs.b_ud) {
+        for d in [bu, bud] {
+            check_len("input derivative rows", d.nrows(), n)?;
+            check_len("input derivative columns", d.ncols(), m)?;
+        }
+    }
+    let red = sens.reduce(lin)?;
+    let nt = nb.transpose();
+    let moved =
+        |b: &DMatrix<f64>, db: &DMatrix<f64>, dn: &DMatrix<f64>| dn.transpose() * b + &nt * db;
+    let b_u = (0..np)
+        .map(|k| moved(&lin.b_u, &inputs.b_u[k], &red.basis_dp[k]))
+        .collect();
+    let b_ud = (0..np)
+        .map(|k| moved(&lin.b_ud, &inputs.b_ud[k], &red.basis_dp[k]))
+        .collect();
+    Ok(ReducedResponse {
+        lin: red.lin,
+        sens: red.sens,
+        inputs: InputDerivatives { b_u, b_ud },
+        basis: nb,
+        basis_dp: red.basis_dp,
+    })
+}
+
+impl ReducedResponse {
+    /// `Nᵀ c`: the output `y = cᵀ δq` as a row of the reduced model.
+    pub fn row(&self, c: &[f64]) -> Vec<f64> {
+        (self.basis.transpose() * DVector::from_column_slice(c))
+            .iter()
+            .copied()
+            .collect()
+    }
+
+    /// `dNᵀ c + Nᵀ dc` by parameter `k` (`dc` zero when `None`).
+    pub fn row_dp(&self, c: &[f64], dc: Option<&[f64]>, k: usize) -> Vec<f64> {
+        let mut d = self.basis_dp[k].transpose() * DVector::from_column_slice(c);
+        if let Some(dc) = dc {
+            d += self.basis.transpose() * DVector::from_column_slice(dc);
+        }
+        d.iter().copied().collect()
     }
 }

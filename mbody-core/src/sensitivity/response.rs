@@ -28,6 +28,11 @@
 //! where `dA₂₁ = −M⁻¹ (dK + dM A₂₁)`, `dA₂₂ = −M⁻¹ (dC + dM A₂₂)`, `dB₂ = M⁻¹ (dB_u − dM B₂)`
 //! and `dz₀ = (0, M⁻¹ (dB_ud − dM M⁻¹ B_ud) e_j Y, 0)` (subscript 2: the lower block rows;
 //! `dB_u`, `dB_ud` from [`super::inputs`]).
+//!
+//! **Closed loops.** For a model with loops the response is that of the reduced model
+//! ([`crate::Linearization::reduced`]) with the output `Nᵀ c`; `N` moves with the parameter,
+//! so the output does, and `d y(t*) = cᵀ N dz(t*) + (dNᵀ c)ᵀ z(t*)` with the reduced
+//! matrices' derivatives in `dE` ([`super::loops`], "Responses").
 
 use nalgebra::{DMatrix, DVector};
 
@@ -80,15 +85,9 @@ struct Augmented {
     z0: DVector<f64>,
 }
 
+/// `E` and `z₀` of a tree linearization (the callers reduce one with loops first).
 fn augmented(lin: &Linearization, o: &StepPeakOptions) -> Result<Augmented, AnalysisError> {
     lin.validate()?;
-    if lin.loops.is_some() {
-        return Err(invalid(
-            "model",
-            "a model with closed loops".into(),
-            "a tree model (the step peak's derivative is not built for loops)",
-        ));
-    }
     let n = lin.dof();
     crate::model::check_len("output", o.output.len(), n)?;
     if o.input >= lin.inputs.len() {
@@ -139,6 +138,16 @@ pub fn step_peak_value(
     lin: &Linearization,
     options: &StepPeakOptions,
 ) -> Result<StepPeak, AnalysisError> {
+    if let Some(map) = &lin.loops {
+        lin.validate()?;
+        crate::model::check_len("output", options.output.len(), lin.dof())?;
+        let row = map.basis.transpose() * DVector::from_column_slice(&options.output);
+        let reduced = StepPeakOptions {
+            output: row.iter().copied().collect(),
+            ..options.clone()
+        };
+        return step_peak_value(&lin.reduced()?, &reduced);
+    }
     let aug = augmented(lin, options)?;
     let (time, value) = locate(&aug, options);
     Ok(StepPeak {
@@ -195,6 +204,31 @@ pub fn step_peak(
     inputs: &InputDerivatives,
     options: &StepPeakOptions,
 ) -> Result<StepPeak, AnalysisError> {
+    if lin.loops.is_some() {
+        lin.validate()?;
+        crate::model::check_len("output", options.output.len(), lin.dof())?;
+        let red = super::loops::reduce_response(lin, sens, inputs)?;
+        let reduced = StepPeakOptions {
+            output: red.row(&options.output),
+            ..options.clone()
+        };
+        let d_output: Vec<Vec<f64>> = (0..sens.params.len())
+            .map(|k| red.row_dp(&options.output, None, k))
+            .collect();
+        return peak(&red.lin, &red.sens, &red.inputs, &reduced, &d_output);
+    }
+    peak(lin, sens, inputs, options, &[])
+}
+
+/// [`step_peak`] of a tree linearization, the output moving by `d_output[k]` per unit `p_k`
+/// (held where `d_output` is empty).
+fn peak(
+    lin: &Linearization,
+    sens: &Sensitivities,
+    inputs: &InputDerivatives,
+    options: &StepPeakOptions,
+    d_output: &[Vec<f64>],
+) -> Result<StepPeak, AnalysisError> {
     let aug = augmented(lin, options)?;
     let n = lin.dof();
     let np = sens.params.len();
@@ -207,6 +241,7 @@ pub fn step_peak(
     let bd2 = chol.solve(&lin.b_ud.column(options.input).into_owned());
     let size = 2 * n + 1;
     let expo = (&aug.e * time).exp();
+    let z_peak = &expo * &aug.z0;
     let mut d_value = Vec::with_capacity(np);
     for k in 0..np {
         let dm = &sens.mass[k];
@@ -231,7 +266,11 @@ pub fn step_peak(
         let mut dz0 = DVector::zeros(size);
         dz0.rows_mut(n, n).copy_from(&dz0_low);
         let dz = d_expo * &aug.z0 + &expo * dz0;
-        d_value.push((0..n).map(|i| options.output[i] * dz[i]).sum());
+        let mut dy: f64 = (0..n).map(|i| options.output[i] * dz[i]).sum();
+        if let Some(dc) = d_output.get(k) {
+            dy += (0..n).map(|i| dc[i] * z_peak[i]).sum::<f64>();
+        }
+        d_value.push(dy);
     }
     Ok(StepPeak {
         time,
