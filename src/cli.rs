@@ -16,6 +16,8 @@
 //! It sits above [`crate::study`] and [`crate::serve`] (neither knows of it) and is built with the
 //! `serve` feature.
 
+pub mod optimize;
+
 use std::io::Write;
 use std::path::PathBuf;
 

@@ -49,11 +49,11 @@ fn the_mudbike_optimum_is_the_least_feasible_a_w_around_it() {
     let (code, out, err) = run(&["--json"]);
     assert_eq!(code, 0, "{err}");
     let j: Value = serde_json::from_str(&out).unwrap();
-    let args = mudbike_optimize::parse(&[]).unwrap();
+    let args = mbody::cli::optimize::parse(&[], &mudbike_optimize::defaults()).unwrap();
     let problem = DesignProblem::new(
         &MudBike,
         &MudBike.params(),
-        &mudbike_optimize::options(&args),
+        &mbody::cli::optimize::options(&args),
     )
     .unwrap();
     let names = problem.names().to_vec();
@@ -280,7 +280,7 @@ fn fixed_nodes_agree_with_the_study_s_adaptive_comfort_and_tire_deflections() {
         EquilibriumOptions, Linearization, PointJacobian, RoadClass, Weighting, find_equilibrium,
     };
     use mbody::study::ComfortStudy;
-    let args = mudbike_optimize::parse(&[]).unwrap();
+    let args = mbody::cli::optimize::parse(&[], &mudbike_optimize::defaults()).unwrap();
     let p = MudBike.params();
     let problem = DesignProblem::new(&MudBike, &p, &mudbike_optimize::options(&args)).unwrap();
     let e = problem.evaluate(problem.start(), false).unwrap();

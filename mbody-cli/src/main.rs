@@ -2,7 +2,7 @@
 //!
 //! `main` reads the subcommand's name and hands the rest of the command line to its module, one
 //! module per subcommand ([`check`], [`codegen`], [`report`], [`info`],
-//! [`linearize`], [`sweep`], [`sensitivity`], [`serve`]), each with its options, help text and
+//! [`linearize`], [`sweep`], [`sensitivity`], [`optimize`], [`serve`]), each with its options, help text and
 //! run; [`table`] holds the files of a sweep's table;
 //! [`exit`] holds the exit codes and the output streams, [`input`] the reading of a model file,
 //! [`diagnostics`] the two forms of a model's errors, [`arrays`] the named arrays that
@@ -19,6 +19,7 @@ mod input;
 mod linearize;
 mod mat;
 mod npz;
+mod optimize;
 #[cfg(feature = "parquet")]
 mod parquet_table;
 mod report;
@@ -97,6 +98,19 @@ const SUBCOMMANDS: &[Subcommand] = &[
                 sensitivity::HELP,
                 out,
                 sensitivity::run,
+            )
+        },
+    },
+    Subcommand {
+        name: "optimize",
+        summary: optimize::SUMMARY,
+        help: optimize::HELP,
+        run: |p, out| {
+            subcommand(
+                optimize::Options::parse(p),
+                optimize::HELP,
+                out,
+                optimize::run,
             )
         },
     },

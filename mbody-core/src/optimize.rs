@@ -1,12 +1,12 @@
 //! Design optimization with exact gradients: the parameters, within their ranges, that minimize
-//! the ISO 2631-1 `a_w` of a point on an ISO 8608 road, subject to a bound on every contact's
-//! RMS deflection deviation.
+//! the ISO 2631-1 `a_w` of a point on an ISO 8608 road, subject to a bound on the contacts' RMS
+//! deflection deviation (every contact's, or those [`OptimizeOptions::contacts`] names).
 //!
 //! **Problem.** For design variables `x` (chosen parameters, the others held),
 //!
 //! ```text
 //! minimize   a_w(x)                      (fixed nodes, [`crate::sensitivity::comfort`])
-//! subject to σ_c(x) ≤ σ_max  for every contact c   ([`crate::sensitivity::deflection`])
+//! subject to σ_c(x) ≤ σ_max  for every bounded contact c   ([`crate::sensitivity::deflection`])
 //!            lo_i ≤ x_i ≤ hi_i
 //! ```
 //!
@@ -30,6 +30,13 @@
 //! central differences of the exact Jacobians along `(e_k, dq0/dp_k)` (about `1e-12` relative;
 //! the point Jacobian is itself a central difference in `q`, which leaves a rounding of about
 //! `1e-7` relative in `dc` where the equilibrium moves).
+//!
+//! **Closed loops.** A model with loops takes the same chain: the bordered equilibrium's shift,
+//! and `a_w` and `σ_c` with their derivatives on the reduced model, the partitioning basis'
+//! derivative included ([`crate::sensitivity::loops`]). Where the exact gradients cannot be
+//! computed (a free rolling direction that is not pinned, static forces of a model with loops
+//! that are no potentials) [`DesignProblem::new`] refuses the problem
+//! ([`OptimizeError::Gradients`]) before any step.
 //!
 //! **Optimizer.** SLSQP (Kraft's sequential quadratic programming with a BFGS Hessian, the
 //! `slsqp` crate) on the scaled problem `u_i = (x_i − lo_i)/(hi_i − lo_i) ∈ [0, 1]`,
@@ -108,8 +115,10 @@ pub struct OptimizeOptions {
     pub objective: Objective,
     /// Coordinates held in the equilibrium search (a rolling wheel's angle).
     pub pinned: Vec<String>,
-    /// The bound on every contact's RMS deflection deviation (m), or `None`.
+    /// The bound on the contacts' RMS deflection deviation (m), or `None`.
     pub max_tire_deflection: Option<f64>,
+    /// The contacts the bound applies to, by name (empty: every contact of the model).
+    pub contacts: Vec<String>,
     /// Gauss–Legendre panels per piece of each band (between two resonance features).
     pub panels: usize,
     /// Nodes per panel.
@@ -121,8 +130,8 @@ pub struct OptimizeOptions {
 }
 
 impl OptimizeOptions {
-    /// `a_w` of `point` at `speed` on `road` (Wk, 0.5 to 80 Hz) over `variables`, no bound, no
-    /// pins, 4 panels of 8 nodes, 200 evaluations, tolerance `1e-10`.
+    /// `a_w` of `point` at `speed` on `road` (Wk, 0.5 to 80 Hz) over `variables`, no bound (on
+    /// every contact when one is set), no pins, 4 panels of 8 nodes, 200 evaluations, tolerance `1e-10`.
     pub fn new(variables: Vec<Variable>, point: &str, road: RoadClass, speed: f64) -> Self {
         OptimizeOptions {
             variables,
@@ -136,6 +145,7 @@ impl OptimizeOptions {
             },
             pinned: Vec::new(),
             max_tire_deflection: None,
+            contacts: Vec::new(),
             panels: 4,
             order: 8,
             max_evaluations: 200,
@@ -201,6 +211,18 @@ pub enum OptimizeError {
     },
     /// A tire deflection bound on a model without contacts.
     NoContacts,
+    /// A bounded contact names no contact of the model.
+    UnknownContact {
+        /// The name given.
+        name: String,
+        /// The model's contacts.
+        valid: Vec<String>,
+    },
+    /// Contacts named for a bound that is not set.
+    ContactsWithoutBound,
+    /// The exact gradients cannot be computed for the model at the start (a free rolling
+    /// direction that is not pinned, static forces of a model with loops that are no potentials).
+    Gradients(AnalysisError),
     /// The inputs' delays cannot be set (no input, two without a wheelbase, more than two).
     Delays {
         /// Why.
@@ -275,6 +297,20 @@ impl std::fmt::Display for OptimizeError {
                 f,
                 "the model has no contacts, so a tire deflection bound means nothing"
             ),
+            OptimizeError::UnknownContact { name, valid } => write!(
+                f,
+                "`{name}` is not a contact of the model; contacts: {}",
+                valid.join(", ")
+            ),
+            OptimizeError::ContactsWithoutBound => write!(
+                f,
+                "contacts are named for a deflection bound, but no bound is set: give the bound \
+                 or name no contact"
+            ),
+            OptimizeError::Gradients(e) => write!(
+                f,
+                "the exact gradients cannot be computed for this model at the start: {e}"
+            ),
             OptimizeError::Delays { reason } => write!(f, "the road inputs: {reason}"),
             OptimizeError::Infeasible {
                 bound,
@@ -328,7 +364,8 @@ pub struct Evaluation {
     pub values: Vec<f64>,
     /// `a_w` on the fixed nodes (m/s²).
     pub weighted_rms: f64,
-    /// Each contact's RMS deflection deviation on the fixed nodes (m).
+    /// Each bounded contact's RMS deflection deviation on the fixed nodes (m), in the order of
+    /// [`DesignProblem::contacts`].
     pub tire_rms: Vec<f64>,
     /// The derivatives, when asked.
     pub gradient: Option<Gradient>,
@@ -339,7 +376,7 @@ pub struct Evaluation {
 pub struct Gradient {
     /// `d a_w / dx_i`.
     pub weighted_rms: Vec<f64>,
-    /// `dσ_c / dx_i`, one vector per contact.
+    /// `dσ_c / dx_i`, one vector per bounded contact.
     pub tire_rms: Vec<Vec<f64>>,
 }
 
@@ -361,7 +398,7 @@ pub struct Optimum {
     pub names: Vec<String>,
     /// Their bounds (SI).
     pub bounds: Vec<(f64, f64)>,
-    /// The contacts.
+    /// The bounded contacts ([`DesignProblem::contacts`]).
     pub contacts: Vec<String>,
     /// The tire deflection bound (m).
     pub max_tire_deflection: Option<f64>,
@@ -397,6 +434,9 @@ pub struct DesignProblem<'a, M: ParameterDerivatives> {
     bounds: Vec<(f64, f64)>,
     start: Vec<f64>,
     pinned: Vec<usize>,
+    /// The bounded contacts' indices among the model's, and their names.
+    bounded: Vec<usize>,
+    bounded_names: Vec<String>,
     comfort_nodes: FixedNodes,
     road_nodes: FixedNodes,
 }
@@ -470,6 +510,29 @@ impl<'a, M: ParameterDerivatives> DesignProblem<'a, M> {
                 return Err(OptimizeError::NoContacts);
             }
         }
+        let bounded: Vec<usize> = match options.max_tire_deflection {
+            None if !options.contacts.is_empty() => {
+                return Err(OptimizeError::ContactsWithoutBound);
+            }
+            None => (0..info.contacts.len()).collect(),
+            Some(_) if options.contacts.is_empty() => (0..info.contacts.len()).collect(),
+            Some(_) => {
+                let mut v = Vec::new();
+                for name in &options.contacts {
+                    let k = info.contacts.iter().position(|c| c == name).ok_or_else(|| {
+                        OptimizeError::UnknownContact {
+                            name: name.clone(),
+                            valid: info.contacts.clone(),
+                        }
+                    })?;
+                    if !v.contains(&k) {
+                        v.push(k);
+                    }
+                }
+                v
+            }
+        };
+        let bounded_names = bounded.iter().map(|&k| info.contacts[k].clone()).collect();
         let o = &options.objective;
         if !(o.speed > 0.0 && o.speed.is_finite()) {
             return Err(AnalysisError::InvalidOption {
@@ -516,10 +579,13 @@ impl<'a, M: ParameterDerivatives> DesignProblem<'a, M> {
             bounds,
             start,
             pinned,
+            bounded,
+            bounded_names,
             comfort_nodes: FixedNodes::new(o.band, &[], 1, 2)?,
             road_nodes: FixedNodes::new(RoadClass::time_band(o.speed), &[], 1, 2)?,
         };
-        let (_, lin) = problem.linearize(&problem.start)?;
+        let (p0, lin) = problem.linearize(&problem.start)?;
+        sensitivities(model, &p0, &lin, &problem.pinned).map_err(OptimizeError::Gradients)?;
         let features = resonance_features(&lin)?;
         problem.comfort_nodes = FixedNodes::new(o.band, &features, options.panels, options.order)?;
         problem.road_nodes = FixedNodes::new(
@@ -548,9 +614,10 @@ impl<'a, M: ParameterDerivatives> DesignProblem<'a, M> {
         &self.start
     }
 
-    /// The contacts whose deflection is bounded.
+    /// The contacts whose deflection is bounded (every contact without a bound, reported
+    /// only), in the model's order or the order [`OptimizeOptions::contacts`] names them.
     pub fn contacts(&self) -> &[String] {
-        &self.model.info().contacts
+        &self.bounded_names
     }
 
     /// The nodes of `a_w` and of the tire deflections.
@@ -651,7 +718,7 @@ impl<'a, M: ParameterDerivatives> DesignProblem<'a, M> {
             return Ok(Evaluation {
                 values: x.to_vec(),
                 weighted_rms,
-                tire_rms: tires.rms,
+                tire_rms: self.pick(&tires.rms),
                 gradient: None,
             });
         }
@@ -675,12 +742,17 @@ impl<'a, M: ParameterDerivatives> DesignProblem<'a, M> {
         Ok(Evaluation {
             values: x.to_vec(),
             weighted_rms: c.weighted_rms,
-            tire_rms: tires.rms,
+            tire_rms: self.pick(&tires.rms),
             gradient: Some(Gradient {
                 weighted_rms: c.d_weighted_rms,
-                tire_rms: tires.d_rms,
+                tire_rms: self.pick(&tires.d_rms),
             }),
         })
+    }
+
+    /// The bounded contacts' entries of `all` (one per contact of the model).
+    fn pick<T: Clone>(&self, all: &[T]) -> Vec<T> {
+        self.bounded.iter().map(|&k| all[k].clone()).collect()
     }
 
     /// The sensitivities of the variables alone (none for `None`).
