@@ -14,7 +14,8 @@
 //! (K − ω² M + jω C) X = Σᵢ (B_u + jω B_ud) eᵢ e^{−jω τᵢ}
 //! ```
 //!
-//! and the acceleration of a point with linearized position `p0 + J δq` is `−ω² J X(ω) U`.
+//! and the acceleration of a point with linearized position `p0 + J δq` is `−ω² J X(ω) U`. With
+//! closed loops the response is the reduced model's, `X = N X_r` ([`crate::linearize`]).
 //!
 //! **Weighting.** ISO 2631-1 (Annex A) weights acceleration by `W(f) = H_h H_l H_t H_s` (band
 //! limits, acceleration–velocity transition, upward step):
@@ -168,12 +169,18 @@ pub struct Comfort {
     pub weighted_density: Vec<f64>,
 }
 
-/// `X(ω)`: the coordinates' complex amplitudes per unit road height.
+/// `X(ω)`: the coordinates' complex amplitudes per unit road height. For a model with closed
+/// loops, `N X_r(ω)` of the reduced model ([`Linearization::reduced`]), which keeps
+/// `Φ_q X = 0`.
 pub fn frequency_response(
     lin: &Linearization,
     delays: &[f64],
     f: f64,
 ) -> Result<DVector<Complex<f64>>, AnalysisError> {
+    if let Some(map) = &lin.loops {
+        let x = frequency_response(&lin.reduced()?, delays, f)?;
+        return Ok(map.basis.map(|v| Complex::new(v, 0.0)) * x);
+    }
     let n = lin.dof();
     let m = lin.inputs.len();
     if delays.len() != m {
