@@ -20,6 +20,9 @@
 //!   against the root of `σ(c_s) = bound` found by bisection where the bound is active, and an
 //!   infeasible bound below the least `σ` of a fine scan; the KKT conditions at each optimum with
 //!   derivatives by central differences.
+//! - On the linkage bicycle (closed loops): the chain's gradient as above, and the rear shock
+//!   damping's optimum against a golden-section search, its adaptive `a_w` against the fixed
+//!   nodes'.
 //! - Bad input: a typed error each, no panic.
 
 use mbody::core::Model;
@@ -45,6 +48,9 @@ mod quarter_car {
 }
 mod bicycle {
     mbody::model!("models/bicycle_suspension.mbd");
+}
+mod linkage {
+    mbody::model!("models/bicycle_suspension_linkage.mbd");
 }
 
 use quarter_car::QuarterCar;
@@ -258,6 +264,61 @@ fn swingarm_bicycle_chain_gradient_against_differences() {
     options.pinned = vec!["x_cf".into()];
     let problem = DesignProblem::new(&model, &model.params(), &options).unwrap();
     check_chain(&problem);
+}
+
+#[test]
+fn linkage_bicycle_chain_gradient_against_differences() {
+    // Closed loops: the rear wheel on a four-bar, the partitioning basis moving with the
+    // equilibrium in the output row, the deflection rows and the input matrices.
+    let model = linkage::BicycleSuspensionLinkage;
+    let vars = vec![
+        variable("c_rs", 300.0, 2000.0),
+        variable("k_rs", 2e4, 8e4),
+        variable("c_fs", 300.0, 1200.0),
+        variable("l_lo", 0.28, 0.32),
+        variable("k_t", 8e4, 2e5),
+    ];
+    let mut options = OptimizeOptions::new(vars, "rider", RoadClass::C, 5.0);
+    options.objective.wheelbase = Some(("front_wheel".into(), "rear_wheel".into()));
+    options.pinned = vec!["x_cf".into()];
+    options.max_tire_deflection = Some(1e-3);
+    let problem = DesignProblem::new(&model, &model.params(), &options).unwrap();
+    assert_eq!(problem.contacts(), ["front_tire", "rear_tire"]);
+    check_chain(&problem);
+}
+
+/// The linkage bicycle's rear shock damping `c_rs` alone, no bound: its optimum against a
+/// golden-section search of the same fixed-node objective.
+#[test]
+fn linkage_bicycle_shock_damping_optimum() {
+    let model = linkage::BicycleSuspensionLinkage;
+    let mut options = OptimizeOptions::new(
+        vec![variable("c_rs", 100.0, 5000.0)],
+        "rider",
+        RoadClass::C,
+        5.0,
+    );
+    options.objective.wheelbase = Some(("front_wheel".into(), "rear_wheel".into()));
+    options.pinned = vec!["x_cf".into()];
+    let problem = DesignProblem::new(&model, &model.params(), &options).unwrap();
+    let o = problem.minimize().unwrap();
+    let f = |c: f64| problem.evaluate(&[c], false).unwrap().weighted_rms;
+    let c_star = golden(f, 100.0, 5000.0, 1e-3);
+    let c = o.optimum.values[0];
+    assert!(c > 100.0 && c < 5000.0, "an interior optimum: {c}");
+    assert!(
+        (c - c_star).abs() <= 1e-3 * c_star,
+        "SLSQP {c}, golden section {c_star}"
+    );
+    assert!(o.optimum.weighted_rms <= f(c_star) * (1.0 + 1e-12));
+    assert!(o.kkt_residual <= 1e-6, "{}", o.kkt_residual);
+    // The adaptive a_w of the reduced response agrees with the fixed nodes.
+    assert!(
+        (o.adaptive_weighted_rms - o.optimum.weighted_rms).abs() <= 1e-6 * o.adaptive_weighted_rms,
+        "adaptive {} against fixed {}",
+        o.adaptive_weighted_rms,
+        o.optimum.weighted_rms
+    );
 }
 
 /// The quarter car's problem over `c_s` in `[200, 6000]` N s/m on a class B road at 15 m/s.
@@ -557,5 +618,32 @@ fn bad_input_gives_typed_errors() {
     match DesignProblem::new(&bike, &bike.params(), &o) {
         Err(e @ OptimizeError::Delays { .. }) => assert!(e.to_string().contains("wheelbase")),
         other => panic!("expected the delays' error, got {:?}", other.err()),
+    }
+    // The bounded contacts: a name the model lacks, names without a bound.
+    let mut o = damper_problem(Some(1e-3));
+    o.contacts = vec!["tyre".into()];
+    assert!(matches!(
+        err(&o),
+        OptimizeError::UnknownContact { name, valid } if name == "tyre" && valid == ["tire"]
+    ));
+    let mut o = damper_problem(None);
+    o.contacts = vec!["tire".into()];
+    assert_eq!(err(&o), OptimizeError::ContactsWithoutBound);
+    // A rolling direction left free: the gradients cannot be computed, refused at the start.
+    o = OptimizeOptions::new(
+        vec![variable("c_sus", 1e3, 1e4)],
+        "rider",
+        RoadClass::C,
+        5.0,
+    );
+    o.objective.wheelbase = Some(("front_tire".into(), "rear_tire".into()));
+    match DesignProblem::new(&bike, &bike.params(), &o) {
+        Err(e @ OptimizeError::Gradients(_)) => {
+            assert!(
+                e.to_string().contains("gradients cannot be computed"),
+                "{e}"
+            )
+        }
+        other => panic!("expected the gradients' error, got {:?}", other.err()),
     }
 }

@@ -307,6 +307,29 @@ impl std::fmt::Display for OptimizeError {
                 "contacts are named for a deflection bound, but no bound is set: give the bound \
                  or name no contact"
             ),
+            OptimizeError::Gradients(AnalysisError::SingularStiffness { directions, .. })
+                if !directions.is_empty() =>
+            {
+                let dirs: Vec<String> = directions
+                    .iter()
+                    .map(|d| {
+                        let parts: Vec<String> = d
+                            .iter()
+                            .take(4)
+                            .map(|(n, v)| format!("{n} {v:.3}"))
+                            .collect();
+                        format!("[{}]", parts.join(", "))
+                    })
+                    .collect();
+                write!(
+                    f,
+                    "the exact gradients cannot be computed for this model at the start: K has \
+                     no stiffness along {} (a free rolling or rigid direction), so the \
+                     equilibrium's shift with the parameters is undetermined: pin a coordinate \
+                     that moves along it",
+                    dirs.join(" and ")
+                )
+            }
             OptimizeError::Gradients(e) => write!(
                 f,
                 "the exact gradients cannot be computed for this model at the start: {e}"
@@ -519,12 +542,14 @@ impl<'a, M: ParameterDerivatives> DesignProblem<'a, M> {
             Some(_) => {
                 let mut v = Vec::new();
                 for name in &options.contacts {
-                    let k = info.contacts.iter().position(|c| c == name).ok_or_else(|| {
-                        OptimizeError::UnknownContact {
+                    let k = info
+                        .contacts
+                        .iter()
+                        .position(|c| c == name)
+                        .ok_or_else(|| OptimizeError::UnknownContact {
                             name: name.clone(),
                             valid: info.contacts.clone(),
-                        }
-                    })?;
+                        })?;
                     if !v.contains(&k) {
                         v.push(k);
                     }

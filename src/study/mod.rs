@@ -27,8 +27,8 @@
 //! exact derivatives of each elastic mode's frequency and modal damping ratio (and of `a_w`
 //! when [`ComfortStudy::sensitivities`] asks) by every parameter, normalized by each
 //! parameter's range and ranked, shown after part 3 (or after the ride comfort) as tables and
-//! tornado charts. A model the sensitivities do not take (closed loops) gets one sentence
-//! saying so.
+//! tornado charts. A model the sensitivities do not take (a free rolling direction that is not
+//! pinned) gets one sentence saying so.
 //!
 //! **Suspension kinematics** (when [`StudyOptions::kinematics`] names a frame, a driver and a
 //! travel) are swept once about the equilibrium by [`run`] ([`kinematics`]): axle path,

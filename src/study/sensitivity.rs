@@ -11,13 +11,14 @@
 //! - when [`ComfortStudy::sensitivities`] asks for it, the ISO 2631-1 `a_w` of the comfort
 //!   point at every comfort speed on the road class of the spectrum plot
 //!   ([`ComfortStudy::plot_class`]), on fixed quadrature nodes
-//!   ([`mbody_core::sensitivity::comfort_sensitivity`]: [`COMFORT_PANELS`] panels of
-//!   [`COMFORT_ORDER`] Gauss–Legendre nodes between the resonance features). The point's
-//!   vertical acceleration is `cᵀ δq̈` with `c` the point Jacobian's row at the equilibrium, and
-//!   `c` moves with the parameter and the equilibrium too: with `y = cᵀ X` on each node,
-//!   `d|y|² = 2 Re(ȳ (cᵀ dX + dcᵀ X))`; the library gives the first part, the study adds the
-//!   second, `dc/dp` by Richardson-extrapolated central differences of the point Jacobian along
-//!   `(e_k, dq0/dp_k)`.
+//!   ([`mbody_core::sensitivity::comfort::comfort_total_sensitivity`]: [`COMFORT_PANELS`]
+//!   panels of [`COMFORT_ORDER`] Gauss–Legendre nodes between the resonance features). The
+//!   point's vertical acceleration is `cᵀ δq̈` with `c` the point Jacobian's row at the
+//!   equilibrium, and `c` moves with the parameter and the equilibrium too: with `y = cᵀ X` on
+//!   each node, `d|y|² = 2 Re(ȳ (cᵀ dX + dcᵀ X))`, `dc/dp` by Richardson-extrapolated central
+//!   differences of the point Jacobian along `(e_k, dq0/dp_k)`, and the rear input's delay
+//!   moves with the wheelbase. A model with closed loops takes the same on its reduced model,
+//!   the partitioning basis' derivative included ([`mbody_core::sensitivity::loops`]).
 //!
 //! Rigid and unstable modes have no frequency or damping ratio and are left out; a repeated root
 //! has no derivative of one member and is listed as repeated.
@@ -43,9 +44,10 @@
 //! kept as well ([`Ranking::derivatives`]).
 //!
 //! **What is not computed is said.** A model with closed loops takes the bordered formulation
-//! ([`mbody_core::sensitivity::loops`]; its `a_w` derivatives are not built, which the comfort
-//! note says), and a free zero-stiffness direction (a rolling wheel that is not pinned) leaves the equilibrium's shift
-//! undetermined: then [`SensitivityAnalysis::not_computed`] holds the one sentence the report
+//! ([`mbody_core::sensitivity::loops`]) for every result here, `a_w` included; a free
+//! zero-stiffness direction (a rolling wheel that is not pinned) leaves the equilibrium's shift
+//! undetermined, and static forces of a model with loops that are no potentials leave `K`'s
+//! derivative unknown: then [`SensitivityAnalysis::not_computed`] holds the one sentence the report
 //! and the page show, and the rest of the study is unaffected.
 //!
 //! **Cost.** For the 33 parameters of the mud bike the frequency and damping derivatives take a
@@ -53,14 +55,14 @@
 //! (see [`COMFORT_PANELS`]), so it is computed only on request.
 
 use mbody_core::derivatives::ParameterDerivatives;
+use mbody_core::sensitivity::comfort::{OutputMotion, comfort_total_sensitivity};
 use mbody_core::sensitivity::{
-    ComfortOutput, FixedNodes, Sensitivities, comfort_sensitivity, input_derivatives, sensitivities,
+    ComfortOutput, FixedNodes, Sensitivities, input_derivatives, sensitivities,
 };
 use mbody_core::{
     AnalysisError, Linearization, ModeKind, ModelInfo, PointJacobian, RoadClass, UndampedModes,
     resonance_features,
 };
-use nalgebra::Complex;
 use serde_json::{Value, json};
 
 use super::comfort::{ComfortAnalysis, class_name};
@@ -408,7 +410,6 @@ fn comfort_rankings<M: ParameterDerivatives>(
             delays: case.delays.clone(),
             weighting: o.weighting,
         };
-        let c = comfort_sensitivity(lin, sens, &inputs, &out_case, &nodes)?;
         // dτ/dp_k of each input: the second one's is d(wheelbase)/dp_k / v.
         let d_delays: Vec<Vec<f64>> = (0..values.len())
             .map(|k| {
@@ -420,26 +421,18 @@ fn comfort_rankings<M: ParameterDerivatives>(
                     .collect()
             })
             .collect();
-        let moved = output_term(lin, &out_case, &d_output, &d_delays, &nodes)?;
-        let d: Vec<f64> = c
-            .d_weighted_rms
-            .iter()
-            .zip(&moved)
-            .map(|(d, m)| {
-                if c.weighted_rms > 0.0 {
-                    d + m / (2.0 * c.weighted_rms)
-                } else {
-                    *d
-                }
-            })
-            .collect();
+        let motion = OutputMotion {
+            d_output: d_output.clone(),
+            d_delays,
+        };
+        let c = comfort_total_sensitivity(lin, sens, &inputs, &out_case, &motion, &nodes)?;
         out.push(rank(
             Quantity::Comfort {
                 speed: case.speed,
                 class,
             },
             c.weighted_rms,
-            d,
+            c.d_weighted_rms,
             values,
             ranges,
         ));
@@ -513,63 +506,6 @@ fn output_derivatives<M: ParameterDerivatives>(
             Ok(Moving { row: d, positions })
         })
         .collect()
-}
-
-/// `d(a_w²)/dp_k` from the output's own change `dc/dp_k` and the inputs' delays' `dτ/dp_k` on
-/// the fixed nodes (the parts that [`comfort_sensitivity`], whose output and delays are fixed,
-/// leaves out): with `X_u = A⁻¹ (B_u + jω B_ud)`, `X = X_u e^{−jωτ}` and `y = cᵀ X`,
-/// `Σᵢ wᵢ W(fᵢ)² S_u(fᵢ) ωᵢ⁴ 2 Re(ȳ (dcᵀ X − jω Σ_m cᵀ X_u,m e^{−jωτ_m} dτ_m))`.
-fn output_term(
-    lin: &Linearization,
-    out_case: &ComfortOutput,
-    dc: &[Vec<f64>],
-    d_delays: &[Vec<f64>],
-    nodes: &FixedNodes,
-) -> Result<Vec<f64>, AnalysisError> {
-    let c = &out_case.output;
-    let re = |m: &nalgebra::DMatrix<f64>| m.map(|v| Complex::new(v, 0.0));
-    let (mass, damp, stiff) = (re(&lin.mass), re(&lin.damping), re(&lin.stiffness));
-    let (bu, bud) = (re(&lin.b_u), re(&lin.b_ud));
-    let mut out = vec![0.0; dc.len()];
-    for (&f, &wq) in nodes.frequencies.iter().zip(&nodes.weights) {
-        let w = std::f64::consts::TAU * f;
-        let jw = Complex::new(0.0, w);
-        let a = &stiff - &mass * Complex::new(w * w, 0.0) + &damp * jw;
-        let lag = nalgebra::DVector::from_iterator(
-            out_case.delays.len(),
-            out_case
-                .delays
-                .iter()
-                .map(|&t| Complex::from_polar(1.0, -w * t)),
-        );
-        let xu = a
-            .lu()
-            .solve(&(&bu + &bud * jw))
-            .ok_or(AnalysisError::InvalidOption {
-                option: "frequency",
-                value: format!("{f} Hz"),
-                expected: "a frequency that is not a resonance of the undamped system",
-            })?;
-        let x = &xu * &lag;
-        let dot = |v: &[f64]| -> Complex<f64> { v.iter().zip(x.iter()).map(|(v, x)| x * *v).sum() };
-        let y = dot(c);
-        // cᵀ X_u,m e^{−jωτ_m} (−jω): y's change per unit delay of input m.
-        let per_delay: Vec<Complex<f64>> = (0..lag.len())
-            .map(|m| {
-                let cx: Complex<f64> = c.iter().zip(xu.column(m).iter()).map(|(c, x)| x * *c).sum();
-                cx * lag[m] * (-jw)
-            })
-            .collect();
-        let g = wq
-            * out_case.weighting.gain(f).powi(2)
-            * out_case.road.time_density(f, out_case.speed)
-            * w.powi(4);
-        for ((o, d), dt) in out.iter_mut().zip(dc).zip(d_delays) {
-            let delay: Complex<f64> = per_delay.iter().zip(dt).map(|(p, t)| p * *t).sum();
-            *o += g * 2.0 * (y.conj() * (dot(d) + delay)).re;
-        }
-    }
-    Ok(out)
 }
 
 /// The unit of a quantity's changes.
