@@ -282,7 +282,7 @@ fn fixed_nodes_agree_with_the_study_s_adaptive_comfort_and_tire_deflections() {
     use mbody::study::ComfortStudy;
     let args = mbody::cli::optimize::parse(&[], &mudbike_optimize::defaults()).unwrap();
     let p = MudBike.params();
-    let problem = DesignProblem::new(&MudBike, &p, &mudbike_optimize::options(&args)).unwrap();
+    let problem = DesignProblem::new(&MudBike, &p, &mbody::cli::optimize::options(&args)).unwrap();
     let e = problem.evaluate(problem.start(), false).unwrap();
     let eq = find_equilibrium(&MudBike, &p, &EquilibriumOptions::default().pin("th_tF")).unwrap();
     let lin = Linearization::at_equilibrium(&MudBike, &p, &eq).unwrap();

@@ -29,7 +29,7 @@ use mbody_core::derivatives::ParameterDerivatives;
 use mbody_core::optimize::{
     Active, DesignProblem, Evaluation, OptimizeError, OptimizeOptions, Optimum, Variable,
 };
-use mbody_core::{RoadClass, validate_parameters};
+use mbody_core::{AnalysisError, RoadClass, validate_parameters};
 use serde_json::{Value, json};
 
 /// What a program fixes for its model: the values of the options left out.
@@ -292,7 +292,9 @@ pub fn parse(args: &[String], defaults: &Defaults) -> Result<OptimizeArgs, Strin
     }
     if no_bound {
         if args.iter().any(|x| x == "--max-tire-deflection") {
-            return Err("--no-bound and --max-tire-deflection contradict each other: give one".into());
+            return Err(
+                "--no-bound and --max-tire-deflection contradict each other: give one".into(),
+            );
         }
         if !a.contacts.is_empty() {
             return Err("--contact names a bounded contact, but --no-bound bounds none".into());
@@ -310,11 +312,17 @@ pub fn parse(args: &[String], defaults: &Defaults) -> Result<OptimizeArgs, Strin
         vary
     };
     if a.vary.is_empty() {
-        return Err("no design variable: name one with --vary NAME=LO:HI (or NAME for its declared range)".into());
+        return Err(
+            "no design variable: name one with --vary NAME=LO:HI (or NAME for its declared range)"
+                .into(),
+        );
     }
-    a.comfort = comfort.or_else(|| defaults.comfort.clone()).ok_or_else(|| {
-        "no comfort point: name the point whose a_w is minimized with --comfort POINT".to_string()
-    })?;
+    a.comfort = comfort
+        .or_else(|| defaults.comfort.clone())
+        .ok_or_else(|| {
+            "no comfort point: name the point whose a_w is minimized with --comfort POINT"
+                .to_string()
+        })?;
     a.wheelbase = wheelbase.or_else(|| defaults.wheelbase.clone());
     a.pin = if pin.is_empty() {
         defaults.pin.clone()
@@ -549,6 +557,10 @@ pub fn main<M: ParameterDerivatives>(
         Err(e) => {
             let _ = writeln!(err, "error: {e}");
             match e {
+                // A point or coordinate the model lacks is the command line's fault.
+                OptimizeError::Analysis(
+                    AnalysisError::UnknownPoint { .. } | AnalysisError::UnknownCoordinate { .. },
+                ) => 2,
                 OptimizeError::Analysis(_) | OptimizeError::Optimizer { .. } => 1,
                 _ => 2,
             }
