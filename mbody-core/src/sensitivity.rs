@@ -40,7 +40,9 @@
 //! static system with the multipliers' shift `dλ/dp`, `K` moves with the total derivative of
 //! the geometric stiffness, and the frequencies' derivatives take the bordered identity
 //! `dω² = φᵀ (dK − ω² dM) φ + 2 μᵀ dΦ_q φ`; the modal damping ratios and the damped poles are
-//! those of the reduced form with its exact derivatives ([`loops`], which derives them).
+//! those of the reduced form with its exact derivatives ([`loops`], which derives them), and so
+//! are the step peaks ([`response`]), `a_w` ([`comfort`]) and the RMS contact deflections
+//! ([`deflection`]), whose output rows and input matrices move with the partitioning basis too.
 //!
 //! **Normalized.** Where a parameter declares a range `[lo, hi]`, `(hi − lo) dX/dp_k` is the
 //! change of `X` across the range to first order, comparable between parameters of different
