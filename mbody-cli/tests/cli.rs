@@ -330,6 +330,7 @@ fn help_lists_the_subcommands_and_the_exit_codes() {
             "linearize",
             "sweep",
             "sensitivity",
+            "optimize",
             "serve",
             "help"
         ]
@@ -339,7 +340,7 @@ fn help_lists_the_subcommands_and_the_exit_codes() {
     }
     assert_eq!(stdout(&mbody(&["-h"])), help);
     assert_eq!(stdout(&mbody(&["help"])), help);
-    for sub in ["check", "codegen", "sweep", "sensitivity", "serve"] {
+    for sub in ["check", "codegen", "sweep", "sensitivity", "optimize", "serve"] {
         let o = mbody(&[sub, "--help"]);
         assert_code(&o, 0);
         let text = stdout(&o);
@@ -360,7 +361,7 @@ fn a_wrong_command_line_says_what_is_wrong_and_exits_2() {
         (
             &[],
             "no subcommand given: the subcommands are `check`, `codegen`, `report`, `info`, \
-             `linearize`, `sweep`, `sensitivity`, `serve`",
+             `linearize`, `sweep`, `sensitivity`, `optimize`, `serve`",
         ),
         (&["frob"], "no subcommand `frob`"),
         (&["--frob"], "invalid option '--frob'"),
