@@ -340,7 +340,14 @@ fn help_lists_the_subcommands_and_the_exit_codes() {
     }
     assert_eq!(stdout(&mbody(&["-h"])), help);
     assert_eq!(stdout(&mbody(&["help"])), help);
-    for sub in ["check", "codegen", "sweep", "sensitivity", "optimize", "serve"] {
+    for sub in [
+        "check",
+        "codegen",
+        "sweep",
+        "sensitivity",
+        "optimize",
+        "serve",
+    ] {
         let o = mbody(&[sub, "--help"]);
         assert_code(&o, 0);
         let text = stdout(&o);
