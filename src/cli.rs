@@ -23,6 +23,7 @@
 //! `serve` feature.
 
 pub mod args;
+pub mod optimize;
 #[cfg(feature = "parquet")]
 mod parquet_table;
 pub mod sensitivity;

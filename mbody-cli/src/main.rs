@@ -2,8 +2,9 @@
 //!
 //! `main` reads the subcommand's name and hands the rest of the command line to its module, one
 //! module per subcommand ([`check`], [`codegen`], [`report`], [`info`],
-//! [`linearize`], [`sweep`], [`plot`], [`sensitivity`], [`serve`]), each with its options, help
-//! text and run (`sweep` and `sensitivity` are [`mbody::cli`]'s, which the examples run too);
+//! [`linearize`], [`sweep`], [`plot`], [`sensitivity`], [`optimize`], [`serve`]), each with its
+//! options, help text and run (`sweep`, `sensitivity` and `optimize` are [`mbody::cli`]'s, which
+//! the examples run too);
 //! [`exit`] holds the exit codes and the output streams, [`input`] the reading of a model file,
 //! [`diagnostics`] the two forms of a model's errors, [`arrays`] the named arrays that
 //! [`npz`] and [`mat`] write for `linearize`.
@@ -19,6 +20,7 @@ mod input;
 mod linearize;
 mod mat;
 mod npz;
+mod optimize;
 mod plot;
 mod report;
 mod sensitivity;
@@ -101,6 +103,19 @@ const SUBCOMMANDS: &[Subcommand] = &[
                 &sensitivity::help(),
                 out,
                 sensitivity::run,
+            )
+        },
+    },
+    Subcommand {
+        name: "optimize",
+        summary: optimize::SUMMARY,
+        help: || optimize::HELP.to_string(),
+        run: |p, out| {
+            subcommand(
+                optimize::Options::parse(p),
+                optimize::HELP,
+                out,
+                optimize::run,
             )
         },
     },

@@ -331,6 +331,7 @@ fn help_lists_the_subcommands_and_the_exit_codes() {
             "sweep",
             "plot",
             "sensitivity",
+            "optimize",
             "serve",
             "help"
         ]
@@ -340,7 +341,15 @@ fn help_lists_the_subcommands_and_the_exit_codes() {
     }
     assert_eq!(stdout(&mbody(&["-h"])), help);
     assert_eq!(stdout(&mbody(&["help"])), help);
-    for sub in ["check", "codegen", "sweep", "plot", "sensitivity", "serve"] {
+    for sub in [
+        "check",
+        "codegen",
+        "sweep",
+        "plot",
+        "sensitivity",
+        "optimize",
+        "serve",
+    ] {
         let o = mbody(&[sub, "--help"]);
         assert_code(&o, 0);
         let text = stdout(&o);
@@ -361,7 +370,7 @@ fn a_wrong_command_line_says_what_is_wrong_and_exits_2() {
         (
             &[],
             "no subcommand given: the subcommands are `check`, `codegen`, `report`, `info`, \
-             `linearize`, `sweep`, `plot`, `sensitivity`, `serve`",
+             `linearize`, `sweep`, `plot`, `sensitivity`, `optimize`, `serve`",
         ),
         (&["frob"], "no subcommand `frob`"),
         (&["--frob"], "invalid option '--frob'"),
