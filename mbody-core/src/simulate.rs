@@ -52,8 +52,10 @@
 //! the contact is assumed to recover its shape at once, so the energy it held when it let go
 //! is booked as dissipated (and taken back if it pushes again while still deflected). The
 //! dissipated energy `W` integrates besides the damping power `2 D` of the dampers and of the
-//! pushing contacts over each step (three-point Gauss–Legendre on the dense output, exact for
-//! the quartic power of a linear damper on the cubic interpolant); see
+//! pushing contacts over each step: the power is evaluated on the dense output at the five
+//! Gauss–Legendre nodes of the step, and its interpolating quartic is integrated exactly to
+//! each sample in the step and to its end (exact for the quartic power of a linear damper on the
+//! cubic interpolant, and five evaluations a step however many samples it holds); see
 //! [`Energies`](crate::Energies): with constant inputs `T + V + W` stays at its start value.
 //!
 //! The Newton iterations of the implicit stages evaluate `M` and `Q` only (no factorization of
@@ -622,18 +624,65 @@ fn dissipated_power<M: Model>(
     Ok(2.0 * d - idle)
 }
 
-/// Buffers of the dissipated energy's quadrature.
+/// The five Gauss–Legendre nodes on `[0, 1]`.
+const POWER_NODES: [f64; 5] = [
+    0.046_910_077_030_668_004,
+    0.230_765_344_947_158_45,
+    0.5,
+    0.769_234_655_052_841_6,
+    0.953_089_922_969_332,
+];
+
+/// The dissipated energy's quadrature over a step: the power at [`POWER_NODES`] of the step's
+/// part `[a, b]`, and the antiderivatives `Lⱼ(θ) = ∫₀^θ ℓⱼ` of the nodes' Lagrange polynomials
+/// (monomial coefficients of `θ¹ … θ⁵`), so that `∫ₐ^{a + θ(b − a)} P = (b − a) Σⱼ Pⱼ Lⱼ(θ)`
+/// for the interpolating quartic of `P`.
 struct Quadrature {
     x: DVector<f64>,
     defl: Vec<f64>,
     laws: Vec<f64>,
+    antiderivatives: [[f64; 5]; 5],
+    power: [f64; 5],
+    span: (f64, f64),
 }
 
 impl Quadrature {
-    /// The energy dissipated over `[a, b]` inside the step `(t, t + h]` from `x`, by three-point
-    /// Gauss–Legendre on the dense output.
+    fn new(n: usize, nc: usize) -> Self {
+        let mut antiderivatives = [[0.0; 5]; 5];
+        for (j, a) in antiderivatives.iter_mut().enumerate() {
+            // ℓⱼ(θ) = Πₖ≠ⱼ (θ − θₖ) / (θⱼ − θₖ), multiplied out in powers of θ.
+            let mut c = [0.0; 5];
+            c[0] = 1.0;
+            let mut degree = 0;
+            for (k, &tk) in POWER_NODES.iter().enumerate() {
+                if k == j {
+                    continue;
+                }
+                let scale = 1.0 / (POWER_NODES[j] - tk);
+                for i in (0..=degree + 1).rev() {
+                    let shifted = if i > 0 { c[i - 1] } else { 0.0 };
+                    c[i] = (shifted - tk * c[i]) * scale;
+                }
+                degree += 1;
+            }
+            for (i, ai) in a.iter_mut().enumerate() {
+                *ai = c[i] / (i + 1) as f64;
+            }
+        }
+        Quadrature {
+            x: DVector::zeros(2 * n),
+            defl: vec![0.0; nc],
+            laws: vec![0.0; 3 * nc],
+            antiderivatives,
+            power: [0.0; 5],
+            span: (0.0, 0.0),
+        }
+    }
+
+    /// Evaluates the power at the nodes of `[a, b]` inside the step `(t, t + h]` from `x`, on
+    /// the dense output, for [`Quadrature::to`].
     #[allow(clippy::too_many_arguments)]
-    fn between<M: Model>(
+    fn sample<M: Model>(
         &mut self,
         sys: &mut System<'_, M>,
         st: &Stepper,
@@ -642,19 +691,33 @@ impl Quadrature {
         x: &DVector<f64>,
         (a, b): (f64, f64),
         push: &[bool],
-    ) -> Result<f64, AnalysisError> {
+    ) -> Result<(), AnalysisError> {
+        self.span = (a, b);
         if b <= a {
-            return Ok(0.0);
+            return Ok(());
         }
-        let z = (0.6_f64).sqrt();
-        let mut sum = 0.0;
-        for (node, weight) in [(-z, 5.0 / 9.0), (0.0, 8.0 / 9.0), (z, 5.0 / 9.0)] {
-            let s = 0.5 * (a + b) + 0.5 * (b - a) * node;
+        for (p, &node) in self.power.iter_mut().zip(&POWER_NODES) {
+            let s = a + (b - a) * node;
             hermite(x, &st.k1, &st.x_new, &st.k3, h, (s - t) / h, &mut self.x);
-            let p = dissipated_power(sys, s, &self.x, push, &mut self.defl, &mut self.laws)?;
-            sum += weight * p;
+            *p = dissipated_power(sys, s, &self.x, push, &mut self.defl, &mut self.laws)?;
         }
-        Ok(0.5 * (b - a) * sum)
+        Ok(())
+    }
+
+    /// The energy dissipated over `[a, s]` of the part last sampled, `a ≤ s ≤ b`.
+    fn to(&self, s: f64) -> f64 {
+        let (a, b) = self.span;
+        if b <= a {
+            return 0.0;
+        }
+        let theta = ((s - a) / (b - a)).clamp(0.0, 1.0);
+        let sum: f64 = self
+            .antiderivatives
+            .iter()
+            .zip(&self.power)
+            .map(|(c, p)| p * c.iter().rev().fold(0.0, |acc, ci| acc * theta + ci) * theta)
+            .sum();
+        (b - a) * sum
     }
 }
 
@@ -842,11 +905,7 @@ pub fn simulate<M: Model, I: TimeInput>(
         }
         run.update_clamped(i, 0.0);
     }
-    let mut quad = Quadrature {
-        x: DVector::zeros(2 * n),
-        defl: vec![0.0; nc],
-        laws: vec![0.0; 3 * nc],
-    };
+    let mut quad = Quadrature::new(n, nc);
     let tol = Tolerances {
         rtol: options.rtol,
         atol: options.atol,
@@ -941,6 +1000,7 @@ pub fn simulate<M: Model, I: TimeInput>(
             }
         }
         // Samples in (t, t_next].
+        quad.sample(&mut sys, &stepper, t, h, &x, (t, t_next), &run.push)?;
         while next_sample < run.hist.len() && run.hist.t[next_sample] <= t_next + eps {
             let ts = run.hist.t[next_sample].min(t_next);
             hermite(
@@ -952,11 +1012,11 @@ pub fn simulate<M: Model, I: TimeInput>(
                 (ts - t) / h,
                 &mut xs,
             );
-            let w = run.account + quad.between(&mut sys, &stepper, t, h, &x, (t, ts), &run.push)?;
+            let w = run.account + quad.to(ts);
             run.record(&mut sys, next_sample, ts, &xs, w, &mut f)?;
             next_sample += 1;
         }
-        run.account += quad.between(&mut sys, &stepper, t, h, &x, (t, t_next), &run.push)?;
+        run.account += quad.to(t_next);
         if switched.is_empty() {
             x.copy_from(&stepper.x_new);
         } else {
@@ -1145,4 +1205,53 @@ fn locate<M: Model>(
         }
     }
     Ok(t + b * h)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{POWER_NODES, Quadrature};
+
+    /// The quadrature integrates a quartic power exactly to every point of the step: against
+    /// the antiderivative in closed form, and its nodes' weights (θ = 1) are Gauss–Legendre's.
+    #[test]
+    fn the_power_quadrature_is_exact_for_quartics_to_every_sample() {
+        let mut q = Quadrature::new(1, 0);
+        let (a, b) = (0.3, 0.3 + 2.5e-3);
+        let p = |s: f64| {
+            let x = (s - a) / (b - a);
+            1.5 - 2.0 * x + 0.7 * x * x - 3.0 * x.powi(3) + 4.0 * x.powi(4)
+        };
+        let integral = |s: f64| {
+            let x = (s - a) / (b - a);
+            (b - a) * (1.5 * x - x * x + 0.7 * x.powi(3) / 3.0 - 0.75 * x.powi(4) + 0.8 * x.powi(5))
+        };
+        q.span = (a, b);
+        for (pj, &node) in q.power.iter_mut().zip(&POWER_NODES) {
+            *pj = p(a + (b - a) * node);
+        }
+        for k in 0..=20 {
+            let s = a + (b - a) * k as f64 / 20.0;
+            let (got, want) = (q.to(s), integral(s));
+            // Rounding of the five terms: a few ulps of (b − a) Σ |coefficients|.
+            assert!(
+                (got - want).abs() <= 1e-14 * (b - a) * 11.2,
+                "{s}: {got} vs {want}"
+            );
+        }
+        let weights: Vec<f64> = q
+            .antiderivatives
+            .iter()
+            .map(|c| c.iter().sum::<f64>())
+            .collect();
+        let gl = [
+            0.118_463_442_528_094_54,
+            0.239_314_335_249_683_23,
+            0.284_444_444_444_444_45,
+            0.239_314_335_249_683_23,
+            0.118_463_442_528_094_54,
+        ];
+        for (w, g) in weights.iter().zip(gl) {
+            assert!((w - g).abs() < 1e-14, "{weights:?}");
+        }
+    }
 }
