@@ -170,7 +170,8 @@ impl CosineSum {
         let per_block = BLOCK / LANES;
         for (b, (re, im)) in re.chunks(per_block).zip(im.chunks(per_block)).enumerate() {
             let k0 = self.first + b * BLOCK;
-            let seed = power(k0 as f64);
+            // The first block of a sum that starts at the fundamental starts at `z` itself.
+            let seed = if k0 == 1 { z1 } else { power(k0 as f64) };
             let mut w: [[f64; 2]; LANES] = std::array::from_fn(|j| mul(seed, step[j]));
             let mut k: [f64; LANES] = std::array::from_fn(|j| (k0 + j) as f64);
             for (re, im) in re.iter().zip(im) {
