@@ -2069,13 +2069,7 @@ impl<'a> Lowerer<'a> {
             params,
             ..Env::default()
         };
-        let moving = |node: Node| {
-            matches!(
-                node,
-                Node::Coord(_) | Node::Rate(_) | Node::Input(_) | Node::InputRate(_) | Node::Time
-            )
-        };
-        if !self.g.depends_on(n, moving) {
+        if !self.depends_on_state(n) {
             let value = self.g.eval(&[n], &env)[0];
             if value.is_nan() || value < 0.0 {
                 self.errors.push(
@@ -2091,7 +2085,7 @@ impl<'a> Lowerer<'a> {
             }
         }
         if let Some(c) = creep {
-            if self.g.depends_on(v, moving) {
+            if self.depends_on_state(v) {
                 self.errors.push(
                     Diagnostic::new(
                         c.span,

@@ -165,6 +165,12 @@ pub enum ForceJacobian {
     U,
     /// `∂Q/∂u̇`, `n x m`.
     Ud,
+    /// The linear analyses' damping `C`, `n x n`: `−∂Q/∂q̇` without the friction elements
+    /// ([`Model::linear_damping`]).
+    LinearDamping,
+    /// The linear analyses' `B_ud`, `n x m`: `∂Q/∂u̇` without the friction elements
+    /// ([`Model::linear_forces_dud`]).
+    LinearUd,
 }
 
 /// A Jacobian of the generalized forces, `n x n` or `n x m`.
@@ -183,6 +189,8 @@ pub fn force_jacobian<M: Model>(
         ForceJacobian::Qd => (rows, "dQ/dqd entry", "dQ/dqd"),
         ForceJacobian::U => (inputs, "dQ/du entry", "dQ/du"),
         ForceJacobian::Ud => (inputs, "dQ/dud entry", "dQ/dud"),
+        ForceJacobian::LinearDamping => (rows, "damping entry", "C"),
+        ForceJacobian::LinearUd => (inputs, "dQ/dud entry", "B_ud"),
     };
     let c = cols.len();
     let mut out = vec![0.0; n * c];
@@ -191,6 +199,8 @@ pub fn force_jacobian<M: Model>(
         ForceJacobian::Qd => model.forces_dqd(p, s, scratch, &mut out)?,
         ForceJacobian::U => model.forces_du(p, s, scratch, &mut out)?,
         ForceJacobian::Ud => model.forces_dud(p, s, scratch, &mut out)?,
+        ForceJacobian::LinearDamping => model.linear_damping(p, s, scratch, &mut out)?,
+        ForceJacobian::LinearUd => model.linear_forces_dud(p, s, scratch, &mut out)?,
     }
     finite_matrix(what, symbol, rows, cols, DMatrix::from_vec(n, c, out))
 }

@@ -197,43 +197,6 @@ fn balancing_multipliers<M: Model>(
     Ok(l.iter().zip(&scale).map(|(l, s)| l / s).collect())
 }
 
-/// The linear analyses' damping `C` ([`Model::linear_damping`], `inputs` false) or input-rate
-/// matrix `B_ud` ([`Model::linear_forces_dud`], `inputs` true) at `s`, every entry finite.
-fn linear_rate_matrix<M: Model>(
-    model: &M,
-    p: &M::Params,
-    inputs: bool,
-    s: &State,
-    scratch: &mut M::Scratch,
-) -> Result<DMatrix<f64>, AnalysisError> {
-    let info = model.info();
-    let n = info.coordinates.len();
-    let (cols, what, symbol) = if inputs {
-        (&info.inputs, "dQ/dud entry", "B_ud")
-    } else {
-        (&info.coordinates, "damping entry", "C")
-    };
-    let mut out = vec![0.0; n * cols.len()];
-    if inputs {
-        model.linear_forces_dud(p, s, scratch, &mut out)?;
-    } else {
-        model.linear_damping(p, s, scratch, &mut out)?;
-    }
-    if let Some(k) = out.iter().position(|v| !v.is_finite()) {
-        let (i, j) = (k % n.max(1), k / n.max(1));
-        return Err(AnalysisError::NotFinite {
-            what,
-            name: format!(
-                "{symbol}[{i},{j}] ({}, {})",
-                info.coordinates[i].name, cols[j].name
-            ),
-            index: k,
-            value: out[k],
-        });
-    }
-    Ok(DMatrix::from_vec(n, cols.len(), out))
-}
-
 /// [`linearize`] with the multipliers of the loops given (`None`: those that balance the
 /// static forces best).
 fn linearize_with<M: Model>(
@@ -259,8 +222,8 @@ fn linearize_with<M: Model>(
     let mut jac = |w| evaluate::force_jacobian(model, p, w, &s, &mut scratch);
     let dq = jac(ForceJacobian::Q)?;
     let b_u = jac(ForceJacobian::U)?;
-    let damping = linear_rate_matrix(model, p, false, &s, &mut scratch)?;
-    let b_ud = linear_rate_matrix(model, p, true, &s, &mut scratch)?;
+    let damping = jac(ForceJacobian::LinearDamping)?;
+    let b_ud = jac(ForceJacobian::LinearUd)?;
     let static_forces = evaluate::forces(model, p, &s, &mut scratch)?
         .iter()
         .copied()
